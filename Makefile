@@ -1,0 +1,30 @@
+# make demo  -- create the virtualenv, install vicdata, run the main job on the embedded defaults
+# make test  -- the same set-up, then the whole test suite
+# VENV may point at a cached environment (CI does: see .ci/run).
+PYTHON ?= python3
+VENV ?= .venv
+BIN := $(VENV)/bin
+OUT ?= demo-output
+export HF_HUB_OFFLINE := 1
+export MUJOCO_GL := egl
+
+.PHONY: install demo test bench clean
+
+install:
+	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	@$(BIN)/python -m pip install -q --upgrade "pip>=24"
+	$(BIN)/python -m pip install -q -e ".[dev]"
+
+demo: install
+	$(BIN)/vicdata rollout --policy teacher --surfaces eval-3patch --seed 0 --out $(OUT)/teacher
+	$(BIN)/vicdata rollout --policy constant:0.5,0.5 --surfaces eval-3patch --seed 0 --out $(OUT)/constant-mid
+	@echo "demo results: $(OUT)/teacher/rollout.{parquet,png} and $(OUT)/constant-mid/rollout.{parquet,png}"
+
+test: install
+	$(BIN)/python -m pytest -q
+
+bench: install
+	$(BIN)/python benchmarks/sim_throughput.py
+
+clean:
+	rm -rf $(OUT) .pytest_cache

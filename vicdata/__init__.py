@@ -1,0 +1,19 @@
+"""vicdata: dataset-centric learning of variable impedance control for aerial sliding."""
+import os as _os
+
+# dm_control picks a rendering backend at import; this package never needs a window.
+_os.environ.setdefault("MUJOCO_GL", "egl")
+
+__version__ = "0.1.0"
+
+
+def _register_gym() -> None:
+    try:
+        import gymnasium
+    except ImportError:  # pragma: no cover - gymnasium is a dependency
+        return
+    if "vicdata/WallSlide-v0" not in gymnasium.registry:
+        gymnasium.register(id="vicdata/WallSlide-v0", entry_point="vicdata.sim.gym_env:WallSlideEnv")
+
+
+_register_gym()

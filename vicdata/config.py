@@ -1,0 +1,228 @@
+"""Physical and numerical constants of the simulation, in one place (DESIGN §1).
+
+Every number the simulator, controller or actuator uses lives in one of these
+frozen dataclasses; code never carries physical literals. ``SimConfig.to_dict`` /
+``SimConfig.from_dict`` make the whole configuration data that is saved beside
+every artefact (datasets, models, evaluations).
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any
+
+
+class ConfigError(ValueError):
+    """A configuration value or key is invalid; the message names it."""
+
+
+@dataclass(frozen=True)
+class VehicleConfig:
+    """The omnidirectional vehicle: one rigid body with a pole and a ball tip."""
+
+    mass: float = 4.5
+    """Total mass [kg] (body + pole + ball)."""
+    inertia: tuple[float, float, float] = (0.07, 0.045, 0.105)
+    """Principal inertia about the CoM [kg m^2], body axes x (towards the wall), y (pitch), z."""
+    pole_length: float = 0.6
+    """Distance from the CoM to the centre of the ball tip along body x [m] (the lever arm)."""
+    tip_radius: float = 0.02
+    """Ball (ping-pong ball) radius [m]."""
+    tool_mass: float = 0.005
+    """Mass of pole + ball [kg]; it sits outboard of the F/T sensor and is gravity-compensated."""
+    sensor_offset: float = 0.15
+    """Distance from the CoM to the force-torque sensor along body x [m] (pole root)."""
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """Impedance controller (DESIGN §1): K = K_min + (K_max - K_min) diag(pi)."""
+
+    k_l_range: tuple[float, float] = (20.0, 150.0)
+    """Linear stiffness along the surface normal [N/m], learned (action 0)."""
+    k_a_range: tuple[float, float] = (8.0, 16.0)
+    """Angular stiffness about the pitch axis [N m/rad], learned (action 1). Upper bound from the
+    delay: at 30 ms the free-flight pitch loop (I_yy 0.045, zeta 0.8) is stable to ~17 and
+    limit-cycles above (24: +-7 deg); lower bound well above the buckling stiffness l F_perp."""
+    k_lin_fixed: tuple[float, float] = (150.0, 150.0)
+    """Fixed linear stiffness along the lateral and sliding directions [N/m]."""
+    k_ang_fixed: tuple[float, float] = (15.0, 15.0)
+    """Fixed angular stiffness about roll and yaw [N m/rad]."""
+    zeta: float = 0.8
+    """Damping ratio. D = 2 zeta sqrt(K M) per axis (normalised by mass/inertia) so every axis
+    has this damping ratio over the whole gain range."""
+    gain_cutoff_hz: float = 2.0
+    """First-order low-pass on the policy output (normalised gains) [Hz]."""
+    gain_slew_per_s: float = 2.0
+    """Slew-rate limit on the normalised gains [1/s] (full range in 0.5 s)."""
+
+
+@dataclass(frozen=True)
+class ActuatorConfig:
+    """Simplified actuator: wrench saturation + fixed delay, applied to the body."""
+
+    force_limit: float = 30.0
+    """Per-axis limit on the feedback force [N]; the gravity feed-forward is added after
+    clipping (limits centred on hover: +-30 N on the total could not carry 44 N of weight)."""
+    torque_limit: float = 5.0
+    """Per-axis limit on the feedback torque [N m]."""
+    delay_s: float = 0.03
+    """Actuation latency [s], an integer number of control periods."""
+
+
+@dataclass(frozen=True)
+class TaskConfig:
+    """Timing and reference of one wall-sliding episode."""
+
+    physics_dt: float = 0.001
+    control_hz: int = 100
+    duration_s: float = 15.0
+    hover_s: float = 0.5
+    """Hold the start pose in free flight before the approach."""
+    approach_s: float = 2.0
+    """Smooth (quintic) approach from free flight to the contact set point."""
+    settle_s: float = 1.0
+    """Hold in contact before sliding."""
+    slide_ramp_s: float = 0.5
+    """Smooth ramp of the sliding speed from 0 to ``slide_speed``."""
+    slide_speed: float = 0.2
+    """Sliding speed upwards, parallel to gravity [m/s]."""
+    penetration: float = 0.07
+    """delta: reference tip point behind the (mapped) surface [m]."""
+    start_gap: float = 0.15
+    """Tip-to-surface gap at the start, in free flight [m]."""
+    start_height: float = 1.0
+    """Height of the ball centre at the start of contact (sliding coordinate origin) [m]."""
+    init_position_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """Initial position error of the body w.r.t. the reference [m] (world x, y, z)."""
+    init_attitude_offset_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """Initial roll, pitch, yaw error [deg]."""
+    map_blend: float = 0.04
+    """Length over which the mapped surface is blended across patch boundaries [m]."""
+    ft_noise: tuple[float, float] = (0.0, 0.0)
+    """Std of white noise on F/T force [N] and torque [N m] (off by default: DESIGN §1)."""
+    imu_noise: tuple[float, float] = (0.0, 0.0)
+    """Std of white noise on accelerometer [m/s^2] and gyro [rad/s]."""
+
+    @property
+    def n_substeps(self) -> int:
+        return int(round(1.0 / (self.control_hz * self.physics_dt)))
+
+    @property
+    def control_dt(self) -> float:
+        return 1.0 / self.control_hz
+
+    @property
+    def n_steps(self) -> int:
+        return int(round(self.duration_s * self.control_hz))
+
+    @property
+    def slide_start_s(self) -> float:
+        return self.hover_s + self.approach_s + self.settle_s
+
+    @property
+    def travel(self) -> float:
+        """Distance the reference slides in one episode [m]."""
+        slide = max(0.0, self.duration_s - self.slide_start_s)
+        return self.slide_speed * max(0.0, slide - 0.5 * self.slide_ramp_s)
+
+
+@dataclass(frozen=True)
+class RandomisationConfig:
+    """Per-episode randomisation, drawn from the episode seed."""
+
+    mass_rel: float = 0.05
+    """Uniform relative mass error +-."""
+    inertia_rel: float = 0.10
+    """Uniform relative error per inertia axis +-."""
+    com_offset: float = 0.005
+    """Uniform CoM offset per axis +- [m]."""
+    delay_s: tuple[float, float] = (0.02, 0.034)
+    """Uniform actuation delay range [s], rounded to control periods (2 or 3 at 100 Hz). The
+    pitch loop at k_a max (20 N m/rad) is stable at 30 ms and oscillates at 40 ms."""
+    saturation_rel: float = 0.10
+    """Uniform relative error of the force/torque limits +-."""
+    map_error: float = 0.01
+    """Std of the surface-map error along the normal [m]."""
+    enabled: bool = True
+
+
+@dataclass(frozen=True)
+class TerminationConfig:
+    """Instability / workspace limits that end an episode (``terminated``)."""
+
+    max_tilt_deg: float = 45.0
+    max_rate: float = 10.0
+    """Angular rate limit [rad/s]."""
+    max_position_error: float = 0.5
+    """Distance from the reference [m]."""
+
+
+@dataclass(frozen=True)
+class RewardConfig:
+    """Weights of r = -l_R|e_R|^2 - l_p|e_p|^2 - l_d d^2 - l_w|w|^2 - l_a|a/|a| - a_/|a_||^2.
+
+    Chosen so that each term is of order 0.01-0.1 per step in typical sliding
+    (e_R ~ 0.05 rad, e_p ~ 0.02 m, d ~ 5 mm when lifting off, w ~ 0.1 rad/s)."""
+
+    attitude: float = 20.0
+    position: float = 100.0
+    distance: float = 2000.0
+    rate: float = 2.0
+    action: float = 1.0
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    vehicle: VehicleConfig = field(default_factory=VehicleConfig)
+    controller: ControllerConfig = field(default_factory=ControllerConfig)
+    actuator: ActuatorConfig = field(default_factory=ActuatorConfig)
+    task: TaskConfig = field(default_factory=TaskConfig)
+    randomisation: RandomisationConfig = field(default_factory=RandomisationConfig)
+    termination: TerminationConfig = field(default_factory=TerminationConfig)
+    reward: RewardConfig = field(default_factory=RewardConfig)
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any] | None) -> "SimConfig":
+        return _from_dict(cls, data or {}, "config")
+
+    def replace(self, **sections: Any) -> "SimConfig":
+        """``cfg.replace(task=dict(duration_s=6))`` -> a copy with fields of sections changed."""
+        out = {}
+        for name, changes in sections.items():
+            current = getattr(self, name)
+            out[name] = dataclasses.replace(current, **changes) if isinstance(changes, dict) else changes
+        return dataclasses.replace(self, **out)
+
+
+def _from_dict(cls, data: dict[str, Any], where: str):
+    if not isinstance(data, dict):
+        raise ConfigError(f"{where}: expected a mapping, got {type(data).__name__}")
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = sorted(set(data) - set(fields))
+    if unknown:
+        raise ConfigError(f"{where}: unknown key {unknown[0]!r} (expected one of {sorted(fields)})")
+    kwargs = {}
+    for name, value in data.items():
+        f = fields[name]
+        default = getattr(cls(), name)
+        if dataclasses.is_dataclass(default):
+            kwargs[name] = _from_dict(type(default), value, f"{where}.{name}")
+        elif isinstance(default, tuple):
+            if not isinstance(value, (list, tuple)) or len(value) != len(default):
+                raise ConfigError(f"{where}.{name}: expected a list of {len(default)} numbers, got {value!r}")
+            kwargs[name] = tuple(float(v) for v in value)
+        elif isinstance(default, bool):
+            if not isinstance(value, bool):
+                raise ConfigError(f"{where}.{name}: expected true/false, got {value!r}")
+            kwargs[name] = value
+        elif isinstance(default, (int, float)):
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ConfigError(f"{where}.{name}: expected a number, got {value!r}")
+            kwargs[name] = type(default)(value)
+        else:
+            kwargs[name] = value
+    return cls(**kwargs)

@@ -1,0 +1,34 @@
+"""Simplified actuator (DESIGN §1): per-axis wrench saturation + a fixed delay, batch-first."""
+from __future__ import annotations
+
+import numpy as np
+
+
+def saturate(wrench: np.ndarray, limits: np.ndarray) -> np.ndarray:
+    """Clip (B, 6) feedback wrenches per axis to +-limits (B, 6) (force limit on the first
+    three axes, torque limit on the last three)."""
+    return np.minimum(np.maximum(wrench, -limits), limits)
+
+
+class DelayLine:
+    """A per-episode fixed delay of ``delays[b]`` control periods on (B, 6) commands.
+
+    ``push(w)`` stores this period's command and returns the one issued ``delays``
+    periods ago (the initial history is ``fill``: zero feedback, i.e. hover)."""
+
+    def __init__(self, delays: np.ndarray, dim: int = 6, fill: np.ndarray | None = None):
+        self.delays = np.asarray(delays, dtype=int)
+        if np.any(self.delays < 0):
+            raise ValueError(f"delays must be >= 0, got {self.delays}")
+        self.size = int(self.delays.max()) + 1
+        b = len(self.delays)
+        self.buffer = np.zeros((b, self.size, dim)) if fill is None else np.repeat(
+            np.asarray(fill)[:, None, :], self.size, 1).copy()
+        self.t = 0
+        self._rows = np.arange(b)
+
+    def push(self, command: np.ndarray) -> np.ndarray:
+        self.buffer[:, self.t % self.size] = command
+        out = self.buffer[self._rows, (self.t - self.delays) % self.size].copy()
+        self.t += 1
+        return out

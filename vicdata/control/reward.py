@@ -1,0 +1,27 @@
+"""The fine-tuning reward of DESIGN §2, batch-first, with each term reported."""
+from __future__ import annotations
+
+import numpy as np
+
+from vicdata.config import RewardConfig
+
+_EPS = 1e-6
+
+
+def reward_terms(att_err: np.ndarray, pos_err: np.ndarray, gap: np.ndarray, omega: np.ndarray,
+                 action: np.ndarray, prev_action: np.ndarray, cfg: RewardConfig) -> dict[str, np.ndarray]:
+    """Each penalty of r = -l_R|e_R|^2 - l_p|e_p|^2 - l_d d^2 - l_w|w|^2 - l_a|a/|a| - a_/|a_||^2.
+
+    ``gap`` (B,) is the tip-surface distance along the normal, d (0 in contact).
+    Returns the signed contributions (B,) and their sum under ``"reward"``."""
+    def unit(a):
+        return a / (np.sqrt((a * a).sum(-1, keepdims=True)) + _EPS)
+    terms = {
+        "r_attitude": -cfg.attitude * np.sum(att_err ** 2, -1),
+        "r_position": -cfg.position * np.sum(pos_err ** 2, -1),
+        "r_distance": -cfg.distance * np.maximum(gap, 0.0) ** 2,
+        "r_rate": -cfg.rate * np.sum(omega ** 2, -1),
+        "r_action": -cfg.action * np.sum((unit(action) - unit(prev_action)) ** 2, -1),
+    }
+    terms["reward"] = sum(terms.values())
+    return terms

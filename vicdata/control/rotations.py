@@ -1,0 +1,69 @@
+"""Batch-first rotation helpers. Quaternions are MuJoCo's (w, x, y, z).
+
+Written with few, large numpy operations: at a batch of one the cost of a numpy
+call (microseconds) dominates, so each function is a handful of vectorised ops.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+# R (row-major, 9) = C @ [ww, xx, yy, zz, wx, wy, wz, xy, xz, yz]
+_I = np.array([0, 1, 2, 3, 0, 0, 0, 1, 1, 2])
+_J = np.array([0, 1, 2, 3, 1, 2, 3, 2, 3, 3])
+_C = np.zeros((10, 9))
+for (_r, _c, _coef) in [
+    (0, 0, 1), (1, 0, 1), (2, 0, -1), (3, 0, -1),            # R00 = ww + xx - yy - zz
+    (7, 1, 2), (6, 1, -2), (8, 2, 2), (5, 2, 2),              # R01 = 2(xy - wz), R02 = 2(xz + wy)
+    (7, 3, 2), (6, 3, 2),                                      # R10 = 2(xy + wz)
+    (0, 4, 1), (1, 4, -1), (2, 4, 1), (3, 4, -1),             # R11 = ww - xx + yy - zz
+    (9, 5, 2), (4, 5, -2),                                     # R12 = 2(yz - wx)
+    (8, 6, 2), (5, 6, -2), (9, 7, 2), (4, 7, 2),              # R20 = 2(xz - wy), R21 = 2(yz + wx)
+    (0, 8, 1), (1, 8, -1), (2, 8, -1), (3, 8, 1),             # R22 = ww - xx - yy + zz
+]:
+    _C[_r, _c] = _coef
+
+
+def quat_to_mat(q: np.ndarray) -> np.ndarray:
+    """(B, 4) unit quaternions -> (B, 3, 3) rotation matrices (body -> world)."""
+    return ((q[:, _I] * q[:, _J]) @ _C).reshape(-1, 3, 3)
+
+
+def quat_to_rotvec(q: np.ndarray) -> np.ndarray:
+    """(B, 4) unit quaternions -> (B, 3) rotation vectors (axis * angle, angle in [0, pi])."""
+    q = q * np.where(q[:, :1] < 0, -1.0, 1.0)
+    v = q[:, 1:]
+    n = np.sqrt((v * v).sum(-1, keepdims=True))
+    angle = 2.0 * np.arctan2(n, q[:, :1])
+    return v * np.where(n > 1e-12, angle / np.maximum(n, 1e-12), 2.0)
+
+
+def euler_to_quat(rpy: np.ndarray) -> np.ndarray:
+    """(B, 3) roll, pitch, yaw [rad] (R = Rz(yaw) Ry(pitch) Rx(roll)) -> (B, 4)."""
+    r, p, y = (0.5 * rpy[..., i] for i in range(3))
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    return np.stack([cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
+                     cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy], -1)
+
+
+def mat_to_euler(R: np.ndarray) -> np.ndarray:
+    """(B, 3, 3) -> (B, 3) roll, pitch, yaw [rad] for R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    out = np.empty((R.shape[0], 3))
+    out[:, 0] = np.arctan2(R[:, 2, 1], R[:, 2, 2])
+    out[:, 1] = np.arcsin(np.minimum(np.maximum(-R[:, 2, 0], -1.0), 1.0))
+    out[:, 2] = np.arctan2(R[:, 1, 0], R[:, 0, 0])
+    return out
+
+
+def rotate(R: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """R (B,3,3) @ v (B,3)."""
+    return (R @ v[:, :, None])[:, :, 0]
+
+
+def rotate_inv(R: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """R^T (B,3,3) @ v (B,3)."""
+    return (v[:, None, :] @ R)[:, 0, :]
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of (B, 3) arrays (cheaper than np.cross for small batches)."""
+    return a[:, [1, 2, 0]] * b[:, [2, 0, 1]] - a[:, [2, 0, 1]] * b[:, [1, 2, 0]]

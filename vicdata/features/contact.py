@@ -1,0 +1,45 @@
+"""Force-torque sensor processing, batch-first: tool-gravity compensation and projection of the
+measured wrench into the contact frame T (DESIGN §3).
+
+MuJoCo's ``force``/``torque`` sensors at the pole root report the wrench the
+vehicle body exerts on the pole, in the sensor frame (= body axes). With the
+pole quasi-static, the wall's force on the tool is F_c = -F_s - m_tool g, and
+its moment about the sensor is tau_c = -tau_s - r_tool x (m_tool g).
+
+The contact frame T is the surface frame known to the vehicle from its map:
+x the surface normal pointing into the wall, y lateral, z the sliding direction
+(up). For the study's vertical wall T is the world frame. Reported:
+``normal`` = force pressing the tool onto the wall (>= 0 in contact) and
+``friction`` = tangential force resisting the upward slide (>= 0 while sliding up),
+so friction / normal = mu while sliding.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from vicdata.control.rotations import quat_to_mat, rotate
+from vicdata.control.impedance import GRAVITY
+
+WORLD_T = np.eye(3)
+"""Rows: the contact frame's axes in world coordinates (normal, lateral, sliding)."""
+
+
+def contact_frame_wrench(wrench: np.ndarray, quat: np.ndarray, tool_mass: float,
+                         tool_arm: float, frame: np.ndarray = WORLD_T) -> dict[str, np.ndarray]:
+    """Sensor-frame F/T readings (B, 6) and body attitude (B, 4) -> contact-frame quantities.
+
+    :param tool_arm: distance from the sensor to the tool's centre of mass along body x [m].
+    :returns: ``normal`` (B,), ``friction`` (B,), ``lateral`` (B,), ``force`` (B, 3) and
+        ``moment`` (B, 3): the wall's force on the tool and its moment about the sensor, in T.
+    """
+    R = quat_to_mat(quat)
+    g_body = np.einsum("bji,j->bi", R, np.array([0.0, 0.0, -GRAVITY]))   # gravity in body axes
+    tool_weight = tool_mass * g_body
+    arm = np.zeros_like(tool_weight)
+    arm[:, 0] = tool_arm
+    force_body = -wrench[:, :3] - tool_weight
+    moment_body = -wrench[:, 3:6] - np.cross(arm, tool_weight)
+    force = rotate(R, force_body) @ frame.T
+    moment = rotate(R, moment_body) @ frame.T
+    return {"normal": -force[:, 0], "friction": -force[:, 2], "lateral": force[:, 1],
+            "force": force, "moment": moment}

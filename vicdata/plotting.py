@@ -1,0 +1,57 @@
+"""Plots a person would rather look at than read."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from vicdata.surfaces import Surface  # noqa: E402
+
+
+def patch_crossings(table: pd.DataFrame, surface: Surface) -> list[tuple[float, float]]:
+    """(time, friction) where the tip enters each patch."""
+    ends = surface.arrays()["end"][:-1]
+    out = []
+    s = table["s_tip"].to_numpy()
+    t = table["time"].to_numpy()
+    for i, e in enumerate(ends):
+        k = np.flatnonzero(s >= e)
+        if len(k):
+            out.append((float(t[k[0]]), surface.patches[i + 1].friction))
+    return out
+
+
+def plot_rollout(table: pd.DataFrame, surface: Surface, title: str, path: Path) -> Path:
+    """Pitch, gains and contact-frame forces over time, patch boundaries marked."""
+    fig, axes = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True)
+    t = table["time"]
+    axes[0].plot(t, table["pitch_deg"], color="C0")
+    axes[0].set_ylabel("pitch [deg]")
+    ax = axes[1]
+    ax.plot(t, table["k_l"], color="C1", label="k_l [N/m]")
+    ax.set_ylabel("k_l [N/m]", color="C1")
+    ax2 = ax.twinx()
+    ax2.plot(t, table["k_a"], color="C2", label="k_a [N m/rad]")
+    ax2.set_ylabel("k_a [N m/rad]", color="C2")
+    axes[2].plot(t, table["force_normal"], color="C3", label="normal")
+    axes[2].plot(t, table["force_friction"], color="C4", label="friction")
+    axes[2].set_ylabel("contact force [N]")
+    axes[2].legend(loc="upper left", fontsize=8)
+    axes[2].set_xlabel("time [s]")
+    for tc, mu in patch_crossings(table, surface):
+        for a in axes:
+            a.axvline(tc, color="0.5", ls="--", lw=0.8)
+        axes[0].annotate(f"mu={mu:g}", (tc, 1.0), xycoords=("data", "axes fraction"),
+                         fontsize=7, va="top", ha="left", color="0.35")
+    for a in axes:
+        a.grid(alpha=0.3)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

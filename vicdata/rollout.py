@@ -1,0 +1,96 @@
+"""``vicdata rollout``: one closed-loop episode in the dm_control environment -> table + plot."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from vicdata.config import SimConfig
+from vicdata.control.impedance import physical_gains
+from vicdata.features.contact import contact_frame_wrench
+from vicdata.policies.base import Policy
+from vicdata.surfaces import Surface
+
+
+@dataclass(frozen=True)
+class RolloutConfig:
+    """What ``vicdata rollout`` runs."""
+
+    policy: str
+    """``teacher`` or ``constant:KL,KA``."""
+    surfaces: str
+    """Suite name or surface spec file."""
+    seed: int = 0
+    """Episode seed (randomisation)."""
+    surface_index: int = 0
+    """Which surface of the suite/file."""
+
+
+def step_table(steps: dict[str, np.ndarray], cfg: SimConfig) -> pd.DataFrame:
+    """Per-step records (T, ...) of one episode -> the rollout table (one row per control step).
+
+    ``in_contact`` is geometric: the ball's gap to the surface below 1 mm."""
+    veh = cfg.vehicle
+    cw = contact_frame_wrench(steps["wrench"], steps["quaternion"], veh.tool_mass,
+                              veh.pole_length - veh.sensor_offset)
+    rpy = np.rad2deg(steps["attitude_rpy"])
+    gains = physical_gains(steps["gains"], cfg.controller)
+    ball_z = steps["position"][:, 2] + veh.pole_length * -np.sin(steps["attitude_rpy"][:, 1])
+    table = {
+        "time": steps["time"][:, 0],
+        "s_tip": ball_z - cfg.task.start_height,
+        "roll_deg": rpy[:, 0], "pitch_deg": rpy[:, 1], "yaw_deg": rpy[:, 2],
+        "pitch_rate_dps": np.rad2deg(steps["angular_velocity"][:, 1]),
+        "pitch_error_deg": np.rad2deg(steps["attitude_error"][:, 1]),
+        "position_error_m": steps["position_error"][:, 2],
+        "normal_error_m": steps["position_error"][:, 0],
+        "lateral_error_m": steps["position_error"][:, 1],
+        "k_l": gains[:, 0], "k_a": gains[:, 1],
+        "action_k_l": steps["action"][:, 0], "action_k_a": steps["action"][:, 1],
+        "force_normal": cw["normal"], "force_friction": cw["friction"],
+        "friction_true": steps["privileged_friction"][:, 0],
+        "gap_m": steps["privileged_gap"][:, 0],
+        "in_contact": steps["privileged_gap"][:, 0] < 0.001,
+    }
+    if "reward" in steps:
+        table["reward"] = steps["reward"]
+    return pd.DataFrame(table)
+
+
+def run_episode(policy: Policy, surfaces: list[Surface], seed: int, surface_index: int = 0,
+                cfg: SimConfig | None = None) -> tuple[dict[str, np.ndarray], bool]:
+    """One episode in the dm_control environment; per-step records (T, ...) and ``terminated``.
+
+    Each record holds the observation the policy acted on, its action and the reward that
+    followed."""
+    from vicdata.sim.wallslide import load
+
+    cfg = cfg or SimConfig()
+    env = load(surfaces, cfg=cfg)
+    env.task.set_next_episode(seed, surface_index)
+    ts = env.reset()
+    rows: list[dict] = []
+    while not ts.last():
+        obs = {k: np.asarray(v)[None] for k, v in ts.observation.items()}
+        action = np.asarray(policy.act(obs), dtype=np.float64)[0]
+        ts = env.step(action)
+        row = {k: v[0] for k, v in obs.items()}
+        row["action"] = action
+        row["reward"] = ts.reward
+        rows.append(row)
+    steps = {k: np.stack([np.asarray(r[k]) for r in rows]) for k in rows[0]}
+    return steps, bool(ts.discount == 0.0)
+
+
+def save_rollout(table: pd.DataFrame, out: Path, title: str, surface: Surface) -> dict[str, Path]:
+    from vicdata.plotting import plot_rollout
+
+    out.mkdir(parents=True, exist_ok=True)
+    paths = {"table": out / "rollout.parquet", "plot": out / "rollout.png"}
+    tmp = paths["table"].with_suffix(".parquet.tmp")
+    table.to_parquet(tmp, index=False)
+    tmp.replace(paths["table"])
+    plot_rollout(table, surface, title, paths["plot"])
+    return paths

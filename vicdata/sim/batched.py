@@ -1,0 +1,120 @@
+"""The batched stepper: many episodes advanced together with MuJoCo's threaded rollout.
+
+It drives the same :class:`~vicdata.sim.episode.EpisodeBatch` math as the
+dm_control task, on one model per episode (all with the same size signature),
+so an episode's trajectory is identical to the single environment's and does
+not depend on the batch it ran in.
+"""
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from vicdata.config import SimConfig
+from vicdata.policies.base import Policy
+from vicdata.sim.episode import EpisodeBatch
+from vicdata.sim.model import apply_surface, apply_vehicle, compile_model
+from vicdata.sim.physics import BatchPhysics
+from vicdata.surfaces import Surface
+
+
+@dataclass
+class EpisodeResult:
+    """One finished episode: per-step records (T, ...) and how it ended."""
+
+    seed: int
+    surface: Surface
+    steps: dict[str, np.ndarray]
+    terminated: bool
+    length: int
+    params: dict = field(default_factory=dict)
+
+
+def _models_for(batch: EpisodeBatch, base, cfg: SimConfig) -> list:
+    models = []
+    p = batch.params
+    for i, surface in enumerate(batch.surfaces):
+        m = copy.copy(base)
+        apply_surface(m, surface, cfg.task.start_height)
+        apply_vehicle(m, cfg, p.mass[i], p.inertia[i], p.com_offset[i])
+        models.append(m)
+    return models
+
+
+def run_batch(surfaces: list[Surface], seeds, policy: Policy, cfg: SimConfig | None = None,
+              nthread: int = 2, record: Callable[[EpisodeBatch, dict, np.ndarray, dict], dict] | None = None,
+              on_step: Callable[[int], None] | None = None) -> list[EpisodeResult]:
+    """Run one episode per (surface, seed) pair in lock-step until all end.
+
+    :param record: ``record(batch, obs, action, reward_terms) -> {name: (B, ...)}`` called at
+        every control step (default: the observation, action, reward terms and wrench).
+    :param on_step: called with the number of live episodes after each control step.
+    """
+    cfg = cfg or SimConfig()
+    batch = EpisodeBatch(list(surfaces), seeds, cfg)
+    base = compile_model(cfg)
+    models = _models_for(batch, base, cfg)
+    qpos, qvel = batch.initial_state()
+    physics = BatchPhysics(models, qpos, qvel, cfg.task.n_substeps, nthread=nthread)
+    record = record or default_record
+    try:
+        sens0 = _initial_sensors(models, qpos, qvel)
+        obs = batch.observe(physics.qpos.copy(), physics.qvel.copy(), sens0)
+        b, n_steps = batch.size, cfg.task.n_steps
+        alive = np.ones(b, dtype=bool)
+        length = np.zeros(b, dtype=int)
+        terminated = np.zeros(b, dtype=bool)
+        rows: list[dict] = []
+        for k in range(n_steps):
+            action = np.asarray(policy.act(obs), dtype=np.float64)
+            ctrl = batch.control(action)
+            sens = physics.step(ctrl)
+            prev_obs = obs
+            obs = batch.observe(physics.qpos.copy(), physics.qvel.copy(), sens)
+            terms = batch.reward(obs)
+            rows.append(record(batch, prev_obs, action, terms))
+            length[alive] += 1
+            bad = batch.unstable(obs) & alive
+            terminated |= bad
+            alive &= ~bad
+            if on_step is not None:
+                on_step(int(alive.sum()))
+            if not alive.any():
+                break
+        stacked = {key: np.stack([r[key] for r in rows], axis=1) for key in rows[0]}
+        results = []
+        for i in range(b):
+            steps = {key: v[i, :length[i]] for key, v in stacked.items()}
+            params = {name: getattr(batch.params, name)[i] for name in
+                      ("mass", "inertia", "com_offset", "delay_steps", "force_limit", "torque_limit",
+                       "map_error")}
+            results.append(EpisodeResult(seed=int(batch.params.seed[i]), surface=batch.surfaces[i],
+                                         steps=steps, terminated=bool(terminated[i]),
+                                         length=int(length[i]), params=params))
+        return results
+    finally:
+        physics.close()
+
+
+def _initial_sensors(models, qpos, qvel) -> np.ndarray:
+    import mujoco
+    out = np.zeros((len(models), models[0].nsensordata))
+    for i, m in enumerate(models):
+        d = mujoco.MjData(m)
+        d.qpos[:], d.qvel[:] = qpos[i], qvel[i]
+        mujoco.mj_forward(m, d)
+        out[i] = d.sensordata
+    return out
+
+
+def default_record(batch: EpisodeBatch, obs: dict, action: np.ndarray, terms: dict) -> dict:
+    """Observation at the step, the action taken, the wrench applied and the reward earned."""
+    out = {k: v for k, v in obs.items()}
+    out["action"] = action
+    out["applied_gains"] = batch.applied.copy()
+    out["applied_wrench"] = batch.last_wrench.copy()
+    out.update({k: v for k, v in terms.items()})
+    return out

@@ -1,0 +1,259 @@
+"""One batch of wall-sliding episodes: randomisation, reference, sensing, control, reward.
+
+This is the single implementation of everything that happens around the physics.
+Both the dm_control task (a batch of one, physics stepped by dm_control) and the
+batched stepper (many episodes, physics stepped by MuJoCo's threaded rollout)
+drive an :class:`EpisodeBatch`:
+
+    obs = batch.observe(qpos, qvel, sensor_mean)   # after every control period
+    ctrl = batch.control(action)                   # before the next one
+
+Each episode draws its randomisation from its own seed, so an episode's
+trajectory does not depend on which other episodes share its batch.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from vicdata.config import SimConfig
+from vicdata.control import actuator, gains, impedance, reward, rotations
+from vicdata.sim.model import sensor_slices
+from vicdata.sim.walls import Grid, Walls, quintic, smoothed
+from vicdata.surfaces import Surface
+
+DEPLOYABLE_KEYS = (
+    "time", "position", "quaternion", "attitude_rpy", "linear_velocity", "angular_velocity",
+    "imu_accel", "imu_gyro", "wrench", "reference_position", "reference_velocity",
+    "position_error", "attitude_error", "gains",
+)
+"""What a real vehicle measures or knows (mocap pose/twist, IMU, F/T, its own reference and gains)."""
+PRIVILEGED_KEYS = (
+    "privileged_friction", "privileged_normal", "privileged_heights", "privileged_gap",
+    "privileged_in_contact",
+)
+"""Simulator ground truth for teachers only: friction at the contact point, local surface
+normal, surface heights ahead of the tip, geometric tip gap, in-contact flag (gap < 1 mm)."""
+CONTACT_GAP = 0.001
+"""The tip is in contact when its geometric gap to the surface is below this [m]."""
+
+
+@dataclass
+class EpisodeParams:
+    """Per-episode randomisation (batch-first)."""
+
+    seed: np.ndarray
+    mass: np.ndarray          # (B,) true mass [kg]
+    inertia: np.ndarray       # (B, 3) true principal inertia
+    com_offset: np.ndarray    # (B, 3) true CoM offset [m]
+    delay_steps: np.ndarray   # (B,) actuation delay [control periods]
+    force_limit: np.ndarray   # (B,)
+    torque_limit: np.ndarray  # (B,)
+    map_error: np.ndarray     # (B,) surface-map error along the normal [m]
+
+
+def sample_params(seeds: np.ndarray, cfg: SimConfig) -> EpisodeParams:
+    """Draw each episode's randomisation from ``np.random.default_rng(seed)``."""
+    rz, veh, act = cfg.randomisation, cfg.vehicle, cfg.actuator
+    dt = cfg.task.control_dt
+    rows = []
+    for seed in seeds:
+        rng = np.random.default_rng([int(seed), 0x5EED])
+        u = rng.uniform(-1.0, 1.0, size=10)
+        if rz.enabled:
+            delay = rng.uniform(*rz.delay_s)
+            rows.append((veh.mass * (1 + rz.mass_rel * u[0]),
+                         np.array(veh.inertia) * (1 + rz.inertia_rel * u[1:4]),
+                         rz.com_offset * u[4:7], int(round(delay / dt)),
+                         act.force_limit * (1 + rz.saturation_rel * u[7]),
+                         act.torque_limit * (1 + rz.saturation_rel * u[8]),
+                         rz.map_error * float(rng.standard_normal())))
+        else:
+            rows.append((veh.mass, np.array(veh.inertia), np.zeros(3), int(round(act.delay_s / dt)),
+                         act.force_limit, act.torque_limit, 0.0))
+    cols = list(zip(*rows))
+    return EpisodeParams(seed=np.asarray(seeds), mass=np.array(cols[0]), inertia=np.stack(cols[1]),
+                         com_offset=np.stack(cols[2]), delay_steps=np.array(cols[3], dtype=int),
+                         force_limit=np.array(cols[4]), torque_limit=np.array(cols[5]),
+                         map_error=np.array(cols[6]))
+
+
+class EpisodeBatch:
+    """State and math of B episodes around the physics (see module docstring).
+
+    All episodes of a batch share the clock, so time-only quantities (the reference's
+    phase) are Python floats and only per-episode ones are arrays."""
+
+    def __init__(self, surfaces: list[Surface], seeds, cfg: SimConfig):
+        seeds = np.atleast_1d(np.asarray(seeds, dtype=np.int64))
+        if len(surfaces) != len(seeds):
+            raise ValueError(f"{len(surfaces)} surfaces for {len(seeds)} seeds")
+        self.cfg, self.surfaces, self.size = cfg, surfaces, len(seeds)
+        task, veh = cfg.task, cfg.vehicle
+        for s in surfaces:
+            s.check_travel(task.travel)
+        self.params = sample_params(seeds, cfg)
+        self.walls = Walls.from_surfaces(surfaces, task.start_height)
+        m = smoothed(self.walls.profile, task.map_blend)
+        values = m.values + self.params.map_error[:, None]
+        self.map = Grid(values, m.s0, m.ds)
+        slope = np.gradient(values, m.ds, axis=1)
+        self.map_slope = Grid(slope, m.s0, m.ds)
+        self.map_curv = Grid(np.gradient(slope, m.ds, axis=1), m.s0, m.ds)
+        self.map_at_start = self.map.linear(np.zeros(self.size))
+        self.noise = [np.random.default_rng([int(s), 0x401CE]) for s in seeds]
+        b = self.size
+        self.nominal_mass = np.full(b, veh.mass)
+        self.nominal_inertia = np.tile(np.array(veh.inertia), (b, 1))
+        self.tip_arm = veh.pole_length + veh.tip_radius
+        self.pole = np.tile([veh.pole_length, 0.0, 0.0], (b, 1))
+        self.limits = np.concatenate([np.repeat(self.params.force_limit[:, None], 3, 1),
+                                      np.repeat(self.params.torque_limit[:, None], 3, 1)], -1)
+        self.hover = impedance.gravity_feedforward(self.nominal_mass)
+        self.applied = np.full((b, 2), 0.5)     # applied normalised gains (k_l, k_a)
+        self.prev_action = np.full((b, 2), 0.5)
+        self.last_action = self.prev_action.copy()
+        self.delay = actuator.DelayLine(self.params.delay_steps)
+        self.step_index = 0
+        self.obs: dict[str, np.ndarray] | None = None
+        self.last_wrench = self.hover.copy()
+        sl = sensor_slices()
+        self._ft = np.r_[sl["ft_force"], sl["ft_torque"]]
+        self._accel, self._gyro = sl["imu_accel"], sl["imu_gyro"]
+        self._noisy = any(task.ft_noise) or any(task.imu_noise)
+
+    # -- reference -------------------------------------------------------------------------
+    def slide_coordinate(self, t: float) -> tuple[float, float, float]:
+        """Reference path coordinate s, its rate and acceleration at time t."""
+        task = self.cfg.task
+        tau = t - task.slide_start_s
+        v, ramp = task.slide_speed, task.slide_ramp_s
+        if tau <= 0:
+            return 0.0, 0.0, 0.0
+        if tau < ramp:
+            return 0.5 * v * tau * tau / ramp, v * tau / ramp, v / ramp
+        return v * (tau - 0.5 * ramp), v, 0.0
+
+    def reference(self, t: float) -> dict[str, np.ndarray]:
+        """Body position/velocity/acceleration reference (B, 3) at time t; attitude ref: level.
+
+        Free flight at ``start_gap`` from the mapped surface, a quintic approach to the tip
+        point ``penetration`` behind it, a hold, then sliding up at ``slide_speed`` while the
+        normal set point follows the (smoothed, imperfect) map."""
+        task, b = self.cfg.task, self.size
+        s, sd, sdd = self.slide_coordinate(t)
+        pos, vel, acc = np.zeros((b, 3)), np.zeros((b, 3)), np.zeros((b, 3))
+        if t < task.hover_s + task.approach_s:
+            blend, dblend, ddblend = quintic((t - task.hover_s) / task.approach_s)
+            span = task.start_gap + task.penetration
+            pos[:, 0] = -self.map_at_start - task.start_gap + span * blend
+            vel[:, 0] = span * dblend / task.approach_s
+            acc[:, 0] = span * ddblend / task.approach_s ** 2
+        else:
+            s_arr = np.full(b, s)
+            slope = self.map_slope.nearest(s_arr)
+            pos[:, 0] = task.penetration - self.map.linear(s_arr)
+            vel[:, 0] = -slope * sd
+            acc[:, 0] = -self.map_curv.nearest(s_arr) * sd * sd - slope * sdd
+        pos[:, 0] -= self.tip_arm
+        pos[:, 2] = task.start_height + s
+        vel[:, 2], acc[:, 2] = sd, sdd
+        return {"position": pos, "velocity": vel, "acceleration": acc}
+
+    def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Initial qpos (B, 7) and qvel (B, 6): the reference plus the configured offsets."""
+        task = self.cfg.task
+        ref = self.reference(0.0)
+        qpos = np.zeros((self.size, 7))
+        qpos[:, :3] = ref["position"] + np.array(task.init_position_offset)
+        qpos[:, 3:] = rotations.euler_to_quat(
+            np.tile(np.deg2rad(task.init_attitude_offset_deg), (self.size, 1)))
+        return qpos, np.zeros((self.size, 6))
+
+    # -- sensing ---------------------------------------------------------------------------
+    def observe(self, qpos: np.ndarray, qvel: np.ndarray, sensor_mean: np.ndarray) -> dict[str, np.ndarray]:
+        """The observation (B, ...) at the current control step from the physics state and the
+        sensors averaged over the control period just finished."""
+        task = self.cfg.task
+        t = self.step_index * task.control_dt
+        quat = qpos[:, 3:7] / np.sqrt((qpos[:, 3:7] ** 2).sum(-1, keepdims=True))
+        R = rotations.quat_to_mat(quat)
+        ref = self.reference(t)
+        wrench = sensor_mean[:, self._ft]
+        accel, gyro = sensor_mean[:, self._accel], sensor_mean[:, self._gyro]
+        if self._noisy:
+            for i, rng in enumerate(self.noise):
+                wrench[i, :3] += task.ft_noise[0] * rng.standard_normal(3)
+                wrench[i, 3:] += task.ft_noise[1] * rng.standard_normal(3)
+                accel[i] += task.imu_noise[0] * rng.standard_normal(3)
+                gyro[i] += task.imu_noise[1] * rng.standard_normal(3)
+        position = qpos[:, :3].copy()
+        ball = position + rotations.rotate(R, self.pole)
+        contact = self.walls.tip_contact(ball, self.cfg.vehicle.tip_radius)
+        gap = contact["gap"][:, None]
+        obs = {
+            "time": np.full((self.size, 1), t),
+            "position": position,
+            "quaternion": quat,
+            "attitude_rpy": rotations.mat_to_euler(R),
+            "linear_velocity": qvel[:, :3].copy(),
+            "angular_velocity": qvel[:, 3:6].copy(),
+            "imu_accel": accel,
+            "imu_gyro": gyro,
+            "wrench": wrench,
+            "reference_position": ref["position"],
+            "reference_velocity": ref["velocity"],
+            "position_error": position - ref["position"],
+            "attitude_error": rotations.quat_to_rotvec(quat),   # the attitude reference is level
+            "gains": self.applied.copy(),
+            "privileged_friction": contact["friction"][:, None],
+            "privileged_normal": contact["normal"],
+            "privileged_heights": self.walls.heights_ahead(ball[:, 2] - task.start_height),
+            "privileged_gap": gap,
+            "privileged_in_contact": (gap < CONTACT_GAP).astype(np.float64),
+        }
+        self._ref_acc = ref["acceleration"]
+        self.obs = obs
+        return obs
+
+    # -- control ---------------------------------------------------------------------------
+    def control(self, action: np.ndarray) -> np.ndarray:
+        """Policy action (B, 2) in [0, 1] -> the wrench (B, 6) applied during the next period."""
+        if self.obs is None:
+            raise RuntimeError("observe() must be called before control()")
+        action = np.asarray(action, dtype=np.float64).reshape(self.size, 2)
+        obs, cfg = self.obs, self.cfg
+        self.applied = gains.filter_gains(self.applied, action, cfg.controller, cfg.task.control_dt)
+        fb = impedance.impedance_wrench(
+            self.applied, obs["position_error"], obs["linear_velocity"] - obs["reference_velocity"],
+            self._ref_acc, obs["attitude_error"], obs["angular_velocity"],
+            self.nominal_mass, self.nominal_inertia, cfg.controller)
+        fb = actuator.saturate(fb, self.limits)
+        applied = self.delay.push(fb) + self.hover
+        self.last_wrench = applied
+        self.last_action = np.minimum(np.maximum(action, 0.0), 1.0)
+        self.step_index += 1
+        return applied
+
+    # -- outcome ---------------------------------------------------------------------------
+    def reward(self, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """Reward terms (B,) for reaching ``obs``; the gap term counts once contact is commanded."""
+        task = self.cfg.task
+        gap = obs["privileged_gap"][:, 0] if obs["time"][0, 0] >= task.hover_s + task.approach_s \
+            else np.zeros(self.size)
+        terms = reward.reward_terms(obs["attitude_error"], obs["position_error"], gap,
+                                    obs["angular_velocity"], self.last_action, self.prev_action,
+                                    self.cfg.reward)
+        self.prev_action = self.last_action
+        return terms
+
+    def unstable(self, obs: dict[str, np.ndarray]) -> np.ndarray:
+        """(B,) True where the episode must terminate: tilt, rate or workspace limit, or NaN."""
+        term = self.cfg.termination
+        tilt = np.abs(obs["attitude_rpy"][:, :2]).max(-1)
+        rate2 = (obs["angular_velocity"] ** 2).sum(-1)
+        dist2 = (obs["position_error"] ** 2).sum(-1)
+        bad = ~np.isfinite(obs["position"].sum(-1) + obs["wrench"].sum(-1))
+        return bad | (tilt > np.deg2rad(term.max_tilt_deg)) | (rate2 > term.max_rate ** 2) | \
+            (dist2 > term.max_position_error ** 2)

@@ -1,0 +1,182 @@
+"""MJCF of the vehicle and of a wall built from a surface (DESIGN §1, §8).
+
+World frame: z up (gravity -z), the nominal wall surface is the plane x = 0 and
+the vehicle flies at x < 0 with its body x axis (the pole) pointing at the wall.
+The sliding coordinate s runs along +z from the start of contact,
+z = start_height + s. Each patch is a box whose vehicle-side face is the patch's
+plane; ``offset`` moves the face towards the vehicle (-x), ``tilt_deg`` rotates
+it about the lateral (y) axis about the face centre so that consecutive tilted
+faces of a continuous profile meet at their edges.
+"""
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+from vicdata.config import SimConfig
+from vicdata.surfaces import Surface
+
+WALL_THICKNESS = 0.05
+WALL_HALF_WIDTH = 0.4
+LEAD_IN = 0.6
+"""The first patch extends this far below the start of contact, the last one beyond its end [m]."""
+SOLREF = (0.05, 1.0)
+SOLIMP = (0.9, 0.95, 0.005)
+
+# sensor layout in sensordata (all read in the site frames)
+SENSORS = (("ft_force", 3), ("ft_torque", 3), ("imu_accel", 3), ("imu_gyro", 3))
+
+
+def sensor_slices() -> dict[str, slice]:
+    out, i = {}, 0
+    for name, dim in SENSORS:
+        out[name] = slice(i, i + dim)
+        i += dim
+    return out
+
+
+def patch_boxes(surface: Surface, start_height: float) -> list[dict]:
+    """Geometry of the wall boxes: centre, half sizes, rotation about y, friction."""
+    a = surface.arrays()
+    n = len(surface.patches)
+    boxes = []
+    for i in range(n):
+        s0, s1 = a["start"][i], a["end"][i]
+        if i == 0:
+            s0 -= LEAD_IN
+        if i == n - 1:
+            s1 += LEAD_IN
+        tilt = float(a["tilt"][i])
+        mid_s = 0.5 * (a["start"][i] + a["end"][i])  # the tilt pivot is the patch's own centre
+        face_mid_s = 0.5 * (s0 + s1)
+        face_off = a["offset"][i] + math.tan(tilt) * (face_mid_s - mid_s)
+        half_len = 0.5 * (s1 - s0) / math.cos(tilt)
+        # face centre in world (x, z); inward normal (into the wall) n = (cos t, sin t) in (x, z);
+        # the box is rotated by -tilt about y so that its face comes towards the vehicle going up
+        fx, fz = -face_off, start_height + face_mid_s
+        nx, nz = math.cos(tilt), math.sin(tilt)
+        cx, cz = fx + nx * WALL_THICKNESS / 2, fz + nz * WALL_THICKNESS / 2
+        boxes.append({"centre": (cx, 0.0, cz), "half": (WALL_THICKNESS / 2, WALL_HALF_WIDTH, half_len),
+                      "tilt": tilt, "friction": float(a["friction"][i])})
+    return boxes
+
+
+MAX_PATCHES = 48
+"""Every compiled model has this many patch boxes (unused ones are parked far away), so all models share one size signature: surfaces are swapped by editing the model
+(no recompile) and MuJoCo's batched rollout can step episodes on different walls together."""
+_PARK = (50.0, 0.0, -50.0)
+
+
+def _fmt(v) -> str:
+    return " ".join(f"{float(x):.9g}" for x in np.atleast_1d(v))
+
+
+def tool_geometry(cfg: SimConfig) -> dict[str, np.ndarray]:
+    """Mass properties of body vs tool such that the total equals the configured vehicle."""
+    veh = cfg.vehicle
+    m_tool = veh.tool_mass
+    m_body = veh.mass - m_tool
+    tool_pos = np.array([veh.pole_length, 0.0, 0.0])     # tool mass lumped at the ball centre
+    ipos = -m_tool * tool_pos / m_body                    # keeps the total CoM at the body origin
+    d_body = tool_pos - ipos
+    par = m_tool * (np.dot(d_body, d_body) * np.eye(3) - np.outer(d_body, d_body))
+    par_body = m_body * (np.dot(ipos, ipos) * np.eye(3) - np.outer(ipos, ipos))
+    inertia = np.array(veh.inertia) - np.diag(par) - np.diag(par_body)
+    if np.any(inertia <= 0):
+        raise ValueError(f"vehicle.inertia {veh.inertia} too small for the tool mass")
+    return {"m_body": m_body, "ipos": ipos, "inertia": inertia, "par": np.diag(par) + np.diag(par_body)}
+
+
+def build_mjcf(cfg: SimConfig) -> str:
+    """The model with MAX_PATCHES parked patch boxes; see :func:`apply_surface`."""
+    veh, task = cfg.vehicle, cfg.task
+    l, r, s_off = veh.pole_length, veh.tip_radius, veh.sensor_offset
+    tg = tool_geometry(cfg)
+    # one static body per patch: moving the *body* keeps its geom's bounding volume valid
+    geoms = "\n".join(
+        f'    <body name="patch{i}" pos="{_fmt(_PARK)}"><geom name="patch{i}" type="box" '
+        f'size="0.025 0.4 0.5" friction="0.5 0.005 0.0001" priority="1" condim="3" '
+        f'contype="1" conaffinity="1"/></body>'
+        for i in range(MAX_PATCHES))
+    gear = "\n".join(
+        f'    <motor name="w{i}" joint="root" gear="{_fmt(np.eye(6)[i])}"/>' for i in range(6))
+    return f"""<mujoco model="wallslide">
+  <compiler angle="radian" inertiafromgeom="false"/>
+  <option timestep="{task.physics_dt:.9g}" gravity="0 0 -9.81" cone="elliptic"/>
+  <default><geom solref="{_fmt(SOLREF)}" solimp="{_fmt(SOLIMP)}" contype="0" conaffinity="0"/></default>
+  <visual><global offwidth="640" offheight="480"/></visual>
+  <worldbody>
+    <light pos="-1 -1 3" dir="0.3 0.3 -1"/>
+{geoms}
+    <body name="vehicle" pos="{-(l + r + task.start_gap):.9g} 0 {task.start_height:.9g}">
+      <freejoint name="root"/>
+      <inertial pos="{_fmt(tg['ipos'])}" mass="{tg['m_body']:.9g}" diaginertia="{_fmt(tg['inertia'])}"/>
+      <geom name="hull" type="box" size="0.12 0.2 0.04" rgba="0.2 0.3 0.8 1"/>
+      <site name="imu" pos="0 0 0"/>
+      <body name="pole" pos="{s_off:.9g} 0 0">
+        <inertial pos="{l - s_off:.9g} 0 0" mass="{veh.tool_mass:.9g}" diaginertia="1e-7 1e-7 1e-7"/>
+        <site name="ft" pos="0 0 0"/>
+        <geom name="pole" type="capsule" fromto="0 0 0 {l - s_off - r:.9g} 0 0" size="0.008" rgba="0.1 0.1 0.1 1"/>
+        <geom name="tip" type="sphere" pos="{l - s_off:.9g} 0 0" size="{r:.9g}" contype="1" conaffinity="1"
+              friction="0 0 0" rgba="1 0.6 0.1 1"/>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>
+{gear}
+  </actuator>
+  <sensor>
+    <force name="ft_force" site="ft"/>
+    <torque name="ft_torque" site="ft"/>
+    <accelerometer name="imu_accel" site="imu"/>
+    <gyro name="imu_gyro" site="imu"/>
+  </sensor>
+</mujoco>
+"""
+
+
+def compile_model(cfg: SimConfig) -> mujoco.MjModel:
+    return mujoco.MjModel.from_xml_string(build_mjcf(cfg))
+
+
+def apply_surface(model: mujoco.MjModel, surface: Surface, start_height: float) -> None:
+    """Place the patch boxes of ``surface`` in ``model`` (in place; takes effect at once)."""
+    boxes = patch_boxes(surface, start_height)
+    if len(boxes) > MAX_PATCHES:
+        raise ValueError(f"surface {surface.name!r}: {len(boxes)} patches, at most {MAX_PATCHES} "
+                         "are supported; use longer patches")
+    for i in range(MAX_PATCHES):
+        gid = model.geom(f"patch{i}").id
+        bid = model.body(f"patch{i}").id
+        if i < len(boxes):
+            b = boxes[i]
+            half = np.array(b["half"])
+            model.body_pos[bid] = b["centre"]
+            t = -b["tilt"]
+            model.body_quat[bid] = (math.cos(t / 2), 0.0, math.sin(t / 2), 0.0)
+            model.geom_size[gid] = half
+            model.geom_friction[gid] = (b["friction"], 0.005, 0.0001)
+            shade = min(b["friction"], 1.0)
+            model.geom_rgba[gid] = (0.35 + 0.6 * shade, 0.55 - 0.3 * shade, 0.35, 1.0)
+        else:
+            half = np.array([0.025, 0.4, 0.5])
+            model.body_pos[bid] = _PARK
+            model.body_quat[bid] = (1.0, 0.0, 0.0, 0.0)
+            model.geom_size[gid] = half
+            model.geom_rgba[gid] = (0, 0, 0, 0)
+        model.geom_aabb[gid] = np.concatenate([np.zeros(3), half])
+        model.geom_rbound[gid] = float(np.linalg.norm(half))
+        model.bvh_aabb[model.body_bvhadr[bid]] = np.concatenate([np.zeros(3), half])
+
+
+def apply_vehicle(model: mujoco.MjModel, cfg: SimConfig, mass: float, inertia: np.ndarray,
+                  com_offset: np.ndarray) -> None:
+    """Set the vehicle's true mass properties (per-episode randomisation) in ``model``."""
+    tg = tool_geometry(cfg)
+    bid = model.body("vehicle").id
+    scale = inertia / np.array(cfg.vehicle.inertia)
+    model.body_mass[bid] = mass - cfg.vehicle.tool_mass
+    model.body_inertia[bid] = tg["inertia"] * scale
+    model.body_ipos[bid] = tg["ipos"] + com_offset
