@@ -1,0 +1,108 @@
+import math
+
+import numpy as np
+import pytest
+
+from vicdata.config import ControllerConfig
+from vicdata.control import actuator, gains, impedance, rotations
+from vicdata.policies import HandcraftedTeacher, PolicyError, parse_policy
+
+
+def test_delay_line_returns_command_from_d_steps_ago_exactly():
+    rng = np.random.default_rng(0)
+    delays = np.array([0, 2, 3])
+    line = actuator.DelayLine(delays)
+    cmds = rng.normal(size=(20, 3, 6))
+    out = np.stack([line.push(c) for c in cmds])
+    for b, d in enumerate(delays):
+        np.testing.assert_array_equal(out[d:, b], cmds[:20 - d, b])
+        np.testing.assert_array_equal(out[:d, b], 0.0)       # initial history: zero feedback (hover)
+
+
+def test_saturation_clips_force_and_torque_axes_to_their_limits():
+    w = np.array([[40.0, -31.0, 5.0, 6.0, -0.5, -7.0]])
+    limits = np.array([[30.0] * 3 + [5.0] * 3])
+    np.testing.assert_array_equal(actuator.saturate(w, limits), [[30.0, -30.0, 5.0, 5.0, -0.5, -5.0]])
+
+
+def test_gain_filter_respects_bounds_slew_rate_and_first_order_response():
+    cfg = ControllerConfig()
+    dt = 0.01
+    rng = np.random.default_rng(1)
+    g = np.full((4, 2), 0.5)
+    for _ in range(500):
+        cmd = rng.uniform(-0.5, 1.5, size=(4, 2))
+        cmd[0, 0] = np.nan
+        new = gains.filter_gains(g, cmd, cfg, dt)
+        assert np.all(np.abs(new - g) <= cfg.gain_slew_per_s * dt + 1e-12)
+        assert np.all((new >= 0) & (new <= 1))
+        k = impedance.physical_gains(new, cfg)
+        assert np.all((k[:, 0] >= cfg.k_l_range[0]) & (k[:, 0] <= cfg.k_l_range[1]))
+        assert np.all((k[:, 1] >= cfg.k_a_range[0]) & (k[:, 1] <= cfg.k_a_range[1]))
+        g = new
+    # with the slew limit out of the way, a unit step follows 1 - (1 - alpha)^k exactly
+    fast = ControllerConfig(gain_slew_per_s=1e9)
+    alpha = 1.0 - math.exp(-2 * math.pi * fast.gain_cutoff_hz * dt)
+    y = np.zeros((1, 2))
+    for k in range(1, 50):
+        y = gains.filter_gains(y, np.ones((1, 2)), fast, dt)
+        np.testing.assert_allclose(y, 1 - (1 - alpha) ** k, rtol=1e-12)
+    # time constant: 63.2 % after tau = 1 / (2 pi f_c)
+    assert 1 - (1 - alpha) ** (1 / (2 * math.pi * fast.gain_cutoff_hz * dt)) == pytest.approx(1 - math.exp(-1))
+
+
+def test_impedance_law_matches_hand_computation():
+    cfg = ControllerConfig()
+    pi = np.array([[0.25, 0.75]])
+    k_l = 20 + 130 * 0.25
+    k_a = 8 + 8 * 0.75
+    m, inertia = np.array([4.5]), np.array([[0.07, 0.045, 0.105]])
+    pos_err, vel_err = np.array([[0.01, -0.02, 0.03]]), np.array([[0.1, 0.0, -0.1]])
+    att_err, omega = np.array([[0.0, 0.05, 0.0]]), np.array([[0.0, 0.2, 0.0]])
+    w = impedance.impedance_wrench(pi, pos_err, vel_err, np.zeros((1, 3)), att_err, omega, m, inertia, cfg)
+    z = cfg.zeta
+    assert w[0, 0] == pytest.approx(-2 * z * math.sqrt(k_l * 4.5) * 0.1 - k_l * 0.01)
+    assert w[0, 2] == pytest.approx(-2 * z * math.sqrt(150 * 4.5) * -0.1 - 150 * 0.03)
+    assert w[0, 4] == pytest.approx(-2 * z * math.sqrt(k_a * 0.045) * 0.2 - k_a * 0.05)
+    # damping normalised by inertia: each axis has damping ratio zeta
+    for k, mm in ((k_l, 4.5), (k_a, 0.045)):
+        d = impedance.damping(np.array(k), np.array(mm), z)
+        assert d / (2 * math.sqrt(k * mm)) == pytest.approx(z)
+
+
+def test_rotation_helpers_agree():
+    rng = np.random.default_rng(2)
+    rpy = rng.uniform(-0.7, 0.7, size=(10, 3))
+    q = rotations.euler_to_quat(rpy)
+    R = rotations.quat_to_mat(q)
+    np.testing.assert_allclose(np.einsum("bij,bkj->bik", R, R), np.tile(np.eye(3), (10, 1, 1)), atol=1e-12)
+    np.testing.assert_allclose(rotations.mat_to_euler(R), rpy, atol=1e-12)
+    v = rotations.quat_to_rotvec(q)
+    angle = np.linalg.norm(v, axis=1)
+    np.testing.assert_allclose(np.cos(angle), 0.5 * (np.trace(R, axis1=1, axis2=2) - 1), atol=1e-12)
+
+
+def test_teacher_rule():
+    t = HandcraftedTeacher()
+    obs = {"privileged_friction": np.array([[0.05], [0.35], [0.9], [0.2]]),
+           "privileged_heights": np.array([[0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0.01, 0.01]]),
+           "time": np.zeros((4, 1))}
+    a = t.act(obs)
+    np.testing.assert_allclose(a[0], [0.5, 0.5])                   # low friction: mid gains
+    np.testing.assert_allclose(a[1], [0.5 - 0.4 * 0.5, 0.75])      # halfway up the schedule
+    np.testing.assert_allclose(a[2], [0.1, 1.0])                   # high friction: soft normal, stiff pitch
+    np.testing.assert_allclose(a[3], [0.0, 1.0])                   # step ahead: compliant normal
+
+
+@pytest.mark.parametrize("text", ["constant:0.5", "constant:a,b", "constant:1.5,0.5", "constant:0.5,-1",
+                                  "teach", "constant:nan,0.5"])
+def test_invalid_policy_strings(text):
+    with pytest.raises(PolicyError) as err:
+        parse_policy(text)
+    assert text.split(":")[0] in str(err.value) or "KL" in str(err.value)
+    assert "\n" not in str(err.value)
+
+
+def test_constant_policy_is_batched():
+    p = parse_policy("constant:0.2,0.9")
+    np.testing.assert_array_equal(p.act({"time": np.zeros((3, 1))}), [[0.2, 0.9]] * 3)

@@ -1,0 +1,105 @@
+"""The dm_control task, the batched stepper and the gymnasium wrapper."""
+import gymnasium
+import numpy as np
+import pytest
+from conftest import flat_wall
+
+from vicdata.config import SimConfig
+from vicdata.policies import ConstantPolicy, HandcraftedTeacher
+from vicdata.sim.batched import run_batch
+from vicdata.sim.episode import DEPLOYABLE_KEYS, PRIVILEGED_KEYS, sample_params
+from vicdata.sim.wallslide import load
+from vicdata.surfaces import load_surfaces
+
+SHORT = SimConfig().replace(task=dict(duration_s=5.0))
+
+
+
+def env_episode(seed, surface_index=0, cfg=SHORT, surfaces="train-rock", policy=HandcraftedTeacher()):
+    env = load(surfaces, cfg=cfg)
+    env.task.set_next_episode(seed, surface_index)
+    ts = env.reset()
+    positions, ctrl_ok = [], True
+    while not ts.last():
+        obs = {k: v[None] for k, v in ts.observation.items()}
+        ts = env.step(policy.act(obs)[0])
+        positions.append(ts.observation["position"])
+        ctrl_ok &= bool(np.array_equal(env.physics.data.ctrl, env.task.batch.last_wrench[0]))
+    return np.array(positions), ctrl_ok
+
+
+def test_same_seed_same_trajectory_and_different_seed_different_randomisation():
+    a, ctrl_ok = env_episode(5)
+    b, _ = env_episode(5)
+    np.testing.assert_array_equal(a, b)
+    assert ctrl_ok                                   # what the body receives is the actuator output
+    p = sample_params(np.array([5, 6]), SimConfig())
+    for name in ("mass", "inertia", "com_offset", "force_limit", "map_error"):
+        assert not np.allclose(getattr(p, name)[0], getattr(p, name)[1]), name
+    c, _ = env_episode(6)
+    assert np.abs(a - c).max() > 1e-4
+
+
+def test_batched_stepper_equals_the_dm_control_env_exactly_whatever_the_batch():
+    surfaces = load_surfaces("train-rock")
+    single, _ = env_episode(11, 3)
+    alone = run_batch([surfaces[3]], [11], HandcraftedTeacher(), SHORT, nthread=0)[0]
+    mixed = run_batch([surfaces[0], surfaces[3], surfaces[5]], [2, 11, 4], HandcraftedTeacher(), SHORT,
+                      nthread=2)[1]
+    np.testing.assert_array_equal(alone.steps["position"][1:], single[:-1])
+    np.testing.assert_array_equal(mixed.steps["position"], alone.steps["position"])
+    np.testing.assert_array_equal(mixed.steps["wrench"], alone.steps["wrench"])
+
+
+def test_observation_keeps_deployable_and_privileged_apart():
+    env = load("eval-3patch", cfg=SHORT, seed=1)
+    obs = env.reset().observation
+    assert set(obs) == set(DEPLOYABLE_KEYS) | set(PRIVILEGED_KEYS)
+    assert not any(k.startswith("privileged") for k in DEPLOYABLE_KEYS)
+    assert obs["privileged_friction"][0] in {p.friction for p in load_surfaces("eval-3patch")[0].patches}
+    assert obs["privileged_heights"].shape == (4,)
+    assert env.action_spec().shape == (2,)
+
+
+def test_instability_terminates_with_zero_discount():
+    # a 90 ms delay with a pitch stiffness far above the bound diverges
+    unstable = SHORT.replace(actuator=dict(delay_s=0.09, torque_limit=50.0), randomisation=dict(enabled=False),
+                             controller=dict(k_a_range=(8.0, 40.0)), task=dict(init_attitude_offset_deg=(0.0, 10.0, 0.0)))
+    r = run_batch([flat_wall(0.5)], [0], ConstantPolicy(1.0, 1.0), unstable)[0]
+    assert r.terminated and r.length < unstable.task.n_steps
+    env = load([flat_wall(0.5)], cfg=unstable)
+    ts = env.reset()
+    while not ts.last():
+        ts = env.step(np.array([1.0, 1.0]))
+    assert ts.discount == 0.0
+
+
+def test_gymnasium_make_spaces_and_terminated_vs_truncated():
+    env = gymnasium.make("vicdata/WallSlide-v0", surfaces="eval-3patch", cfg={"task": {"duration_s": 4.0}})
+    obs, info = env.reset(seed=3)
+    assert env.observation_space.contains(obs) and isinstance(env.action_space, gymnasium.spaces.Box)
+    assert env.action_space.low.tolist() == [0, 0] and env.action_space.high.tolist() == [1, 1]
+    steps, terminated, truncated = 0, False, False
+    while not (terminated or truncated):
+        obs, reward, terminated, truncated, info = env.step(np.array([0.5, 0.5], dtype=np.float32))
+        steps += 1
+    assert truncated and not terminated and steps == 400
+    assert set(info["reward_terms"]) >= {"r_attitude", "r_position", "r_distance", "r_rate", "r_action"}
+    bad = gymnasium.make("vicdata/WallSlide-v0", surfaces=[flat_wall(0.5)],
+                         cfg={"task": {"duration_s": 4.0, "init_attitude_offset_deg": [0, 10, 0]},
+                              "actuator": {"delay_s": 0.09, "torque_limit": 50.0},
+                              "randomisation": {"enabled": False},
+                              "controller": {"k_a_range": [8.0, 40.0]}})
+    bad.reset(seed=0)
+    terminated = truncated = False
+    while not (terminated or truncated):
+        _, _, terminated, truncated, _ = bad.step(np.array([1.0, 1.0], dtype=np.float32))
+    assert terminated and not truncated
+
+
+def test_config_round_trip_and_unknown_key():
+    cfg = SimConfig().replace(task=dict(duration_s=7.0))
+    assert SimConfig.from_dict(cfg.to_dict()) == cfg
+    from vicdata.config import ConfigError
+    with pytest.raises(ConfigError, match="config.task: unknown key 'duration'"):
+        SimConfig.from_dict({"task": {"duration": 3}})
