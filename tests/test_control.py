@@ -106,3 +106,20 @@ def test_invalid_policy_strings(text):
 def test_constant_policy_is_batched():
     p = parse_policy("constant:0.2,0.9")
     np.testing.assert_array_equal(p.act({"time": np.zeros((3, 1))}), [[0.2, 0.9]] * 3)
+
+
+def test_torch_module_adapter_runs_in_closed_loop_shape_checked():
+    import torch
+
+    from vicdata.policies import TorchPolicy
+
+    torch.manual_seed(0)
+    net = torch.nn.Sequential(torch.nn.Linear(3, 2), torch.nn.Sigmoid())
+    policy = TorchPolicy(net, lambda obs: obs["attitude_error"], name="tiny")
+    obs = {"attitude_error": np.array([[0.0, 0.1, 0.0], [0.0, -0.2, 0.0]]), "time": np.zeros((2, 1))}
+    a = policy.act(obs)
+    expected = net(torch.tensor(obs["attitude_error"], dtype=torch.float32)).detach().numpy()
+    np.testing.assert_allclose(a, expected, rtol=1e-6)
+    wrong = TorchPolicy(torch.nn.Linear(3, 3), lambda o: o["attitude_error"], name="wrong")
+    with pytest.raises(PolicyError, match=r"wrong: module returned shape \(2, 3\), expected \(B, 2\)"):
+        wrong.act(obs)
