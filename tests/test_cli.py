@@ -18,6 +18,10 @@ def test_rollout_writes_table_and_plot(tmp_path):
     assert table["in_contact"].dtype == bool and table["in_contact"].iloc[-500:].all()
     assert not table["in_contact"].iloc[:50].any()                     # free flight at the start
     assert (tmp_path / "r" / "rollout.png").stat().st_size > 10_000
+    import json
+    meta = json.loads((tmp_path / "r" / "rollout.json").read_text())
+    assert meta["rollout"] == {"policy": "teacher", "surfaces": "eval-3patch", "seed": 0, "surface_index": 0}
+    assert meta["sim"]["controller"]["k_a_range"] == [8.0, 16.0] and meta["terminated"] is False
 
 
 @pytest.mark.parametrize("args, fragment", [
@@ -26,6 +30,7 @@ def test_rollout_writes_table_and_plot(tmp_path):
     (["--policy", "teacher", "--surfaces", "nowhere"], "neither a suite"),
     (["--policy", "teacher", "--surfaces", "BAD"], "document 0 (w).patches[0].friction: must be >= 0, got -0.1"),
     (["--policy", "teacher", "--surfaces", "SHORT"], "shorter than the episode's travel"),
+    (["--policy", "teacher", "--surface-index", "3"], "surface_index 3: eval-3patch holds 1 surface(s)"),
 ])
 def test_cli_errors_are_one_line_without_traceback(tmp_path, args, fragment):
     (tmp_path / "bad.yaml").write_text("name: w\npatches:\n- {length: 3, friction: -0.1}\n")

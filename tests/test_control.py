@@ -123,3 +123,12 @@ def test_torch_module_adapter_runs_in_closed_loop_shape_checked():
     wrong = TorchPolicy(torch.nn.Linear(3, 3), lambda o: o["attitude_error"], name="wrong")
     with pytest.raises(PolicyError, match=r"wrong: module returned shape \(2, 3\), expected \(B, 2\)"):
         wrong.act(obs)
+
+
+def test_rotvec_of_q_and_minus_q_agree_and_small_angles_are_exact():
+    rng = np.random.default_rng(3)
+    q = rng.normal(size=(20, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    np.testing.assert_allclose(rotations.quat_to_rotvec(q), rotations.quat_to_rotvec(-q), atol=1e-12)
+    tiny = rotations.euler_to_quat(np.array([[0.0, 1e-9, 0.0], [0.0, 0.0, 0.0]]))
+    np.testing.assert_allclose(rotations.quat_to_rotvec(tiny), [[0, 1e-9, 0], [0, 0, 0]], atol=1e-18)

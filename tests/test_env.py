@@ -103,3 +103,61 @@ def test_config_round_trip_and_unknown_key():
     from vicdata.config import ConfigError
     with pytest.raises(ConfigError, match="config.task: unknown key 'duration'"):
         SimConfig.from_dict({"task": {"duration": 3}})
+
+
+def test_analytic_tip_kinematics_and_gap_match_mujoco_geometry():
+    import mujoco
+
+    from vicdata.control.rotations import euler_to_quat
+
+    surfaces = load_surfaces("train-rock")
+    env = load(surfaces, cfg=SHORT)
+    env.task.set_next_episode(0, 4)
+    env.reset()
+    physics, batch = env.physics, env.task.batch
+    model, data = physics.model.ptr, physics.data.ptr
+    tip = model.geom("tip").id
+    rng = np.random.default_rng(0)
+    gaps = []
+    for _ in range(40):
+        s = rng.uniform(0.1, 2.5)
+        qpos = np.zeros(7)
+        qpos[3:] = euler_to_quat(np.deg2rad(rng.uniform(-10, 10, size=(1, 3))))[0]
+        qpos[:3] = [-0.62 - rng.uniform(-0.04, 0.03), rng.uniform(-0.05, 0.05), 1.0 + s]
+        data.qpos[:] = qpos
+        mujoco.mj_forward(model, data)
+        obs = batch.observe(qpos[None], np.zeros((1, 6)), np.zeros((1, 12)))
+        np.testing.assert_allclose(obs["tip_position"][0], physics.tip_position(), atol=1e-9)
+        # MuJoCo's own distance between the ball and every wall patch
+        dist = min(mujoco.mj_geomDistance(model, data, tip, model.geom(f"patch{i}").id, 0.5, None)
+                   for i in range(len(batch.surfaces[0].patches)))
+        gaps.append((obs["privileged_gap"][0, 0], dist))
+    gaps = np.array(gaps)
+    outside = gaps[:, 1] > 0                  # compare where the ball is clear of the wall
+    np.testing.assert_allclose(gaps[outside, 0], gaps[outside, 1], atol=1e-6)
+    assert outside.sum() >= 20
+
+
+def test_reference_is_consistent_and_puts_the_tip_delta_behind_the_map():
+    from vicdata.sim.episode import EpisodeBatch
+
+    cfg = SimConfig()
+    surfaces = load_surfaces("train-step")[:2]
+    batch = EpisodeBatch(surfaces, [1, 2], cfg)
+    pos, vel, acc = batch._ref
+    dt = cfg.task.control_dt
+    # the velocity integrates to the position, the acceleration to the velocity (trapezoid rule)
+    def integral(x):
+        return np.concatenate([np.zeros_like(x[:, :1]), np.cumsum(0.5 * (x[:, 1:] + x[:, :-1]) * dt, 1)], 1)
+    np.testing.assert_allclose(pos[:, :1] + integral(vel), pos, atol=1e-3)
+    # (the map's curvature is piecewise constant, so the rule errs by half a sample at each
+    # jump: ~0.01 m/s; a wrong sign or factor would be 0.1-0.2 m/s across a step)
+    np.testing.assert_allclose(vel[:, :1] + integral(acc), vel, atol=0.02)
+    np.testing.assert_allclose(vel[:, -1, 2], cfg.task.slide_speed)
+    np.testing.assert_allclose(pos[:, 0], batch.initial_state()[0][:, :3])
+    # sliding: tip point = body + (l + r) along x sits delta behind the mapped surface
+    k = int(6.0 / dt)
+    s = pos[:, k, 2] - cfg.task.start_height
+    mapped = np.array([surfaces[i].profile(np.array([s[i]]))[0] for i in range(2)]) + batch.params.map_error
+    tip_x = pos[:, k, 0] + cfg.vehicle.pole_length + cfg.vehicle.tip_radius
+    np.testing.assert_allclose(tip_x, -mapped + cfg.task.penetration, atol=1e-6)

@@ -30,7 +30,7 @@ def test_free_flight_settles_from_5cm_5deg_at_mid_gains(nominal):
 
 
 def _late_pitch_amplitude(cfg):
-    (r,), (tab,) = run(ConstantPolicy(1.0, 1.0), [flat_wall(0.3)], [0], cfg)
+    _, (tab,) = run(ConstantPolicy(1.0, 1.0), [flat_wall(0.3)], [0], cfg)
     return float(tab["pitch_deg"][tab["time"] > 3.0].abs().max())
 
 
@@ -115,12 +115,8 @@ def test_sharp_2cm_step_is_climbed_under_the_teacher(nominal):
     transient = float((tab["pitch_deg"] - before).abs().max())
     speed = np.gradient(tab["s_tip"].to_numpy(), tab["time"].to_numpy())
     at_edge = (tab["s_tip"] > 0.74) & (tab["s_tip"] < 0.82)
-    stall = float(((speed < 0.05) & at_edge).sum() * cfg_dt(nominal))
+    stall = float(((speed < 0.05) & at_edge).sum() * nominal.task.control_dt)
     print(f"2 cm step: pitch transient {transient:.1f} deg, stall {stall:.2f} s, "
           f"final s {tab['s_tip'].iloc[-1]:.2f} m")
     assert transient <= 30.0 and stall <= 2.0
     assert tab["s_tip"].iloc[-1] > 1.5                                  # got over and kept sliding
-
-
-def cfg_dt(cfg):
-    return cfg.task.control_dt

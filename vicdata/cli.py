@@ -7,15 +7,12 @@ from pathlib import Path
 
 import typer
 
-from vicdata.config import ConfigError
-from vicdata.policies.base import PolicyError
-from vicdata.surfaces import SurfaceError
+from vicdata.errors import VicdataError
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   help="vicdata: learn variable impedance control for aerial sliding from data.")
 
-USER_ERRORS = (SurfaceError, PolicyError, ConfigError, FileExistsError, FileNotFoundError,
-               NotADirectoryError, PermissionError, ValueError)
+USER_ERRORS = (VicdataError, FileExistsError, FileNotFoundError, NotADirectoryError, PermissionError)
 
 
 def user_errors(fn):
@@ -40,25 +37,13 @@ def rollout(
     out: Path = typer.Option(..., help="output directory (rollout.parquet, rollout.png)"),
 ):
     """Run one episode and write DIR/rollout.parquet and DIR/rollout.png."""
-    from vicdata.config import SimConfig
-    from vicdata.policies import parse_policy
-    from vicdata.rollout import run_episode, save_rollout, step_table
-    from vicdata.surfaces import load_surfaces
+    from vicdata.rollout import RolloutConfig, rollout as run
 
-    pol = parse_policy(policy)
-    surfs = load_surfaces(surfaces)
-    if not 0 <= surface_index < len(surfs):
-        raise ValueError(f"--surface-index {surface_index}: {surfaces} has {len(surfs)} surface(s)")
-    cfg = SimConfig()
-    surfs[surface_index].check_travel(cfg.task.travel)
-    steps, terminated = run_episode(pol, surfs, seed, surface_index, cfg)
-    table = step_table(steps, cfg)
-    surface = surfs[surface_index]
-    paths = save_rollout(table, out, f"{pol.name} on {surface.name} (seed {seed})", surface)
-    state = "terminated (unstable)" if terminated else "completed"
-    typer.echo(f"{pol.name} on {surface.name}: {len(table)} steps, {state}; "
-               f"mean |pitch| {table['pitch_deg'].abs().mean():.2f} deg")
-    typer.echo(f"wrote {paths['table']}\nwrote {paths['plot']}")
+    res = run(RolloutConfig(policy=policy, surfaces=surfaces, seed=seed, surface_index=surface_index), out)
+    state = "terminated (unstable)" if res.terminated else "completed"
+    typer.echo(f"{res.policy} on {res.surface.name}: {len(res.table)} steps, {state}; "
+               f"mean |pitch| {res.table['pitch_deg'].abs().mean():.2f} deg")
+    typer.echo("\n".join(f"wrote {p}" for p in res.paths.values()))
 
 
 @app.command("surfaces")

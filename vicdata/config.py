@@ -11,8 +11,10 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
+from vicdata.errors import VicdataError
 
-class ConfigError(ValueError):
+
+class ConfigError(VicdataError):
     """A configuration value or key is invalid; the message names it."""
 
 

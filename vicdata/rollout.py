@@ -1,6 +1,8 @@
 """``vicdata rollout``: one closed-loop episode in the dm_control environment -> table + plot."""
 from __future__ import annotations
 
+import dataclasses
+import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -10,8 +12,9 @@ import pandas as pd
 from vicdata.config import SimConfig
 from vicdata.control.impedance import physical_gains
 from vicdata.features.contact import contact_frame_wrench
-from vicdata.policies.base import Policy
-from vicdata.surfaces import Surface
+from vicdata.policies.base import Policy, parse_policy
+from vicdata.surfaces import Surface, load_surfaces
+from vicdata.surfaces.spec import SurfaceError
 
 
 @dataclass(frozen=True)
@@ -37,10 +40,9 @@ def step_table(steps: dict[str, np.ndarray], cfg: SimConfig) -> pd.DataFrame:
                               veh.pole_length - veh.sensor_offset)
     rpy = np.rad2deg(steps["attitude_rpy"])
     gains = physical_gains(steps["gains"], cfg.controller)
-    ball_z = steps["position"][:, 2] + veh.pole_length * -np.sin(steps["attitude_rpy"][:, 1])
     table = {
         "time": steps["time"][:, 0],
-        "s_tip": ball_z - cfg.task.start_height,
+        "s_tip": steps["tip_position"][:, 2] - cfg.task.start_height,
         "roll_deg": rpy[:, 0], "pitch_deg": rpy[:, 1], "yaw_deg": rpy[:, 2],
         "pitch_rate_dps": np.rad2deg(steps["angular_velocity"][:, 1]),
         "pitch_error_deg": np.rad2deg(steps["attitude_error"][:, 1]),
@@ -84,13 +86,37 @@ def run_episode(policy: Policy, surfaces: list[Surface], seed: int, surface_inde
     return steps, bool(ts.discount == 0.0)
 
 
-def save_rollout(table: pd.DataFrame, out: Path, title: str, surface: Surface) -> dict[str, Path]:
+@dataclass
+class RolloutResult:
+    table: pd.DataFrame
+    terminated: bool
+    policy: str
+    surface: Surface
+    paths: dict[str, Path]
+
+
+def rollout(config: RolloutConfig, out: Path, cfg: SimConfig | None = None) -> RolloutResult:
+    """Check the inputs, run the episode, write ``rollout.parquet``, ``rollout.png`` and
+    ``rollout.json`` (this config, the simulation config and the episode's randomisation)."""
     from vicdata.plotting import plot_rollout
 
+    cfg = cfg or SimConfig()
+    policy = parse_policy(config.policy)
+    surfaces = load_surfaces(config.surfaces)
+    if not 0 <= config.surface_index < len(surfaces):
+        raise SurfaceError(f"surface_index {config.surface_index}: {config.surfaces} holds "
+                           f"{len(surfaces)} surface(s)")
+    surface = surfaces[config.surface_index]
+    steps, terminated = run_episode(policy, surfaces, config.seed, config.surface_index, cfg)
+    table = step_table(steps, cfg)
+    out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    paths = {"table": out / "rollout.parquet", "plot": out / "rollout.png"}
+    paths = {"table": out / "rollout.parquet", "plot": out / "rollout.png", "config": out / "rollout.json"}
     tmp = paths["table"].with_suffix(".parquet.tmp")
     table.to_parquet(tmp, index=False)
     tmp.replace(paths["table"])
-    plot_rollout(table, surface, title, paths["plot"])
-    return paths
+    plot_rollout(table, surface, f"{policy.name} on {surface.name} (seed {config.seed})", paths["plot"])
+    paths["config"].write_text(json.dumps({
+        "rollout": dataclasses.asdict(config), "surface": surface.name, "terminated": terminated,
+        "sim": cfg.to_dict()}, indent=2))
+    return RolloutResult(table, terminated, policy.name, surface, paths)

@@ -16,12 +16,14 @@ def reward_terms(att_err: np.ndarray, pos_err: np.ndarray, gap: np.ndarray, omeg
     Returns the signed contributions (B,) and their sum under ``"reward"``."""
     def unit(a):
         return a / (np.sqrt((a * a).sum(-1, keepdims=True)) + _EPS)
+    d = np.maximum(gap, 0.0)
+    turn = unit(action) - unit(prev_action)
     terms = {
-        "r_attitude": -cfg.attitude * np.sum(att_err ** 2, -1),
-        "r_position": -cfg.position * np.sum(pos_err ** 2, -1),
-        "r_distance": -cfg.distance * np.maximum(gap, 0.0) ** 2,
-        "r_rate": -cfg.rate * np.sum(omega ** 2, -1),
-        "r_action": -cfg.action * np.sum((unit(action) - unit(prev_action)) ** 2, -1),
+        "r_attitude": -cfg.attitude * (att_err * att_err).sum(-1),
+        "r_position": -cfg.position * (pos_err * pos_err).sum(-1),
+        "r_distance": -cfg.distance * d * d,
+        "r_rate": -cfg.rate * (omega * omega).sum(-1),
+        "r_action": -cfg.action * (turn * turn).sum(-1),
     }
     terms["reward"] = sum(terms.values())
     return terms

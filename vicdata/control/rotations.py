@@ -30,11 +30,11 @@ def quat_to_mat(q: np.ndarray) -> np.ndarray:
 
 def quat_to_rotvec(q: np.ndarray) -> np.ndarray:
     """(B, 4) unit quaternions -> (B, 3) rotation vectors (axis * angle, angle in [0, pi])."""
-    q = q * np.where(q[:, :1] < 0, -1.0, 1.0)
-    v = q[:, 1:]
+    w, v = q[:, :1], q[:, 1:]
     n = np.sqrt((v * v).sum(-1, keepdims=True))
-    angle = 2.0 * np.arctan2(n, q[:, :1])
-    return v * np.where(n > 1e-12, angle / np.maximum(n, 1e-12), 2.0)
+    # 2 atan2(|v|, |w|) / |v| -> 2 / |w| as |v| -> 0; at v = 0 the product below is 0 anyway
+    scale = 2.0 * np.arctan2(n, np.abs(w)) / np.maximum(n, 1e-300)
+    return v * np.where(w < 0, -scale, scale)
 
 
 def euler_to_quat(rpy: np.ndarray) -> np.ndarray:
@@ -59,11 +59,10 @@ def rotate(R: np.ndarray, v: np.ndarray) -> np.ndarray:
     return (R @ v[:, :, None])[:, :, 0]
 
 
-def rotate_inv(R: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """R^T (B,3,3) @ v (B,3)."""
-    return (v[:, None, :] @ R)[:, 0, :]
+_YZX = np.array([1, 2, 0])
+_ZXY = np.array([2, 0, 1])
 
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Row-wise cross product of (B, 3) arrays (cheaper than np.cross for small batches)."""
-    return a[:, [1, 2, 0]] * b[:, [2, 0, 1]] - a[:, [2, 0, 1]] * b[:, [1, 2, 0]]
+    return a[:, _YZX] * b[:, _ZXY] - a[:, _ZXY] * b[:, _YZX]

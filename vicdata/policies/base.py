@@ -5,8 +5,10 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from vicdata.errors import VicdataError
 
-class PolicyError(ValueError):
+
+class PolicyError(VicdataError):
     """An invalid policy string or policy output; the message says what was expected."""
 
 

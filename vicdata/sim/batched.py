@@ -11,13 +11,14 @@ import copy
 from dataclasses import dataclass, field
 from typing import Callable
 
+import mujoco
 import numpy as np
 
 from vicdata.config import SimConfig
 from vicdata.policies.base import Policy
 from vicdata.sim.episode import EpisodeBatch
 from vicdata.sim.model import apply_surface, apply_vehicle, compile_model
-from vicdata.sim.physics import BatchPhysics
+from vicdata.sim.physics import BatchPhysics, initial_sensors
 from vicdata.surfaces import Surface
 
 
@@ -61,7 +62,8 @@ def run_batch(surfaces: list[Surface], seeds, policy: Policy, cfg: SimConfig | N
     physics = BatchPhysics(models, qpos, qvel, cfg.task.n_substeps, nthread=nthread)
     record = record or default_record
     try:
-        sens0 = _initial_sensors(models, qpos, qvel)
+        scratch = mujoco.MjData(models[0])          # all models share one size signature
+        sens0 = np.stack([initial_sensors(m, scratch, qpos[i], qvel[i]) for i, m in enumerate(models)])
         obs = batch.observe(physics.qpos.copy(), physics.qvel.copy(), sens0)
         b, n_steps = batch.size, cfg.task.n_steps
         alive = np.ones(b, dtype=bool)
@@ -97,17 +99,6 @@ def run_batch(surfaces: list[Surface], seeds, policy: Policy, cfg: SimConfig | N
         return results
     finally:
         physics.close()
-
-
-def _initial_sensors(models, qpos, qvel) -> np.ndarray:
-    import mujoco
-    out = np.zeros((len(models), models[0].nsensordata))
-    for i, m in enumerate(models):
-        d = mujoco.MjData(m)
-        d.qpos[:], d.qvel[:] = qpos[i], qvel[i]
-        mujoco.mj_forward(m, d)
-        out[i] = d.sensordata
-    return out
 
 
 def default_record(batch: EpisodeBatch, obs: dict, action: np.ndarray, terms: dict) -> dict:

@@ -24,11 +24,12 @@ from vicdata.sim.walls import Grid, Walls, quintic, smoothed
 from vicdata.surfaces import Surface
 
 DEPLOYABLE_KEYS = (
-    "time", "position", "quaternion", "attitude_rpy", "linear_velocity", "angular_velocity",
+    "time", "position", "quaternion", "tip_position", "attitude_rpy", "linear_velocity", "angular_velocity",
     "imu_accel", "imu_gyro", "wrench", "reference_position", "reference_velocity",
     "position_error", "attitude_error", "gains",
 )
-"""What a real vehicle measures or knows (mocap pose/twist, IMU, F/T, its own reference and gains)."""
+"""What a real vehicle measures or knows (mocap pose/twist, IMU, F/T, its own reference and gains;
+``tip_position`` is the ball centre from the pose and the known pole geometry)."""
 PRIVILEGED_KEYS = (
     "privileged_friction", "privileged_normal", "privileged_heights", "privileged_gap",
     "privileged_in_contact",
@@ -98,15 +99,14 @@ class EpisodeBatch:
         m = smoothed(self.walls.profile, task.map_blend)
         values = m.values + self.params.map_error[:, None]
         self.map = Grid(values, m.s0, m.ds)
-        slope = np.gradient(values, m.ds, axis=1)
-        self.map_slope = Grid(slope, m.s0, m.ds)
-        self.map_curv = Grid(np.gradient(slope, m.ds, axis=1), m.s0, m.ds)
-        self.map_at_start = self.map.linear(np.zeros(self.size))
+        self.map_curv = Grid(np.gradient(np.gradient(values, m.ds, axis=1), m.ds, axis=1), m.s0, m.ds)
+        self.map_at_start = self.map.at(np.zeros(1))[0][:, 0]
         self.noise = [np.random.default_rng([int(s), 0x401CE]) for s in seeds]
         b = self.size
         self.nominal_mass = np.full(b, veh.mass)
         self.nominal_inertia = np.tile(np.array(veh.inertia), (b, 1))
         self.tip_arm = veh.pole_length + veh.tip_radius
+        self._ref = self.reference_trajectory(np.arange(task.n_steps + 1) * task.control_dt)
         self.pole = np.tile([veh.pole_length, 0.0, 0.0], (b, 1))
         self.limits = np.concatenate([np.repeat(self.params.force_limit[:, None], 3, 1),
                                       np.repeat(self.params.torque_limit[:, None], 3, 1)], -1)
@@ -124,47 +124,52 @@ class EpisodeBatch:
         self._noisy = any(task.ft_noise) or any(task.imu_noise)
 
     # -- reference -------------------------------------------------------------------------
-    def slide_coordinate(self, t: float) -> tuple[float, float, float]:
-        """Reference path coordinate s, its rate and acceleration at time t."""
+    def slide_coordinate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Reference path coordinate s, its rate and acceleration at times t (T,)."""
         task = self.cfg.task
-        tau = t - task.slide_start_s
+        tau = np.maximum(t - task.slide_start_s, 0.0)
         v, ramp = task.slide_speed, task.slide_ramp_s
-        if tau <= 0:
-            return 0.0, 0.0, 0.0
-        if tau < ramp:
-            return 0.5 * v * tau * tau / ramp, v * tau / ramp, v / ramp
-        return v * (tau - 0.5 * ramp), v, 0.0
+        ramping = tau < ramp
+        s = np.where(ramping, 0.5 * v * tau * tau / ramp, v * (tau - 0.5 * ramp))
+        sd = np.where(ramping, v * tau / ramp, v)
+        sdd = np.where(ramping & (tau > 0), v / ramp, 0.0)
+        return s, sd, sdd
 
-    def reference(self, t: float) -> dict[str, np.ndarray]:
-        """Body position/velocity/acceleration reference (B, 3) at time t; attitude ref: level.
+    def reference_trajectory(self, t: np.ndarray) -> np.ndarray:
+        """Body position/velocity/acceleration reference (3, B, T, 3) at times t (T,); the
+        attitude reference is level.
 
         Free flight at ``start_gap`` from the mapped surface, a quintic approach to the tip
         point ``penetration`` behind it, a hold, then sliding up at ``slide_speed`` while the
-        normal set point follows the (smoothed, imperfect) map."""
+        normal set point follows the (smoothed, imperfect) map. A function of time and the map
+        only, so it is computed once per episode for every control step."""
         task, b = self.cfg.task, self.size
         s, sd, sdd = self.slide_coordinate(t)
-        pos, vel, acc = np.zeros((b, 3)), np.zeros((b, 3)), np.zeros((b, 3))
-        if t < task.hover_s + task.approach_s:
-            blend, dblend, ddblend = quintic((t - task.hover_s) / task.approach_s)
-            span = task.start_gap + task.penetration
-            pos[:, 0] = -self.map_at_start - task.start_gap + span * blend
-            vel[:, 0] = span * dblend / task.approach_s
-            acc[:, 0] = span * ddblend / task.approach_s ** 2
-        else:
-            s_arr = np.full(b, s)
-            slope = self.map_slope.nearest(s_arr)
-            pos[:, 0] = task.penetration - self.map.linear(s_arr)
-            vel[:, 0] = -slope * sd
-            acc[:, 0] = -self.map_curv.nearest(s_arr) * sd * sd - slope * sdd
-        pos[:, 0] -= self.tip_arm
-        pos[:, 2] = task.start_height + s
-        vel[:, 2], acc[:, 2] = sd, sdd
-        return {"position": pos, "velocity": vel, "acceleration": acc}
+        ref = np.zeros((3, b, len(t), 3))
+        pos, vel, acc = ref
+        blend, dblend, ddblend = quintic((t - task.hover_s) / task.approach_s)
+        span = task.start_gap + task.penetration
+        surface, slope = self.map.at(s)
+        curv = self.map_curv.at(s)[0]
+        approach = t < task.hover_s + task.approach_s
+        pos[..., 0] = np.where(approach, (-task.start_gap - self.tip_arm + span * blend) - self.map_at_start[:, None],
+                               (task.penetration - self.tip_arm) - surface)
+        vel[..., 0] = np.where(approach, span * dblend / task.approach_s, -sd * slope)
+        acc[..., 0] = np.where(approach, span * ddblend / task.approach_s ** 2, -(sd * sd) * curv - sdd * slope)
+        pos[..., 2] = task.start_height + s
+        vel[..., 2], acc[..., 2] = sd, sdd
+        return ref
+
+    def reference(self, step: int) -> dict[str, np.ndarray]:
+        """The reference (B, 3) at control step ``step`` (views into the precomputed one)."""
+        k = min(step, self._ref.shape[2] - 1)
+        return {"position": self._ref[0, :, k], "velocity": self._ref[1, :, k],
+                "acceleration": self._ref[2, :, k]}
 
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
         """Initial qpos (B, 7) and qvel (B, 6): the reference plus the configured offsets."""
         task = self.cfg.task
-        ref = self.reference(0.0)
+        ref = self.reference(0)
         qpos = np.zeros((self.size, 7))
         qpos[:, :3] = ref["position"] + np.array(task.init_position_offset)
         qpos[:, 3:] = rotations.euler_to_quat(
@@ -179,9 +184,9 @@ class EpisodeBatch:
         t = self.step_index * task.control_dt
         quat = qpos[:, 3:7] / np.sqrt((qpos[:, 3:7] ** 2).sum(-1, keepdims=True))
         R = rotations.quat_to_mat(quat)
-        ref = self.reference(t)
+        ref = self.reference(self.step_index)
         wrench = sensor_mean[:, self._ft]
-        accel, gyro = sensor_mean[:, self._accel], sensor_mean[:, self._gyro]
+        accel, gyro = sensor_mean[:, self._accel].copy(), sensor_mean[:, self._gyro].copy()
         if self._noisy:
             for i, rng in enumerate(self.noise):
                 wrench[i, :3] += task.ft_noise[0] * rng.standard_normal(3)
@@ -196,6 +201,7 @@ class EpisodeBatch:
             "time": np.full((self.size, 1), t),
             "position": position,
             "quaternion": quat,
+            "tip_position": ball,
             "attitude_rpy": rotations.mat_to_euler(R),
             "linear_velocity": qvel[:, :3].copy(),
             "angular_velocity": qvel[:, 3:6].copy(),

@@ -17,14 +17,23 @@ from mujoco import rollout as mj_rollout
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
 
+def initial_sensors(model: mujoco.MjModel, data: mujoco.MjData, qpos: np.ndarray,
+                    qvel: np.ndarray) -> np.ndarray:
+    """Set the state and return the sensor readings there (the reading before any period)."""
+    data.qpos[:], data.qvel[:] = qpos, qvel
+    mujoco.mj_forward(model, data)
+    return data.sensordata.copy()
+
+
 def step_period(model: mujoco.MjModel, data: mujoco.MjData, ctrl: np.ndarray, nsub: int) -> np.ndarray:
     """Apply ``ctrl`` for ``nsub`` physics steps; return the mean sensordata over them."""
     data.ctrl[:] = ctrl
     data.qacc_warmstart[:] = 0.0
     acc = np.zeros(model.nsensordata)
+    sensors, step = data.sensordata, mujoco.mj_step     # a view, valid across steps
     for _ in range(nsub):
-        mujoco.mj_step(model, data)
-        acc += data.sensordata
+        step(model, data)
+        acc += sensors
     return acc / nsub
 
 

@@ -28,23 +28,26 @@ class Grid:
     s0: float
     ds: float
 
+    def __post_init__(self):
+        self._rows = np.arange(self.values.shape[0])
+        self._rows2 = self._rows[:, None]
+        self._last = self.values.shape[1] - 1
+
     def index(self, s: np.ndarray) -> np.ndarray:
-        k = np.rint((s - self.s0) / self.ds).astype(np.intp)
-        return np.minimum(np.maximum(k, 0), self.values.shape[1] - 1)
+        u = np.minimum(np.maximum((s - self.s0) / self.ds + 0.5, 0.0), self._last)
+        return u.astype(np.intp)
 
     def nearest(self, s: np.ndarray) -> np.ndarray:
         """Values at s (B,) or (B, K), nearest sample."""
-        k = self.index(s)
-        rows = np.arange(self.values.shape[0]).reshape((-1,) + (1,) * (k.ndim - 1))
-        return self.values[rows, k]
+        return self.values[self._rows if s.ndim == 1 else self._rows2, self.index(s)]
 
-    def linear(self, s: np.ndarray) -> np.ndarray:
-        """Values at s (B,), linear interpolation."""
+    def at(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Values (B, T) at path coordinates s (T,) shared by the batch (linear interpolation)
+        and the slope of the sampled function there."""
         u = np.minimum(np.maximum((s - self.s0) / self.ds, 0.0), self.values.shape[1] - 1.000001)
         k = u.astype(np.intp)
-        rows = np.arange(self.values.shape[0])
-        y0 = self.values[rows, k]
-        return y0 + (u - k) * (self.values[rows, k + 1] - y0)
+        y0, y1 = self.values[:, k], self.values[:, k + 1]
+        return y0 + (u - k) * (y1 - y0), (y1 - y0) / self.ds
 
 
 @dataclass
@@ -63,6 +66,15 @@ class Walls:
     start_height: float
 
     def __post_init__(self):
+        c, s = self.box_cos, self.box_sin
+        zero, one = np.zeros_like(c), np.ones_like(c)
+        rt = np.stack([np.stack([c, zero, -s], -1), np.stack([zero, one, zero], -1),
+                       np.stack([s, zero, c], -1)], -2)                     # (B, P, 3, 3)
+        normal = np.stack([np.cos(self.tilt), zero, np.sin(self.tilt)], -1)
+        # one row per patch, so a step needs a single gather: R_box^T (9), centre (3),
+        # half sizes (3), inward normal (3), friction (1)
+        self._pack = np.concatenate([rt.reshape(*c.shape, 9), self.box_centre, self.box_half, normal,
+                                     self.friction[..., None]], -1)
         self._last = (self.count - 1)[:, None]
         self._rows = np.arange(len(self.count))
         self._rows3 = self._rows[:, None]
@@ -97,19 +109,17 @@ class Walls:
         ball and its two neighbours (the only ones a 2 cm ball can touch)."""
         i = self.patch.nearest(ball_centre[:, 2] - self.start_height)
         j = np.minimum(np.maximum(i[:, None] + _NEIGHBOURS, 0), self._last)   # (B, 3)
-        rows, flat = self._rows3, self._rows
-        rel = ball_centre[:, None, :] - self.box_centre[rows, j]                      # (B, 3, 3)
-        c, s = self.box_cos[rows, j], self.box_sin[rows, j]
-        local = np.abs(np.stack([c * rel[..., 0] - s * rel[..., 2], rel[..., 1],
-                                 s * rel[..., 0] + c * rel[..., 2]], -1)) - self.box_half[rows, j]
-        dist = np.sqrt((np.maximum(local, 0.0) ** 2).sum(-1)) + np.minimum(local.max(-1), 0.0)
+        flat = self._rows
+        box = self._pack[self._rows3, j]                                        # (B, 3, 19)
+        rel = ball_centre[:, None, :] - box[..., 9:12]
+        # ball centre in each candidate box's frame: R_box^T (c - centre), R_box = R_y(-tilt)
+        local = np.abs((box[..., :9].reshape(-1, 3, 3, 3) @ rel[..., None])[..., 0]) - box[..., 12:15]
+        outside = np.maximum(local, 0.0)
+        dist = np.sqrt((outside * outside).sum(-1)) + np.minimum(local.max(-1), 0.0)
         near = dist.argmin(-1)
-        patch = j[flat, near]
-        tilt = self.tilt[flat, patch]
-        normal = np.zeros((len(flat), 3))
-        normal[:, 0], normal[:, 2] = np.cos(tilt), np.sin(tilt)
-        return {"gap": dist[flat, near] - radius, "patch": patch,
-                "friction": self.friction[flat, patch], "normal": normal}
+        best = box[flat, near]
+        return {"gap": dist[flat, near] - radius, "patch": j[flat, near],
+                "friction": best[:, 18], "normal": best[:, 15:18]}
 
     def heights_ahead(self, s: np.ndarray, lookahead=LOOKAHEAD) -> np.ndarray:
         """True surface offset at distances ahead of s (B,) relative to that at s -> (B, H)."""
@@ -118,17 +128,22 @@ class Walls:
 
 
 def smoothed(grid: Grid, blend: float) -> Grid:
-    """Box average of a profile over ``blend`` metres (the map's reference is continuous)."""
-    w = max(1, int(round(blend / grid.ds)))
+    """The profile averaged with a triangular kernel of total width ``blend`` (a box of half
+    the width applied twice), so the map's slope is continuous and its curvature finite: the
+    reference then has a bounded acceleration feed-forward across steps."""
+    w = max(1, int(round(0.5 * blend / grid.ds)))
     if w == 1:
         return grid
     kernel = np.ones(w) / w
-    pad = np.pad(grid.values, ((0, 0), (w // 2, w - 1 - w // 2)), mode="edge")
-    return Grid(np.stack([np.convolve(row, kernel, mode="valid") for row in pad]), grid.s0, grid.ds)
+    values = grid.values
+    for _ in range(2):
+        pad = np.pad(values, ((0, 0), (w // 2, w - 1 - w // 2)), mode="edge")
+        values = np.stack([np.convolve(row, kernel, mode="valid") for row in pad])
+    return Grid(values, grid.s0, grid.ds)
 
 
-def quintic(u: float) -> tuple[float, float, float]:
+def quintic(u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Smooth 0 -> 1 blend over u in [0, 1] and its first two derivatives in u."""
-    u = min(max(u, 0.0), 1.0)
+    u = np.minimum(np.maximum(u, 0.0), 1.0)
     return (10 * u**3 - 15 * u**4 + 6 * u**5, 30 * u**2 - 60 * u**3 + 30 * u**4,
             60 * u - 180 * u**2 + 120 * u**3)

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import collections
 
-import mujoco as mj
 import numpy as np
 from dm_control.rl import control
 from dm_control.suite import base
@@ -19,7 +18,7 @@ from dm_env import specs
 from vicdata.config import SimConfig
 from vicdata.sim.episode import EpisodeBatch
 from vicdata.sim.model import apply_surface, apply_vehicle, build_mjcf
-from vicdata.sim.physics import step_period
+from vicdata.sim.physics import initial_sensors, step_period
 from vicdata.surfaces import Surface, load_surfaces
 
 
@@ -31,15 +30,8 @@ class Physics(engine.Physics):
     def step(self, nstep: int = 1) -> None:
         self.sensor_mean = step_period(self.model.ptr, self.data.ptr, self.data.ctrl.copy(), nstep)
 
-    def forward_sensors(self) -> np.ndarray:
-        mj.mj_forward(self.model.ptr, self.data.ptr)
-        self.sensor_mean = self.data.sensordata.copy()
-        return self.sensor_mean
-
-    def body_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        return self.data.qpos[:3].copy(), self.data.qpos[3:7].copy()
-
     def tip_position(self) -> np.ndarray:
+        """Ball centre from MuJoCo's own kinematics (a check on the analytic one)."""
         return self.named.data.geom_xpos["tip"].copy()
 
 
@@ -57,6 +49,7 @@ class WallSlide(base.Task):
         self._next: tuple[int, int] | None = None
         self.episode_seed: int | None = None
         self.surface: Surface | None = None
+        self.terms: dict[str, np.ndarray] | None = None
 
     def set_next_episode(self, seed: int, surface_index: int = 0) -> None:
         """Fix the seed and surface of the next episode (instead of drawing them)."""
@@ -77,10 +70,10 @@ class WallSlide(base.Task):
         apply_surface(physics.model.ptr, self.surface, self.cfg.task.start_height)
         apply_vehicle(physics.model.ptr, self.cfg, p.mass[0], p.inertia[0], p.com_offset[0])
         qpos, qvel = self.batch.initial_state()
-        physics.data.qpos[:] = qpos[0]
-        physics.data.qvel[:] = qvel[0]
         physics.data.ctrl[:] = 0.0
-        self.batch.observe(qpos, qvel, physics.forward_sensors()[None])
+        physics.sensor_mean = initial_sensors(physics.model.ptr, physics.data.ptr, qpos[0], qvel[0])
+        self.batch.observe(qpos, qvel, physics.sensor_mean[None])
+        self.terms = None
 
     def action_spec(self, physics: Physics) -> specs.BoundedArray:
         return specs.BoundedArray((2,), np.float64, 0.0, 1.0, name="gains")
@@ -94,10 +87,11 @@ class WallSlide(base.Task):
         self.terms = self.batch.reward(self.batch.obs)
 
     def get_observation(self, physics: Physics) -> collections.OrderedDict:
-        return collections.OrderedDict((k, v[0].copy()) for k, v in self.batch.obs.items())
+        # observe() builds fresh arrays every step, so views are safe to hand out
+        return collections.OrderedDict((k, v[0]) for k, v in self.batch.obs.items())
 
     def get_reward(self, physics: Physics) -> float:
-        return float(self.terms["reward"][0]) if hasattr(self, "terms") else 0.0
+        return float(self.terms["reward"][0]) if self.terms is not None else 0.0
 
     def get_termination(self, physics: Physics):
         if bool(self.batch.unstable(self.batch.obs)[0]):

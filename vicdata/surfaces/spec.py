@@ -17,8 +17,10 @@ from typing import Any
 import numpy as np
 import yaml
 
+from vicdata.errors import VicdataError
 
-class SurfaceError(ValueError):
+
+class SurfaceError(VicdataError):
     """An invalid surface spec; the message names the document, key and value."""
 
 
