@@ -11,7 +11,7 @@ import pandas as pd
 
 from vicdata.config import SimConfig
 from vicdata.control.impedance import physical_gains
-from vicdata.features.contact import contact_frame_wrench
+from vicdata.features.contact import contact_frame_wrench, tool_params
 from vicdata.policies.base import Policy, parse_policy
 from vicdata.surfaces import Surface, load_surfaces
 from vicdata.surfaces.spec import SurfaceError
@@ -36,8 +36,7 @@ def step_table(steps: dict[str, np.ndarray], cfg: SimConfig) -> pd.DataFrame:
 
     ``in_contact`` is geometric: the ball's gap to the surface below 1 mm."""
     veh = cfg.vehicle
-    cw = contact_frame_wrench(steps["wrench"], steps["quaternion"], veh.tool_mass,
-                              veh.pole_length - veh.sensor_offset)
+    cw = contact_frame_wrench(steps["wrench"], steps["quaternion"], **tool_params(veh))
     rpy = np.rad2deg(steps["attitude_rpy"])
     gains = physical_gains(steps["gains"], cfg.controller)
     table = {

@@ -20,6 +20,11 @@ import numpy as np
 from vicdata.control.rotations import quat_to_mat, rotate
 from vicdata.control.impedance import GRAVITY
 
+def tool_params(vehicle) -> dict[str, float]:
+    """Mass outboard of the F/T sensor and the distance of its centre from the sensor."""
+    return {"tool_mass": vehicle.tool_mass, "tool_arm": vehicle.pole_length - vehicle.sensor_offset}
+
+
 WORLD_T = np.eye(3)
 """Rows: the contact frame's axes in world coordinates (normal, lateral, sliding)."""
 

@@ -1,0 +1,241 @@
+"""``vicdata generate``: teacher rollouts -> a LeRobot v3.0 dataset, never half-written.
+
+Episodes are planned up front (episode e gets its own seed from (seed, e) and the surface
+e mod n), stepped with the batched stepper — in this process or in worker processes; an
+episode does not depend on its batch, so any number of workers gives the same dataset — and
+each finished episode is written atomically to a staging directory beside the output
+(``.<name>.partial``). Only when every episode is there is the dataset assembled in the
+staging directory and moved into place. An interrupted run (Ctrl-C, SIGKILL, a full disk)
+therefore leaves the previous state of the output untouched plus a staging directory that
+``--resume`` completes.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import multiprocessing as mp
+import os
+import shutil
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from vicdata import __version__
+from vicdata.config import SimConfig
+from vicdata.data.lerobot_v3 import DatasetFiles, column_matrix, data_schema
+from vicdata.data.schema import episode_columns, sim_features
+from vicdata.errors import VicdataError
+from vicdata.features.pipeline import FeaturePipeline
+from vicdata.surfaces import load_surfaces
+
+
+class GenerateError(VicdataError):
+    """The output or staging directory is not in a state this run may write to."""
+
+
+@dataclass(frozen=True)
+class GenerateConfig:
+    """What ``vicdata generate`` produces; saved in ``meta/vicdata.json``."""
+
+    surfaces: str
+    """Suite name or surface spec file."""
+    episodes: int
+    seed: int = 0
+    teacher: str = "handcrafted"
+    """``handcrafted`` (the privileged teacher) or any policy string (``constant:KL,KA``)."""
+    pipeline: str = "paper6"
+    """Feature set (or spec file) computed online into ``observation.state``."""
+    sim: dict = field(default_factory=dict)
+    """Overrides of the simulation config, e.g. ``{"task": {"duration_s": 6}}``."""
+    workers: int = 1
+    """Worker processes (does not change the data)."""
+    batch_size: int = 32
+    """Episodes stepped together per batch (does not change the data)."""
+
+    def identity(self) -> dict:
+        """The fields that define the dataset's content (not how fast it was made)."""
+        d = dataclasses.asdict(self)
+        d.pop("workers"), d.pop("batch_size")
+        return d
+
+
+def episode_seed(seed: int, index: int) -> int:
+    return int(np.random.SeedSequence([seed, index]).generate_state(1)[0])
+
+
+def _policy(name: str):
+    from vicdata.policies import parse_policy
+    return parse_policy("teacher" if name == "handcrafted" else name)
+
+
+def check(config: GenerateConfig) -> tuple[SimConfig, list, FeaturePipeline]:
+    """Validate everything before any episode is stepped."""
+    if config.episodes < 1:
+        raise GenerateError(f"--episodes {config.episodes}: must be >= 1")
+    if config.workers < 1:
+        raise GenerateError(f"--workers {config.workers}: must be >= 1")
+    sim = SimConfig.from_dict(config.sim)
+    surfaces = load_surfaces(config.surfaces)
+    for s in surfaces:
+        s.check_travel(sim.task.travel)
+    _policy(config.teacher)
+    pipe = FeaturePipeline.from_arg(config.pipeline, fps=sim.task.control_hz, vehicle=sim.vehicle)
+    return sim, surfaces, pipe
+
+
+def _staging_dir(out: Path) -> Path:
+    return out.parent / f".{out.name}.partial"
+
+
+def _episode_file(staging: Path, index: int) -> Path:
+    return staging / "episodes" / f"ep-{index:06d}.parquet"
+
+
+def _run_episodes(args: tuple) -> list[dict]:
+    """Worker: step one batch of planned episodes and write each to the staging directory."""
+    config_dict, indices, staging, nthread = args
+    from vicdata.sim.batched import default_record, run_batch
+
+    config = GenerateConfig(**config_dict)
+    sim, surfaces, pipe = check(config)
+    policy = _policy(config.teacher)
+    state = pipe.start()
+
+    def record(batch, obs, action, terms):
+        row = default_record(batch, obs, action, terms)
+        row["state"] = pipe.step(obs, state)
+        return row
+
+    picks = [surfaces[i % len(surfaces)] for i in indices]
+    seeds = [episode_seed(config.seed, i) for i in indices]
+    results = run_batch(picks, seeds, policy, sim, nthread=nthread, record=record)
+    features = sim_features(pipe.names)
+    done = []
+    for i, res in zip(indices, results):
+        cols = episode_columns(res.steps, res.steps["state"])
+        table = pa.Table.from_arrays(
+            [_column(cols[n], f) for n, f in features.items()],
+            schema=pa.schema([data_schema(features).field(n) for n in features]))
+        meta = {"index": i, "seed": res.seed, "surface": res.surface.name, "length": res.length,
+                "terminated": res.terminated,
+                "params": {k: np.asarray(v).tolist() for k, v in res.params.items()}}
+        table = table.replace_schema_metadata({b"vicdata": json.dumps(meta).encode()})
+        path = _episode_file(Path(staging), i)
+        tmp = path.with_suffix(".parquet.tmp")
+        pq.write_table(table, tmp)
+        os.replace(tmp, path)
+        done.append(meta)
+    return done
+
+
+def _column(values, feature):
+    from vicdata.data.lerobot_v3 import column_array
+    return column_array(values, feature)
+
+
+def generate(config: GenerateConfig, out: str | Path, resume: bool = False, overwrite: bool = False,
+             progress: bool = True) -> Path:
+    """Generate the dataset at ``out``; see the module docstring for the guarantees."""
+    out = Path(out)
+    sim, surfaces, pipe = check(config)
+    staging = _staging_dir(out)
+    plan = {"vicdata_version": __version__, "generate": config.identity()}
+    existing = out / "meta" / "vicdata.json"
+    if out.exists() and any(out.iterdir()):
+        same = existing.exists() and json.loads(existing.read_text()).get("generate") == config.identity()
+        if same and not overwrite:
+            return out                                        # already complete: nothing to do
+        if not overwrite:
+            what = "a different vicdata dataset" if existing.exists() else "files that are not this dataset"
+            raise GenerateError(f"{out}: holds {what}; pass --overwrite to replace it")
+    if staging.exists():
+        plan_file = staging / "plan.json"
+        old = json.loads(plan_file.read_text()) if plan_file.exists() else None
+        if overwrite and not resume:
+            shutil.rmtree(staging)
+        elif not resume:
+            raise GenerateError(f"{out}: an interrupted run left {staging}; pass --resume to complete "
+                                "it or --overwrite to start over")
+        elif old != plan:
+            raise GenerateError(f"{staging}: holds an interrupted run with a different configuration; "
+                                "rerun it with its own options or pass --overwrite")
+    (staging / "episodes").mkdir(parents=True, exist_ok=True)
+    (staging / "plan.json").write_text(json.dumps(plan, sort_keys=True))
+
+    todo = [i for i in range(config.episodes) if not _episode_file(staging, i).exists()]
+    batches = [todo[k:k + config.batch_size] for k in range(0, len(todo), config.batch_size)]
+    from tqdm import tqdm
+    bar = tqdm(total=config.episodes, initial=config.episodes - len(todo), unit="ep",
+               desc="generate", disable=not progress)
+    t0, frames = time.perf_counter(), 0
+    cfg_dict = dataclasses.asdict(config)
+
+    def advance(metas):
+        nonlocal frames
+        frames += sum(m["length"] for m in metas)
+        bar.update(len(metas))
+        bar.set_postfix(fps=f"{frames / max(time.perf_counter() - t0, 1e-9):.0f}")
+
+    if config.workers == 1:
+        for b in batches:
+            advance(_run_episodes((cfg_dict, b, str(staging), 2)))
+    else:
+        ctx = mp.get_context("spawn")
+        with ctx.Pool(config.workers) as pool:
+            for metas in pool.imap_unordered(_run_episodes, [(cfg_dict, b, str(staging), 1) for b in batches]):
+                advance(metas)
+    bar.close()
+    _assemble(config, sim, surfaces, pipe, staging, out, plan)
+    return out
+
+
+def splits(n: int, seed: int) -> dict[str, list[int]]:
+    """Deterministic episode-level split: a seeded permutation cut 80 / 10 / 10."""
+    perm = np.random.default_rng([seed, 0x5917]).permutation(n)
+    n_val = max(1, round(0.1 * n)) if n >= 3 else 0
+    n_test = max(1, round(0.1 * n)) if n >= 3 else 0
+    val, test = perm[:n_val], perm[n_val:n_val + n_test]
+    train = perm[n_val + n_test:]
+    return {"train": sorted(map(int, train)), "validation": sorted(map(int, val)),
+            "test": sorted(map(int, test))}
+
+
+def _assemble(config, sim, surfaces, pipe, staging: Path, out: Path, plan: dict) -> None:
+    final = staging / "dataset"
+    if final.exists():
+        shutil.rmtree(final)
+    features = sim_features(pipe.names)
+    files = DatasetFiles(final, features, fps=sim.task.control_hz, robot_type="omnidirectional-aerial-vehicle")
+    episodes = []
+    for i in range(config.episodes):
+        table = pq.read_table(_episode_file(staging, i))
+        meta = json.loads(table.schema.metadata[b"vicdata"])
+        cols = {n: column_matrix(table, n) for n in features}
+        files.add_episode(cols, task=f"slide the tool up the wall ({meta['surface']})")
+        episodes.append(meta)
+    files.finish()
+    provenance = {
+        "vicdata_version": __version__,
+        "format": "vicdata dataset 1 (LeRobot codebase v3.0)",
+        "generate": config.identity(),
+        "sim": sim.to_dict(),
+        "pipeline": pipe.to_dict(),
+        "surfaces": [s.spec for s in surfaces],
+        "episodes": episodes,
+        "splits": splits(config.episodes, config.seed),
+        "complete": True,
+    }
+    (final / "meta" / "vicdata.json").write_text(json.dumps(provenance, indent=1, sort_keys=True))
+    old = out.parent / f".{out.name}.old"
+    if out.exists():
+        if old.exists():
+            shutil.rmtree(old)
+        os.replace(out, old)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    os.replace(final, out)
+    shutil.rmtree(old, ignore_errors=True)
+    shutil.rmtree(staging, ignore_errors=True)

@@ -1,0 +1,66 @@
+"""The dataset schema: which signals a vicdata dataset stores, under which LeRobot feature names.
+
+Raw signals keep the simulator's observation keys: deployable ones as ``observation.<key>``,
+privileged ones as ``privileged.<key>``; the student features computed by the feature pipeline
+are ``observation.state`` and the teacher's action is ``action`` (LeRobot naming, so LeRobot
+policies can train on the data too). Flight logs fill the same columns; what a flight cannot
+know (``privileged.*``, ``teacher.action``) is absent there, never zero-filled.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from vicdata.sim.episode import DEPLOYABLE_KEYS, PRIVILEGED_KEYS
+
+_NAMES = {
+    "position": ["x", "y", "z"], "tip_position": ["x", "y", "z"], "quaternion": ["w", "x", "y", "z"],
+    "attitude_rpy": ["roll", "pitch", "yaw"], "linear_velocity": ["x", "y", "z"],
+    "angular_velocity": ["x", "y", "z"], "imu_accel": ["x", "y", "z"], "imu_gyro": ["x", "y", "z"],
+    "wrench": ["fx", "fy", "fz", "tx", "ty", "tz"], "reference_position": ["x", "y", "z"],
+    "reference_velocity": ["x", "y", "z"], "position_error": ["x", "y", "z"],
+    "attitude_error": ["x", "y", "z"], "gains": ["k_l", "k_a"], "normal": ["x", "y", "z"],
+    "heights": ["ahead_0", "ahead_2cm", "ahead_5cm", "ahead_10cm"],
+}
+_DIMS = {"position": 3, "tip_position": 3, "quaternion": 4, "attitude_rpy": 3, "linear_velocity": 3,
+         "angular_velocity": 3, "imu_accel": 3, "imu_gyro": 3, "wrench": 6, "reference_position": 3,
+         "reference_velocity": 3, "position_error": 3, "attitude_error": 3, "gains": 2,
+         "friction": 1, "normal": 3, "heights": 4, "gap": 1, "in_contact": 1}
+BOOL_SIGNALS = {"privileged.in_contact", "next.done"}
+
+
+def signal_columns() -> dict[str, str]:
+    """Dataset column -> observation key, for every stored raw signal."""
+    cols = {f"observation.{k}": k for k in DEPLOYABLE_KEYS if k != "time"}
+    cols.update({f"privileged.{k[len('privileged_'):]}": k for k in PRIVILEGED_KEYS})
+    return cols
+
+
+def sim_features(state_names: list[str]) -> dict[str, dict]:
+    """LeRobot ``features`` of a simulated dataset (without the five default columns)."""
+    feats = {
+        "observation.state": {"dtype": "float32", "shape": [len(state_names)], "names": list(state_names)},
+        "action": {"dtype": "float32", "shape": [2], "names": ["k_l", "k_a"]},
+    }
+    for col, key in signal_columns().items():
+        short = col.split(".", 1)[1]
+        dtype = "bool" if col in BOOL_SIGNALS else "float32"
+        feats[col] = {"dtype": dtype, "shape": [_DIMS[short]], "names": _NAMES.get(short)}
+    feats["teacher.action"] = {"dtype": "float32", "shape": [2], "names": ["k_l", "k_a"]}
+    feats["next.reward"] = {"dtype": "float32", "shape": [1], "names": None}
+    feats["next.done"] = {"dtype": "bool", "shape": [1], "names": None}
+    return feats
+
+
+def episode_columns(steps: dict[str, np.ndarray], state: np.ndarray) -> dict[str, np.ndarray]:
+    """One simulated episode's per-step records (T, ...) -> dataset columns (T, D)."""
+    t = len(state)
+    out = {"observation.state": state, "action": steps["action"]}
+    for col, key in signal_columns().items():
+        out[col] = steps[key]
+    out["teacher.action"] = steps["action"]
+    out["next.reward"] = steps["reward"]
+    done = np.zeros(t, dtype=bool)
+    if t:
+        done[-1] = True
+    out["next.done"] = done            # the last frame; provenance records whether it was unstable
+    return out

@@ -1,0 +1,204 @@
+"""The feature pipeline (DESIGN §3): contact-frame projection, selection, low-pass, scaling.
+
+A pipeline is data — a JSON-able spec saved with every dataset and model — and one object
+runs it both ways:
+
+* online, inside the control loop: ``state = pipe.start(B)``, then ``pipe.step(obs, state)``
+  once per control step on batched observation dicts;
+* offline, over recorded episodes: ``pipe.transform(signals)`` on (T, ...) arrays.
+
+Both compute the same per-row raw features (batch-first: rows are episodes online, time
+offline) and the same first-order filter, so they agree to float precision (tested).
+Normalisation is separate (``normalize``): it needs dataset statistics.
+"""
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+
+import numpy as np
+
+from vicdata.errors import VicdataError
+from vicdata.features import lowpass
+from vicdata.features.contact import contact_frame_wrench, tool_params
+
+CONTACT_SOURCES = ("contact.normal", "contact.friction", "contact.lateral", "contact.moment")
+"""Derived signals: the F/T wrench projected into the contact frame (needs ``wrench`` and
+``quaternion``)."""
+
+PAPER6 = {
+    "name": "paper6", "version": 1,
+    "doc": "The study's six student inputs: low-pass pitch rate, pitch error, sliding-direction "
+           "position error and velocity, low-pass friction and normal force in the contact frame.",
+    "features": [
+        {"name": "pitch_rate_lp", "source": "angular_velocity", "index": 1, "cutoff_hz": 5.0},
+        {"name": "pitch_error", "source": "attitude_error", "index": 1},
+        {"name": "position_error_slide", "source": "position_error", "index": 2},
+        {"name": "velocity_slide", "source": "linear_velocity", "index": 2},
+        {"name": "force_friction_lp", "source": "contact.friction", "cutoff_hz": 5.0},
+        {"name": "force_normal_lp", "source": "contact.normal", "cutoff_hz": 5.0},
+    ],
+}
+RICH = {
+    "name": "rich", "version": 1,
+    "doc": "paper6 plus normal position error, pitch, low-pass body accelerations along the "
+           "normal and sliding axes, low-pass pitch moment at the sensor, applied gains.",
+    "features": PAPER6["features"] + [
+        {"name": "normal_error", "source": "position_error", "index": 0},
+        {"name": "pitch", "source": "attitude_rpy", "index": 1},
+        {"name": "accel_normal_lp", "source": "imu_accel", "index": 0, "cutoff_hz": 5.0},
+        {"name": "accel_slide_lp", "source": "imu_accel", "index": 2, "cutoff_hz": 5.0},
+        {"name": "moment_pitch_lp", "source": "contact.moment", "index": 1, "cutoff_hz": 5.0},
+        {"name": "gain_k_l", "source": "gains", "index": 0},
+        {"name": "gain_k_a", "source": "gains", "index": 1},
+    ],
+}
+NAMED = {"paper6": PAPER6, "rich": RICH}
+_FEATURE_KEYS = {"name", "source", "index", "cutoff_hz"}
+_SPEC_KEYS = {"name", "version", "doc", "contact", "features", "fps"}
+
+
+class PipelineError(VicdataError):
+    """An invalid pipeline spec, or inputs that lack what the pipeline needs."""
+
+
+@dataclass
+class FilterState:
+    """Per-episode state of the online filters (B, F) or None before the first step."""
+
+    value: np.ndarray | None = None
+
+
+class FeaturePipeline:
+    def __init__(self, spec: dict, fps: float = 100.0):
+        self.spec = validate_spec(spec)
+        self.spec.setdefault("fps", fps)
+        self.fps = float(self.spec["fps"])
+        self.names = [f["name"] for f in self.spec["features"]]
+        self.alphas = np.array([lowpass.alpha(f.get("cutoff_hz", 0.0), self.fps)
+                                for f in self.spec["features"]])
+        contact = self.spec["contact"]
+        self._mass, self._arm = float(contact["tool_mass"]), float(contact["tool_arm"])
+
+    @classmethod
+    def named(cls, name: str, fps: float = 100.0, vehicle=None) -> "FeaturePipeline":
+        """A named feature set; the contact projection takes the tool's mass and arm from
+        ``vehicle`` (default: the simulated vehicle)."""
+        if name not in NAMED:
+            raise PipelineError(f"feature set {name!r}: unknown (available: {', '.join(NAMED)})")
+        if vehicle is None:
+            from vicdata.config import VehicleConfig
+            vehicle = VehicleConfig()
+        spec = copy.deepcopy(NAMED[name])
+        spec["contact"] = tool_params(vehicle)
+        return cls(spec, fps)
+
+    @classmethod
+    def from_arg(cls, text: str, fps: float = 100.0, vehicle=None) -> "FeaturePipeline":
+        """A named set (``paper6``) or a JSON/YAML spec file."""
+        if text in NAMED:
+            return cls.named(text, fps, vehicle)
+        from pathlib import Path
+
+        import yaml
+        path = Path(text)
+        if not path.exists():
+            raise PipelineError(f"pipeline {text!r}: neither a named set ({', '.join(NAMED)}) nor a file")
+        try:
+            spec = yaml.safe_load(path.read_text())
+        except yaml.YAMLError as exc:
+            raise PipelineError(f"{path}: not valid YAML/JSON: {str(exc).splitlines()[0]}") from None
+        return cls(spec, fps)
+
+    @property
+    def sources(self) -> list[str]:
+        """Raw observation keys this pipeline reads."""
+        out = []
+        for f in self.spec["features"]:
+            keys = ["wrench", "quaternion"] if f["source"] in CONTACT_SOURCES else [f["source"]]
+            out += [k for k in keys if k not in out]
+        return out
+
+    def raw(self, signals: dict[str, np.ndarray]) -> np.ndarray:
+        """Unfiltered features (N, F) from per-row signals (N, ...): N episodes or N frames."""
+        missing = [k for k in self.sources if k not in signals]
+        if missing:
+            raise PipelineError(f"pipeline {self.spec['name']}: missing signals {missing} "
+                                f"(available: {sorted(signals)})")
+        contact = None
+        cols = []
+        for f in self.spec["features"]:
+            src = f["source"]
+            if src in CONTACT_SOURCES:
+                if contact is None:
+                    contact = contact_frame_wrench(np.asarray(signals["wrench"], dtype=np.float64),
+                                                   np.asarray(signals["quaternion"], dtype=np.float64),
+                                                   self._mass, self._arm)
+                x = contact[src.split(".", 1)[1]]
+            else:
+                x = np.asarray(signals[src], dtype=np.float64)
+            if x.ndim == 2:
+                x = x[:, f.get("index", 0)]
+            cols.append(x)
+        return np.stack(cols, -1)
+
+    # -- online ----------------------------------------------------------------------------
+    def start(self) -> FilterState:
+        return FilterState()
+
+    def step(self, observation: dict[str, np.ndarray], state: FilterState) -> np.ndarray:
+        """Features (B, F) for this control step; updates the filter state in place."""
+        state.value = lowpass.step(state.value, self.raw(observation), self.alphas)
+        return state.value.copy()
+
+    # -- offline ---------------------------------------------------------------------------
+    def transform(self, signals: dict[str, np.ndarray]) -> np.ndarray:
+        """Features (T, F) of one recorded episode (signals (T, ...))."""
+        raw = self.raw(signals)
+        out = np.empty_like(raw)
+        for j, a in enumerate(self.alphas):
+            out[:, j] = lowpass.filter_offline(raw[:, j], float(a))
+        return out
+
+    def to_dict(self) -> dict:
+        return copy.deepcopy(self.spec)
+
+
+def normalize(x: np.ndarray, mean: np.ndarray, std: np.ndarray, eps: float = 1e-6) -> np.ndarray:
+    """(x - mean) / std with a floor on std (constant features stay finite)."""
+    return (x - mean) / np.maximum(std, eps)
+
+
+def validate_spec(spec) -> dict:
+    if not isinstance(spec, dict):
+        raise PipelineError(f"pipeline spec: expected a mapping, got {type(spec).__name__}")
+    unknown = sorted(set(spec) - _SPEC_KEYS)
+    if unknown:
+        raise PipelineError(f"pipeline spec: unknown key {unknown[0]!r} (expected {sorted(_SPEC_KEYS)})")
+    for key in ("name", "features", "contact"):
+        if key not in spec:
+            raise PipelineError(f"pipeline spec: missing key {key!r}")
+    feats = spec["features"]
+    if not isinstance(feats, list) or not feats:
+        raise PipelineError("pipeline spec.features: expected a non-empty list")
+    names = set()
+    for i, f in enumerate(feats):
+        where = f"pipeline spec.features[{i}]"
+        if not isinstance(f, dict):
+            raise PipelineError(f"{where}: expected a mapping, got {f!r}")
+        unknown = sorted(set(f) - _FEATURE_KEYS)
+        if unknown:
+            raise PipelineError(f"{where}: unknown key {unknown[0]!r} (expected {sorted(_FEATURE_KEYS)})")
+        for key in ("name", "source"):
+            if not isinstance(f.get(key), str):
+                raise PipelineError(f"{where}.{key}: expected a string, got {f.get(key)!r}")
+        if f["name"] in names:
+            raise PipelineError(f"{where}.name: {f['name']!r} appears twice")
+        names.add(f["name"])
+        c = f.get("cutoff_hz", 0.0)
+        if isinstance(c, bool) or not isinstance(c, (int, float)) or c < 0:
+            raise PipelineError(f"{where}.cutoff_hz: expected a number >= 0, got {c!r}")
+        idx = f.get("index", 0)
+        if isinstance(idx, bool) or not isinstance(idx, int) or idx < 0:
+            raise PipelineError(f"{where}.index: expected an integer >= 0, got {idx!r}")
+    return copy.deepcopy(spec)
