@@ -17,3 +17,10 @@ def _register_gym() -> None:
 
 
 _register_gym()
+
+
+def load_dataset(name_or_path, split: str = "train", columns=None):
+    """Load a vicdata (or any LeRobot v3.0) dataset by catalogue name or path; see
+    :func:`vicdata.data.load.load_dataset`."""
+    from vicdata.data.load import load_dataset as _load
+    return _load(name_or_path, split=split, columns=columns)

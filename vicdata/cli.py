@@ -7,6 +7,7 @@ from pathlib import Path
 
 import typer
 
+from vicdata.config import ConfigError
 from vicdata.errors import VicdataError
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
@@ -60,6 +61,92 @@ def surfaces_cmd(spec: str = typer.Argument(None, help="suite name or spec file 
     for s in load_surfaces(spec):
         mus = sorted({p.friction for p in s.patches})
         typer.echo(f"{s.name}: {len(s.patches)} patches, {s.length:.2f} m, frictions {mus}")
+
+
+@app.command()
+@user_errors
+def generate(
+    surfaces: str = typer.Option(None, help="suite name or surface spec file"),
+    teacher: str = typer.Option("handcrafted", help="handcrafted | constant:KL,KA"),
+    episodes: int = typer.Option(None, help="number of episodes"),
+    seed: int = typer.Option(0, help="dataset seed (each episode's seed derives from it)"),
+    workers: int = typer.Option(1, help="worker processes (the data does not depend on it)"),
+    pipeline: str = typer.Option("paper6", help="feature set or spec file for observation.state"),
+    duration: float = typer.Option(None, help="episode length [s] (default 15)"),
+    recipe: str = typer.Option(None, help="a catalogue recipe (datasets/NAME/recipe.yaml)"),
+    out: Path = typer.Option(None, help="output directory (default for a recipe: $VICDATA_HOME/datasets/NAME)"),
+    resume: bool = typer.Option(False, help="complete an interrupted run"),
+    overwrite: bool = typer.Option(False, help="replace what is at --out"),
+):
+    """Write a LeRobot v3.0 dataset of teacher rollouts."""
+    from vicdata.data.generate import GenerateConfig, generate as run
+    from vicdata.data.info import describe
+    from vicdata.data.load import read_recipe, vicdata_home
+
+    if recipe is not None:
+        spec = dict(read_recipe(recipe)["generate"])
+        out = out or vicdata_home() / "datasets" / recipe
+    else:
+        if surfaces is None or episodes is None or out is None:
+            raise typer.BadParameter("give --surfaces, --episodes and --out, or --recipe NAME")
+        spec = {"surfaces": surfaces, "episodes": episodes, "seed": seed, "teacher": teacher,
+                "pipeline": pipeline}
+        if duration is not None:
+            spec["sim"] = {"task": {"duration_s": duration}}
+    spec["workers"] = workers
+    try:
+        config = GenerateConfig(**spec)
+    except TypeError as exc:
+        raise ConfigError(f"recipe {recipe}: {exc}") from None
+    try:
+        path = run(config, out, resume=resume, overwrite=overwrite)
+    except KeyboardInterrupt:
+        typer.echo(f"interrupted: finished episodes are kept; rerun with --resume to complete {out}", err=True)
+        raise typer.Exit(130)
+    typer.echo(describe(path))
+
+
+@app.command()
+@user_errors
+def info(path: str = typer.Argument(..., help="dataset directory or catalogue name")):
+    """Summary of a dataset: episodes, frames, fps, features, surfaces, size."""
+    from vicdata.data.info import describe
+    from vicdata.data.load import resolve
+
+    typer.echo(describe(resolve(path)))
+
+
+@app.command()
+@user_errors
+def validate(path: Path = typer.Argument(..., help="a LeRobot v3.0 dataset directory")):
+    """Check a LeRobot v3.0 dataset against the format; list each problem with its file."""
+    from vicdata.data.validate import validate as check
+
+    problems = check(path)
+    if problems:
+        for p in problems:
+            typer.echo(p)
+        typer.echo(f"{len(problems)} problem(s)", err=True)
+        raise typer.Exit(1)
+    typer.echo(f"{path}: valid LeRobot v3.0 dataset")
+
+
+@app.command()
+@user_errors
+def featurize(
+    path: Path = typer.Argument(..., help="source dataset"),
+    pipeline: str = typer.Option(..., help="feature set (paper6, rich) or spec file"),
+    out: Path = typer.Option(..., help="output dataset directory"),
+    overwrite: bool = typer.Option(False, help="replace what is at --out"),
+):
+    """Recompute observation.state of a dataset with another feature pipeline."""
+    from vicdata.data.featurize import featurize as run
+    from vicdata.data.info import describe
+    from vicdata.data.load import check_complete
+    from vicdata.features.pipeline import FeaturePipeline
+
+    fps = check_complete(path)["fps"]
+    typer.echo(describe(run(path, FeaturePipeline.from_arg(pipeline, fps=fps), out, overwrite)))
 
 
 def main() -> None:  # pragma: no cover

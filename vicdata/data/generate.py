@@ -28,6 +28,8 @@ from vicdata import __version__
 from vicdata.config import SimConfig
 from vicdata.data.lerobot_v3 import DatasetFiles, column_matrix, data_schema
 from vicdata.data.schema import episode_columns, sim_features
+from vicdata.data.publish import publish, staging_dir
+from vicdata.data.splits import make_splits
 from vicdata.errors import VicdataError
 from vicdata.features.pipeline import FeaturePipeline
 from vicdata.surfaces import load_surfaces
@@ -87,10 +89,6 @@ def check(config: GenerateConfig) -> tuple[SimConfig, list, FeaturePipeline]:
     return sim, surfaces, pipe
 
 
-def _staging_dir(out: Path) -> Path:
-    return out.parent / f".{out.name}.partial"
-
-
 def _episode_file(staging: Path, index: int) -> Path:
     return staging / "episodes" / f"ep-{index:06d}.parquet"
 
@@ -142,7 +140,7 @@ def generate(config: GenerateConfig, out: str | Path, resume: bool = False, over
     """Generate the dataset at ``out``; see the module docstring for the guarantees."""
     out = Path(out)
     sim, surfaces, pipe = check(config)
-    staging = _staging_dir(out)
+    staging = staging_dir(out)
     plan = {"vicdata_version": __version__, "generate": config.identity()}
     existing = out / "meta" / "vicdata.json"
     if out.exists() and any(out.iterdir()):
@@ -193,17 +191,6 @@ def generate(config: GenerateConfig, out: str | Path, resume: bool = False, over
     return out
 
 
-def splits(n: int, seed: int) -> dict[str, list[int]]:
-    """Deterministic episode-level split: a seeded permutation cut 80 / 10 / 10."""
-    perm = np.random.default_rng([seed, 0x5917]).permutation(n)
-    n_val = max(1, round(0.1 * n)) if n >= 3 else 0
-    n_test = max(1, round(0.1 * n)) if n >= 3 else 0
-    val, test = perm[:n_val], perm[n_val:n_val + n_test]
-    train = perm[n_val + n_test:]
-    return {"train": sorted(map(int, train)), "validation": sorted(map(int, val)),
-            "test": sorted(map(int, test))}
-
-
 def _assemble(config, sim, surfaces, pipe, staging: Path, out: Path, plan: dict) -> None:
     final = staging / "dataset"
     if final.exists():
@@ -220,22 +207,15 @@ def _assemble(config, sim, surfaces, pipe, staging: Path, out: Path, plan: dict)
     files.finish()
     provenance = {
         "vicdata_version": __version__,
-        "format": "vicdata dataset 1 (LeRobot codebase v3.0)",
+        "format": "vicdata dataset 1",
         "generate": config.identity(),
         "sim": sim.to_dict(),
         "pipeline": pipe.to_dict(),
         "surfaces": [s.spec for s in surfaces],
         "episodes": episodes,
-        "splits": splits(config.episodes, config.seed),
+        "splits": make_splits(config.episodes, config.seed),
         "complete": True,
     }
     (final / "meta" / "vicdata.json").write_text(json.dumps(provenance, indent=1, sort_keys=True))
-    old = out.parent / f".{out.name}.old"
-    if out.exists():
-        if old.exists():
-            shutil.rmtree(old)
-        os.replace(out, old)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    os.replace(final, out)
-    shutil.rmtree(old, ignore_errors=True)
+    publish(final, out)
     shutil.rmtree(staging, ignore_errors=True)

@@ -63,7 +63,8 @@ def run_batch(surfaces: list[Surface], seeds, policy: Policy, cfg: SimConfig | N
     record = record or default_record
     try:
         scratch = mujoco.MjData(models[0])          # all models share one size signature
-        sens0 = np.stack([initial_sensors(m, scratch, qpos[i], qvel[i]) for i, m in enumerate(models)])
+        sens0 = np.stack([initial_sensors(m, scratch, qpos[i], qvel[i], batch.hover[i])
+                          for i, m in enumerate(models)])
         obs = batch.observe(physics.qpos.copy(), physics.qvel.copy(), sens0)
         b, n_steps = batch.size, cfg.task.n_steps
         alive = np.ones(b, dtype=bool)

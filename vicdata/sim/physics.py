@@ -18,9 +18,10 @@ STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
 
 def initial_sensors(model: mujoco.MjModel, data: mujoco.MjData, qpos: np.ndarray,
-                    qvel: np.ndarray) -> np.ndarray:
-    """Set the state and return the sensor readings there (the reading before any period)."""
-    data.qpos[:], data.qvel[:] = qpos, qvel
+                    qvel: np.ndarray, ctrl: np.ndarray) -> np.ndarray:
+    """Set the state and the (hover) command; return the sensor readings there — the reading
+    before the first period (with zero command the vehicle would be in free fall)."""
+    data.qpos[:], data.qvel[:], data.ctrl[:] = qpos, qvel, ctrl
     mujoco.mj_forward(model, data)
     return data.sensordata.copy()
 

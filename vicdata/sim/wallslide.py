@@ -70,8 +70,8 @@ class WallSlide(base.Task):
         apply_surface(physics.model.ptr, self.surface, self.cfg.task.start_height)
         apply_vehicle(physics.model.ptr, self.cfg, p.mass[0], p.inertia[0], p.com_offset[0])
         qpos, qvel = self.batch.initial_state()
-        physics.data.ctrl[:] = 0.0
-        physics.sensor_mean = initial_sensors(physics.model.ptr, physics.data.ptr, qpos[0], qvel[0])
+        physics.sensor_mean = initial_sensors(physics.model.ptr, physics.data.ptr, qpos[0], qvel[0],
+                                              self.batch.hover[0])
         self.batch.observe(qpos, qvel, physics.sensor_mean[None])
         self.terms = None
 

@@ -1,0 +1,7 @@
+# regenerate: vicdata generate --recipe train-flat
+generate:
+  surfaces: train-flat
+  episodes: 160
+  seed: 1
+  teacher: handcrafted
+  pipeline: paper6

@@ -1,0 +1,43 @@
+"""``vicdata info``: a summary of a dataset."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from vicdata.data.lerobot_v3 import DEFAULT_FEATURES
+from vicdata.data.load import check_complete
+
+
+def _size(root: Path) -> int:
+    return sum(p.stat().st_size for p in root.rglob("*") if p.is_file())
+
+
+def describe(root: str | Path) -> str:
+    root = Path(root)
+    info = check_complete(root)
+    prov_path = root / "meta" / "vicdata.json"
+    prov = json.loads(prov_path.read_text()) if prov_path.exists() else None
+    lines = [
+        f"dataset    {root}",
+        f"format     LeRobot {info['codebase_version']}" + (f", {prov['format']}" if prov else " (not written by vicdata)"),
+        f"episodes   {info['total_episodes']}",
+        f"frames     {info['total_frames']} ({info['total_frames'] / info['fps']:.1f} s at {info['fps']} fps)",
+        f"size       {_size(root) / 1e6:.2f} MB",
+    ]
+    if prov:
+        gen = prov.get("generate", {})
+        eps = prov.get("episodes", [])
+        surfaces = sorted({e["surface"] for e in eps})
+        unstable = sum(bool(e.get("terminated")) for e in eps)
+        lines += [f"surfaces   {gen.get('surfaces')}: {', '.join(surfaces)}",
+                  f"teacher    {gen.get('teacher')}   seed {gen.get('seed')}   unstable episodes {unstable}",
+                  f"pipeline   {prov['pipeline']['name']}: {', '.join(f['name'] for f in prov['pipeline']['features'])}",
+                  "splits     " + ", ".join(f"{k} {len(v)}" for k, v in prov["splits"].items())]
+    lines.append("features")
+    for name, f in info["features"].items():
+        if name in DEFAULT_FEATURES:
+            continue
+        names = f.get("names")
+        shown = f" {names}" if names and len(names) <= 6 else ""
+        lines.append(f"  {name:30s} {f['dtype']:8s} {str(tuple(f['shape'])):8s}{shown}")
+    return "\n".join(lines)
