@@ -26,3 +26,22 @@ def window(table, t0, t1):
 
 
 __all__ = ["flat_wall", "window", "np"]
+
+
+@pytest.fixture(autouse=True)
+def _vicdata_home(tmp_path_factory, monkeypatch):
+    """Every test gets its own data home: nothing reads or writes ~/.cache."""
+    monkeypatch.setenv("VICDATA_HOME", str(tmp_path_factory.mktemp("vicdata-home")))
+
+
+TINY = dict(surfaces="train-flat", episodes=5, seed=7, sim={"task": {"duration_s": 5.0}}, batch_size=2)
+
+
+@pytest.fixture(scope="session")
+def tiny_dataset(tmp_path_factory):
+    """A small generated dataset shared by the dataset tests (5 episodes x 500 frames)."""
+    from vicdata.data.generate import GenerateConfig, generate
+
+    out = tmp_path_factory.mktemp("tiny") / "tiny"
+    generate(GenerateConfig(**TINY), out, progress=False)
+    return out

@@ -71,6 +71,7 @@ def generate(
     episodes: int = typer.Option(None, help="number of episodes"),
     seed: int = typer.Option(0, help="dataset seed (each episode's seed derives from it)"),
     workers: int = typer.Option(1, help="worker processes (the data does not depend on it)"),
+    batch_size: int = typer.Option(32, help="episodes stepped together (the data does not depend on it)"),
     pipeline: str = typer.Option("paper6", help="feature set or spec file for observation.state"),
     duration: float = typer.Option(None, help="episode length [s] (default 15)"),
     recipe: str = typer.Option(None, help="a catalogue recipe (datasets/NAME/recipe.yaml)"),
@@ -93,7 +94,7 @@ def generate(
                 "pipeline": pipeline}
         if duration is not None:
             spec["sim"] = {"task": {"duration_s": duration}}
-    spec["workers"] = workers
+    spec["workers"], spec["batch_size"] = workers, batch_size
     try:
         config = GenerateConfig(**spec)
     except TypeError as exc:

@@ -22,6 +22,7 @@ import torch
 import yaml
 
 from vicdata.data.lerobot_v3 import column_matrix
+from vicdata.data.publish import staging_dir
 from vicdata.data.splits import make_splits, select_episodes
 from vicdata.errors import VicdataError
 
@@ -67,6 +68,9 @@ def resolve(name_or_path: str | Path) -> Path:
     path = Path(name_or_path)
     if path.exists():
         return path
+    if staging_dir(path).exists():
+        raise DatasetError(f"{path}: not a complete dataset; an interrupted run is in "
+                           f"{staging_dir(path)}: rerun `vicdata generate` with --resume")
     name = str(name_or_path)
     if name in catalogue():
         cached = vicdata_home() / "datasets" / name
@@ -80,7 +84,7 @@ def resolve(name_or_path: str | Path) -> Path:
 
 def check_complete(root: Path) -> dict:
     """info.json of a complete dataset, or a one-line error saying what is wrong."""
-    staging = root.parent / f".{root.name}.partial"
+    staging = staging_dir(root)
     info_path = root / "meta" / "info.json"
     if not info_path.exists():
         hint = f"; an interrupted run is in {staging}: rerun `vicdata generate` with --resume" \

@@ -1,0 +1,237 @@
+"""LeRobot v3.0 datasets: real-LeRobot loading, determinism, interruption, corruption, loading API."""
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+import torch
+from conftest import TINY
+from typer.testing import CliRunner
+
+from vicdata.cli import app
+from vicdata.data.generate import GenerateConfig, GenerateError, generate
+from vicdata.data.load import DatasetError, load_dataset
+from vicdata.data.validate import validate
+
+
+def data_table(root):
+    return pq.read_table(sorted(Path(root).glob("data/chunk-*/file-*.parquet"))[0])
+
+
+def test_real_lerobot_loads_every_frame_exactly(tiny_dataset):
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    assert os.environ["HF_HUB_OFFLINE"] == "1"
+    ds = LeRobotDataset("local/tiny", root=tiny_dataset)
+    table = data_table(tiny_dataset)
+    assert len(ds) == table.num_rows == 5 * 500 and ds.num_episodes == 5
+    info = json.loads((tiny_dataset / "meta" / "info.json").read_text())
+    from vicdata.data.lerobot_v3 import column_matrix
+    written = {name: column_matrix(table, name) for name in info["features"]}
+    for i in range(0, len(ds), 7):
+        item = ds[i]
+        for name, values in written.items():
+            got = item[name].numpy().reshape(-1)
+            np.testing.assert_array_equal(got.astype(values.dtype), values[i], err_msg=f"{name} frame {i}")
+        assert isinstance(item["task"], str) and item["task"].startswith("slide the tool up the wall (train-flat-")
+
+
+def test_delta_timestamps_pad_at_episode_boundaries(tiny_dataset):
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    ds = LeRobotDataset("local/tiny", root=tiny_dataset, delta_timestamps={"action": [-0.02, 0.0, 0.03]})
+    first, last = ds[500], ds[999]                               # episode 1 spans 500..999
+    assert first["action_is_pad"].tolist() == [True, False, False]
+    assert last["action_is_pad"].tolist() == [False, False, True]
+    middle = ds[700]
+    assert middle["action_is_pad"].tolist() == [False, False, False]
+    table = data_table(tiny_dataset)
+    from vicdata.data.lerobot_v3 import column_matrix
+    actions = column_matrix(table, "action")
+    np.testing.assert_array_equal(middle["action"].numpy(), actions[[698, 700, 703]])
+    np.testing.assert_array_equal(first["action"][0].numpy(), actions[500])     # padding repeats the edge
+
+
+def test_plain_hf_parquet_gives_fixed_length_float32_vectors(tiny_dataset):
+    import datasets
+
+    files = [str(p) for p in sorted(tiny_dataset.glob("data/chunk-*/file-*.parquet"))]
+    hf = datasets.load_dataset("parquet", data_files=files, split="train")
+    feat = hf.features["observation.state"]
+    assert feat.length == 6 and feat.feature.dtype == "float32"
+    assert hf.features["observation.wrench"].length == 6
+    assert pq.ParquetFile(files[0]).metadata.num_row_groups == 5       # one row group per episode
+
+
+def test_same_seed_same_tables_and_workers_do_not_matter(tiny_dataset, tmp_path):
+    generate(GenerateConfig(**{**TINY, "workers": 2, "batch_size": 3}), tmp_path / "w2", progress=False)
+    assert data_table(tmp_path / "w2").equals(data_table(tiny_dataset))
+    a = json.loads((tiny_dataset / "meta" / "vicdata.json").read_text())
+    b = json.loads((tmp_path / "w2" / "meta" / "vicdata.json").read_text())
+    assert a == b
+    assert (tiny_dataset / "meta" / "stats.json").read_text() == (tmp_path / "w2" / "meta" / "stats.json").read_text()
+    generate(GenerateConfig(**{**TINY, "seed": 8}), tmp_path / "s8", progress=False)
+    assert not data_table(tmp_path / "s8").equals(data_table(tiny_dataset))
+
+
+def test_killed_run_is_never_complete_and_resume_completes_it(tiny_dataset, tmp_path):
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    out = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "vicdata.cli", "generate", "--surfaces", "train-flat", "--episodes", "5",
+           "--seed", "7", "--duration", "5", "--out", str(out)]
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    proc = subprocess.Popen(cmd + ["--batch-size", "1"], env=env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    staged = tmp_path / ".killed.partial" / "episodes"
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list(staged.glob("ep-*.parquet"))) < 2:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert 2 <= len(list(staged.glob("ep-*.parquet"))) < 5
+    # the partial run is not a dataset, for vicdata nor for LeRobot
+    with pytest.raises(DatasetError, match="rerun `vicdata generate` with --resume"):
+        load_dataset(out)
+    with pytest.raises(Exception):
+        LeRobotDataset("local/killed", root=out)
+    res = CliRunner().invoke(app, cmd[3:])
+    assert res.exit_code == 2 and "pass --resume" in res.output
+    res = CliRunner().invoke(app, cmd[3:] + ["--resume"])
+    assert res.exit_code == 0, res.output
+    assert data_table(out).equals(data_table(tiny_dataset))
+    assert not (tmp_path / ".killed.partial").exists()
+
+
+def test_refuses_a_directory_holding_something_else(tiny_dataset, tmp_path):
+    other = tmp_path / "other"
+    shutil.copytree(tiny_dataset, other)
+    cfg = GenerateConfig(**{**TINY, "seed": 9, "episodes": 3})
+    with pytest.raises(GenerateError, match="holds a different vicdata dataset; pass --overwrite"):
+        generate(cfg, other, progress=False)
+    assert data_table(other).equals(data_table(tiny_dataset))          # untouched
+    generate(GenerateConfig(**TINY), other, progress=False)            # same config: nothing to do
+    generate(cfg, other, overwrite=True, progress=False)
+    assert json.loads((other / "meta" / "info.json").read_text())["total_episodes"] == 3
+    junk = tmp_path / "junk"
+    junk.mkdir()
+    (junk / "notes.txt").write_text("mine")
+    with pytest.raises(GenerateError, match="files that are not this dataset"):
+        generate(cfg, junk, progress=False)
+
+
+def corrupt(kind, root):
+    data = sorted(root.glob("data/chunk-*/file-*.parquet"))[0]
+    if kind == "truncated":
+        raw = data.read_bytes()
+        data.write_bytes(raw[: len(raw) // 2])
+        return data, "damaged parquet"
+    if kind == "no-episodes":
+        shutil.rmtree(root / "meta" / "episodes")
+        return root / "meta" / "episodes", "no episodes parquet"
+    if kind == "wrong-info":
+        info = json.loads((root / "meta" / "info.json").read_text())
+        info["total_episodes"] = 9
+        (root / "meta" / "info.json").write_text(json.dumps(info))
+        return root / "meta" / "info.json", "total_episodes 9 but 5 episodes"
+    if kind == "tasks-no-index":
+        tasks = pq.read_table(root / "meta" / "tasks.parquet")
+        pq.write_table(tasks.replace_schema_metadata(None).drop_columns(["__index_level_0__"]),
+                       root / "meta" / "tasks.parquet")
+        return root / "meta" / "tasks.parquet", "no pandas index metadata"
+    raise ValueError(kind)
+
+
+@pytest.mark.parametrize("kind", ["truncated", "no-episodes", "wrong-info", "tasks-no-index"])
+def test_corrupt_inputs_are_reported_with_their_file(tiny_dataset, tmp_path, kind):
+    root = tmp_path / "bad"
+    shutil.copytree(tiny_dataset, root)
+    path, fragment = corrupt(kind, root)
+    problems = validate(root)
+    assert any(str(path) in p and fragment in p for p in problems), problems
+    with pytest.raises(DatasetError) as err:
+        load_dataset(root)
+    assert str(path) in str(err.value) and "\n" not in str(err.value)
+    for command in (["validate", str(root)], ["info", str(root)]):
+        res = CliRunner().invoke(app, command)
+        assert res.exit_code in (1, 2) and "Traceback" not in res.output
+        assert str(path) in res.output
+
+
+def test_validate_accepts_the_generated_dataset(tiny_dataset):
+    assert validate(tiny_dataset) == []
+    res = CliRunner().invoke(app, ["validate", str(tiny_dataset)])
+    assert res.exit_code == 0 and "valid LeRobot v3.0 dataset" in res.output
+    res = CliRunner().invoke(app, ["info", str(tiny_dataset)])
+    assert res.exit_code == 0
+    for fragment in ("episodes   5", "frames     2500 (25.0 s at 100 fps)", "train-flat", "observation.state"):
+        assert fragment in res.output
+
+
+def test_splits_slices_dataloader_hf_and_lerobot_handles(tiny_dataset):
+    train = load_dataset(tiny_dataset, "train")
+    val, test = load_dataset(tiny_dataset, "validation"), load_dataset(tiny_dataset, "test")
+    eps = [set(d.episodes) for d in (train, val, test)]
+    assert set.union(*eps) == set(range(5)) and sum(map(len, eps)) == 5 and len(eps[1]) == len(eps[2]) == 1
+    assert load_dataset(tiny_dataset, "train").episodes == train.episodes          # deterministic
+    assert load_dataset(tiny_dataset, "train[:50%]").episodes == train.episodes[:2]
+    assert load_dataset(tiny_dataset, "all[1:3]").episodes == [1, 2]
+    with pytest.raises(Exception, match="split 'dev'"):
+        load_dataset(tiny_dataset, "dev")
+    loader = torch.utils.data.DataLoader(train, batch_size=64, shuffle=True,
+                                         generator=torch.Generator().manual_seed(0))
+    batch = next(iter(loader))
+    assert batch["observation.state"].shape == (64, 6) and batch["observation.state"].dtype == torch.float32
+    fast = train.batch(torch.arange(10))
+    torch.testing.assert_close(fast["action"], torch.stack([train[i]["action"] for i in range(10)]))
+    assert len(train.hf_dataset) == len(train)
+    lr = train.to_lerobot()
+    assert lr.num_episodes == len(train.episodes)
+
+
+def test_loads_datasets_written_by_lerobot_itself(tmp_path):
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    feats = {"observation.state": {"dtype": "float32", "shape": (3,), "names": None},
+             "action": {"dtype": "float32", "shape": (2,), "names": None}}
+    lr = LeRobotDataset.create("local/ext", fps=50, features=feats, root=tmp_path / "ext", use_videos=False)
+    rng = np.random.default_rng(0)
+    frames = []
+    for e in range(3):
+        for _ in range(20):
+            f = {"observation.state": rng.random(3, dtype=np.float32), "action": rng.random(2, dtype=np.float32)}
+            frames.append(f)
+            lr.add_frame({**f, "task": "push"})
+        lr.save_episode()
+    lr.finalize()
+    assert validate(tmp_path / "ext") == []
+    ds = load_dataset(tmp_path / "ext", "all")
+    assert len(ds) == 60 and ds.provenance is None
+    np.testing.assert_array_equal(ds.numpy("observation.state"), np.stack([f["observation.state"] for f in frames]))
+
+
+def test_catalogue_names_resolve_and_say_how_to_generate(tmp_path):
+    with pytest.raises(DatasetError, match=r"run `vicdata generate --recipe demo-flat`"):
+        load_dataset("demo-flat")
+    with pytest.raises(DatasetError, match="not a catalogue dataset"):
+        load_dataset("no-such-dataset")
+
+
+def test_generate_rejects_bad_input_before_stepping(tmp_path):
+    for args, fragment in [(["--episodes", "0"], "--episodes 0: must be >= 1"),
+                           (["--surfaces", "nowhere"], "neither a suite"),
+                           (["--teacher", "pid"], "policy 'pid'"),
+                           (["--pipeline", "paper7"], "neither a named set")]:
+        base = {"--surfaces": "train-flat", "--episodes": "2", "--out": str(tmp_path / "x")}
+        for k, v in zip(args[::2], args[1::2]):
+            base[k] = v
+        res = CliRunner().invoke(app, ["generate", *[t for kv in base.items() for t in kv]])
+        assert res.exit_code == 2 and fragment in res.output and "Traceback" not in res.output, res.output
+        assert not (tmp_path / "x").exists()

@@ -1,0 +1,80 @@
+import math
+
+import numpy as np
+import pytest
+
+from vicdata.control.rotations import euler_to_quat, quat_to_mat
+from vicdata.data.featurize import episode_signals
+from vicdata.data.load import load_dataset
+from vicdata.features import FeaturePipeline, PipelineError, contact_frame_wrench
+from vicdata.features import lowpass
+
+
+def test_lowpass_dc_gain_and_analytic_step_response():
+    fps, fc = 100.0, 5.0
+    a = lowpass.alpha(fc, fps)
+    assert a == pytest.approx(1 - math.exp(-2 * math.pi * fc / fps))
+    x = np.r_[np.zeros(1), np.ones(299)]                       # step after the first sample
+    y = lowpass.filter_offline(x, a)
+    k = np.arange(1, 300)
+    np.testing.assert_allclose(y[1:], 1 - (1 - a) ** k, rtol=0, atol=1e-12)
+    # 63.2 % one time constant after the step, and DC gain exactly 1
+    tau_steps = fps / (2 * math.pi * fc)
+    assert 1 - (1 - a) ** tau_steps == pytest.approx(1 - math.exp(-1))
+    np.testing.assert_allclose(lowpass.filter_offline(np.full(50, 3.7), a), 3.7, rtol=0, atol=1e-12)
+    # online recursion gives the same numbers
+    state = None
+    online = []
+    for v in x:
+        state = lowpass.step(state, np.array([v]), a)
+        online.append(state[0])
+    np.testing.assert_allclose(online, y, rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("pitch_deg, roll_deg", [(0, 0), (12, 0), (-7, 4)])
+def test_projection_recovers_known_contact_forces(pitch_deg, roll_deg):
+    fn, ff, mass, arm = 6.0, 2.5, 0.005, 0.45
+    q = euler_to_quat(np.deg2rad([[roll_deg, pitch_deg, 0.0]]))
+    R = quat_to_mat(q)[0]
+    f_contact = np.array([-fn, 0.0, -ff])                     # wall on tool: pushes back, resists the slide
+    g_body = R.T @ np.array([0, 0, -9.81])
+    tool_weight = mass * g_body
+    reading_force = -(R.T @ f_contact) - tool_weight          # what the body exerts on the pole
+    moment = np.array([0.0, 0.3, 0.0])
+    reading_torque = -(R.T @ moment) - np.cross([arm, 0, 0], tool_weight)
+    out = contact_frame_wrench(np.r_[reading_force, reading_torque][None], q, mass, arm)
+    assert out["normal"][0] == pytest.approx(fn, abs=1e-12)
+    assert out["friction"][0] == pytest.approx(ff, abs=1e-12)
+    assert out["friction"][0] / out["normal"][0] == pytest.approx(ff / fn)
+    np.testing.assert_allclose(out["moment"][0], moment, atol=1e-12)
+
+
+def test_online_step_by_step_equals_offline_vectorised_on_a_generated_dataset(tiny_dataset):
+    ds = load_dataset(tiny_dataset, split="all")
+    pipe = FeaturePipeline(ds.provenance["pipeline"])
+    worst = 0.0
+    for e, sl in ds.episode_slices().items():
+        cols = {c: ds.numpy(c)[sl] for c in ds.columns}
+        signals = episode_signals(cols)
+        offline = pipe.transform(signals)
+        state = pipe.start()
+        online = np.stack([pipe.step({k: v[t:t + 1] for k, v in signals.items()}, state)[0]
+                           for t in range(len(offline))])
+        worst = max(worst, float(np.abs(online - offline).max()))
+        # what generation computed online in float64 and stored as float32 is the same features
+        stored = cols["observation.state"]
+        np.testing.assert_allclose(stored, offline, rtol=1e-4, atol=1e-4)
+    assert worst <= 1e-6
+
+
+def test_pipeline_spec_errors_and_missing_signals():
+    with pytest.raises(PipelineError, match="unknown key 'cutoff'"):
+        FeaturePipeline({"name": "x", "contact": {"tool_mass": 0, "tool_arm": 0},
+                         "features": [{"name": "a", "source": "gains", "cutoff": 3}]})
+    with pytest.raises(PipelineError, match="feature set 'paper7': unknown"):
+        FeaturePipeline.named("paper7")
+    pipe = FeaturePipeline.named("paper6")
+    with pytest.raises(PipelineError, match=r"missing signals \['wrench', 'quaternion'\]"):
+        pipe.raw({"angular_velocity": np.zeros((1, 3)), "attitude_error": np.zeros((1, 3)),
+                  "position_error": np.zeros((1, 3)), "linear_velocity": np.zeros((1, 3))})
+    assert FeaturePipeline.named("rich").names[:6] == pipe.names
