@@ -18,13 +18,17 @@ install:
 demo: install
 	$(BIN)/vicdata rollout --policy teacher --surfaces eval-3patch --seed 0 --out $(OUT)/teacher
 	$(BIN)/vicdata rollout --policy constant:0.5,0.5 --surfaces eval-3patch --seed 0 --out $(OUT)/constant-mid
-	@echo "demo results: $(OUT)/teacher/rollout.{parquet,png} and $(OUT)/constant-mid/rollout.{parquet,png}"
+	$(BIN)/vicdata generate --recipe demo-flat --out $(OUT)/datasets/demo-flat
+	$(BIN)/vicdata validate $(OUT)/datasets/demo-flat
+	@echo "demo results: $(OUT)/teacher/rollout.{parquet,png}, $(OUT)/constant-mid/rollout.{parquet,png}"
+	@echo "              dataset $(OUT)/datasets/demo-flat (LeRobot v3.0; vicdata info prints its summary above)"
 
 test: install
 	$(BIN)/python -m pytest -q
 
 bench: install
 	$(BIN)/python benchmarks/sim_throughput.py
+	$(BIN)/python benchmarks/dataset_io.py
 
 clean:
 	rm -rf $(OUT) .pytest_cache

@@ -1,0 +1,113 @@
+"""Dataset I/O, measured in one run on the same frames (issue 3).
+
+* write: vicdata's pyarrow writer vs LeRobot's own create/add_frame/save_episode/finalize;
+* read: random training minibatches (256 frames) from vicdata's loader vs
+  ``LeRobotDataset.__getitem__`` (256 calls);
+* generate: end-to-end ``generate`` frames/s (stepping, online features, staging, assembly)
+  vs the batched stepper alone on the same episodes.
+
+Prints one JSON object as its last line.
+"""
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import time
+from pathlib import Path
+
+os.environ.setdefault("HF_HUB_OFFLINE", "1")
+
+import numpy as np  # noqa: E402
+import torch  # noqa: E402
+
+from vicdata.data.generate import GenerateConfig, _policy, episode_seed, generate  # noqa: E402
+from vicdata.data.lerobot_v3 import DEFAULT_FEATURES, DatasetFiles  # noqa: E402
+from vicdata.data.load import load_dataset  # noqa: E402
+from vicdata.config import SimConfig  # noqa: E402
+from vicdata.sim.batched import run_batch  # noqa: E402
+from vicdata.surfaces import load_surfaces  # noqa: E402
+
+
+def episodes_of(ds) -> list[dict[str, np.ndarray]]:
+    feats = [c for c in ds.columns if c not in DEFAULT_FEATURES]
+    return [{c: ds.numpy(c)[sl] for c in feats} for sl in ds.episode_slices().values()]
+
+
+def main(episodes: int = 16, seconds: float = 10.0, batches: int = 30) -> dict:
+    tmp = Path(tempfile.mkdtemp(prefix="vicdata-bench-"))
+    config = GenerateConfig(surfaces="train-flat", episodes=episodes, seed=0,
+                            sim={"task": {"duration_s": seconds}}, batch_size=episodes)
+
+    # generate end to end vs the stepper alone (same episodes, same threads)
+    sim = SimConfig.from_dict(config.sim)
+    surfaces = load_surfaces(config.surfaces)
+    picks = [surfaces[i % len(surfaces)] for i in range(episodes)]
+    seeds = [episode_seed(config.seed, i) for i in range(episodes)]
+    t0 = time.perf_counter()
+    results = run_batch(picks, seeds, _policy(config.teacher), sim, nthread=2)
+    stepper_fps = sum(r.length for r in results) / (time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    generate(config, tmp / "gen", progress=False)
+    gen_time = time.perf_counter() - t0
+    ds = load_dataset(tmp / "gen", "all")
+    frames = len(ds)
+    generate_fps = frames / gen_time
+
+    # write: the same frames through both writers
+    info = json.loads((tmp / "gen" / "meta" / "info.json").read_text())
+    features = {k: v for k, v in info["features"].items() if k not in DEFAULT_FEATURES}
+    eps = episodes_of(ds)
+    t0 = time.perf_counter()
+    files = DatasetFiles(tmp / "vic-write", features, fps=100)
+    for e in eps:
+        files.add_episode(e, task="slide")
+    files.finish()
+    vic_write = frames / (time.perf_counter() - t0)
+
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+    lr_feats = {k: {"dtype": v["dtype"], "shape": tuple(v["shape"]), "names": v["names"]} for k, v in features.items()}
+    t0 = time.perf_counter()
+    lr = LeRobotDataset.create("local/bench", fps=100, features=lr_feats, root=tmp / "lr-write", use_videos=False)
+    for e in eps:
+        n = len(next(iter(e.values())))
+        for i in range(n):
+            lr.add_frame({**{k: v[i].reshape(lr_feats[k]["shape"]) for k, v in e.items()}, "task": "slide"})
+        lr.save_episode()
+    lr.finalize()
+    lr_write = frames / (time.perf_counter() - t0)
+
+    # read: random minibatches of 256 frames
+    rng = np.random.default_rng(0)
+    idx = [rng.integers(0, frames, 256) for _ in range(batches)]
+    t0 = time.perf_counter()
+    for b in idx:
+        ds.batch(b)
+    vic_read = batches * 256 / (time.perf_counter() - t0)
+    lrd = LeRobotDataset("local/gen", root=tmp / "gen")
+    t0 = time.perf_counter()
+    for b in idx[:max(3, batches // 10)]:
+        torch.utils.data.default_collate([lrd[int(i)] for i in b])
+    lr_read = max(3, batches // 10) * 256 / (time.perf_counter() - t0)
+
+    out = {
+        "frames": frames,
+        "vicdata_write_fps": round(vic_write), "lerobot_write_fps": round(lr_write),
+        "write_vs_lerobot": round(vic_write / lr_write, 1),
+        "vicdata_read_fps": round(vic_read), "lerobot_read_fps": round(lr_read),
+        "read_vs_lerobot": round(vic_read / lr_read, 1),
+        "generate_fps": round(generate_fps), "stepper_fps": round(stepper_fps),
+        "generate_vs_stepper": round(generate_fps / stepper_fps, 3),
+    }
+    import shutil
+    shutil.rmtree(tmp, ignore_errors=True)
+    return out
+
+
+if __name__ == "__main__":
+    r = main()
+    print(f"write {r['vicdata_write_fps']} vs LeRobot {r['lerobot_write_fps']} frames/s "
+          f"({r['write_vs_lerobot']}x) | read {r['vicdata_read_fps']} vs {r['lerobot_read_fps']} frames/s "
+          f"({r['read_vs_lerobot']}x) | generate {r['generate_fps']} vs stepper {r['stepper_fps']} frames/s "
+          f"({r['generate_vs_stepper']}x)")
+    print(json.dumps(r))
