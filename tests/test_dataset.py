@@ -35,7 +35,7 @@ def test_real_lerobot_loads_every_frame_exactly(tiny_dataset):
     info = json.loads((tiny_dataset / "meta" / "info.json").read_text())
     from vicdata.data.lerobot_v3 import column_matrix
     written = {name: column_matrix(table, name) for name in info["features"]}
-    for i in range(0, len(ds), 7):
+    for i in range(len(ds)):
         item = ds[i]
         for name, values in written.items():
             got = item[name].numpy().reshape(-1)
@@ -141,6 +141,16 @@ def corrupt(kind, root):
         info["total_episodes"] = 9
         (root / "meta" / "info.json").write_text(json.dumps(info))
         return root / "meta" / "info.json", "total_episodes 9 but 5 episodes"
+    if kind in ("index-shifted", "timestamps-off"):
+        import pyarrow as pa
+        table = pq.read_table(data)
+        name = "index" if kind == "index-shifted" else "timestamp"
+        col = table.column(name).to_numpy()
+        new = col + 1 if kind == "index-shifted" else (col * 2).astype(np.float32)
+        table = table.set_column(table.schema.get_field_index(name), name, pa.array(new))
+        pq.write_table(table, data)
+        return data, ("'index' is not the global row position" if kind == "index-shifted"
+                      else "timestamps of episode 0 do not equal frame_index / fps")
     if kind == "tasks-no-index":
         tasks = pq.read_table(root / "meta" / "tasks.parquet")
         pq.write_table(tasks.replace_schema_metadata(None).drop_columns(["__index_level_0__"]),
@@ -163,6 +173,34 @@ def test_corrupt_inputs_are_reported_with_their_file(tiny_dataset, tmp_path, kin
         res = CliRunner().invoke(app, command)
         assert res.exit_code in (1, 2) and "Traceback" not in res.output
         assert str(path) in res.output
+
+
+@pytest.mark.parametrize("kind", ["index-shifted", "timestamps-off"])
+def test_silent_lerobot_traps_are_caught_by_validate(tiny_dataset, tmp_path, kind):
+    root = tmp_path / "trap"
+    shutil.copytree(tiny_dataset, root)
+    path, fragment = corrupt(kind, root)
+    problems = validate(root)
+    assert any(str(path) in p and fragment in p for p in problems), problems
+    res = CliRunner().invoke(app, ["validate", str(root)])
+    assert res.exit_code == 1 and fragment in res.output
+
+
+def test_featurize_recomputes_state_with_another_pipeline(tiny_dataset, tmp_path):
+    from vicdata.data.featurize import episode_signals
+    from vicdata.features import FeaturePipeline
+
+    res = CliRunner().invoke(app, ["featurize", str(tiny_dataset), "--pipeline", "rich", "--out", str(tmp_path / "rich")])
+    assert res.exit_code == 0, res.output
+    ds = load_dataset(tmp_path / "rich", "all")
+    assert ds.features["observation.state"]["shape"] == [13] and validate(tmp_path / "rich") == []
+    pipe = FeaturePipeline.named("rich")
+    sl = ds.episode_slices()[2]
+    expected = pipe.transform(episode_signals({c: ds.numpy(c)[sl] for c in ds.columns}))
+    np.testing.assert_allclose(ds.numpy("observation.state")[sl], expected, rtol=1e-6, atol=1e-6)
+    src = load_dataset(tiny_dataset, "all")
+    np.testing.assert_array_equal(ds.numpy("action"), src.numpy("action"))
+    assert ds.provenance["pipeline"]["name"] == "rich" and ds.provenance["splits"] == src.provenance["splits"]
 
 
 def test_validate_accepts_the_generated_dataset(tiny_dataset):
@@ -235,3 +273,32 @@ def test_generate_rejects_bad_input_before_stepping(tmp_path):
         res = CliRunner().invoke(app, ["generate", *[t for kv in base.items() for t in kv]])
         assert res.exit_code == 2 and fragment in res.output and "Traceback" not in res.output, res.output
         assert not (tmp_path / "x").exists()
+
+
+def test_full_disk_keeps_the_previous_dataset_and_resume_completes(tiny_dataset, tmp_path, monkeypatch):
+    import errno
+
+    import vicdata.data.generate as gen
+
+    out = tmp_path / "disk"
+    shutil.copytree(tiny_dataset, out)
+    before = data_table(out)
+    real, calls = gen.pq.write_table, []
+
+    def filling_up(*args, **kwargs):
+        calls.append(1)
+        if len(calls) > 2:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(gen.pq, "write_table", filling_up)
+    cfg = GenerateConfig(**{**TINY, "seed": 11, "batch_size": 1})
+    with pytest.raises(GenerateError, match="writing failed \\(No space left on device\\); finished episodes are kept"):
+        generate(cfg, out, overwrite=True, progress=False)
+    assert data_table(out).equals(before)                      # the previous complete state
+    assert len(list((tmp_path / ".disk.partial" / "episodes").glob("ep-*.parquet"))) == 2
+    monkeypatch.setattr(gen.pq, "write_table", real)
+    generate(cfg, out, resume=True, overwrite=True, progress=False)
+    fresh = tmp_path / "fresh"
+    generate(cfg, fresh, progress=False)
+    assert data_table(out).equals(data_table(fresh))

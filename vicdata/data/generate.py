@@ -178,16 +178,20 @@ def generate(config: GenerateConfig, out: str | Path, resume: bool = False, over
         bar.update(len(metas))
         bar.set_postfix(fps=f"{frames / max(time.perf_counter() - t0, 1e-9):.0f}")
 
-    if config.workers == 1:
-        for b in batches:
-            advance(_run_episodes((cfg_dict, b, str(staging), 2)))
-    else:
-        ctx = mp.get_context("spawn")
-        with ctx.Pool(config.workers) as pool:
-            for metas in pool.imap_unordered(_run_episodes, [(cfg_dict, b, str(staging), 1) for b in batches]):
-                advance(metas)
-    bar.close()
-    _assemble(config, sim, surfaces, pipe, staging, out, plan)
+    try:
+        if config.workers == 1:
+            for b in batches:
+                advance(_run_episodes((cfg_dict, b, str(staging), 2)))
+        else:
+            ctx = mp.get_context("spawn")
+            with ctx.Pool(config.workers) as pool:
+                for metas in pool.imap_unordered(_run_episodes, [(cfg_dict, b, str(staging), 1) for b in batches]):
+                    advance(metas)
+        bar.close()
+        _assemble(config, sim, surfaces, pipe, staging, out, plan)
+    except OSError as exc:   # e.g. a full disk: what is staged stays, the output is untouched
+        raise GenerateError(f"{out}: writing failed ({exc.strerror or exc}); finished episodes are kept in "
+                            f"{staging}: fix the cause and rerun with --resume") from None
     return out
 
 
