@@ -78,3 +78,16 @@ def test_pipeline_spec_errors_and_missing_signals():
         pipe.raw({"angular_velocity": np.zeros((1, 3)), "attitude_error": np.zeros((1, 3)),
                   "position_error": np.zeros((1, 3)), "linear_velocity": np.zeros((1, 3))})
     assert FeaturePipeline.named("rich").names[:6] == pipe.names
+
+
+def test_normalisation_from_dataset_stats(tiny_dataset):
+    from vicdata.features import normalize
+
+    ds = load_dataset(tiny_dataset, split="all")
+    st = ds.stats["observation.state"]
+    x = normalize(ds.numpy("observation.state").astype(np.float64), np.array(st["mean"]), np.array(st["std"]))
+    np.testing.assert_allclose(x.mean(0), 0.0, atol=1e-5)
+    np.testing.assert_allclose(x.std(0), 1.0, atol=1e-5)
+    assert st["count"] == [len(ds)]
+    const = normalize(np.ones((4, 1)), np.ones(1), np.zeros(1))
+    assert np.all(np.isfinite(const)) and np.all(const == 0)
