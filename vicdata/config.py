@@ -69,7 +69,15 @@ class ActuatorConfig:
     torque_limit: float = 5.0
     """Per-axis limit on the feedback torque [N m]."""
     delay_s: float = 0.03
-    """Actuation latency [s], an integer number of control periods."""
+    """Actuation latency [s], an integer number of control periods (``model: delay``)."""
+    model: str = "delay"
+    """``delay``: the training sim's pure delay. ``lag``: the flight-like model — a first-order
+    lag with time constant ``lag_s`` and rate limits, no pure delay."""
+    lag_s: float = 0.03
+    force_rate: float = 400.0
+    """Rate limit of the applied force per axis [N/s] (``model: lag``)."""
+    torque_rate: float = 60.0
+    """Rate limit of the applied torque per axis [N m/s] (``model: lag``)."""
 
 
 @dataclass(frozen=True)
@@ -220,6 +228,10 @@ def _from_dict(cls, data: dict[str, Any], where: str):
         elif isinstance(default, bool):
             if not isinstance(value, bool):
                 raise ConfigError(f"{where}.{name}: expected true/false, got {value!r}")
+            kwargs[name] = value
+        elif isinstance(default, str):
+            if not isinstance(value, str):
+                raise ConfigError(f"{where}.{name}: expected a string, got {value!r}")
             kwargs[name] = value
         elif isinstance(default, (int, float)):
             if isinstance(value, bool) or not isinstance(value, (int, float)):

@@ -10,6 +10,12 @@ def saturate(wrench: np.ndarray, limits: np.ndarray) -> np.ndarray:
     return np.minimum(np.maximum(wrench, -limits), limits)
 
 
+def lag_step(previous: np.ndarray, command: np.ndarray, alpha: float, max_step: np.ndarray) -> np.ndarray:
+    """First-order lag ``y += alpha (u - y)`` with the change per step clipped to +-max_step (6,)."""
+    change = np.minimum(np.maximum(alpha * (command - previous), -max_step), max_step)
+    return previous + change
+
+
 class DelayLine:
     """A per-episode fixed delay of ``delays[b]`` control periods on (B, 6) commands.
 

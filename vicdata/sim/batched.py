@@ -47,12 +47,15 @@ def _models_for(batch: EpisodeBatch, base, cfg: SimConfig) -> list:
 
 def run_batch(surfaces: list[Surface], seeds, policy: Policy, cfg: SimConfig | None = None,
               nthread: int = 2, record: Callable[[EpisodeBatch, dict, np.ndarray, dict], dict] | None = None,
-              on_step: Callable[[int], None] | None = None) -> list[EpisodeResult]:
+              on_step: Callable[[int], None] | None = None,
+              on_physics: Callable[[EpisodeBatch, BatchPhysics], None] | None = None) -> list[EpisodeResult]:
     """Run one episode per (surface, seed) pair in lock-step until all end.
 
     :param record: ``record(batch, obs, action, reward_terms) -> {name: (B, ...)}`` called at
         every control step (default: the observation, action, reward terms and wrench).
     :param on_step: called with the number of live episodes after each control step.
+    :param on_physics: called after each control period with the batch and the physics, whose
+        ``substep_state`` / ``substep_sensors`` hold every physics substep of the period.
     """
     cfg = cfg or SimConfig()
     batch = EpisodeBatch(list(surfaces), seeds, cfg)
@@ -75,6 +78,8 @@ def run_batch(surfaces: list[Surface], seeds, policy: Policy, cfg: SimConfig | N
             action = np.asarray(policy.act(obs), dtype=np.float64)
             ctrl = batch.control(action)
             sens = physics.step(ctrl)
+            if on_physics is not None:
+                on_physics(batch, physics)
             prev_obs = obs
             obs = batch.observe(physics.qpos.copy(), physics.qvel.copy(), sens)
             terms = batch.reward(obs)

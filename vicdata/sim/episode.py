@@ -115,6 +115,12 @@ class EpisodeBatch:
         self.prev_action = np.full((b, 2), 0.5)
         self.last_action = self.prev_action.copy()
         self.delay = actuator.DelayLine(self.params.delay_steps)
+        act = cfg.actuator
+        if act.model not in ("delay", "lag"):
+            raise ValueError(f"actuator.model {act.model!r}: expected 'delay' or 'lag'")
+        self._lag = np.zeros((b, 6)) if act.model == "lag" else None
+        self._lag_alpha = 1.0 - float(np.exp(-task.control_dt / act.lag_s)) if act.model == "lag" else 1.0
+        self._lag_max = np.array([act.force_rate] * 3 + [act.torque_rate] * 3) * task.control_dt
         self.step_index = 0
         self.obs: dict[str, np.ndarray] | None = None
         self.last_wrench = self.hover.copy()
@@ -236,7 +242,11 @@ class EpisodeBatch:
             self._ref_acc, obs["attitude_error"], obs["angular_velocity"],
             self.nominal_mass, self.nominal_inertia, cfg.controller)
         fb = actuator.saturate(fb, self.limits)
-        applied = self.delay.push(fb) + self.hover
+        if self._lag is None:
+            applied = self.delay.push(fb) + self.hover
+        else:
+            self._lag = actuator.lag_step(self._lag, fb, self._lag_alpha, self._lag_max)
+            applied = self._lag + self.hover
         self.last_wrench = applied
         self.last_action = np.minimum(np.maximum(action, 0.0), 1.0)
         self.step_index += 1

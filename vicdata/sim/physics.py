@@ -63,6 +63,16 @@ class BatchPhysics:
         self._warm = np.zeros((b, m.nv))
 
     @property
+    def substep_state(self) -> np.ndarray:
+        """(B, nsub, nstate) state after each substep of the last period."""
+        return self._out
+
+    @property
+    def substep_sensors(self) -> np.ndarray:
+        """(B, nsub, nsensordata) sensor readings of each substep of the last period."""
+        return self._sens
+
+    @property
     def qpos(self) -> np.ndarray:
         return self.state[:, 1:1 + self.nq]
 

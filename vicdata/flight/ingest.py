@@ -1,0 +1,294 @@
+"""``vicdata ingest``: real-flight MCAP logs -> a LeRobot v3.0 dataset in the sim schema.
+
+Per log: read the mapped topics (header stamps, or log time where a message has none — the
+provenance says which), put every topic on the recorder clock (estimated clock offset per
+topic), resample to the dataset fps (linear; slerp for orientations), express everything in
+the wall frame from the surface pose, flag dropouts and non-finite samples per frame, segment
+episodes at contact onset detected from the F/T normal force, and compute the same feature
+pipeline as sim data. What a flight cannot know (true friction, teacher action, reward) is
+absent from the dataset and listed as missing — never zero-filled.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import shutil
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from vicdata import __version__
+from vicdata.control.rotations import euler_to_quat, mat_to_euler, quat_to_mat, quat_to_rotvec
+from vicdata.data.lerobot_v3 import DatasetFiles
+from vicdata.data.publish import publish, staging_dir
+from vicdata.data.schema import sim_features
+from vicdata.data.splits import make_splits
+from vicdata.errors import VicdataError
+from vicdata.features.contact import contact_frame_wrench
+from vicdata.features.pipeline import FeaturePipeline
+from vicdata.flight import ros_messages as ros
+from vicdata.flight.mapping import REQUIRED_ROLES, ROLES, load_mapping
+from vicdata.flight.mcap_io import LogError, read_log
+from vicdata.flight.timeseries import (Series, clock_offset, nonfinite_frames, resample_linear,
+                                       resample_quat)
+
+MISSING = ["privileged.friction", "privileged.normal", "privileged.heights", "privileged.gap",
+           "privileged.in_contact", "action", "teacher.action", "next.reward"]
+"""Sim-schema fields a flight cannot know; absent from ingested datasets."""
+MIN_CONTACT_S = 0.2
+MERGE_GAP_S = 0.3
+
+
+@dataclass
+class IngestConfig:
+    logs: list[str]
+    mapping: str | None = None
+    pipeline: str = "paper6"
+    salvage: bool = False
+    warnings: list[str] = field(default_factory=list)
+
+
+def _q_mul(a, b):
+    w1, x1, y1, z1 = a.T
+    w2, x2, y2, z2 = b.T
+    return np.stack([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2], -1)
+
+
+def _q_conj(q):
+    return q * np.array([1.0, -1.0, -1.0, -1.0])
+
+
+def _extract(role: str, msgs) -> tuple[np.ndarray, np.ndarray | None]:
+    """(values (N, D), header stamps (N,) or None) of one topic's decoded messages."""
+    if role == "odometry":
+        vals = [[m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z,
+                 *ros.q_wxyz(m.pose.pose.orientation),
+                 m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.linear.z,
+                 m.twist.twist.angular.x, m.twist.twist.angular.y, m.twist.twist.angular.z] for m in msgs]
+    elif role == "imu":
+        vals = [[m.angular_velocity.x, m.angular_velocity.y, m.angular_velocity.z,
+                 m.linear_acceleration.x, m.linear_acceleration.y, m.linear_acceleration.z] for m in msgs]
+    elif role == "wrench":
+        vals = [[m.wrench.force.x, m.wrench.force.y, m.wrench.force.z,
+                 m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z] for m in msgs]
+    elif role in ("reference", "surface"):
+        vals = [[m.pose.position.x, m.pose.position.y, m.pose.position.z, *ros.q_wxyz(m.pose.orientation)]
+                for m in msgs]
+    elif role == "gains":
+        vals = [list(m.data)[:2] for m in msgs]
+    else:  # pragma: no cover
+        raise ValueError(role)
+    stamps = None if role == "gains" else np.array([ros.to_seconds(m.header.stamp) for m in msgs])
+    return np.array(vals, dtype=np.float64), stamps
+
+
+def read_series(path: Path, mapping: dict, salvage: bool, report: dict) -> dict[str, Series]:
+    topics = mapping["topics"]
+    log = read_log(path, set(topics.values()))
+    if log.damaged:
+        if not salvage:
+            raise LogError(f"{path}: {log.damaged}; pass --salvage to ingest the messages before the damage")
+        report["salvaged"] = {"where": log.damaged, "messages": log.messages, "bytes_read": log.bytes_read}
+    report["messages"] = log.messages
+    found = {t: m.datatype for t, m in log.topics.items()}
+    lacking = [r for r in REQUIRED_ROLES if topics[r] not in found]
+    if lacking:
+        from vicdata.flight.mcap_io import list_topics
+        everything = list_topics(path) if not log.damaged else found
+        raise LogError(f"{path}: topics for {lacking} not found; the mapping expects "
+                       f"{ {r: topics[r] for r in ROLES} }, the log has {everything}")
+    out = {}
+    for role in ROLES:
+        tm = log.topics.get(topics[role])
+        if tm is None:
+            report.setdefault("absent_roles", []).append(role)
+            continue
+        vals, stamps = _extract(role, tm.messages)
+        log_t = np.array(tm.log_time)
+        source = "header"
+        if mapping["time"] == "log" or stamps is None or np.all(stamps == 0):
+            t, source, offset = log_t, "log", 0.0
+        else:
+            offset = clock_offset(stamps, log_t)
+            t = stamps + offset
+        order = np.argsort(t, kind="stable")
+        t, vals = t[order], vals[order]
+        finite = np.all(np.isfinite(vals), axis=1)
+        bad_t = t[~finite]
+        if (~finite).any():
+            report.setdefault("nonfinite", {})[role] = int((~finite).sum())
+        out[role] = Series(t[finite], vals[finite], source, offset, bad_t)
+        report.setdefault("time", {})[role] = {"source": source, "clock_offset_s": offset,
+                                               "rate_hz": round(1.0 / out[role].period, 2)}
+    return out
+
+
+def resample(series: dict[str, Series], mapping: dict) -> tuple[np.ndarray, dict, dict]:
+    fps, factor = mapping["fps"], mapping["dropout_factor"]
+    t0 = max(series[r].t[0] for r in REQUIRED_ROLES)
+    t1 = min(series[r].t[-1] for r in REQUIRED_ROLES)
+    if t1 <= t0:
+        raise LogError("the required topics do not overlap in time")
+    grid = t0 + np.arange(int(np.floor((t1 - t0) * fps + 1e-6)) + 1) / fps
+    sig, flags = {}, {"dropout": {}, "nonfinite": {}}
+    odo = series["odometry"]
+    pos, d_odo = resample_linear(Series(odo.t, odo.values[:, :3]), grid, factor)
+    quat, _ = resample_quat(Series(odo.t, odo.values[:, 3:7]), grid, factor)
+    vel, _ = resample_linear(Series(odo.t, odo.values[:, 7:10]), grid, factor)
+    omega, _ = resample_linear(Series(odo.t, odo.values[:, 10:13]), grid, factor)
+    imu, d_imu = resample_linear(series["imu"], grid, factor)
+    wr, d_wr = resample_linear(series["wrench"], grid, factor)
+    flags["dropout"].update(odometry=d_odo, imu=d_imu, wrench=d_wr)
+    # the wall frame (x: normal into the wall, z: up the sliding path) from the surface pose
+    if "surface" in series:
+        s = series["surface"].values
+        origin, q_ws = s[:, :3].mean(0), s[-1, 3:7] / np.linalg.norm(s[-1, 3:7])
+    else:
+        origin, q_ws = np.zeros(3), np.array([1.0, 0.0, 0.0, 0.0])
+    R_ws = quat_to_mat(q_ws[None])[0]
+    to_wall = lambda p: (p - origin) @ R_ws            # noqa: E731 - R^T (p - o), row-wise
+    R = quat_to_mat(quat)
+    v_world = np.einsum("bij,bj->bi", R, vel) if mapping["twist_frame"] == "body" else vel
+    q_wall = _q_mul(np.tile(_q_conj(q_ws), (len(quat), 1)), quat)
+    sig["position"], sig["quaternion"] = to_wall(pos), q_wall
+    sig["linear_velocity"] = v_world @ R_ws
+    sig["angular_velocity"], sig["imu_gyro"], sig["imu_accel"] = omega, imu[:, :3], imu[:, 3:]
+    mount = mapping["ft_mount"]
+    R_m = quat_to_mat(euler_to_quat(np.deg2rad(np.array(mount["rpy_deg"]))[None]))[0]
+    f = wr[:, :3] @ R_m.T
+    tau = wr[:, 3:] @ R_m.T + np.cross(np.array(mount["translation"]), f)
+    sig["wrench"] = mapping["ft_sign"] * np.concatenate([f, tau], 1)
+    tool = mapping["tool"]
+    R_wall = quat_to_mat(q_wall)
+    sig["tip_position"] = sig["position"] + R_wall[:, :, 0] * tool["pole_length"]
+    sig["attitude_rpy"] = mat_to_euler(R_wall)
+    if "reference" in series:
+        ref, d_ref = resample_linear(Series(series["reference"].t, series["reference"].values[:, :3]), grid, factor)
+        q_ref, _ = resample_quat(Series(series["reference"].t, series["reference"].values[:, 3:7]), grid, factor)
+        sig["reference_position"] = to_wall(ref)
+        sig["reference_velocity"] = np.gradient(sig["reference_position"], 1.0 / fps, axis=0)
+        sig["position_error"] = sig["position"] - sig["reference_position"]
+        q_ref_wall = _q_mul(np.tile(_q_conj(q_ws), (len(q_ref), 1)), q_ref)
+        sig["attitude_error"] = quat_to_rotvec(_q_mul(_q_conj(q_ref_wall), q_wall))
+        flags["dropout"]["reference"] = d_ref
+    if "gains" in series:
+        sig["gains"], flags["dropout"]["gains"] = resample_linear(series["gains"], grid, factor)
+    for role, s in series.items():
+        if role != "surface":
+            flags["nonfinite"][role] = nonfinite_frames(s, grid, fps)
+    return grid, sig, flags
+
+
+def segment(grid: np.ndarray, sig: dict, flags: dict, mapping: dict) -> list[tuple[int, int, int]]:
+    """(start, onset, end) frame indices of each contact episode: approach before onset, the
+    contact run (short breaks merged), detach at its end. Contact = the projected normal force
+    above the threshold where the F/T topic has no dropout."""
+    fps = mapping["fps"]
+    tool = mapping["tool"]
+    normal = contact_frame_wrench(sig["wrench"], sig["quaternion"], tool["tool_mass"], tool["tool_arm"])["normal"]
+    on = (normal > mapping["contact_threshold"]) & ~flags["dropout"]["wrench"]
+    runs, k = [], 0
+    while k < len(on):
+        if on[k]:
+            j = k
+            while j < len(on) and on[j]:
+                j += 1
+            runs.append([k, j])
+            k = j
+        else:
+            k += 1
+    merged = []
+    for r in runs:
+        if merged and r[0] - merged[-1][1] <= MERGE_GAP_S * fps:
+            merged[-1][1] = r[1]
+        else:
+            merged.append(r)
+    gap = np.zeros(len(grid), dtype=bool)
+    for role in REQUIRED_ROLES:
+        gap |= flags["dropout"][role]
+    episodes, last_end = [], 0
+    for a, b in merged:
+        if b - a < MIN_CONTACT_S * fps:
+            continue
+        start = max(last_end, a - int(round(mapping["approach_s"] * fps)))
+        while start < a and gap[start]:          # do not open an episode inside a recording gap
+            start += 1
+        episodes.append((start, a, b))
+        last_end = b
+    return episodes
+
+
+def _sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def ingest(logs: list[str | Path], out: str | Path, mapping_path: str | Path | None = None,
+           pipeline: str = "paper6", salvage: bool = False, overwrite: bool = False) -> dict:
+    """Ingest ``logs`` into a dataset at ``out``; returns the provenance written."""
+    out = Path(out)
+    mapping = load_mapping(mapping_path)
+    pipe = FeaturePipeline.from_arg(pipeline, fps=mapping["fps"])
+    pipe.spec["contact"] = {"tool_mass": mapping["tool"]["tool_mass"], "tool_arm": mapping["tool"]["tool_arm"]}
+    pipe = FeaturePipeline(pipe.spec, mapping["fps"])
+    if out.exists() and any(out.iterdir()) and not overwrite:
+        raise VicdataError(f"{out}: not empty; pass --overwrite to replace it")
+    if not logs:
+        raise VicdataError("no logs given")
+    reports, per_log = [], []
+    for path in map(Path, logs):          # read and check everything before writing anything
+        report = {"file": str(path), "sha256": _sha256(path) if path.exists() else None}
+        series = read_series(path, mapping, salvage, report)
+        grid, sig, flags = resample(series, mapping)
+        eps = segment(grid, sig, flags, mapping)
+        if not eps:
+            report["warning"] = "no contact found; the whole log is one episode"
+            eps = [(0, 0, len(grid))]
+        reports.append(report)
+        per_log.append((path, grid, sig, flags, eps))
+    present = [k for k in per_log[0][2] if all(k in p[2] for p in per_log)]
+    features = {k: v for k, v in sim_features(pipe.names).items()
+                if (k.startswith("observation.") and k[len("observation."):] in present)
+                or k in ("observation.state", "next.done")}
+    roles = [r for r in ROLES if r != "surface"]
+    features["flight.dropout"] = {"dtype": "bool", "shape": [len(roles)], "names": roles}
+    features["flight.nonfinite"] = {"dtype": "bool", "shape": [len(roles)], "names": roles}
+    missing = [k for k in sim_features(pipe.names) if k not in features]
+    staging = staging_dir(out)
+    if staging.exists():
+        shutil.rmtree(staging)
+    files = DatasetFiles(staging / "dataset", features, fps=mapping["fps"], robot_type="omnidirectional-aerial-vehicle")
+    episodes = []
+    for (path, grid, sig, flags, eps), report in zip(per_log, reports):
+        for start, onset, end in eps:
+            sl = slice(start, end)
+            signals = {k: v[sl] for k, v in sig.items()}
+            cols = {f"observation.{k}": v for k, v in signals.items() if f"observation.{k}" in features}
+            cols["observation.state"] = pipe.transform(signals)
+            done = np.zeros(end - start, dtype=bool)
+            done[-1] = True
+            cols["next.done"] = done
+            for name in ("dropout", "nonfinite"):
+                cols[f"flight.{name}"] = np.stack(
+                    [flags[name].get(r, np.ones(len(grid), dtype=bool) if name == "dropout"
+                                     else np.zeros(len(grid), dtype=bool))[sl] for r in roles], 1)
+            files.add_episode(cols, task=f"slide the tool up the wall (flight {path.name})")
+            episodes.append({"log": path.name, "start_time": float(grid[start]),
+                             "contact_onset_time": float(grid[onset]),
+                             "contact_onset_s": float((onset - start) / mapping["fps"]),
+                             "length": end - start,
+                             "dropout_frames": {r: int(flags["dropout"][r][sl].sum()) for r in flags["dropout"]},
+                             "nonfinite_frames": {r: int(v[sl].sum()) for r, v in flags["nonfinite"].items()}})
+    files.finish()
+    provenance = {"vicdata_version": __version__, "format": "vicdata dataset 1", "source": "flight",
+                  "logs": reports, "mapping": mapping, "pipeline": pipe.to_dict(), "missing": missing,
+                  "episodes": episodes, "splits": make_splits(len(episodes), 0), "complete": True}
+    (staging / "dataset" / "meta" / "vicdata.json").write_text(json.dumps(provenance, indent=1, sort_keys=True))
+    publish(staging / "dataset", out)
+    shutil.rmtree(staging, ignore_errors=True)
+    return provenance

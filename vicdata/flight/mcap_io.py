@@ -1,0 +1,70 @@
+"""Reading MCAP logs into per-topic message lists, with an honest answer on damaged files.
+
+Files are read with the non-seeking reader (``log_time_order=False``): it yields every message
+before a damaged region, then raises; a truncated file defeats the indexed reader before the
+first message (DESIGN §8). The one boundary catches broadly and reports the byte offset.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from mcap.reader import NonSeekingReader
+from mcap_ros2.decoder import DecoderFactory
+
+from vicdata.errors import VicdataError
+
+
+class LogError(VicdataError):
+    """A log that cannot be read (damaged, truncated) or lacks what the mapping expects."""
+
+
+@dataclass
+class TopicMessages:
+    datatype: str
+    log_time: list = field(default_factory=list)      # [s]
+    messages: list = field(default_factory=list)
+
+
+@dataclass
+class LogRead:
+    path: Path
+    topics: dict[str, TopicMessages]
+    damaged: str | None = None
+    """None, or where the file broke (byte offset, messages read before it)."""
+    messages: int = 0
+    bytes_read: int = 0
+
+
+def read_log(path: str | Path, topics: set[str] | None = None) -> LogRead:
+    """All decoded messages (of ``topics``, or all) in ``path``; damage is reported, not raised."""
+    path = Path(path)
+    out: dict[str, TopicMessages] = {}
+    count = 0
+    try:
+        stream = open(path, "rb")
+    except OSError as exc:
+        raise LogError(f"{path}: cannot open ({exc.strerror})") from None
+    with stream:
+        reader = NonSeekingReader(stream, decoder_factories=[DecoderFactory()])
+        try:
+            for schema, channel, message, decoded in reader.iter_decoded_messages(
+                    topics=sorted(topics) if topics is not None else None, log_time_order=False):
+                t = out.get(channel.topic)
+                if t is None:
+                    t = out[channel.topic] = TopicMessages(schema.name if schema else "?")
+                t.log_time.append(message.log_time * 1e-9)
+                t.messages.append(decoded)
+                count += 1
+            return LogRead(path, out, None, count, stream.tell())
+        except Exception as exc:  # noqa: BLE001 - the reader raises struct.error, EndOfFile, ZstdError...
+            offset = stream.tell()
+            where = (f"damaged at byte {offset} of {path.stat().st_size} after {count} messages "
+                     f"({type(exc).__name__})")
+            return LogRead(path, out, where, count, offset)
+
+
+def list_topics(path: str | Path) -> dict[str, str]:
+    """topic -> datatype of every channel readable in ``path``."""
+    log = read_log(path)
+    return {t: m.datatype for t, m in log.topics.items()}

@@ -1,0 +1,145 @@
+"""``vicdata synth-flights``: flight-like MCAP logs from a higher-fidelity model than training.
+
+No real flights are available to the project, so these logs stand in for them. Differences
+from the training sim: the actuator is a first-order lag with rate limits (no pure delay);
+IMU and F/T carry rotor vibration (a sinusoid plus white noise) and the F/T a random-walk
+bias; motion capture has timestamp jitter and dropouts; each topic's header clock has its own
+offset and the recorder adds transport latency; topics come at realistic rates (odometry
+100 Hz, IMU 200 Hz, F/T 500 Hz, reference 100 Hz, gains 50 Hz, surface 10 Hz). Physics is
+stepped at 1 kHz and every substep is sampled.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from mcap_ros2.writer import Writer
+
+from vicdata.config import SimConfig
+from vicdata.control.rotations import quat_to_mat
+from vicdata.flight import ros_messages as ros
+from vicdata.flight.mapping import DATATYPES, DEFAULT
+from vicdata.policies import parse_policy
+from vicdata.sim.batched import run_batch
+from vicdata.surfaces import load_surfaces
+
+BASE_TIME = 1_750_000_000.0
+
+
+@dataclass(frozen=True)
+class FlightModel:
+    """The flight-like model's imperfections (all in SI units)."""
+
+    rates_hz: dict = field(default_factory=lambda: {"odometry": 100, "imu": 200, "wrench": 500,
+                                                    "reference": 100, "gains": 50, "surface": 10})
+    clock_offsets_s: dict = field(default_factory=lambda: {"odometry": 0.0, "imu": 0.0032, "wrench": -0.0075,
+                                                           "reference": 0.0, "surface": 0.0})
+    latency_s: tuple = (0.0005, 0.003)
+    mocap_jitter_s: float = 0.0008
+    mocap_noise_m: float = 0.0003
+    mocap_dropouts: int = 2
+    dropout_s: tuple = (0.08, 0.2)
+    vibration_hz: float = 87.0
+    imu_vibration: float = 0.6          # m/s^2 amplitude
+    imu_noise: tuple = (0.05, 0.004)    # accel [m/s^2], gyro [rad/s]
+    ft_vibration: float = 0.15          # N amplitude
+    ft_noise: tuple = (0.05, 0.004)     # force [N], torque [N m]
+    ft_bias_walk: float = 0.03          # N / sqrt(s)
+    actuator: dict = field(default_factory=lambda: {"model": "lag", "lag_s": 0.03, "force_rate": 400.0,
+                                                    "torque_rate": 60.0})
+
+
+def _flight_config(duration: float, model: FlightModel) -> SimConfig:
+    return SimConfig().replace(actuator=dict(model.actuator), task=dict(duration_s=duration))
+
+
+def synth_flights(out_dir: str | Path, count: int = 3, seed: int = 0, surfaces: str = "eval-3patch",
+                  policy: str = "teacher", duration: float = 12.0, model: FlightModel | None = None) -> list[dict]:
+    """Write ``count`` logs ``flight-XX.mcap`` to ``out_dir``; returns their ground truth."""
+    model = model or FlightModel()
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    cfg = _flight_config(duration, model)
+    surfs = load_surfaces(surfaces)
+    pol = parse_policy(policy)
+    captured: list[list] = []
+
+    def on_physics(batch, physics):
+        captured.append((physics.substep_state.copy(), physics.substep_sensors.copy(), batch.reference(batch.step_index),
+                         batch.applied.copy()))
+
+    seeds = [int(np.random.SeedSequence([seed, i]).generate_state(1)[0]) for i in range(count)]
+    picks = [surfs[i % len(surfs)] for i in range(count)]
+    results = run_batch(picks, seeds, pol, cfg, on_physics=on_physics)
+    truths = []
+    for b in range(count):
+        path = out_dir / f"flight-{b:02d}.mcap"
+        truths.append(_write_log(path, b, captured, results[b], cfg, model, seeds[b]))
+    return truths
+
+
+def _write_log(path: Path, b: int, captured, result, cfg: SimConfig, model: FlightModel, seed: int) -> dict:
+    rng = np.random.default_rng([seed, 0xF1])
+    dt = cfg.task.physics_dt
+    nsub = cfg.task.n_substeps
+    steps = result.length
+    state = np.concatenate([c[0][b] for c in captured[:steps]])          # (T*nsub, nstate)
+    sens = np.concatenate([c[1][b] for c in captured[:steps]])
+    ref = np.repeat(np.stack([c[2]["position"][b] for c in captured[:steps]]), nsub, 0)
+    gains = np.repeat(np.stack([c[3][b] for c in captured[:steps]]), nsub, 0)
+    n = len(state)
+    t_true = (np.arange(n) + 1) * dt
+    qpos, qvel = state[:, 1:8], state[:, 8:14]
+    ft = sens[:, :6].copy()
+    accel, gyro = sens[:, 6:9].copy(), sens[:, 9:12].copy()
+    # vibration, white noise and a random-walk F/T bias
+    phase = 2 * np.pi * model.vibration_hz * t_true
+    accel += model.imu_vibration * np.sin(phase)[:, None] * np.array([0.3, 0.3, 1.0])
+    accel += model.imu_noise[0] * rng.standard_normal(accel.shape)
+    gyro += model.imu_noise[1] * rng.standard_normal(gyro.shape)
+    bias = np.cumsum(model.ft_bias_walk * np.sqrt(dt) * rng.standard_normal((n, 3)), 0)
+    ft[:, :3] += bias + model.ft_vibration * np.sin(phase + 0.7)[:, None] + \
+        model.ft_noise[0] * rng.standard_normal((n, 3))
+    ft[:, 3:] += model.ft_noise[1] * rng.standard_normal((n, 3))
+    # motion-capture dropouts
+    rates = model.rates_hz
+    lost = np.zeros(n, dtype=bool)
+    for _ in range(model.mocap_dropouts):
+        a = rng.uniform(0.2, 0.8) * n
+        lost[int(a):int(a + rng.uniform(*model.dropout_s) / dt)] = True
+    R = quat_to_mat(qpos[:, 3:7])
+    v_body = np.einsum("bji,bj->bi", R, qvel[:, :3])
+    with open(path, "wb") as f:
+        w = Writer(f)
+        topics = DEFAULT["topics"]
+        schemas = {r: w.register_msgdef(DATATYPES[r], ros.msgdef(DATATYPES[r])) for r in topics}
+        events = []
+        for role, hz in rates.items():
+            every = int(round(1.0 / (hz * dt)))
+            for k in range(every - 1, n, every):
+                if role == "odometry" and lost[k]:
+                    continue
+                events.append((t_true[k], role, k))
+        events.sort()
+        for t, role, k in events:
+            stamp = BASE_TIME + t + model.clock_offsets_s.get(role, 0.0)
+            if role == "odometry":
+                stamp += model.mocap_jitter_s * rng.standard_normal()
+                msg = ros.odometry(stamp, qpos[k, :3] + model.mocap_noise_m * rng.standard_normal(3),
+                                   qpos[k, 3:7], v_body[k], qvel[k, 3:6])
+            elif role == "imu":
+                msg = ros.imu(stamp, gyro[k], accel[k])
+            elif role == "wrench":
+                msg = ros.wrench(stamp, ft[k])
+            elif role == "reference":
+                msg = ros.pose_stamped(stamp, ref[k], [1, 0, 0, 0])
+            elif role == "gains":
+                msg = ros.float_array(gains[k], ["k_l", "k_a"])
+            else:
+                msg = ros.pose_stamped(stamp, [0, 0, 0], [1, 0, 0, 0])
+            log_ns = int(round((BASE_TIME + t + rng.uniform(*model.latency_s)) * 1e9))
+            w.write_message(topics[role], schemas[role], msg, log_time=log_ns, publish_time=log_ns)
+        w.finish()
+    return {"file": str(path), "seed": seed, "surface": result.surface.name, "t0": BASE_TIME,
+            "time": t_true, "position": qpos[:, :3], "quaternion": qpos[:, 3:7], "lost": lost}
