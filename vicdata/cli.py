@@ -150,6 +150,86 @@ def featurize(
     typer.echo(describe(run(path, FeaturePipeline.from_arg(pipeline, fps=fps), out, overwrite)))
 
 
+@app.command()
+@user_errors
+def ingest(
+    logs: list[Path] = typer.Argument(..., help="MCAP flight logs"),
+    mapping: Path = typer.Option(None, help="topic mapping YAML (default: the default topic layout)"),
+    pipeline: str = typer.Option("paper6", help="feature set or spec file for observation.state"),
+    out: Path = typer.Option(..., help="output dataset directory"),
+    salvage: bool = typer.Option(False, help="ingest the messages before damage in a truncated log"),
+    overwrite: bool = typer.Option(False, help="replace what is at --out"),
+):
+    """Convert flight logs into a LeRobot v3.0 dataset with the sim dataset's field names."""
+    from vicdata.data.info import describe
+    from vicdata.flight.ingest import ingest as run
+
+    prov = run(logs, out, mapping, pipeline, salvage, overwrite)
+    for log in prov["logs"]:
+        notes = [f"{r}: {n} non-finite sample(s) dropped, frames flagged" for r, n in log.get("nonfinite", {}).items()]
+        if "salvaged" in log:
+            notes.append(f"salvaged {log['salvaged']['messages']} messages ({log['salvaged']['where']})")
+        if "warning" in log:
+            notes.append(log["warning"])
+        for n in notes:
+            typer.echo(f"warning: {log['file']}: {n}", err=True)
+    typer.echo(describe(out))
+
+
+@app.command("export-mcap")
+@user_errors
+def export_mcap(
+    dataset: str = typer.Argument(..., help="dataset directory or catalogue name"),
+    episodes: str = typer.Option(None, help="comma-separated episode indices (default: all)"),
+    out: Path = typer.Option(..., help="output .mcap file"),
+):
+    """Write episodes as standard ROS 2 messages (odometry, wrench, IMU, reference, gains, wall)."""
+    from vicdata.data.load import resolve
+    from vicdata.flight.export import export_mcap as run
+
+    try:
+        chosen = None if episodes is None else [int(e) for e in episodes.split(",") if e.strip()]
+    except ValueError:
+        raise ConfigError(f"--episodes {episodes!r}: expected comma-separated integers like 0,3") from None
+    res = run(resolve(dataset), chosen, out)
+    typer.echo(f"wrote {res['file']}: episodes {res['episodes']}, {res['messages']} messages")
+
+
+@app.command("synth-flights")
+@user_errors
+def synth_flights(
+    out: Path = typer.Option(..., help="output directory for flight-XX.mcap"),
+    count: int = typer.Option(3, help="number of logs"),
+    seed: int = typer.Option(0, help="seed"),
+    surfaces: str = typer.Option("eval-3patch", help="suite name or surface spec file"),
+    policy: str = typer.Option("teacher", help="the controller flown: teacher | constant:KL,KA"),
+    duration: float = typer.Option(10.0, help="seconds per log"),
+):
+    """Synthesise flight-like MCAP logs with a higher-fidelity model than the training sim."""
+    from vicdata.flight.synth import synth_flights as run
+
+    if count < 1:
+        raise ConfigError(f"--count {count}: must be >= 1")
+    for truth in run(out, count, seed, surfaces, policy, duration):
+        typer.echo(f"wrote {truth['file']} ({truth['surface']})")
+
+
+@app.command()
+@user_errors
+def compare(
+    sim: str = typer.Argument(..., help="sim dataset (directory or catalogue name)"),
+    flight: str = typer.Argument(..., help="flight dataset (from vicdata ingest)"),
+    out: Path = typer.Option(..., help="output directory (compare.png, compare.csv, compare.md)"),
+):
+    """Overlay sim and flight aligned at the contact impact; tabulate RMSE and delay."""
+    from vicdata.data.load import resolve
+    from vicdata.flight.compare import compare as run
+
+    res = run(resolve(sim), resolve(flight), out)
+    typer.echo(res["paths"]["md"].read_text())
+    typer.echo("\n".join(f"wrote {p}" for p in res["paths"].values()))
+
+
 def main() -> None:  # pragma: no cover
     app()
 

@@ -55,3 +55,29 @@ def plot_rollout(table: pd.DataFrame, surface: Surface, title: str, path: Path) 
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def plot_comparison(t, sim: dict, flight: dict, labels: dict, path: Path) -> Path:
+    """Sim vs flight mean curves (with the spread over episodes), aligned at contact onset."""
+    keys = [k for k in labels if k not in ("k_a",)]
+    fig, axes = plt.subplots(len(keys), 1, figsize=(9, 2.2 * len(keys)), sharex=True)
+    for ax, k in zip(axes, keys):
+        for name, data, color in (("sim", sim, "C0"), ("flight", flight, "C3")):
+            m, s = data[k].mean(0), data[k].std(0)
+            ax.plot(t, m, color=color, label=f"{name} (n={len(data[k])})")
+            ax.fill_between(t, m - s, m + s, color=color, alpha=0.2)
+        if k == "k_l":
+            ax2 = ax.twinx()
+            for data, color in ((sim, "C0"), (flight, "C3")):
+                ax2.plot(t, data["k_a"].mean(0), color=color, ls="--")
+            ax2.set_ylabel("k_a (dashed)")
+        ax.set_ylabel(labels[k])
+        ax.axvline(0.0, color="0.4", lw=0.8)
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="upper left", fontsize=8)
+    axes[-1].set_xlabel("time since contact onset [s]")
+    fig.suptitle("sim vs flight, aligned at the contact impact", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

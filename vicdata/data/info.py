@@ -24,7 +24,14 @@ def describe(root: str | Path) -> str:
         f"frames     {info['total_frames']} ({info['total_frames'] / info['fps']:.1f} s at {info['fps']} fps)",
         f"size       {_size(root) / 1e6:.2f} MB",
     ]
-    if prov:
+    if prov and prov.get("source") == "flight":
+        logs = prov["logs"]
+        lines += [f"source     flight logs: {', '.join(Path(l['file']).name for l in logs)}",
+                  f"missing    {', '.join(prov['missing'])} (a flight cannot know them)",
+                  "onsets     " + ", ".join(f"{e['contact_onset_s']:.2f} s" for e in prov["episodes"]),
+                  f"pipeline   {prov['pipeline']['name']}",
+                  "splits     " + ", ".join(f"{k} {len(v)}" for k, v in prov["splits"].items())]
+    elif prov:
         gen = prov.get("generate", {})
         eps = prov.get("episodes", [])
         surfaces = sorted({e["surface"] for e in eps})

@@ -181,6 +181,19 @@ def resample(series: dict[str, Series], mapping: dict) -> tuple[np.ndarray, dict
     return grid, sig, flags
 
 
+def contact_runs(on: np.ndarray, fps: float) -> list[list[int]]:
+    """[start, end) frame runs where ``on`` holds, breaks shorter than MERGE_GAP_S merged and
+    runs shorter than MIN_CONTACT_S dropped."""
+    edges = np.flatnonzero(np.diff(np.r_[0, on.astype(np.int8), 0]))
+    merged: list[list[int]] = []
+    for a, b in zip(edges[::2], edges[1::2]):
+        if merged and a - merged[-1][1] <= MERGE_GAP_S * fps:
+            merged[-1][1] = int(b)
+        else:
+            merged.append([int(a), int(b)])
+    return [r for r in merged if r[1] - r[0] >= MIN_CONTACT_S * fps]
+
+
 def segment(grid: np.ndarray, sig: dict, flags: dict, mapping: dict) -> list[tuple[int, int, int]]:
     """(start, onset, end) frame indices of each contact episode: approach before onset, the
     contact run (short breaks merged), detach at its end. Contact = the projected normal force
@@ -189,29 +202,12 @@ def segment(grid: np.ndarray, sig: dict, flags: dict, mapping: dict) -> list[tup
     tool = mapping["tool"]
     normal = contact_frame_wrench(sig["wrench"], sig["quaternion"], tool["tool_mass"], tool["tool_arm"])["normal"]
     on = (normal > mapping["contact_threshold"]) & ~flags["dropout"]["wrench"]
-    runs, k = [], 0
-    while k < len(on):
-        if on[k]:
-            j = k
-            while j < len(on) and on[j]:
-                j += 1
-            runs.append([k, j])
-            k = j
-        else:
-            k += 1
-    merged = []
-    for r in runs:
-        if merged and r[0] - merged[-1][1] <= MERGE_GAP_S * fps:
-            merged[-1][1] = r[1]
-        else:
-            merged.append(r)
+    merged = contact_runs(on, fps)
     gap = np.zeros(len(grid), dtype=bool)
     for role in REQUIRED_ROLES:
         gap |= flags["dropout"][role]
     episodes, last_end = [], 0
     for a, b in merged:
-        if b - a < MIN_CONTACT_S * fps:
-            continue
         start = max(last_end, a - int(round(mapping["approach_s"] * fps)))
         while start < a and gap[start]:          # do not open an episode inside a recording gap
             start += 1

@@ -59,8 +59,8 @@ def read_log(path: str | Path, topics: set[str] | None = None) -> LogRead:
             return LogRead(path, out, None, count, stream.tell())
         except Exception as exc:  # noqa: BLE001 - the reader raises struct.error, EndOfFile, ZstdError...
             offset = stream.tell()
-            where = (f"damaged at byte {offset} of {path.stat().st_size} after {count} messages "
-                     f"({type(exc).__name__})")
+            kind = f"{type(exc).__module__}.{type(exc).__name__}".replace("builtins.", "")
+            where = f"damaged at byte {offset} of {path.stat().st_size} after {count} messages ({kind})"
             return LogRead(path, out, where, count, offset)
 
 

@@ -1,0 +1,101 @@
+"""``vicdata compare``: sim vs flight, aligned at the contact impact as in the study.
+
+Every episode of both datasets is aligned at its contact onset (the F/T normal force first
+exceeding the threshold for at least 0.2 s); mean curves of pitch, gains and contact forces
+are overlaid, and the table gives the RMSE between the mean curves per signal and the delay of
+the flight's pitch response relative to the sim's (the lag maximising their cross-correlation).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from vicdata.config import SimConfig
+from vicdata.control.impedance import physical_gains
+from vicdata.data.load import load_dataset
+from vicdata.features.contact import contact_frame_wrench, tool_params
+from vicdata.flight.ingest import contact_runs
+
+WINDOW = (-1.0, 8.0)
+SIGNALS = {"pitch_deg": "pitch [deg]", "k_l": "k_l [N/m]", "k_a": "k_a [N m/rad]",
+           "force_normal": "normal force [N]", "force_friction": "friction force [N]"}
+
+
+def aligned_curves(dataset, threshold: float = 0.5) -> tuple[np.ndarray, dict[str, np.ndarray], int]:
+    """Time since impact (K,) and per-episode curves (E, K) of each signal; episodes without a
+    contact or too short for the window are skipped (their count is returned)."""
+    ds = load_dataset(dataset, split="all")
+    fps = ds.fps
+    sim = SimConfig()
+    tool = tool_params(sim.vehicle)
+    if ds.provenance and ds.provenance.get("source") == "flight":
+        t = ds.provenance["mapping"]["tool"]
+        tool = {"tool_mass": t["tool_mass"], "tool_arm": t["tool_arm"]}
+    k0, k1 = int(round(WINDOW[0] * fps)), int(round(WINDOW[1] * fps))
+    lags = np.arange(k0, k1)
+    curves = {k: [] for k in SIGNALS}
+    skipped = 0
+    for e, sl in ds.episode_slices().items():
+        quat = ds.numpy("observation.quaternion")[sl].astype(np.float64)
+        cw = contact_frame_wrench(ds.numpy("observation.wrench")[sl].astype(np.float64), quat, **tool)
+        runs = contact_runs(cw["normal"] > threshold, fps)
+        if not runs or runs[0][0] + k0 < 0 or runs[0][0] + k1 > sl.stop - sl.start:
+            skipped += 1
+            continue
+        idx = runs[0][0] + lags
+        gains = physical_gains(ds.numpy("observation.gains")[sl].astype(np.float64), sim.controller)
+        series = {"pitch_deg": np.rad2deg(ds.numpy("observation.attitude_rpy")[sl][:, 1]),
+                  "k_l": gains[:, 0], "k_a": gains[:, 1],
+                  "force_normal": cw["normal"], "force_friction": cw["friction"]}
+        for k, v in series.items():
+            curves[k].append(v[idx])
+    return lags / fps, {k: np.array(v) for k, v in curves.items()}, skipped
+
+
+def delay_estimate(a: np.ndarray, b: np.ndarray, fps: float, max_lag_s: float = 0.5) -> float:
+    """Lag of b behind a [s] maximising their (mean-removed) cross-correlation."""
+    a, b = a - a.mean(), b - b.mean()
+    m = int(max_lag_s * fps)
+    best, lag = -np.inf, 0
+    for k in range(-m, m + 1):
+        x, y = (a[:len(a) - k], b[k:]) if k >= 0 else (a[-k:], b[:len(b) + k])
+        c = float(np.dot(x, y) / max(len(x), 1))
+        if c > best:
+            best, lag = c, k
+    return lag / fps
+
+
+def compare(sim_dir, flight_dir, out: str | Path) -> dict:
+    from vicdata.plotting import plot_comparison
+
+    out = Path(out)
+    t, sim, n_sim_skip = aligned_curves(sim_dir)
+    t2, fl, n_fl_skip = aligned_curves(flight_dir)
+    if not len(sim["pitch_deg"]) or not len(fl["pitch_deg"]):
+        from vicdata.errors import VicdataError
+        raise VicdataError(f"no episode with a contact long enough for the {WINDOW} s window "
+                           f"(sim: {len(sim['pitch_deg'])}, flight: {len(fl['pitch_deg'])})")
+    fps = round(1.0 / (t[1] - t[0]))
+    rows = []
+    for k, label in SIGNALS.items():
+        a, b = sim[k].mean(0), fl[k].mean(0)
+        rows.append({"signal": k, "unit": label.split("[")[-1].rstrip("]"),
+                     "sim_mean": float(a.mean()), "flight_mean": float(b.mean()),
+                     "rmse": float(np.sqrt(np.mean((a - b) ** 2))),
+                     "delay_s": delay_estimate(a, b, fps) if k in ("pitch_deg", "force_normal") else np.nan})
+    table = pd.DataFrame(rows)
+    out.mkdir(parents=True, exist_ok=True)
+    table.to_csv(out / "compare.csv", index=False)
+    md = ["| signal | sim mean | flight mean | RMSE | delay [s] |", "|---|---|---|---|---|"]
+    for r in rows:
+        delay = "" if np.isnan(r["delay_s"]) else f"{r['delay_s']:+.2f}"
+        md.append(f"| {r['signal']} [{r['unit']}] | {r['sim_mean']:.3f} | {r['flight_mean']:.3f} | "
+                  f"{r['rmse']:.3f} | {delay} |")
+    md.append(f"\nEpisodes aligned at contact onset: sim {len(sim['pitch_deg'])} (skipped {n_sim_skip}), "
+              f"flight {len(fl['pitch_deg'])} (skipped {n_fl_skip}); window {WINDOW[0]} to {WINDOW[1]} s.")
+    (out / "compare.md").write_text("\n".join(md) + "\n")
+    plot_comparison(t, sim, fl, SIGNALS, out / "compare.png")
+    return {"table": table, "paths": {"csv": out / "compare.csv", "md": out / "compare.md",
+                                      "plot": out / "compare.png"}}
