@@ -23,35 +23,33 @@ SIGNALS = {"pitch_deg": "pitch [deg]", "k_l": "k_l [N/m]", "k_a": "k_a [N m/rad]
            "force_normal": "normal force [N]", "force_friction": "friction force [N]"}
 
 
-def aligned_curves(dataset, threshold: float = 0.5) -> tuple[np.ndarray, dict[str, np.ndarray], int]:
-    """Time since impact (K,) and per-episode curves (E, K) of each signal; episodes without a
-    contact or too short for the window are skipped (their count is returned)."""
+def _episodes(dataset, threshold: float):
+    """Per episode: contact-onset frame and the signals, for every episode with a contact."""
     ds = load_dataset(dataset, split="all")
-    fps = ds.fps
     sim = SimConfig()
     tool = tool_params(sim.vehicle)
     if ds.provenance and ds.provenance.get("source") == "flight":
         t = ds.provenance["mapping"]["tool"]
         tool = {"tool_mass": t["tool_mass"], "tool_arm": t["tool_arm"]}
-    k0, k1 = int(round(WINDOW[0] * fps)), int(round(WINDOW[1] * fps))
-    lags = np.arange(k0, k1)
-    curves = {k: [] for k in SIGNALS}
-    skipped = 0
+    out = []
     for e, sl in ds.episode_slices().items():
         quat = ds.numpy("observation.quaternion")[sl].astype(np.float64)
         cw = contact_frame_wrench(ds.numpy("observation.wrench")[sl].astype(np.float64), quat, **tool)
-        runs = contact_runs(cw["normal"] > threshold, fps)
-        if not runs or runs[0][0] + k0 < 0 or runs[0][0] + k1 > sl.stop - sl.start:
-            skipped += 1
+        runs = contact_runs(cw["normal"] > threshold, ds.fps)
+        if not runs:
             continue
-        idx = runs[0][0] + lags
         gains = physical_gains(ds.numpy("observation.gains")[sl].astype(np.float64), sim.controller)
-        series = {"pitch_deg": np.rad2deg(ds.numpy("observation.attitude_rpy")[sl][:, 1]),
-                  "k_l": gains[:, 0], "k_a": gains[:, 1],
-                  "force_normal": cw["normal"], "force_friction": cw["friction"]}
-        for k, v in series.items():
-            curves[k].append(v[idx])
-    return lags / fps, {k: np.array(v) for k, v in curves.items()}, skipped
+        out.append((runs[0][0], {"pitch_deg": np.rad2deg(ds.numpy("observation.attitude_rpy")[sl][:, 1]),
+                                 "k_l": gains[:, 0], "k_a": gains[:, 1],
+                                 "force_normal": cw["normal"], "force_friction": cw["friction"]}))
+    return ds.fps, out
+
+
+def aligned_curves(episodes, fps: int, window: tuple[float, float]):
+    """Time since impact (K,) and per-episode curves (E, K) of each signal over ``window``."""
+    lags = np.arange(int(round(window[0] * fps)), int(round(window[1] * fps)))
+    curves = {k: np.array([sig[k][onset + lags] for onset, sig in episodes]) for k in SIGNALS}
+    return lags / fps, curves
 
 
 def delay_estimate(a: np.ndarray, b: np.ndarray, fps: float, max_lag_s: float = 0.5) -> float:
@@ -70,14 +68,22 @@ def delay_estimate(a: np.ndarray, b: np.ndarray, fps: float, max_lag_s: float = 
 def compare(sim_dir, flight_dir, out: str | Path) -> dict:
     from vicdata.plotting import plot_comparison
 
+    from vicdata.errors import VicdataError
+
     out = Path(out)
-    t, sim, n_sim_skip = aligned_curves(sim_dir)
-    t2, fl, n_fl_skip = aligned_curves(flight_dir)
-    if not len(sim["pitch_deg"]) or not len(fl["pitch_deg"]):
-        from vicdata.errors import VicdataError
-        raise VicdataError(f"no episode with a contact long enough for the {WINDOW} s window "
-                           f"(sim: {len(sim['pitch_deg'])}, flight: {len(fl['pitch_deg'])})")
-    fps = round(1.0 / (t[1] - t[0]))
+    fps, sim_eps = _episodes(sim_dir, 0.5)
+    fps2, fl_eps = _episodes(flight_dir, 0.5)
+    if fps != fps2:
+        raise VicdataError(f"fps differ: sim {fps}, flight {fps2}; featurize one to the other's rate")
+    if not sim_eps or not fl_eps:
+        raise VicdataError(f"no episode with a contact (sim: {len(sim_eps)}, flight: {len(fl_eps)})")
+    # the window shrinks to what every episode has before and after its impact
+    lengths = [len(sig["pitch_deg"]) for _, sig in sim_eps + fl_eps]
+    pre = min(WINDOW[0] * -fps, min(o for o, _ in sim_eps + fl_eps)) / fps
+    post = min(WINDOW[1] * fps, min(n - o for (o, _), n in zip(sim_eps + fl_eps, lengths))) / fps
+    window = (-pre, post)
+    t, sim = aligned_curves(sim_eps, fps, window)
+    _, fl = aligned_curves(fl_eps, fps, window)
     rows = []
     for k, label in SIGNALS.items():
         a, b = sim[k].mean(0), fl[k].mean(0)
@@ -93,8 +99,8 @@ def compare(sim_dir, flight_dir, out: str | Path) -> dict:
         delay = "" if np.isnan(r["delay_s"]) else f"{r['delay_s']:+.2f}"
         md.append(f"| {r['signal']} [{r['unit']}] | {r['sim_mean']:.3f} | {r['flight_mean']:.3f} | "
                   f"{r['rmse']:.3f} | {delay} |")
-    md.append(f"\nEpisodes aligned at contact onset: sim {len(sim['pitch_deg'])} (skipped {n_sim_skip}), "
-              f"flight {len(fl['pitch_deg'])} (skipped {n_fl_skip}); window {WINDOW[0]} to {WINDOW[1]} s.")
+    md.append(f"\nEpisodes aligned at contact onset: sim {len(sim['pitch_deg'])}, flight {len(fl['pitch_deg'])} "
+              f"(episodes without a contact are left out); window {window[0]:+.2f} to {window[1]:+.2f} s.")
     (out / "compare.md").write_text("\n".join(md) + "\n")
     plot_comparison(t, sim, fl, SIGNALS, out / "compare.png")
     return {"table": table, "paths": {"csv": out / "compare.csv", "md": out / "compare.md",

@@ -37,9 +37,10 @@ def export_mcap(dataset, episodes: list[int] | None, out: str | Path) -> dict:
     topics = DEFAULT["topics"]
     n = 0
     with open(tmp, "wb") as f:
-        w = Writer(f)
+        w = Writer(f, chunk_size=ros.CHUNK_SIZE)
         schemas = {role: w.register_msgdef(DATATYPES[role], ros.msgdef(DATATYPES[role])) for role in topics}
-        start = BASE_TIME
+        start_ns = int(BASE_TIME * 1e9)
+        period_ns = 1_000_000_000 // fps
         for e in episodes:
             sl = slices[e]
             col = {c: ds.numpy(c)[sl].astype(np.float64) for c in ds.columns if c.startswith("observation.")}
@@ -47,8 +48,8 @@ def export_mcap(dataset, episodes: list[int] | None, out: str | Path) -> dict:
             R = quat_to_mat(col["observation.quaternion"])
             v_body = np.einsum("bji,bj->bi", R, col["observation.linear_velocity"])
             for k in range(length):
-                t = start + k / fps
-                ns = int(round(t * 1e9))
+                ns = start_ns + k * period_ns          # integer nanoseconds: exact stamps
+                t = ns
                 q = col["observation.quaternion"][k]
                 msgs = {
                     "odometry": ros.odometry(t, col["observation.position"][k], q, v_body[k],
@@ -63,7 +64,7 @@ def export_mcap(dataset, episodes: list[int] | None, out: str | Path) -> dict:
                 for role, msg in msgs.items():
                     w.write_message(topics[role], schemas[role], msg, log_time=ns, publish_time=ns)
                     n += 1
-            start += length / fps + EPISODE_GAP
+            start_ns += length * period_ns + int(EPISODE_GAP * 1e9)
         w.finish()
     tmp.replace(out)
     return {"file": out, "episodes": episodes, "messages": n}

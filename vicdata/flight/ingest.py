@@ -80,11 +80,13 @@ def _extract(role: str, msgs) -> tuple[np.ndarray, np.ndarray | None]:
         vals = [list(m.data)[:2] for m in msgs]
     else:  # pragma: no cover
         raise ValueError(role)
-    stamps = None if role == "gains" else np.array([ros.to_seconds(m.header.stamp) for m in msgs])
+    stamps = None if role == "gains" else np.array([ros.to_ns(m.header.stamp) for m in msgs], dtype=np.int64)
     return np.array(vals, dtype=np.float64), stamps
 
 
 def read_series(path: Path, mapping: dict, salvage: bool, report: dict) -> dict[str, Series]:
+    """Each mapped topic as a Series on the recorder clock, in seconds since the log's first
+    message (``report["time_origin"]``, absolute): float64 keeps sub-nanosecond resolution."""
     topics = mapping["topics"]
     log = read_log(path, set(topics.values()))
     if log.damaged:
@@ -100,17 +102,21 @@ def read_series(path: Path, mapping: dict, salvage: bool, report: dict) -> dict[
         raise LogError(f"{path}: topics for {lacking} not found; the mapping expects "
                        f"{ {r: topics[r] for r in ROLES} }, the log has {everything}")
     out = {}
+    origin = min(tm.log_time[0] for tm in log.topics.values() if tm.log_time)      # [ns]
+    report["time_origin"] = origin * 1e-9
     for role in ROLES:
         tm = log.topics.get(topics[role])
         if tm is None:
             report.setdefault("absent_roles", []).append(role)
             continue
         vals, stamps = _extract(role, tm.messages)
-        log_t = np.array(tm.log_time)
+        log_t = (np.array(tm.log_time, dtype=np.int64) - origin) * 1e-9
+        no_header = stamps is None or np.all(stamps == 0)    # unset stamps: fall back to log time
         source = "header"
-        if mapping["time"] == "log" or stamps is None or np.all(stamps == 0):
+        if mapping["time"] == "log" or no_header:
             t, source, offset = log_t, "log", 0.0
         else:
+            stamps = (stamps - origin) * 1e-9
             offset = clock_offset(stamps, log_t)
             t = stamps + offset
         order = np.argsort(t, kind="stable")
@@ -274,8 +280,9 @@ def ingest(logs: list[str | Path], out: str | Path, mapping_path: str | Path | N
                     [flags[name].get(r, np.ones(len(grid), dtype=bool) if name == "dropout"
                                      else np.zeros(len(grid), dtype=bool))[sl] for r in roles], 1)
             files.add_episode(cols, task=f"slide the tool up the wall (flight {path.name})")
-            episodes.append({"log": path.name, "start_time": float(grid[start]),
-                             "contact_onset_time": float(grid[onset]),
+            t0 = report["time_origin"]
+            episodes.append({"log": path.name, "start_time": t0 + float(grid[start]),
+                             "contact_onset_time": t0 + float(grid[onset]),
                              "contact_onset_s": float((onset - start) / mapping["fps"]),
                              "length": end - start,
                              "dropout_frames": {r: int(flags["dropout"][r][sl].sum()) for r in flags["dropout"]},

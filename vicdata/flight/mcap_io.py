@@ -22,7 +22,7 @@ class LogError(VicdataError):
 @dataclass
 class TopicMessages:
     datatype: str
-    log_time: list = field(default_factory=list)      # [s]
+    log_time: list = field(default_factory=list)      # [ns], integers (float seconds would lose 0.2 us)
     messages: list = field(default_factory=list)
 
 
@@ -53,7 +53,7 @@ def read_log(path: str | Path, topics: set[str] | None = None) -> LogRead:
                 t = out.get(channel.topic)
                 if t is None:
                     t = out[channel.topic] = TopicMessages(schema.name if schema else "?")
-                t.log_time.append(message.log_time * 1e-9)
+                t.log_time.append(message.log_time)
                 t.messages.append(decoded)
                 count += 1
             return LogRead(path, out, None, count, stream.tell())

@@ -34,6 +34,10 @@ _TOP = {
 }
 
 
+CHUNK_SIZE = 128 * 1024
+"""MCAP chunk size of the files vicdata writes: a damaged file loses at most one chunk."""
+
+
 def msgdef(datatype: str) -> str:
     """Full definition text of ``datatype`` with every dependency appended."""
     text = _TOP[datatype]
@@ -47,8 +51,9 @@ def msgdef(datatype: str) -> str:
     return text + "".join(f"\n{_SEP}\nMSG: {t}\n{_DEPS[t]}" for t in needed)
 
 
-def stamp(t: float) -> dict:
-    ns = int(round(t * 1e9))
+def stamp(t) -> dict:
+    """A ROS time from integer nanoseconds (exact) or float seconds."""
+    ns = int(t) if isinstance(t, (int, np.integer)) else int(round(t * 1e9))
     return {"sec": ns // 1_000_000_000, "nanosec": ns % 1_000_000_000}
 
 
@@ -91,8 +96,8 @@ def float_array(values, labels) -> dict:
                        "data_offset": 0}, "data": [float(v) for v in values]}
 
 
-def to_seconds(s) -> float:
-    return s.sec + 1e-9 * s.nanosec
+def to_ns(s) -> int:
+    return s.sec * 1_000_000_000 + s.nanosec
 
 
 def q_wxyz(q) -> np.ndarray:

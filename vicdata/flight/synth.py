@@ -111,7 +111,7 @@ def _write_log(path: Path, b: int, captured, result, cfg: SimConfig, model: Flig
     R = quat_to_mat(qpos[:, 3:7])
     v_body = np.einsum("bji,bj->bi", R, qvel[:, :3])
     with open(path, "wb") as f:
-        w = Writer(f)
+        w = Writer(f, chunk_size=ros.CHUNK_SIZE)
         topics = DEFAULT["topics"]
         schemas = {r: w.register_msgdef(DATATYPES[r], ros.msgdef(DATATYPES[r])) for r in topics}
         events = []

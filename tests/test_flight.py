@@ -1,0 +1,181 @@
+"""MCAP: export/ingest round trip, alignment of a flight-like log, damage, mapping errors, compare."""
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from mcap_ros2.writer import Writer
+from typer.testing import CliRunner
+
+from vicdata.cli import app
+from vicdata.data.load import load_dataset
+from vicdata.data.validate import validate
+from vicdata.flight import ros_messages as ros
+from vicdata.flight.export import BASE_TIME, export_mcap
+from vicdata.flight.ingest import ingest
+from vicdata.flight.mapping import DATATYPES, DEFAULT, MappingError, load_mapping
+from vicdata.flight.mcap_io import LogError
+
+
+@pytest.fixture(scope="module")
+def flights(tmp_path_factory):
+    from vicdata.flight.synth import synth_flights
+
+    out = tmp_path_factory.mktemp("flights")
+    truths = synth_flights(out, count=2, seed=3, duration=6.0)
+    return out, truths
+
+
+def test_export_then_ingest_round_trip(tiny_dataset, tmp_path):
+    res = export_mcap(tiny_dataset, [0, 3], tmp_path / "rt.mcap")
+    assert res["messages"] > 5000
+    prov = ingest([tmp_path / "rt.mcap"], tmp_path / "rt")
+    assert validate(tmp_path / "rt") == []
+    src, back = load_dataset(tiny_dataset, "all"), load_dataset(tmp_path / "rt", "all")
+    assert len(prov["episodes"]) == 2
+    slices_src, slices_back = src.episode_slices(), back.episode_slices()
+    # exported episode k starts at BASE_TIME + k * (5 s + 5 s gap); ingested episodes begin at
+    # (contact onset - approach) on the same frame grid, so frames line up exactly
+    for k, (e_src, e_back) in enumerate(zip([0, 3], [0, 1])):
+        start = prov["episodes"][e_back]["start_time"] - (BASE_TIME + k * 10.0)
+        offset = int(round(start * 100))
+        a, b = slices_src[e_src], slices_back[e_back]
+        n = b.stop - b.start
+        for col, tol in [("observation.position", 1e-5), ("observation.quaternion", 1e-6),
+                         ("observation.linear_velocity", 1e-5), ("observation.angular_velocity", 1e-6),
+                         ("observation.wrench", 1e-5), ("observation.imu_accel", 1e-5),
+                         ("observation.reference_position", 1e-5), ("observation.gains", 1e-6),
+                         ("observation.position_error", 1e-5), ("observation.attitude_rpy", 1e-5)]:
+            want = src.numpy(col)[a][offset:offset + n]
+            np.testing.assert_allclose(back.numpy(col)[b], want, atol=tol, err_msg=col)
+        # the features are recomputed from the start of the ingested episode: compare after
+        # the low-pass has forgotten its start (5 time constants of a 5 Hz filter = 0.16 s)
+        np.testing.assert_allclose(back.numpy("observation.state")[b][50:],
+                                   src.numpy("observation.state")[a][offset + 50:offset + n], atol=1e-3)
+    assert "privileged.friction" in prov["missing"] and "action" in prov["missing"]
+    assert "privileged.friction" not in back.features and "action" not in back.features
+
+
+def test_flight_like_log_is_aligned_within_one_frame_and_dropouts_flagged(flights, tmp_path):
+    out, truths = flights
+    truth = truths[0]
+    prov = ingest([truth["file"]], tmp_path / "fl")
+    time_info = prov["logs"][0]["time"]
+    assert time_info["wrench"]["rate_hz"] == pytest.approx(500, rel=0.01)
+    assert time_info["imu"]["rate_hz"] == pytest.approx(200, rel=0.01)
+    # the estimated clock offsets undo the synthetic ones (+3.2 ms IMU, -7.5 ms F/T) up to latency
+    assert time_info["imu"]["clock_offset_s"] == pytest.approx(-0.0032, abs=0.0015)
+    assert time_info["wrench"]["clock_offset_s"] == pytest.approx(0.0075, abs=0.0015)
+    ds = load_dataset(tmp_path / "fl", "all")
+    ep = prov["episodes"][0]
+    t_frames = ep["start_time"] - truth["t0"] + np.arange(ep["length"]) / 100.0
+    # ground truth (1 kHz) at the frame times, shifted by candidate lags: the best lag is 0
+    pos = ds.numpy("observation.position")
+    z_truth = lambda shift: np.interp(t_frames + shift, truth["time"], truth["position"][:, 2])  # noqa: E731
+    x_truth = lambda shift: np.interp(t_frames + shift, truth["time"], truth["position"][:, 0])  # noqa: E731
+    errors = {k: np.sqrt(np.mean((pos[:, 2] - z_truth(k / 100)) ** 2 + (pos[:, 0] - x_truth(k / 100)) ** 2))
+              for k in range(-3, 4)}
+    assert min(errors, key=errors.get) in (-1, 0, 1), errors
+    assert errors[0] < 1e-3
+    # motion-capture dropouts are flagged on exactly the frames inside them, not hidden
+    flags = ds.numpy("flight.dropout")
+    odo = ds.features["flight.dropout"]["names"].index("odometry")
+    lost = np.interp(t_frames, truth["time"], truth["lost"].astype(float)) > 0.5
+    assert lost.sum() >= 5
+    assert flags[lost, odo].mean() > 0.9
+    assert flags[~lost, odo].mean() < 0.05
+    assert ep["dropout_frames"]["odometry"] == int(flags[:, odo].sum())
+
+
+def test_truncated_log_errors_or_is_salvaged(flights, tmp_path):
+    out, truths = flights
+    raw = Path(truths[1]["file"]).read_bytes()
+    bad = tmp_path / "cut.mcap"
+    bad.write_bytes(raw[: int(len(raw) * 0.6)])
+    res = CliRunner().invoke(app, ["ingest", str(bad), "--out", str(tmp_path / "no")])
+    assert res.exit_code == 2 and "Traceback" not in res.output
+    line = res.output.strip().splitlines()
+    assert len(line) == 1 and f"{bad}: damaged at byte" in line[0] and "pass --salvage" in line[0]
+    assert not (tmp_path / "no").exists()
+    prov = ingest([bad], tmp_path / "salv", salvage=True)
+    salvaged = prov["logs"][0]["salvaged"]
+    assert salvaged["messages"] > 1000 and salvaged["bytes_read"] <= len(raw) * 0.6
+    stored = json.loads((tmp_path / "salv" / "meta" / "vicdata.json").read_text())
+    assert stored["logs"][0]["salvaged"] == salvaged
+
+
+def _write_log(path, nan_wrench_at=(), topics=None):
+    """A 6 s log at 100 Hz: hover, then contact from 2 s on (normal force 5 N)."""
+    topics = topics or DEFAULT["topics"]
+    with open(path, "wb") as f:
+        w = Writer(f)
+        sch = {r: w.register_msgdef(DATATYPES[r], ros.msgdef(DATATYPES[r]))
+               for r in ("odometry", "imu", "wrench", "reference")}
+        for k in range(600):
+            t = 100.0 + k / 100
+            ns = int(round(t * 1e9))
+            force = 5.0 if k >= 200 else 0.0
+            wr = [force, 0.0, 0.049, 0.0, -0.022, 0.0]
+            if k in nan_wrench_at:
+                wr[0] = float("nan")
+            for role, msg in (("odometry", ros.odometry(t, [-0.6, 0, 1 + 0.001 * k], [1, 0, 0, 0], [0, 0, 0.1], [0, 0, 0])),
+                              ("imu", ros.imu(t, [0, 0, 0], [0, 0, 9.81])),
+                              ("wrench", ros.wrench(t, wr)),
+                              ("reference", ros.pose_stamped(t, [-0.6, 0, 1 + 0.001 * k], [1, 0, 0, 0]))):
+                w.write_message(topics[role], sch[role], msg, log_time=ns, publish_time=ns)
+        w.finish()
+
+
+def test_nonfinite_values_are_reported_and_flagged(tmp_path):
+    _write_log(tmp_path / "nan.mcap", nan_wrench_at=(300, 301, 450))
+    res = CliRunner().invoke(app, ["ingest", str(tmp_path / "nan.mcap"), "--out", str(tmp_path / "nan")])
+    assert res.exit_code == 0, res.output
+    assert "wrench: 3 non-finite sample(s) dropped, frames flagged" in res.output
+    ds = load_dataset(tmp_path / "nan", "all")
+    names = ds.features["flight.nonfinite"]["names"]
+    flagged = ds.numpy("flight.nonfinite")[:, names.index("wrench")]
+    assert 3 <= flagged.sum() <= 9
+    assert np.all(np.isfinite(ds.numpy("observation.wrench")))
+    prov = ds.provenance
+    assert prov["logs"][0]["nonfinite"] == {"wrench": 3}
+    assert prov["episodes"][0]["contact_onset_s"] == pytest.approx(2.0, abs=0.011)
+    # the optional topics are absent, and so are their fields — never zero-filled
+    assert "observation.gains" not in ds.features and "observation.gains" in prov["missing"]
+
+
+def test_missing_topics_list_found_and_expected(tmp_path):
+    _write_log(tmp_path / "odd.mcap", topics={**DEFAULT["topics"], "wrench": "/my/ft"})
+    with pytest.raises(LogError) as err:
+        ingest([tmp_path / "odd.mcap"], tmp_path / "x")
+    msg = str(err.value)
+    assert "topics for ['wrench'] not found" in msg and "/vicdata/wrench" in msg and "/my/ft" in msg
+    (tmp_path / "map.yaml").write_text("topics: {wrench: /my/ft}\n")
+    ingest([tmp_path / "odd.mcap"], tmp_path / "y", mapping_path=tmp_path / "map.yaml")
+    assert validate(tmp_path / "y") == []
+
+
+@pytest.mark.parametrize("text, fragment", [
+    ("topics: {odom: /x}\n", "unknown key 'topics.odom'"),
+    ("fps: fast\n", "key 'fps': expected a number, got 'fast'"),
+    ("ft_mount: {rpy_deg: [0, 0]}\n", "key 'ft_mount.rpy_deg': expected a list of 3 numbers"),
+    ("twist_frame: sideways\n", "key 'twist_frame': expected one of ('body', 'world')"),
+    ("colour: red\n", "unknown key 'colour'"),
+])
+def test_mapping_errors_name_the_key(tmp_path, text, fragment):
+    (tmp_path / "m.yaml").write_text(text)
+    with pytest.raises(MappingError) as err:
+        load_mapping(tmp_path / "m.yaml")
+    assert fragment in str(err.value) and str(tmp_path / "m.yaml") in str(err.value)
+
+
+def test_compare_writes_plot_and_table(tiny_dataset, flights, tmp_path):
+    out, truths = flights
+    ingest([t["file"] for t in truths], tmp_path / "fl")
+    res = CliRunner().invoke(app, ["compare", str(tiny_dataset), str(tmp_path / "fl"), "--out", str(tmp_path / "cmp")])
+    assert res.exit_code == 0, res.output
+    import pandas as pd
+    table = pd.read_csv(tmp_path / "cmp" / "compare.csv")
+    assert set(table["signal"]) == {"pitch_deg", "k_l", "k_a", "force_normal", "force_friction"}
+    assert np.isfinite(table["rmse"]).all() and abs(table.set_index("signal").loc["pitch_deg", "delay_s"]) <= 0.5
+    assert (tmp_path / "cmp" / "compare.png").stat().st_size > 20_000
+    assert "| pitch_deg [deg] |" in (tmp_path / "cmp" / "compare.md").read_text()
