@@ -179,3 +179,64 @@ def test_compare_writes_plot_and_table(tiny_dataset, flights, tmp_path):
     assert np.isfinite(table["rmse"]).all() and abs(table.set_index("signal").loc["pitch_deg", "delay_s"]) <= 0.5
     assert (tmp_path / "cmp" / "compare.png").stat().st_size > 20_000
     assert "| pitch_deg [deg] |" in (tmp_path / "cmp" / "compare.md").read_text()
+
+
+def test_json_channels_ingest_like_cdr(tmp_path):
+    """The same log with the F/T on a JSON channel (ROS field layout) ingests identically."""
+    from mcap.well_known import MessageEncoding, SchemaEncoding
+    from mcap.writer import Writer as JsonWriter
+
+    _write_log(tmp_path / "cdr.mcap")
+    cdr = ingest([tmp_path / "cdr.mcap"], tmp_path / "cdr")
+    # rewrite: odometry/imu/reference via CDR, wrench as JSON
+    from vicdata.flight.mcap_io import read_log
+    log = read_log(tmp_path / "cdr.mcap")
+    with open(tmp_path / "json.mcap", "wb") as f:
+        w = JsonWriter(f)
+        w.start(profile="", library="test")
+        sid = w.register_schema("geometry_msgs/WrenchStamped", SchemaEncoding.JSONSchema,
+                                json.dumps({"type": "object"}).encode())
+        cid = w.register_channel("/vicdata/wrench", MessageEncoding.JSON, sid)
+        for topic, tm in log.topics.items():
+            for t_ns, m in zip(tm.log_time, tm.messages):
+                if topic == "/vicdata/wrench":
+                    body = {"header": {"stamp": {"sec": m.header.stamp.sec, "nanosec": m.header.stamp.nanosec},
+                                       "frame_id": "ft_sensor"},
+                            "wrench": {"force": {k: getattr(m.wrench.force, k) for k in "xyz"},
+                                       "torque": {k: getattr(m.wrench.torque, k) for k in "xyz"}}}
+                    w.add_message(cid, log_time=t_ns, data=json.dumps(body).encode(), publish_time=t_ns)
+        w.finish()
+    # a log of only the JSON wrench lacks odometry: the error says so and lists what it found
+    with pytest.raises(LogError, match="topics for \\['odometry', 'imu'\\] not found.*geometry_msgs/WrenchStamped"):
+        ingest([tmp_path / "json.mcap"], tmp_path / "j0")
+    # merged with the CDR odometry/imu/reference of the same flight, it ingests identically
+    _write_log(tmp_path / "cdr_no_ft.mcap", topics={**DEFAULT["topics"], "wrench": "/unused"})
+    merged = tmp_path / "merged.mcap"
+    _merge_logs([tmp_path / "cdr_no_ft.mcap", tmp_path / "json.mcap"], merged)
+    js = ingest([merged], tmp_path / "json")
+    a, b = load_dataset(tmp_path / "cdr", "all"), load_dataset(tmp_path / "json", "all")
+    np.testing.assert_array_equal(a.numpy("observation.wrench"), b.numpy("observation.wrench"))
+    assert js["episodes"][0]["contact_onset_s"] == cdr["episodes"][0]["contact_onset_s"]
+
+
+def _merge_logs(paths, out):
+    """Copy every message of several MCAP files (any encoding) into one file."""
+    from mcap.reader import make_reader
+    from mcap.writer import Writer as RawWriter
+
+    with open(out, "wb") as f:
+        w = RawWriter(f)
+        w.start(profile="", library="test")
+        for p in paths:
+            with open(p, "rb") as src:
+                reader = make_reader(src)
+                schemas, channels = {}, {}
+                for schema, channel, message in reader.iter_messages():
+                    if schema.id not in schemas:
+                        schemas[schema.id] = w.register_schema(schema.name, schema.encoding, schema.data)
+                    if channel.id not in channels:
+                        channels[channel.id] = w.register_channel(channel.topic, channel.message_encoding,
+                                                                  schemas[schema.id])
+                    w.add_message(channels[channel.id], log_time=message.log_time, data=message.data,
+                                  publish_time=message.publish_time)
+        w.finish()

@@ -9,10 +9,33 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import json
+from types import SimpleNamespace
+
+from mcap.decoder import DecoderFactory as _DecoderFactory
 from mcap.reader import NonSeekingReader
 from mcap_ros2.decoder import DecoderFactory
 
 from vicdata.errors import VicdataError
+
+
+def _namespace(value):
+    if isinstance(value, dict):
+        return SimpleNamespace(**{k: _namespace(v) for k, v in value.items()})
+    if isinstance(value, list):
+        return [_namespace(v) for v in value]
+    return value
+
+
+class JsonDecoderFactory(_DecoderFactory):
+    """JSON channels: each message is a JSON object with the fields of the ROS message its
+    schema names (e.g. ``{"header": {"stamp": {"sec", "nanosec"}, ...}, "wrench": ...}``),
+    decoded to attribute access so one extraction serves both encodings."""
+
+    def decoder_for(self, message_encoding, schema):
+        if message_encoding != "json":
+            return None
+        return lambda data: _namespace(json.loads(data))
 
 
 class LogError(VicdataError):
@@ -46,7 +69,7 @@ def read_log(path: str | Path, topics: set[str] | None = None) -> LogRead:
     except OSError as exc:
         raise LogError(f"{path}: cannot open ({exc.strerror})") from None
     with stream:
-        reader = NonSeekingReader(stream, decoder_factories=[DecoderFactory()])
+        reader = NonSeekingReader(stream, decoder_factories=[DecoderFactory(), JsonDecoderFactory()])
         try:
             for schema, channel, message, decoded in reader.iter_decoded_messages(
                     topics=sorted(topics) if topics is not None else None, log_time_order=False):
