@@ -26,7 +26,7 @@ def test_rollout_writes_table_and_plot(tmp_path):
 
 @pytest.mark.parametrize("args, fragment", [
     (["--policy", "constant:1.5,0.5"], "KL=1.5 is outside [0, 1]"),
-    (["--policy", "pid"], "policy 'pid': expected 'teacher' or 'constant:KL,KA'"),
+    (["--policy", "pid"], "policy 'pid': expected 'teacher', 'constant:KL,KA'"),
     (["--policy", "teacher", "--surfaces", "nowhere"], "neither a suite"),
     (["--policy", "teacher", "--surfaces", "BAD"], "document 0 (w).patches[0].friction: must be >= 0, got -0.1"),
     (["--policy", "teacher", "--surfaces", "SHORT"], "shorter than the episode's travel"),

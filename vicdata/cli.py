@@ -230,6 +230,35 @@ def compare(
     typer.echo("\n".join(f"wrote {p}" for p in res["paths"].values()))
 
 
+@app.command("train-bc")
+@user_errors
+def train_bc(
+    dataset: str = typer.Option(..., help="dataset name or directory (with teacher actions)"),
+    features: str = typer.Option("paper6", help="feature set or pipeline spec file"),
+    out: Path = typer.Option(..., help="model directory to write"),
+    model: str = typer.Option("mlp", help="mlp | sklearn-ridge"),
+    epochs: int = typer.Option(200, help="maximum epochs (early stopping on validation loss)"),
+    lr: float = typer.Option(3e-3, help="Adam learning rate"),
+    batch_size: int = typer.Option(256, help="minibatch size"),
+    seed: int = typer.Option(0, help="seed (same seed => identical weights)"),
+    dagger: int = typer.Option(0, help="DAgger rounds after the first fit"),
+    dagger_episodes: int = typer.Option(8, help="student rollouts per DAgger round"),
+):
+    """Behaviour cloning of the teacher: the study's MLP student, or a ridge baseline."""
+    from vicdata.learn.bc import BCConfig, train_bc as run
+
+    cfg = BCConfig(dataset=dataset, features=features, model=model, epochs=epochs, lr=lr,
+                   batch_size=batch_size, seed=seed, dagger=dagger, dagger_episodes=dagger_episodes)
+    student = run(cfg, out)
+    m = student.config["metrics"]
+    typer.echo(f"{model} student: validation R2 k_l {m['val_r2']['k_l']:.3f}, k_a {m['val_r2']['k_a']:.3f}; "
+               f"val loss {m['val_loss']:.5f} on {m['val_frames']} frames")
+    for r in m["dagger"]:
+        typer.echo(f"  DAgger round {r['round']}: student-teacher action gap on its own states "
+                   f"{r['action_gap']:.4f}, {r['frames']} frames added ({r['aggregated']} in total)")
+    typer.echo(f"wrote {out}/config.json, model.safetensors, metrics.json, learning_curve.png")
+
+
 def main() -> None:  # pragma: no cover
     app()
 

@@ -81,3 +81,19 @@ def plot_comparison(t, sim: dict, flight: dict, labels: dict, path: Path) -> Pat
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def plot_learning_curve(curve: list[dict], path: Path, title: str = "") -> Path:
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    ep = [c["epoch"] for c in curve]
+    ax.semilogy(ep, [c["train_loss"] for c in curve], label="train")
+    ax.semilogy(ep, [c["val_loss"] for c in curve], label="validation")
+    ax.set_xlabel("epoch")
+    ax.set_ylabel("squared error to the teacher")
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

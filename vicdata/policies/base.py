@@ -27,11 +27,15 @@ def batch_size(observation: dict[str, np.ndarray]) -> int:
 
 
 def parse_policy(text: str) -> Policy:
-    """``teacher`` | ``constant:KL,KA`` (KL, KA in [0, 1]) | a model directory (later issues)."""
+    """``teacher`` | ``constant:KL,KA`` (KL, KA in [0, 1]) | a model directory (a student)."""
     from vicdata.policies.constant import ConstantPolicy
     from vicdata.policies.teacher import HandcraftedTeacher
 
     text = str(text).strip()
+    from pathlib import Path
+    if Path(text).is_dir():
+        from vicdata.learn.student import Student
+        return Student.from_pretrained(text)
     if text in ("teacher", "handcrafted"):
         return HandcraftedTeacher()
     if text.startswith("constant:"):
@@ -45,4 +49,5 @@ def parse_policy(text: str) -> Policy:
         except ValueError:
             raise PolicyError(f"policy {text!r}: KL and KA must be numbers in [0, 1]") from None
         return ConstantPolicy(kl, ka)
-    raise PolicyError(f"policy {text!r}: expected 'teacher' or 'constant:KL,KA' (KL, KA in [0, 1])")
+    raise PolicyError(f"policy {text!r}: expected 'teacher', 'constant:KL,KA' (KL, KA in [0, 1]) "
+                      "or a model directory")

@@ -1,0 +1,1 @@
+"""Students: behaviour cloning, a scikit-learn baseline, DAgger and PPO fine-tuning."""

@@ -1,0 +1,163 @@
+"""``vicdata train-bc``: behaviour cloning of the teacher (DESIGN §2), MLP or ridge baseline.
+
+Loss: squared error to the teacher's action. Inputs normalised by the training split's
+statistics (stored in the model), train/validation split by episode, early stopping on the
+validation loss, a learning-curve plot and ``metrics.json`` (losses, R² per action dimension).
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from vicdata import __version__
+from vicdata.errors import VicdataError
+from vicdata.features.pipeline import FeaturePipeline
+from vicdata.learn.data import Frames, load_frames
+from vicdata.learn.student import MLP, Ridge, Student
+
+
+@dataclass(frozen=True)
+class BCConfig:
+    """What ``vicdata train-bc`` trains."""
+
+    dataset: str
+    features: str = "paper6"
+    model: str = "mlp"
+    """``mlp`` (the study's student) or ``sklearn-ridge`` (the linear baseline)."""
+    epochs: int = 200
+    lr: float = 3e-3
+    batch_size: int = 256
+    seed: int = 0
+    patience: int = 20
+    """Stop after this many epochs without a better validation loss."""
+    frames: str = "sliding"
+    """``sliding``: frames in contact once sliding (where gains matter); ``all``."""
+    dagger: int = 0
+    """DAgger rounds after the first fit (see :mod:`vicdata.learn.dagger`)."""
+    dagger_episodes: int = 8
+
+
+def r2(y: np.ndarray, pred: np.ndarray) -> list[float]:
+    ss_res = ((y - pred) ** 2).sum(0)
+    ss_tot = ((y - y.mean(0)) ** 2).sum(0)
+    return (1.0 - ss_res / np.maximum(ss_tot, 1e-12)).tolist()
+
+
+def fit_mlp(train: Frames, val: Frames, cfg: BCConfig, progress: bool = True) -> tuple[MLP, list[dict]]:
+    torch.manual_seed(cfg.seed)
+    gen = torch.Generator().manual_seed(cfg.seed)
+    model = MLP(train.x.shape[1])
+    model.mean.copy_(torch.as_tensor(train.x.mean(0), dtype=torch.float32))
+    model.std.copy_(torch.as_tensor(np.maximum(train.x.std(0), 1e-6), dtype=torch.float32))
+    opt = torch.optim.Adam(model.parameters(), lr=cfg.lr)
+    xt, yt = torch.as_tensor(train.x, dtype=torch.float32), torch.as_tensor(train.y, dtype=torch.float32)
+    xv, yv = torch.as_tensor(val.x, dtype=torch.float32), torch.as_tensor(val.y, dtype=torch.float32)
+    best, best_state, since, curve = np.inf, None, 0, []
+    from tqdm import tqdm
+    bar = tqdm(range(cfg.epochs), desc="train-bc", unit="epoch", disable=not progress)
+    for epoch in bar:
+        model.train()
+        perm = torch.randperm(len(xt), generator=gen)
+        total = 0.0
+        for k in range(0, len(xt), cfg.batch_size):
+            idx = perm[k:k + cfg.batch_size]
+            loss = ((model(xt[idx]) - yt[idx]) ** 2).sum(-1).mean()
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            total += float(loss.detach()) * len(idx)
+        model.eval()
+        with torch.no_grad():
+            val_loss = float(((model(xv) - yv) ** 2).sum(-1).mean())
+        curve.append({"epoch": epoch + 1, "train_loss": total / len(xt), "val_loss": val_loss})
+        bar.set_postfix(train=f"{total / len(xt):.4f}", val=f"{val_loss:.4f}")
+        if val_loss < best - 1e-7:
+            best, since = val_loss, 0
+            best_state = {k: v.clone() for k, v in model.state_dict().items()}
+        else:
+            since += 1
+            if since >= cfg.patience:
+                break
+    model.load_state_dict(best_state)
+    return model.eval(), curve
+
+
+def fit_ridge(train: Frames, cfg: BCConfig) -> Ridge:
+    from sklearn.linear_model import Ridge as SkRidge
+    mean, std = train.x.mean(0), np.maximum(train.x.std(0), 1e-6)
+    sk = SkRidge(alpha=1.0, random_state=cfg.seed).fit((train.x - mean) / std, train.y)
+    model = Ridge(train.x.shape[1])
+    model.weight.copy_(torch.as_tensor(sk.coef_, dtype=torch.float32))
+    model.bias.copy_(torch.as_tensor(sk.intercept_, dtype=torch.float32))
+    model.mean.copy_(torch.as_tensor(mean, dtype=torch.float32))
+    model.std.copy_(torch.as_tensor(std, dtype=torch.float32))
+    return model.eval()
+
+
+def architecture(cfg: BCConfig, inputs: int) -> dict:
+    if cfg.model == "mlp":
+        return {"type": "mlp", "inputs": inputs, "hidden": [32, 32, 32], "outputs": 2,
+                "activation": "leaky_relu", "negative_slope": 0.01, "output": "sigmoid"}
+    return {"type": "sklearn-ridge", "inputs": inputs, "outputs": 2, "alpha": 1.0, "output": "clip[0,1]"}
+
+
+def fit(train: Frames, val: Frames, cfg: BCConfig, progress: bool = True):
+    if cfg.model == "mlp":
+        return fit_mlp(train, val, cfg, progress)
+    return fit_ridge(train, cfg), []
+
+
+def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
+    """Train, evaluate on the validation split, save the model directory at ``out``."""
+    if cfg.model not in ("mlp", "sklearn-ridge"):
+        raise VicdataError(f"--model {cfg.model!r}: expected 'mlp' or 'sklearn-ridge'")
+    for name in ("epochs", "batch_size"):
+        if getattr(cfg, name) < 1:
+            raise VicdataError(f"--{name.replace('_', '-')} {getattr(cfg, name)}: must be >= 1")
+    from vicdata.data.load import load_dataset
+    ds = load_dataset(cfg.dataset, split="all")
+    pipe = FeaturePipeline.from_arg(cfg.features, fps=ds.fps)
+    train = load_frames(cfg.dataset, pipe, "train", cfg.frames)
+    val = load_frames(cfg.dataset, pipe, "validation", cfg.frames)
+    module, curve = fit(train, val, cfg, progress)
+    student = Student(module, pipe, {})
+    rounds = []
+    if cfg.dagger:
+        from vicdata.learn.dagger import dagger
+        student, train, rounds = dagger(student, train, val, cfg, ds, progress)
+        module = student.module
+    pred_v, pred_t = student.predict(val.x), student.predict(train.x)
+    metrics = {"train_loss": float(((pred_t - train.y) ** 2).sum(-1).mean()),
+               "val_loss": float(((pred_v - val.y) ** 2).sum(-1).mean()),
+               "val_r2": dict(zip(["k_l", "k_a"], r2(val.y, pred_v))),
+               "train_r2": dict(zip(["k_l", "k_a"], r2(train.y, pred_t))),
+               "train_frames": len(train.y), "val_frames": len(val.y),
+               "epochs_run": len(curve), "dagger": rounds}
+    config = {"name": Path(out).name, "vicdata_version": __version__,
+              "architecture": architecture(cfg, len(pipe.names)), "pipeline": pipe.to_dict(),
+              "normalization": {"mean": module.mean.tolist(), "std": module.std.tolist()},
+              "training": dataclasses.asdict(cfg),
+              "dataset": {"path": str(ds.root), "provenance": _dataset_summary(ds.provenance)},
+              "metrics": metrics}
+    student = Student(module, pipe, config)
+    out = Path(out)
+    student.save_pretrained(out)
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=1))
+    if curve:
+        import pandas as pd
+        pd.DataFrame(curve).to_csv(out / "learning_curve.csv", index=False)
+        from vicdata.plotting import plot_learning_curve
+        plot_learning_curve(curve, out / "learning_curve.png", title=f"BC {cfg.model} on {Path(cfg.dataset).name}")
+    return student
+
+
+def _dataset_summary(prov: dict | None) -> dict | None:
+    if not prov:
+        return None
+    keep = ("vicdata_version", "generate", "pipeline", "splits")
+    return {k: prov[k] for k in keep if k in prov}

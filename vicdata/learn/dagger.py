@@ -1,0 +1,64 @@
+"""DAgger: roll the student out in simulation, label the states it visits with the teacher,
+aggregate, refit — K rounds, reporting the student-teacher action gap on the student's own
+states each round (before that round's refit)."""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from vicdata.config import SimConfig
+from vicdata.learn.data import Frames, sliding_mask
+from vicdata.policies.teacher import HandcraftedTeacher
+from vicdata.sim.batched import default_record, run_batch
+from vicdata.surfaces import load_surfaces
+
+
+def student_rollouts(student, surfaces, seeds, sim: SimConfig) -> Frames:
+    """The student in the loop; each step records its features and the teacher's label."""
+    teacher = HandcraftedTeacher()
+
+    def record(batch, obs, action, terms):
+        row = default_record(batch, obs, action, terms)
+        row["features"] = student._last_features
+        row["teacher"] = teacher.act(obs)
+        return row
+
+    class Recording:
+        name = student.name
+
+        def act(self, obs):
+            student._last_features = student.features(obs)
+            return student.predict(student._last_features)
+
+    results = run_batch(surfaces, seeds, Recording(), sim, record=record)
+    xs, ys, es = [], [], []
+    slide = sim.task.slide_start_s
+    for i, r in enumerate(results):
+        cols = {"action": r.steps["teacher"], "privileged.in_contact": r.steps["privileged_in_contact"]}
+        m = sliding_mask(cols, slide, sim.task.control_hz)
+        xs.append(r.steps["features"][m]), ys.append(r.steps["teacher"][m]), es.append(np.full(int(m.sum()), -1 - i))
+    return Frames(np.concatenate(xs), np.concatenate(ys), np.concatenate(es))
+
+
+def dagger(student, train: Frames, val: Frames, cfg, ds, progress: bool = True):
+    from vicdata.learn.bc import fit
+    from vicdata.learn.student import Student
+
+    prov = ds.provenance or {}
+    gen = prov.get("generate", {})
+    sim = SimConfig.from_dict(gen.get("sim", {}))
+    surfaces = load_surfaces(gen.get("surfaces", "train-flat"))
+    rounds = []
+    for k in range(1, cfg.dagger + 1):
+        seeds = [int(np.random.SeedSequence([cfg.seed, 0xDA66E5, k, i]).generate_state(1)[0])
+                 for i in range(cfg.dagger_episodes)]
+        picks = [surfaces[(k * cfg.dagger_episodes + i) % len(surfaces)] for i in range(cfg.dagger_episodes)]
+        visited = student_rollouts(student, picks, seeds, sim)
+        gap = float(np.abs(student.predict(visited.x) - visited.y).mean())
+        train = Frames(np.concatenate([train.x, visited.x]), np.concatenate([train.y, visited.y]),
+                       np.concatenate([train.episode, visited.episode]))
+        module, _ = fit(train, val, dataclasses.replace(cfg, seed=cfg.seed + k), progress)
+        student = Student(module, student.pipeline, student.config)
+        rounds.append({"round": k, "action_gap": gap, "frames": len(visited.y), "aggregated": len(train.y)})
+    return student, train, rounds

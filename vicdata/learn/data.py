@@ -1,0 +1,66 @@
+"""Training data for students: features from raw signals, teacher actions, episode splits."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from vicdata.data.featurize import episode_signals
+from vicdata.data.load import load_dataset
+from vicdata.errors import VicdataError
+from vicdata.features.pipeline import FeaturePipeline, PipelineError
+
+
+class TrainingDataError(VicdataError):
+    """A dataset that cannot train a student (missing features, non-finite values)."""
+
+
+@dataclass
+class Frames:
+    x: np.ndarray          # (N, F) features
+    y: np.ndarray          # (N, 2) teacher actions
+    episode: np.ndarray    # (N,) episode index of each frame
+
+
+def sliding_mask(cols: dict[str, np.ndarray], slide_start_s: float, fps: int) -> np.ndarray:
+    """Frames where the decision matters: in contact and sliding (the gains do nothing in free
+    flight, where no sensor can reveal the friction the teacher already sees)."""
+    t = np.arange(len(cols["action"])) / fps
+    contact = cols["privileged.in_contact"].reshape(-1).astype(bool) if "privileged.in_contact" in cols \
+        else np.ones(len(t), dtype=bool)
+    return contact & (t >= slide_start_s)
+
+
+def load_frames(dataset, pipeline: FeaturePipeline, split: str, frames: str = "sliding") -> Frames:
+    """Features recomputed from the raw signals with ``pipeline`` (offline), and the teacher's
+    actions, for the frames of ``split``."""
+    ds = load_dataset(dataset, split=split)
+    if "action" not in ds.features:
+        raise TrainingDataError(f"{ds.root}: no 'action' (teacher) to clone; available: {sorted(ds.features)}")
+    needed = [f"observation.{k}" for k in pipeline.sources]
+    lacking = [c for c in needed if c not in ds.features]
+    if lacking:
+        raise TrainingDataError(f"{ds.root}: features {pipeline.spec['name']} need {lacking}; the dataset has "
+                                f"{sorted(c for c in ds.features if c.startswith('observation.'))}")
+    slide_start = 3.5
+    if ds.provenance and "sim" in ds.provenance:
+        t = ds.provenance["sim"]["task"]
+        slide_start = t["hover_s"] + t["approach_s"] + t["settle_s"]
+    xs, ys, es, bad = [], [], [], []
+    for e, sl in ds.episode_slices().items():
+        cols = {c: ds.numpy(c)[sl] for c in ds.columns}
+        try:
+            x = pipeline.transform(episode_signals(cols))
+        except PipelineError as exc:
+            raise TrainingDataError(str(exc)) from None
+        y = cols["action"].astype(np.float64)
+        if not (np.isfinite(x).all() and np.isfinite(y).all()):
+            bad.append(e)
+            continue
+        m = sliding_mask(cols, slide_start, ds.fps) if frames == "sliding" else np.ones(len(y), dtype=bool)
+        xs.append(x[m]), ys.append(y[m]), es.append(np.full(int(m.sum()), e))
+    if bad:
+        raise TrainingDataError(f"{ds.root}: NaN or inf in the training data of episode(s) {bad}")
+    if not xs or sum(len(x) for x in xs) == 0:
+        raise TrainingDataError(f"{ds.root}: split {split!r} has no training frames")
+    return Frames(np.concatenate(xs), np.concatenate(ys), np.concatenate(es))

@@ -1,0 +1,144 @@
+"""The deployable student (DESIGN §2) and its HuggingFace-style checkpoints.
+
+An MLP with three hidden layers of 32, leaky ReLU and a sigmoid output (bounded gains),
+fed the feature pipeline's output normalised by the training data's statistics. A model
+directory holds ``config.json`` (architecture, pipeline spec, normalisation, training config,
+dataset provenance, metrics) and ``model.safetensors`` — no pickle anywhere.
+
+As a policy (``act``), a student runs its feature pipeline online: the filter state restarts
+whenever the observation's time is 0 (a new episode) or the batch size changes.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import torch
+from safetensors.torch import load_file, save_file
+
+from vicdata.errors import VicdataError
+from vicdata.features.pipeline import FeaturePipeline
+
+CONFIG = "config.json"
+WEIGHTS = "model.safetensors"
+
+
+class ModelError(VicdataError):
+    """A model directory that is incomplete or whose config does not match its weights."""
+
+
+class MLP(torch.nn.Module):
+    """Normalise -> [Linear, LeakyReLU] x len(hidden) -> Linear -> (sigmoid in ``forward``)."""
+
+    def __init__(self, inputs: int, hidden=(32, 32, 32), outputs: int = 2, slope: float = 0.01):
+        super().__init__()
+        layers, width = [], inputs
+        for h in hidden:
+            layers += [torch.nn.Linear(width, h), torch.nn.LeakyReLU(slope)]
+            width = h
+        self.body = torch.nn.Sequential(*layers)
+        self.head = torch.nn.Linear(width, outputs)
+        self.register_buffer("mean", torch.zeros(inputs))
+        self.register_buffer("std", torch.ones(inputs))
+
+    def logits(self, x: torch.Tensor) -> torch.Tensor:
+        return self.head(self.body((x - self.mean) / self.std))
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return torch.sigmoid(self.logits(x))
+
+
+class Ridge(torch.nn.Module):
+    """The scikit-learn ridge baseline as arrays: y = clip(((x - mean) / std) W^T + b, 0, 1)."""
+
+    def __init__(self, inputs: int, outputs: int = 2):
+        super().__init__()
+        self.register_buffer("weight", torch.zeros(outputs, inputs))
+        self.register_buffer("bias", torch.zeros(outputs))
+        self.register_buffer("mean", torch.zeros(inputs))
+        self.register_buffer("std", torch.ones(inputs))
+
+    def forward(self, x):
+        return torch.clamp(((x - self.mean) / self.std) @ self.weight.T + self.bias, 0.0, 1.0)
+
+
+def build(arch: dict) -> torch.nn.Module:
+    kind = arch.get("type")
+    if kind == "mlp":
+        return MLP(arch["inputs"], tuple(arch["hidden"]), arch["outputs"], arch.get("negative_slope", 0.01))
+    if kind == "sklearn-ridge":
+        return Ridge(arch["inputs"], arch["outputs"])
+    raise ModelError(f"architecture type {kind!r}: expected 'mlp' or 'sklearn-ridge'")
+
+
+class Student:
+    """A trained student: module + feature pipeline + config; a policy (``act``)."""
+
+    def __init__(self, module: torch.nn.Module, pipeline: FeaturePipeline, config: dict):
+        self.module, self.pipeline, self.config = module.eval(), pipeline, config
+        self.name = config.get("name", "student")
+        self._state = None
+        self._batch = None
+
+    # -- policy ----------------------------------------------------------------------------
+    def features(self, observation: dict) -> np.ndarray:
+        t = np.asarray(observation["time"])
+        b = t.shape[0]
+        if self._state is None or self._batch != b or float(t[0, 0]) == 0.0:
+            self._state, self._batch = self.pipeline.start(), b
+        return self.pipeline.step(observation, self._state)
+
+    def predict(self, features: np.ndarray) -> np.ndarray:
+        with torch.no_grad():
+            return self.module(torch.as_tensor(np.asarray(features, dtype=np.float32))).numpy().astype(np.float64)
+
+    def act(self, observation: dict) -> np.ndarray:
+        return self.predict(self.features(observation))
+
+    # -- checkpoints -------------------------------------------------------------------------
+    def save_pretrained(self, directory: str | Path) -> Path:
+        directory = Path(directory)
+        directory.mkdir(parents=True, exist_ok=True)
+        tensors = {k: v.detach().contiguous().clone() for k, v in self.module.state_dict().items()}
+        save_file(tensors, str(directory / WEIGHTS))
+        (directory / CONFIG).write_text(json.dumps(self.config, indent=1, sort_keys=True))
+        return directory
+
+    @classmethod
+    def from_pretrained(cls, directory: str | Path) -> "Student":
+        directory = Path(directory)
+        if not directory.is_dir():
+            raise ModelError(f"{directory}: not a model directory")
+        for name in (CONFIG, WEIGHTS):
+            if not (directory / name).is_file():
+                raise ModelError(f"{directory / name}: missing (a model directory holds {CONFIG} and {WEIGHTS})")
+        try:
+            config = json.loads((directory / CONFIG).read_text())
+        except json.JSONDecodeError as exc:
+            raise ModelError(f"{directory / CONFIG}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+        for key in ("architecture", "pipeline"):
+            if key not in config:
+                raise ModelError(f"{directory / CONFIG}: missing key {key!r}")
+        module = build(config["architecture"])
+        try:
+            weights = load_file(str(directory / WEIGHTS))
+        except Exception as exc:  # noqa: BLE001 - any safetensors failure is a damaged file
+            raise ModelError(f"{directory / WEIGHTS}: cannot be read ({type(exc).__name__})") from None
+        expected = {k: tuple(v.shape) for k, v in module.state_dict().items()}
+        got = {k: tuple(v.shape) for k, v in weights.items()}
+        if expected != got:
+            diff = sorted(set(expected.items()) ^ set(got.items()))[:2]
+            raise ModelError(f"{directory / WEIGHTS}: weights do not match {CONFIG}'s architecture "
+                             f"(e.g. {diff})")
+        module.load_state_dict(weights)
+        pipe = FeaturePipeline(config["pipeline"])
+        if len(pipe.names) != config["architecture"]["inputs"]:
+            raise ModelError(f"{directory / CONFIG}: pipeline has {len(pipe.names)} features but the "
+                             f"architecture takes {config['architecture']['inputs']}")
+        return cls(module, pipe, config)
+
+
+def is_model_dir(text: str) -> bool:
+    p = Path(text)
+    return p.is_dir() and ((p / CONFIG).exists() or (p / WEIGHTS).exists())
