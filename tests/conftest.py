@@ -45,3 +45,22 @@ def tiny_dataset(tmp_path_factory):
     out = tmp_path_factory.mktemp("tiny") / "tiny"
     generate(GenerateConfig(**TINY), out, progress=False)
     return out
+
+
+@pytest.fixture(scope="session")
+def bc_dataset(tmp_path_factory):
+    """A small train-flat teacher dataset for behaviour cloning (20 episodes x 12 s)."""
+    from vicdata.data.generate import GenerateConfig, generate
+
+    out = tmp_path_factory.mktemp("bc") / "bc-flat"
+    generate(GenerateConfig(surfaces="train-flat", episodes=20, seed=1, sim={"task": {"duration_s": 12.0}}),
+             out, progress=False)
+    return out
+
+
+@pytest.fixture(scope="session")
+def bc_student(bc_dataset, tmp_path_factory):
+    from vicdata.learn.bc import BCConfig, train_bc
+
+    out = tmp_path_factory.mktemp("models") / "bc"
+    return train_bc(BCConfig(dataset=str(bc_dataset), epochs=150, seed=0), out, progress=False), out

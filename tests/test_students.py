@@ -1,0 +1,156 @@
+"""Students: BC quality, closed loop, checkpoints, the ridge baseline, DAgger, refusals."""
+import json
+import shutil
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+import torch
+from safetensors.torch import load_file
+from typer.testing import CliRunner
+
+from vicdata.cli import app
+from vicdata.config import SimConfig
+from vicdata.learn.bc import BCConfig, train_bc
+from vicdata.learn.data import TrainingDataError
+from vicdata.learn.student import ModelError, Student
+from vicdata.policies import ConstantPolicy, parse_policy
+from vicdata.rollout import step_table
+from vicdata.sim.batched import run_batch
+from vicdata.surfaces import load_surfaces
+
+
+def test_bc_student_clones_the_teacher(bc_student):
+    student, out = bc_student
+    m = json.loads((out / "metrics.json").read_text())
+    print("validation R2:", m["val_r2"])
+    assert m["val_r2"]["k_l"] >= 0.9 and m["val_r2"]["k_a"] >= 0.9
+    assert (out / "learning_curve.png").stat().st_size > 10_000
+    assert sorted(p.name for p in out.iterdir()) == ["config.json", "learning_curve.csv", "learning_curve.png",
+                                                    "metrics.json", "model.safetensors"]
+    cfg = json.loads((out / "config.json").read_text())
+    assert cfg["architecture"]["hidden"] == [32, 32, 32] and cfg["pipeline"]["name"] == "paper6"
+    assert len(cfg["normalization"]["mean"]) == 6 and cfg["training"]["seed"] == 0
+    assert cfg["dataset"]["provenance"]["generate"]["surfaces"] == "train-flat"
+
+
+def test_bc_student_in_the_closed_loop_reduces_tilt_on_high_friction(bc_student):
+    student, out = bc_student
+    cfg = SimConfig()
+    surface = load_surfaces("eval-3patch")[0]
+    a = surface.arrays()
+    high = (a["start"][1] + 0.1, a["end"][1] - 0.03)
+
+    def tilt(policy):
+        res = run_batch([surface] * 4, [0, 1, 2, 3], policy, cfg)
+        assert not any(r.terminated for r in res)
+        tabs = [step_table(r.steps, cfg) for r in res]
+        return np.mean([t[(t.s_tip > high[0]) & (t.s_tip < high[1]) & (t.time > 4.5)]["pitch_deg"].abs().mean()
+                        for t in tabs])
+
+    learned, mid = tilt(parse_policy(str(out))), tilt(ConstantPolicy(0.5, 0.5))
+    print(f"high-friction mean |pitch|: student {learned:.2f} deg, constant mid {mid:.2f} deg "
+          f"(ratio {learned / mid:.2f})")
+    assert learned <= 0.6 * mid
+
+
+def test_round_trip_is_identical_and_same_seed_same_weights(bc_dataset, bc_student, tmp_path):
+    student, out = bc_student
+    again = Student.from_pretrained(out)
+    x = np.random.default_rng(0).normal(size=(64, 6)) * 3
+    np.testing.assert_array_equal(again.predict(x), student.predict(x))
+    again.save_pretrained(tmp_path / "copy")
+    np.testing.assert_array_equal(Student.from_pretrained(tmp_path / "copy").predict(x), student.predict(x))
+    short = BCConfig(dataset=str(bc_dataset), epochs=5, seed=3)
+    a = train_bc(short, tmp_path / "a", progress=False)
+    b = train_bc(short, tmp_path / "b", progress=False)
+    wa, wb = load_file(str(tmp_path / "a" / "model.safetensors")), load_file(str(tmp_path / "b" / "model.safetensors"))
+    assert wa.keys() == wb.keys() and all(torch.equal(wa[k], wb[k]) for k in wa)
+    c = train_bc(BCConfig(dataset=str(bc_dataset), epochs=5, seed=4), tmp_path / "c", progress=False)
+    assert not np.array_equal(c.predict(x), a.predict(x))
+
+
+def test_broken_model_directories_are_refused_naming_the_file(bc_student, tmp_path):
+    _, out = bc_student
+    missing = tmp_path / "missing"
+    shutil.copytree(out, missing)
+    (missing / "model.safetensors").unlink()
+    with pytest.raises(ModelError, match=f"{missing / 'model.safetensors'}: missing"):
+        Student.from_pretrained(missing)
+    wrong = tmp_path / "wrong"
+    shutil.copytree(out, wrong)
+    cfg = json.loads((wrong / "config.json").read_text())
+    cfg["architecture"]["hidden"] = [16, 16, 16]
+    (wrong / "config.json").write_text(json.dumps(cfg))
+    with pytest.raises(ModelError, match="model.safetensors: weights do not match config.json"):
+        Student.from_pretrained(wrong)
+    for d, fragment in ((missing, "model.safetensors: missing"), (wrong, "weights do not match")):
+        res = CliRunner().invoke(app, ["rollout", "--policy", str(d), "--out", str(tmp_path / "r")])
+        assert res.exit_code == 2 and fragment in res.output and len(res.output.strip().splitlines()) == 1
+
+
+def test_rollout_runs_a_model_directory(bc_student, tmp_path):
+    _, out = bc_student
+    res = CliRunner().invoke(app, ["rollout", "--policy", str(out), "--surfaces", "eval-3patch", "--out", str(tmp_path)])
+    assert res.exit_code == 0, res.output
+    assert "bc on eval-3patch: 1500 steps, completed" in res.output
+
+
+def test_ridge_baseline_is_saved_without_pickle_and_is_worse(bc_dataset, bc_student, tmp_path):
+    student, _ = bc_student
+    res = CliRunner().invoke(app, ["train-bc", "--dataset", str(bc_dataset), "--model", "sklearn-ridge",
+                                   "--out", str(tmp_path / "ridge")])
+    assert res.exit_code == 0, res.output
+    files = sorted(p.name for p in (tmp_path / "ridge").iterdir())
+    assert files == ["config.json", "metrics.json", "model.safetensors"]
+    ridge = Student.from_pretrained(tmp_path / "ridge")
+    m_ridge = ridge.config["metrics"]["val_r2"]
+    m_mlp = student.config["metrics"]["val_r2"]
+    print("val R2 ridge", m_ridge, "mlp", m_mlp)
+    assert m_ridge["k_l"] < m_mlp["k_l"] and m_ridge["k_a"] < m_mlp["k_a"]
+    # a linear model's prediction is exactly its arrays
+    w = load_file(str(tmp_path / "ridge" / "model.safetensors"))
+    x = np.random.default_rng(1).normal(size=(5, 6)).astype(np.float32)
+    lin = ((x - w["mean"].numpy()) / w["std"].numpy()) @ w["weight"].numpy().T + w["bias"].numpy()
+    np.testing.assert_allclose(ridge.predict(x), np.clip(lin, 0, 1), rtol=1e-5, atol=1e-6)
+
+
+def test_dagger_reports_the_action_gap_per_round(bc_dataset, tmp_path):
+    s = train_bc(BCConfig(dataset=str(bc_dataset), epochs=20, dagger=2, dagger_episodes=2), tmp_path / "d",
+                 progress=False)
+    rounds = s.config["metrics"]["dagger"]
+    assert [r["round"] for r in rounds] == [1, 2]
+    assert all(np.isfinite(r["action_gap"]) and 0 <= r["action_gap"] < 0.5 for r in rounds)
+    assert rounds[1]["aggregated"] > rounds[0]["aggregated"] > s.config["metrics"]["train_frames"] - 1 - rounds[1]["frames"] * 2
+
+
+def test_datasets_without_the_features_or_with_nan_are_refused(tiny_dataset, tmp_path):
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    feats = {"observation.state": {"dtype": "float32", "shape": (3,), "names": None},
+             "action": {"dtype": "float32", "shape": (2,), "names": None}}
+    lr = LeRobotDataset.create("local/bare", fps=100, features=feats, root=tmp_path / "bare", use_videos=False)
+    for _ in range(3):
+        for _ in range(10):
+            lr.add_frame({"observation.state": np.zeros(3, np.float32), "action": np.zeros(2, np.float32), "task": "x"})
+        lr.save_episode()
+    lr.finalize()
+    with pytest.raises(TrainingDataError, match=r"need \['observation.angular_velocity'.*the dataset has \['observation.state'\]"):
+        train_bc(BCConfig(dataset=str(tmp_path / "bare")), tmp_path / "m1", progress=False)
+    # NaN in one episode's wrench
+    bad = tmp_path / "nan"
+    shutil.copytree(tiny_dataset, bad)
+    path = sorted(bad.glob("data/chunk-*/file-*.parquet"))[0]
+    table = pq.read_table(path)
+    wrench = table.column("observation.wrench").combine_chunks()
+    values = wrench.values.to_numpy().copy()
+    epi = table.column("episode_index").to_numpy()
+    rows = np.flatnonzero(epi == 2)[100:103]
+    for r in rows:
+        values[r * 6] = np.nan
+    new = pa.FixedSizeListArray.from_arrays(pa.array(values, pa.float32()), 6)
+    pq.write_table(table.set_column(table.schema.get_field_index("observation.wrench"), "observation.wrench", new), path)
+    res = CliRunner().invoke(app, ["train-bc", "--dataset", str(bad), "--out", str(tmp_path / "m2")])
+    assert res.exit_code == 2 and "NaN or inf in the training data of episode(s) [2]" in res.output
+    assert not (tmp_path / "m2").exists()
