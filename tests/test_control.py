@@ -132,3 +132,24 @@ def test_rotvec_of_q_and_minus_q_agree_and_small_angles_are_exact():
     np.testing.assert_allclose(rotations.quat_to_rotvec(q), rotations.quat_to_rotvec(-q), atol=1e-12)
     tiny = rotations.euler_to_quat(np.array([[0.0, 1e-9, 0.0], [0.0, 0.0, 0.0]]))
     np.testing.assert_allclose(rotations.quat_to_rotvec(tiny), [[0, 1e-9, 0], [0, 0, 0]], atol=1e-18)
+
+
+def test_reward_terms_match_the_formula_term_by_term():
+    from vicdata.config import RewardConfig
+    from vicdata.control.reward import reward_terms
+
+    w = RewardConfig(attitude=2.0, position=3.0, distance=5.0, rate=7.0, action=11.0)
+    e_r, e_p = np.array([[0.1, -0.2, 0.05]]), np.array([[0.03, -0.04]])
+    gap, omega = np.array([0.002]), np.array([[0.5, 0.0, -1.0]])
+    a, a_prev = np.array([[0.6, 0.8]]), np.array([[1.0, 0.0]])
+    t = reward_terms(e_r, e_p, gap, omega, a, a_prev, w)
+    assert t["r_attitude"][0] == pytest.approx(-2.0 * (0.01 + 0.04 + 0.0025))
+    assert t["r_position"][0] == pytest.approx(-3.0 * (0.0009 + 0.0016))
+    assert t["r_distance"][0] == pytest.approx(-5.0 * 0.002 ** 2)
+    assert t["r_rate"][0] == pytest.approx(-7.0 * 1.25)
+    # unit vectors (0.6, 0.8) and (1, 0): |diff|^2 = 0.4^2 + 0.8^2 = 0.8
+    assert t["r_action"][0] == pytest.approx(-11.0 * 0.8, rel=1e-5)
+    assert t["reward"][0] == pytest.approx(sum(t[k][0] for k in ("r_attitude", "r_position", "r_distance",
+                                                                "r_rate", "r_action")))
+    # penetration is not penalised by d: only a gap is
+    assert reward_terms(e_r, e_p, np.array([-0.01]), omega, a, a, w)["r_distance"][0] == 0.0

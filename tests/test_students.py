@@ -154,3 +154,25 @@ def test_datasets_without_the_features_or_with_nan_are_refused(tiny_dataset, tmp
     res = CliRunner().invoke(app, ["train-bc", "--dataset", str(bad), "--out", str(tmp_path / "m2")])
     assert res.exit_code == 2 and "NaN or inf in the training data of episode(s) [2]" in res.output
     assert not (tmp_path / "m2").exists()
+
+
+def test_short_finetune_changes_the_actor_and_logs_every_reward_term(bc_student, tmp_path):
+    import pandas as pd
+
+    from vicdata.learn.finetune import TERMS, FinetuneConfig, finetune
+
+    student, out = bc_student
+    cfg = FinetuneConfig(policy=str(out), steps=3000, critic_warmup_steps=1500, duration_s=8.0,
+                         n_steps=500, batch_size=100)
+    tuned = finetune(cfg, tmp_path / "ft", eval_every=1500, eval_episodes=2, progress=False)
+    before, after = student.module.state_dict(), tuned.module.state_dict()
+    changed = [k for k in before if not torch.equal(before[k], after[k])]
+    assert any(k.startswith("body.") for k in changed) and "head.weight" in changed
+    assert torch.equal(before["mean"], after["mean"]) and torch.equal(before["std"], after["std"])
+    episodes = pd.read_csv(tmp_path / "ft" / "episodes.csv")
+    assert len(episodes) >= 3 and set(TERMS) | {"reward", "length"} <= set(episodes.columns)
+    np.testing.assert_allclose(episodes[list(TERMS)].sum(1), episodes["reward"], rtol=1e-9, atol=1e-9)
+    evals = json.loads((tmp_path / "ft" / "metrics.json").read_text())["evaluations"]
+    assert [e["phase"] for e in evals][:2] == ["start", "after critic warm-up"]
+    assert evals[0]["return"] == evals[1]["return"]          # the warm-up leaves the actor alone
+    assert Student.from_pretrained(tmp_path / "ft").config["finetune"]["steps"] == 3000

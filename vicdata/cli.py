@@ -259,6 +259,29 @@ def train_bc(
     typer.echo(f"wrote {out}/config.json, model.safetensors, metrics.json, learning_curve.png")
 
 
+@app.command()
+@user_errors
+def finetune(
+    policy: Path = typer.Option(..., help="the BC student's model directory"),
+    surfaces: str = typer.Option("train-flat", help="suite name or surface spec file"),
+    steps: int = typer.Option(30_000, help="environment steps (critic warm-up included)"),
+    out: Path = typer.Option(..., help="model directory to write"),
+    seed: int = typer.Option(0, help="seed"),
+    from_scratch: bool = typer.Option(False, help="same network and budget from random weights (direct RL)"),
+    warmup: int = typer.Option(6_000, help="steps with the actor frozen while the critic learns"),
+    eval_every: int = typer.Option(6_000, help="evaluate on fixed episodes every N steps (0: never)"),
+):
+    """PPO fine-tuning in simulation, initialised from the BC student."""
+    from vicdata.learn.finetune import FinetuneConfig, finetune as run
+
+    res = run(FinetuneConfig(policy=str(policy), surfaces=surfaces, steps=steps, seed=seed,
+                             from_scratch=from_scratch, critic_warmup_steps=warmup), out, eval_every=eval_every)
+    metrics = __import__("json").loads((out / "metrics.json").read_text())
+    for e in metrics["evaluations"]:
+        typer.echo(f"  {e['timesteps']:>7d} steps ({e['phase']}): evaluation return {e['return']:.2f}")
+    typer.echo(f"wrote {out} ({res.name}): config.json, model.safetensors, episodes.csv, learning_curve.png")
+
+
 def main() -> None:  # pragma: no cover
     app()
 

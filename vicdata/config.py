@@ -173,7 +173,7 @@ class RewardConfig:
     """Weights of r = -l_R|e_R|^2 - l_p|e_p|^2 - l_d d^2 - l_w|w|^2 - l_a|a/|a| - a_/|a_||^2.
 
     Chosen so that each term is of order 0.01-0.1 per step in typical sliding
-    (e_R ~ 0.05 rad, e_p ~ 0.02 m, d ~ 5 mm when lifting off, w ~ 0.1 rad/s)."""
+    (e_R ~ 0.05 rad, e_p ~ 0.02 m tangential, d ~ 5 mm when lifting off, w ~ 0.1 rad/s)."""
 
     attitude: float = 20.0
     position: float = 100.0

@@ -97,3 +97,25 @@ def plot_learning_curve(curve: list[dict], path: Path, title: str = "") -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def plot_finetune(episodes, curve: list[dict], path: Path, title: str = "") -> Path:
+    """Training-episode returns with each reward term, and the fixed-episode evaluations."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+    if len(episodes):
+        for k in ("reward", "r_attitude", "r_position", "r_distance", "r_rate", "r_action"):
+            axes[0].plot(episodes["episode"], episodes[k], label=k, lw=1.5 if k == "reward" else 0.8)
+    axes[0].set_xlabel("training episode")
+    axes[0].set_ylabel("episode return (and terms)")
+    axes[0].legend(fontsize=7)
+    if curve:
+        axes[1].plot([c["timesteps"] for c in curve], [c["return"] for c in curve], "o-")
+    axes[1].set_xlabel("environment steps")
+    axes[1].set_ylabel("evaluation return (fixed episodes)")
+    for a in axes:
+        a.grid(alpha=0.3)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -12,7 +12,9 @@ def reward_terms(att_err: np.ndarray, pos_err: np.ndarray, gap: np.ndarray, omeg
                  action: np.ndarray, prev_action: np.ndarray, cfg: RewardConfig) -> dict[str, np.ndarray]:
     """Each penalty of r = -l_R|e_R|^2 - l_p|e_p|^2 - l_d d^2 - l_w|w|^2 - l_a|a/|a| - a_/|a_||^2.
 
-    ``gap`` (B,) is the tip-surface distance along the normal, d (0 in contact).
+    ``gap`` (B,) is the tip-surface distance along the normal, d (0 in contact); ``pos_err`` is
+    the tangential tracking error (the reference sits ``penetration`` behind the wall by design,
+    so the normal component is left to d).
     Returns the signed contributions (B,) and their sum under ``"reward"``."""
     def unit(a):
         return a / (np.sqrt((a * a).sum(-1, keepdims=True)) + _EPS)

@@ -258,7 +258,9 @@ class EpisodeBatch:
         task = self.cfg.task
         gap = obs["privileged_gap"][:, 0] if obs["time"][0, 0] >= task.hover_s + task.approach_s \
             else np.zeros(self.size)
-        terms = reward.reward_terms(obs["attitude_error"], obs["position_error"], gap,
+        # e_p: the tangential tracking error (lateral, sliding); along the normal the reference is
+        # penetration behind the wall by design, and d (the gap) is the normal term
+        terms = reward.reward_terms(obs["attitude_error"], obs["position_error"][:, 1:], gap,
                                     obs["angular_velocity"], self.last_action, self.prev_action,
                                     self.cfg.reward)
         self.prev_action = self.last_action

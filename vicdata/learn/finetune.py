@@ -1,0 +1,225 @@
+"""``vicdata finetune``: PPO (stable-baselines3) from the behaviour-cloned student.
+
+The actor is the student's MLP (its hidden layers are SB3's ``policy_net``, its output layer
+``action_net``: logits on a symmetric Box, the sigmoid applied in the gain map), so loading the
+BC weights reproduces the BC policy exactly. Guards against the known collapse at the start of
+fine-tuning from a behaviour-cloned actor (SB3 issue #543): the critic is warmed up with the
+actor frozen, the action noise starts small (``log_std`` -2), the BC input normalisation is
+kept fixed, the learning rate is small and ``target_kl`` stops runaway updates.
+``from_scratch`` trains the same network from random weights with the same budget.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import gymnasium
+import numpy as np
+import torch
+
+from vicdata import __version__
+from vicdata.config import SimConfig
+from vicdata.errors import VicdataError
+from vicdata.learn.student import MLP, Student
+from vicdata.sim.wallslide import load
+from vicdata.surfaces import load_surfaces
+
+TERMS = ("r_attitude", "r_position", "r_distance", "r_rate", "r_action")
+
+
+@dataclass(frozen=True)
+class FinetuneConfig:
+    """What ``vicdata finetune`` trains."""
+
+    policy: str
+    """The BC student's model directory (its pipeline, normalisation and architecture)."""
+    surfaces: str = "train-flat"
+    steps: int = 30_000
+    seed: int = 0
+    from_scratch: bool = False
+    critic_warmup_steps: int = 6_000
+    """PPO steps with the actor frozen (only the critic learns) before fine-tuning the actor."""
+    learning_rate: float = 1e-4
+    n_steps: int = 1500
+    batch_size: int = 250
+    n_epochs: int = 5
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    clip_range: float = 0.1
+    target_kl: float = 0.02
+    log_std_init: float = -2.0
+    """Initial action noise (on the logits) when starting from BC; 0.0 from scratch."""
+    duration_s: float = 15.0
+    reward: dict = dataclasses.field(default_factory=dict)
+    """Overrides of the reward weights (``RewardConfig``)."""
+
+
+class FeatureEnv(gymnasium.Env):
+    """The wall-sliding env seen through a student's feature pipeline; actions are logits."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, pipeline, surfaces, sim: SimConfig, seed: int):
+        self.pipeline = pipeline
+        self.env = load(surfaces, seed=seed, cfg=sim)
+        n = len(pipeline.names)
+        self.observation_space = gymnasium.spaces.Box(-np.inf, np.inf, (n,), np.float32)
+        self.action_space = gymnasium.spaces.Box(-8.0, 8.0, (2,), np.float32)
+        self.episodes: list[dict] = []
+        self._acc = None
+
+    def _features(self, observation) -> np.ndarray:
+        obs = {k: np.asarray(v)[None] for k, v in observation.items()}
+        return self.pipeline.step(obs, self._state)[0].astype(np.float32)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        ts = self.env.reset()
+        self._state = self.pipeline.start()
+        self._acc = {k: 0.0 for k in TERMS + ("reward",)}
+        self._acc["length"] = 0
+        return self._features(ts.observation), {}
+
+    def step(self, action):
+        gains = 1.0 / (1.0 + np.exp(-np.asarray(action, dtype=np.float64)))
+        ts = self.env.step(gains)
+        terms = self.env.task.terms
+        for k in TERMS + ("reward",):
+            self._acc[k] += float(terms[k][0])
+        self._acc["length"] += 1
+        terminated = bool(ts.last() and ts.discount == 0.0)
+        truncated = bool(ts.last() and not terminated)
+        if ts.last():
+            self.episodes.append({**self._acc, "unstable": terminated})
+        return self._features(ts.observation), float(ts.reward), terminated, truncated, {}
+
+
+def _normaliser(mean, std):
+    from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+
+    class Normalize(BaseFeaturesExtractor):
+        """Fixed BC input normalisation (kept frozen during fine-tuning)."""
+
+        def __init__(self, observation_space):
+            super().__init__(observation_space, features_dim=observation_space.shape[0])
+            self.register_buffer("mean", torch.as_tensor(mean, dtype=torch.float32))
+            self.register_buffer("std", torch.as_tensor(std, dtype=torch.float32))
+
+        def forward(self, x):
+            return (x - self.mean) / self.std
+    return Normalize
+
+
+def make_ppo(student: Student, env, cfg: FinetuneConfig):
+    from stable_baselines3 import PPO
+
+    arch = student.config["architecture"]
+    if arch["type"] != "mlp":
+        raise VicdataError(f"finetune needs an MLP student, got {arch['type']!r}")
+    norm = student.config["normalization"]
+    policy_kwargs = {"net_arch": {"pi": list(arch["hidden"]), "vf": [64, 64]},
+                     "activation_fn": torch.nn.LeakyReLU, "features_extractor_class": _normaliser(norm["mean"], norm["std"]),
+                     "log_std_init": 0.0 if cfg.from_scratch else cfg.log_std_init, "ortho_init": True}
+    model = PPO("MlpPolicy", env, learning_rate=cfg.learning_rate, n_steps=cfg.n_steps, batch_size=cfg.batch_size,
+                n_epochs=cfg.n_epochs, gamma=cfg.gamma, gae_lambda=cfg.gae_lambda, clip_range=cfg.clip_range,
+                target_kl=cfg.target_kl, ent_coef=0.0, policy_kwargs=policy_kwargs, seed=cfg.seed, device="cpu",
+                verbose=0)
+    if not cfg.from_scratch:
+        load_bc(model.policy, student.module)
+    return model
+
+
+def load_bc(policy, mlp: MLP) -> None:
+    """Copy the student's hidden layers into ``policy_net`` and its head into ``action_net``."""
+    sd = mlp.state_dict()
+    with torch.no_grad():
+        for i in (0, 2, 4):
+            policy.mlp_extractor.policy_net[i].weight.copy_(sd[f"body.{i}.weight"])
+            policy.mlp_extractor.policy_net[i].bias.copy_(sd[f"body.{i}.bias"])
+        policy.action_net.weight.copy_(sd["head.weight"])
+        policy.action_net.bias.copy_(sd["head.bias"])
+
+
+def to_student(policy, template: Student, config: dict) -> Student:
+    mlp = MLP(template.config["architecture"]["inputs"], tuple(template.config["architecture"]["hidden"]))
+    sd = template.module.state_dict()
+    with torch.no_grad():
+        for i in (0, 2, 4):
+            sd[f"body.{i}.weight"] = policy.mlp_extractor.policy_net[i].weight.detach().clone()
+            sd[f"body.{i}.bias"] = policy.mlp_extractor.policy_net[i].bias.detach().clone()
+        sd["head.weight"] = policy.action_net.weight.detach().clone()
+        sd["head.bias"] = policy.action_net.bias.detach().clone()
+    mlp.load_state_dict(sd)
+    return Student(mlp, template.pipeline, config)
+
+
+def _set_actor_trainable(policy, flag: bool) -> None:
+    for p in list(policy.mlp_extractor.policy_net.parameters()) + list(policy.action_net.parameters()):
+        p.requires_grad_(flag)
+    policy.log_std.requires_grad_(flag)
+
+
+def evaluate(policy, surfaces, seeds, sim: SimConfig) -> dict:
+    """Mean episode return (and instability count) of a policy on fixed episodes, batched."""
+    from vicdata.sim.batched import run_batch
+
+    res = run_batch(surfaces, seeds, policy, sim)
+    returns = [float(r.steps["reward"].sum()) for r in res]
+    return {"return": float(np.mean(returns)), "unstable": int(sum(r.terminated for r in res))}
+
+
+def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_episodes: int = 4,
+             progress: bool = True) -> Student:
+    if cfg.steps < cfg.n_steps:
+        raise VicdataError(f"--steps {cfg.steps}: must be at least one rollout ({cfg.n_steps} steps)")
+    student = Student.from_pretrained(cfg.policy)
+    sim = SimConfig().replace(task=dict(duration_s=cfg.duration_s), reward=dict(cfg.reward))
+    surfaces = load_surfaces(cfg.surfaces)
+    env = FeatureEnv(student.pipeline, surfaces, sim, cfg.seed)
+    model = make_ppo(student, env, cfg)
+    eval_seeds = [10_000 + i for i in range(eval_episodes)]
+    eval_surfaces = [surfaces[i % len(surfaces)] for i in range(eval_episodes)]
+    curve = []
+
+    def checkpoint(label):
+        if eval_every:
+            s = to_student(model.policy, student, {})
+            curve.append({"timesteps": int(model.num_timesteps), "phase": label,
+                          **evaluate(s, eval_surfaces, eval_seeds, sim)})
+
+    warm = 0 if cfg.from_scratch else min(cfg.critic_warmup_steps, cfg.steps)
+    checkpoint("start")
+    if warm:
+        _set_actor_trainable(model.policy, False)
+        model.learn(warm, progress_bar=False)
+        _set_actor_trainable(model.policy, True)
+        checkpoint("after critic warm-up")
+    done = warm
+    chunk = max(eval_every, cfg.n_steps) if eval_every else cfg.steps - warm
+    while done < cfg.steps:
+        n = min(chunk, cfg.steps - done)
+        model.learn(n, reset_num_timesteps=False, progress_bar=False)
+        done += n
+        checkpoint("fine-tune")
+    config = dict(student.config)
+    config.update({"name": Path(out).name, "vicdata_version": __version__, "finetune": dataclasses.asdict(cfg),
+                   "parent": str(Path(cfg.policy).resolve())})
+    result = to_student(model.policy, student, config)
+    out = Path(out)
+    result.save_pretrained(out)
+    import pandas as pd
+    episodes = pd.DataFrame(env.episodes)
+    episodes.insert(0, "episode", np.arange(len(episodes)))
+    episodes.to_csv(out / "episodes.csv", index=False)
+    if curve:
+        pd.DataFrame(curve).to_csv(out / "learning_curve.csv", index=False)
+    from vicdata.plotting import plot_finetune
+    plot_finetune(episodes, curve, out / "learning_curve.png",
+                  title=f"PPO {'from scratch' if cfg.from_scratch else 'from BC'} on {cfg.surfaces}")
+    (out / "metrics.json").write_text(json.dumps({"episodes": len(episodes), "env_steps": int(model.num_timesteps),
+                                                  "evaluations": curve,
+                                                  "mean_terms_last_10": episodes.tail(10)[list(TERMS) + ["reward"]].mean().to_dict()
+                                                  if len(episodes) else {}}, indent=1))
+    return result
