@@ -20,12 +20,16 @@ demo: install
 	$(BIN)/vicdata rollout --policy constant:0.5,0.5 --surfaces eval-3patch --seed 0 --out $(OUT)/constant-mid
 	$(BIN)/vicdata generate --recipe demo-flat --out $(OUT)/datasets/demo-flat
 	$(BIN)/vicdata validate $(OUT)/datasets/demo-flat
+	$(BIN)/vicdata train-bc --dataset $(OUT)/datasets/demo-flat --features paper6 --out $(OUT)/models/bc-demo
+	$(BIN)/vicdata rollout --policy $(OUT)/models/bc-demo --surfaces eval-3patch --seed 0 --out $(OUT)/student-demo
+	$(BIN)/vicdata rollout --policy models/bc-paper6-train-flat --surfaces eval-3patch --seed 0 --out $(OUT)/student-pretrained
 	$(BIN)/vicdata ingest datasets/flights-synthetic/*.mcap --out $(OUT)/datasets/flights-synthetic --overwrite
 	$(BIN)/vicdata generate --recipe sim-eval-3patch --out $(OUT)/datasets/sim-eval-3patch
 	$(BIN)/vicdata compare $(OUT)/datasets/sim-eval-3patch $(OUT)/datasets/flights-synthetic --out $(OUT)/compare
 	@echo "demo results: $(OUT)/teacher/rollout.{parquet,png}, $(OUT)/constant-mid/rollout.{parquet,png}"
 	@echo "              dataset $(OUT)/datasets/demo-flat (LeRobot v3.0; vicdata info prints its summary above)"
 	@echo "              flights $(OUT)/datasets/flights-synthetic, sim vs flight $(OUT)/compare/compare.{png,md,csv}"
+	@echo "              students $(OUT)/models/bc-demo (trained now), rollouts $(OUT)/student-{demo,pretrained}/"
 
 test: install
 	$(BIN)/python -m pytest -q
