@@ -171,7 +171,7 @@ def test_short_finetune_changes_the_actor_and_logs_every_reward_term(bc_student,
     assert torch.equal(before["mean"], after["mean"]) and torch.equal(before["std"], after["std"])
     episodes = pd.read_csv(tmp_path / "ft" / "episodes.csv")
     assert len(episodes) >= 3 and set(TERMS) | {"reward", "length"} <= set(episodes.columns)
-    np.testing.assert_allclose(episodes[list(TERMS)].sum(1), episodes["reward"], rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(episodes[list(TERMS)].sum(axis=1), episodes["reward"], rtol=1e-9, atol=1e-9)
     evals = json.loads((tmp_path / "ft" / "metrics.json").read_text())["evaluations"]
     assert [e["phase"] for e in evals][:2] == ["start", "after critic warm-up"]
     assert evals[0]["return"] == evals[1]["return"]          # the warm-up leaves the actor alone
