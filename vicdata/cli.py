@@ -282,6 +282,27 @@ def finetune(
     typer.echo(f"wrote {out} ({res.name}): config.json, model.safetensors, episodes.csv, learning_curve.png")
 
 
+@app.command("eval")
+@user_errors
+def eval_cmd(
+    policies: list[str] = typer.Option(..., help="model dir | teacher | constant:KL,KA | grid (repeatable)"),
+    surfaces: list[str] = typer.Option(..., help="suite name or surface spec file (repeatable)"),
+    episodes: int = typer.Option(4, help="episodes per controller and surface set"),
+    seed: int = typer.Option(0, help="seed of the episodes (the same for every controller)"),
+    workers: int = typer.Option(1, help="worker processes (the numbers do not depend on it)"),
+    duration: float = typer.Option(None, help="episode length [s] (default 15)"),
+    out: Path = typer.Option(..., help="output directory"),
+):
+    """Evaluate controllers on surfaces: metrics.csv, summary.md, scatter.png, histories.png, rollouts/."""
+    from vicdata.evaluation.run import EvalConfig, evaluate
+
+    sim = {"task": {"duration_s": duration}} if duration is not None else {}
+    table = evaluate(EvalConfig(policies=tuple(policies), surfaces=tuple(surfaces), episodes=episodes, seed=seed,
+                                workers=workers, sim=sim), out)
+    typer.echo((out / "summary.md").read_text())
+    typer.echo(f"{len(table)} episode rows; wrote {out}/metrics.csv, summary.md, scatter.png, histories.png, rollouts/")
+
+
 def main() -> None:  # pragma: no cover
     app()
 

@@ -119,3 +119,62 @@ def plot_finetune(episodes, curve: list[dict], path: Path, title: str = "") -> P
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def plot_eval_scatter(table: pd.DataFrame, path: Path) -> Path:
+    """Position vs attitude tracking error (log-log), one point per controller and surface set."""
+    fig, ax = plt.subplots(figsize=(7.5, 5.5))
+    markers = "osD^v<>px*h"
+    fams = list(dict.fromkeys(table["surface_family"]))
+    pols = list(dict.fromkeys(table["policy"]))
+    for j, pol in enumerate(pols):
+        for i, fam in enumerate(fams):
+            rows = table[(table["policy"] == pol) & (table["surface_family"] == fam)]
+            x, y = rows["position_rmse_m"].mean() * 1000, rows["attitude_rmse_deg"].mean()
+            if not (np.isfinite(x) and np.isfinite(y)):
+                continue
+            const = pol.startswith("const")
+            ax.scatter(x, y, marker=markers[i % len(markers)], s=30 if const else 90,
+                       color="0.55" if const else f"C{j % 10}", edgecolor="k", lw=0.5, zorder=3 if not const else 2,
+                       label=(pol if i == 0 else None))
+            if const:
+                ax.annotate(pol.replace("const ", ""), (x, y), fontsize=5, color="0.4")
+    for i, fam in enumerate(fams):
+        ax.scatter([], [], marker=markers[i % len(markers)], color="w", edgecolor="k", label=fam)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("position RMSE [mm] (sliding phase)")
+    ax.set_ylabel("attitude RMSE [deg]")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=6, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_eval_histories(histories: dict, cfg, path: Path, title: str = "") -> Path:
+    """Pitch, gains and normal force of one episode for every controller."""
+    from vicdata.rollout import step_table
+
+    fig, axes = plt.subplots(4, 1, figsize=(9, 9), sharex=True)
+    for j, (name, steps) in enumerate(histories.items()):
+        t = step_table(steps, cfg)
+        const = name.startswith("const")
+        style = {"lw": 0.7 if const else 1.6, "alpha": 0.5 if const else 1.0, "color": "0.6" if const else f"C{j % 10}",
+                 "label": None if const else name}
+        axes[0].plot(t["time"], t["pitch_deg"], **style)
+        axes[1].plot(t["time"], t["k_l"], **style)
+        axes[2].plot(t["time"], t["k_a"], **style)
+        axes[3].plot(t["time"], t["force_normal"], **style)
+    for ax, lab in zip(axes, ("pitch [deg]", "k_l [N/m]", "k_a [N m/rad]", "normal force [N]")):
+        ax.set_ylabel(lab)
+        ax.grid(alpha=0.3)
+    axes[0].plot([], [], color="0.6", label="constant grid")
+    axes[0].legend(fontsize=7)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -1,0 +1,1 @@
+"""Evaluation of controllers on (held-out) surfaces: metrics, tables, plots (DESIGN §5)."""

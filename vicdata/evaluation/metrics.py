@@ -1,0 +1,62 @@
+"""Per-episode metrics (DESIGN §5), computed from the rollout table of an episode.
+
+All tracking metrics are over the sliding phase (after the slide starts), where the gains act:
+
+* ``position_rmse_m``: RMS tangential tracking error (sliding + lateral directions);
+* ``normal_rmse_m``: RMS signed tip-to-surface distance along the normal (0 while the tip is
+  held on the wall; the reference sits δ behind it by design, so this is how contact is kept);
+* ``attitude_rmse_deg``: RMS attitude error (rotation angle);
+* ``high_friction_pitch_deg``: mean |pitch| on patches with friction >= ``HIGH_FRICTION``;
+* ``out_of_contact_s``: time with the tip's geometric gap > 1 mm once contact is commanded;
+* ``peak_pitch_rate_dps``; ``gain_smoothness``: mean |change of the applied normalised gains|
+  per second; ``reward``: the episode's return (DESIGN §2); ``unstable``: terminated early.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+HIGH_FRICTION = 0.4
+METRICS = ("position_rmse_m", "normal_rmse_m", "attitude_rmse_deg", "high_friction_pitch_deg",
+           "out_of_contact_s", "peak_pitch_rate_dps", "gain_smoothness", "reward", "unstable")
+
+
+def episode_metrics(table: pd.DataFrame, steps: dict, terminated: bool, slide_start_s: float,
+                    contact_start_s: float, dt: float) -> dict:
+    t = table["time"].to_numpy()
+    slide = t >= slide_start_s
+    contact_phase = t >= contact_start_s
+    e_tan = np.hypot(table["position_error_m"].to_numpy(), table["lateral_error_m"].to_numpy())
+    att = np.rad2deg(np.linalg.norm(steps["attitude_error"], axis=1))
+    gap = table["gap_m"].to_numpy()
+    high = slide & (table["friction_true"].to_numpy() >= HIGH_FRICTION)
+    gains = steps["gains"]
+
+    def rms(x):
+        return float(np.sqrt(np.mean(x ** 2))) if len(x) else float("nan")
+
+    return {
+        "position_rmse_m": rms(e_tan[slide]),
+        "normal_rmse_m": rms(gap[slide]),
+        "attitude_rmse_deg": rms(att[slide]),
+        "high_friction_pitch_deg": float(np.abs(table["pitch_deg"].to_numpy()[high]).mean()) if high.any() else float("nan"),
+        "out_of_contact_s": float(((gap > 0.001) & contact_phase).sum() * dt),
+        "peak_pitch_rate_dps": float(np.abs(table["pitch_rate_dps"].to_numpy()).max()) if len(t) else float("nan"),
+        "gain_smoothness": float(np.abs(np.diff(gains, axis=0)).sum(1).mean() / dt) if len(gains) > 1 else 0.0,
+        "reward": float(table["reward"].sum()) if "reward" in table else float("nan"),
+        "unstable": bool(terminated),
+        "steps": int(len(t)),
+    }
+
+
+def mean_ci(x: np.ndarray) -> tuple[float, float]:
+    """Mean and the half-width of a 95 % interval (normal approximation, t for small n)."""
+    x = np.asarray(x, dtype=float)
+    x = x[np.isfinite(x)]
+    if len(x) == 0:
+        return float("nan"), float("nan")
+    if len(x) == 1:
+        return float(x[0]), float("nan")
+    from scipy import stats
+    half = stats.t.ppf(0.975, len(x) - 1) * x.std(ddof=1) / np.sqrt(len(x))
+    return float(x.mean()), float(half)

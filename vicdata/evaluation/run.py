@@ -1,0 +1,154 @@
+"""``vicdata eval``: any set of controllers on any surfaces, same episodes for all.
+
+Episode e of a surface set gets the seed drawn from (seed, e) and the surface e mod n, for
+every controller alike. Jobs (one per controller and surface set) run in this process or in
+worker processes; an episode does not depend on its batch, so the numbers do not depend on
+``workers``. A controller that crashes is recorded as such (``error``) and the others go on.
+"""
+from __future__ import annotations
+
+import json
+import multiprocessing as mp
+import os
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from vicdata.config import SimConfig
+from vicdata.errors import VicdataError
+from vicdata.evaluation.metrics import METRICS, episode_metrics
+
+GRID_LEVELS = {"low": 0.0, "mid": 0.5, "high": 1.0}
+
+
+@dataclass(frozen=True)
+class EvalConfig:
+    policies: tuple[str, ...]
+    surfaces: tuple[str, ...]
+    episodes: int = 4
+    seed: int = 0
+    workers: int = 1
+    sim: dict = field(default_factory=dict)
+    history_episode: int = 0
+
+
+def expand_policies(specs) -> list[str]:
+    """``grid`` -> the 3 x 3 constant grid (low/mid/high k_l x low/mid/high k_a)."""
+    out = []
+    for s in specs:
+        if s == "grid":
+            out += [f"constant:{kl:g},{ka:g}" for kl in GRID_LEVELS.values() for ka in GRID_LEVELS.values()]
+        else:
+            out.append(s)
+    return list(dict.fromkeys(out))
+
+
+def label(policy: str) -> str:
+    if policy.startswith("constant:"):
+        kl, ka = (float(v) for v in policy.split(":", 1)[1].split(","))
+        names = {v: k for k, v in GRID_LEVELS.items()}
+        if kl in names and ka in names:
+            return f"const {names[kl]} k_l / {names[ka]} k_a"
+    return Path(policy).name if Path(policy).is_dir() else policy
+
+
+def family(surfaces: str) -> str:
+    return Path(surfaces).stem if Path(surfaces).suffix in (".yaml", ".yml") else surfaces
+
+
+def check(cfg: EvalConfig, out: Path) -> tuple[list[str], dict]:
+    """Every input checked before any rollout: policies, surfaces, episodes, output dir."""
+    from vicdata.policies import parse_policy
+    from vicdata.surfaces import load_surfaces
+
+    if cfg.episodes < 1:
+        raise VicdataError(f"--episodes {cfg.episodes}: must be >= 1")
+    if cfg.workers < 1:
+        raise VicdataError(f"--workers {cfg.workers}: must be >= 1")
+    if not cfg.policies or not cfg.surfaces:
+        raise VicdataError("give at least one --policies and one --surfaces")
+    policies = expand_policies(cfg.policies)
+    for p in policies:
+        if not (p in ("teacher", "handcrafted") or p.startswith("constant:") or Path(p).is_dir()):
+            raise VicdataError(f"policy {p!r}: not a model directory, 'teacher', 'constant:KL,KA' or 'grid'")
+        parse_policy(p)
+    sim = SimConfig.from_dict(cfg.sim)
+    families = {}
+    for s in cfg.surfaces:
+        surfs = load_surfaces(s)
+        for surf in surfs:
+            surf.check_travel(sim.task.travel)
+        families[family(s)] = s
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise VicdataError(f"{out}: output directory is not writable ({exc.strerror or exc})") from None
+    return policies, families
+
+
+def _job(args) -> dict:
+    """One controller on one surface set: per-episode metrics and per-step records."""
+    policy_spec, surfaces_spec, cfg_dict, nthread = args
+    from vicdata.policies import parse_policy
+    from vicdata.rollout import step_table
+    from vicdata.sim.batched import run_batch
+    from vicdata.surfaces import load_surfaces
+
+    cfg = EvalConfig(**{**cfg_dict, "policies": tuple(cfg_dict["policies"]), "surfaces": tuple(cfg_dict["surfaces"])})
+    sim = SimConfig.from_dict(cfg.sim)
+    surfaces = load_surfaces(surfaces_spec)
+    picks = [surfaces[e % len(surfaces)] for e in range(cfg.episodes)]
+    seeds = [int(np.random.SeedSequence([cfg.seed, e]).generate_state(1)[0]) for e in range(cfg.episodes)]
+    base = {"policy": label(policy_spec), "policy_spec": policy_spec, "surface_family": family(surfaces_spec)}
+    try:
+        results = run_batch(picks, seeds, parse_policy(policy_spec), sim, nthread=nthread)
+    except Exception as exc:  # noqa: BLE001 - a crashing controller is a result, not the end
+        return {"rows": [{**base, "surface": s.name, "episode": e, "seed": seed, "error": f"{type(exc).__name__}: {exc}",
+                          **{m: np.nan for m in METRICS}, "unstable": True}
+                         for e, (s, seed) in enumerate(zip(picks, seeds))], "steps": {}}
+    rows, steps = [], {}
+    contact = sim.task.hover_s + sim.task.approach_s
+    for e, r in enumerate(results):
+        table = step_table(r.steps, sim)
+        m = episode_metrics(table, r.steps, r.terminated, sim.task.slide_start_s, contact, sim.task.control_dt)
+        rows.append({**base, "surface": r.surface.name, "episode": e, "seed": r.seed, "error": "", **m})
+        steps[e] = r.steps
+    return {"rows": rows, "steps": steps}
+
+
+def evaluate(cfg: EvalConfig, out: str | Path, progress: bool = True) -> pd.DataFrame:
+    out = Path(out)
+    policies, families = check(cfg, out)
+    cfg_dict = asdict(cfg)
+    jobs = [(p, s, cfg_dict, 2 if cfg.workers == 1 else 1) for p in policies for s in families.values()]
+    from tqdm import tqdm
+    bar = tqdm(total=len(jobs) * cfg.episodes, unit="ep", desc="eval", disable=not progress)
+    results = []
+    if cfg.workers == 1:
+        for j in jobs:
+            results.append(_job(j))
+            bar.update(cfg.episodes)
+    else:
+        with mp.get_context("spawn").Pool(cfg.workers) as pool:
+            for r in pool.imap(_job, jobs):
+                results.append(r)
+                bar.update(cfg.episodes)
+    bar.close()
+    table = pd.DataFrame([row for r in results for row in r["rows"]])
+    cols = ["policy", "surface_family", "surface", "episode", "seed"] + list(METRICS) + ["steps", "error", "policy_spec"]
+    table = table[[c for c in cols if c in table.columns]]
+    table.to_csv(out / "metrics.csv", index=False)
+    from vicdata.evaluation.report import write_report
+    write_report(table, results, jobs, cfg, out)
+    (out / "eval.json").write_text(json.dumps({"config": cfg_dict, "policies": policies,
+                                               "surfaces": families, "sim": SimConfig.from_dict(cfg.sim).to_dict()},
+                                              indent=1))
+    return table
+
+
+__all__ = ["EvalConfig", "evaluate", "expand_policies", "os"]
