@@ -110,3 +110,18 @@ def test_wall_shorter_than_travel_is_rejected():
 def test_unknown_suite_lists_the_suites():
     with pytest.raises(SurfaceError, match="neither a suite .*train-flat"):
         load_surfaces("no-such-suite")
+
+
+@pytest.mark.parametrize("name", ["heldout-flat", "heldout-step", "heldout-rock"])
+def test_eval_folder_holds_the_heldout_suites_expanded(name):
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "eval" / f"{name}.yaml"
+    expanded = load_surfaces(path)
+    suite = load_surfaces(name)
+    assert [s.name for s in expanded] == [s.name for s in suite]
+    for a, b in zip(expanded, suite):
+        assert len(a.patches) == len(b.patches)
+        for p, q in zip(a.patches, b.patches):
+            assert p.length == pytest.approx(q.length) and p.friction == q.friction
+            assert p.offset == pytest.approx(q.offset, abs=1e-12) and p.tilt_deg == pytest.approx(q.tilt_deg)
