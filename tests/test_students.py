@@ -65,6 +65,7 @@ def test_round_trip_is_identical_and_same_seed_same_weights(bc_dataset, bc_stude
     short = BCConfig(dataset=str(bc_dataset), epochs=5, seed=3)
     a = train_bc(short, tmp_path / "a", progress=False)
     b = train_bc(short, tmp_path / "b", progress=False)
+    np.testing.assert_array_equal(a.predict(x), b.predict(x))
     wa, wb = load_file(str(tmp_path / "a" / "model.safetensors")), load_file(str(tmp_path / "b" / "model.safetensors"))
     assert wa.keys() == wb.keys() and all(torch.equal(wa[k], wb[k]) for k in wa)
     c = train_bc(BCConfig(dataset=str(bc_dataset), epochs=5, seed=4), tmp_path / "c", progress=False)

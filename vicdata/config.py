@@ -217,7 +217,6 @@ def _from_dict(cls, data: dict[str, Any], where: str):
         raise ConfigError(f"{where}: unknown key {unknown[0]!r} (expected one of {sorted(fields)})")
     kwargs = {}
     for name, value in data.items():
-        f = fields[name]
         default = getattr(cls(), name)
         if dataclasses.is_dataclass(default):
             kwargs[name] = _from_dict(type(default), value, f"{where}.{name}")

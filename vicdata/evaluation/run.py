@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import multiprocessing as mp
-import os
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -151,4 +150,3 @@ def evaluate(cfg: EvalConfig, out: str | Path, progress: bool = True) -> pd.Data
     return table
 
 
-__all__ = ["EvalConfig", "evaluate", "expand_policies", "os"]

@@ -17,19 +17,21 @@ from vicdata.surfaces import load_surfaces
 def student_rollouts(student, surfaces, seeds, sim: SimConfig) -> Frames:
     """The student in the loop; each step records its features and the teacher's label."""
     teacher = HandcraftedTeacher()
-
-    def record(batch, obs, action, terms):
-        row = default_record(batch, obs, action, terms)
-        row["features"] = student._last_features
-        row["teacher"] = teacher.act(obs)
-        return row
+    last = {}
 
     class Recording:
+        """The student, keeping the features it acted on for the record below."""
         name = student.name
 
         def act(self, obs):
-            student._last_features = student.features(obs)
-            return student.predict(student._last_features)
+            last["features"] = student.features(obs)
+            return student.predict(last["features"])
+
+    def record(batch, obs, action, terms):
+        row = default_record(batch, obs, action, terms)
+        row["features"] = last["features"]
+        row["teacher"] = teacher.act(obs)
+        return row
 
     results = run_batch(surfaces, seeds, Recording(), sim, record=record)
     xs, ys, es = [], [], []
