@@ -159,13 +159,19 @@ def corrupt(kind, root):
     raise ValueError(kind)
 
 
-@pytest.mark.parametrize("kind", ["truncated", "no-episodes", "wrong-info", "tasks-no-index"])
-def test_corrupt_inputs_are_reported_with_their_file(tiny_dataset, tmp_path, kind):
+def corrupted_copy(tiny_dataset, tmp_path, kind):
+    """A copy of the tiny dataset with one defect; validate must name its file and problem."""
     root = tmp_path / "bad"
     shutil.copytree(tiny_dataset, root)
     path, fragment = corrupt(kind, root)
     problems = validate(root)
     assert any(str(path) in p and fragment in p for p in problems), problems
+    return root, path, fragment
+
+
+@pytest.mark.parametrize("kind", ["truncated", "no-episodes", "wrong-info", "tasks-no-index"])
+def test_corrupt_inputs_are_reported_with_their_file(tiny_dataset, tmp_path, kind):
+    root, path, _ = corrupted_copy(tiny_dataset, tmp_path, kind)
     with pytest.raises(DatasetError) as err:
         load_dataset(root)
     assert str(path) in str(err.value) and "\n" not in str(err.value)
@@ -177,11 +183,7 @@ def test_corrupt_inputs_are_reported_with_their_file(tiny_dataset, tmp_path, kin
 
 @pytest.mark.parametrize("kind", ["index-shifted", "timestamps-off"])
 def test_silent_lerobot_traps_are_caught_by_validate(tiny_dataset, tmp_path, kind):
-    root = tmp_path / "trap"
-    shutil.copytree(tiny_dataset, root)
-    path, fragment = corrupt(kind, root)
-    problems = validate(root)
-    assert any(str(path) in p and fragment in p for p in problems), problems
+    root, _, fragment = corrupted_copy(tiny_dataset, tmp_path, kind)
     res = CliRunner().invoke(app, ["validate", str(root)])
     assert res.exit_code == 1 and fragment in res.output
 

@@ -13,6 +13,16 @@ import pandas as pd  # noqa: E402
 from vicdata.surfaces import Surface  # noqa: E402
 
 
+def _save(fig, path: Path, title: str | None = None, dpi: int = 110) -> Path:
+    """Title, tight layout, write, close: how every figure here ends."""
+    if title is not None:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
+
 def patch_crossings(table: pd.DataFrame, surface: Surface) -> list[tuple[float, float]]:
     """(time, friction) where the tip enters each patch."""
     ends = surface.arrays()["end"][:-1]
@@ -50,11 +60,7 @@ def plot_rollout(table: pd.DataFrame, surface: Surface, title: str, path: Path) 
                          fontsize=7, va="top", ha="left", color="0.35")
     for a in axes:
         a.grid(alpha=0.3)
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path, title)
 
 
 def plot_comparison(t, sim: dict, flight: dict, labels: dict, path: Path) -> Path:
@@ -76,11 +82,7 @@ def plot_comparison(t, sim: dict, flight: dict, labels: dict, path: Path) -> Pat
         ax.grid(alpha=0.3)
     axes[0].legend(loc="upper left", fontsize=8)
     axes[-1].set_xlabel("time since contact onset [s]")
-    fig.suptitle("sim vs flight, aligned at the contact impact", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path, "sim vs flight, aligned at the contact impact")
 
 
 def plot_learning_curve(curve: list[dict], path: Path, title: str = "") -> Path:
@@ -93,10 +95,7 @@ def plot_learning_curve(curve: list[dict], path: Path, title: str = "") -> Path:
     ax.set_title(title, fontsize=9)
     ax.grid(alpha=0.3)
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def plot_finetune(episodes, curve: list[dict], path: Path, title: str = "") -> Path:
@@ -114,11 +113,7 @@ def plot_finetune(episodes, curve: list[dict], path: Path, title: str = "") -> P
     axes[1].set_ylabel("evaluation return (fixed episodes)")
     for a in axes:
         a.grid(alpha=0.3)
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path, title)
 
 
 def plot_eval_scatter(table: pd.DataFrame, path: Path) -> Path:
@@ -147,10 +142,7 @@ def plot_eval_scatter(table: pd.DataFrame, path: Path) -> Path:
     ax.set_ylabel("attitude RMSE [deg]")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=6, ncol=2)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(fig, path, dpi=120)
 
 
 def plot_eval_histories(histories: dict, cfg, path: Path, title: str = "") -> Path:
@@ -173,8 +165,4 @@ def plot_eval_histories(histories: dict, cfg, path: Path, title: str = "") -> Pa
     axes[0].plot([], [], color="0.6", label="constant grid")
     axes[0].legend(fontsize=7)
     axes[-1].set_xlabel("time [s]")
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path, title)
