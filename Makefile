@@ -5,31 +5,39 @@ PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
 OUT ?= demo-output
+DEMO_PPO_STEPS ?= 12000
 export HF_HUB_OFFLINE := 1
 export MUJOCO_GL := egl
 
-.PHONY: install demo test bench clean
+.PHONY: install demo demo-clock test bench clean
 
 install:
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	@$(BIN)/python -m pip install -q --upgrade "pip>=24"
 	$(BIN)/python -m pip install -q -e ".[dev]"
 
-demo: install
+demo: demo-clock install
 	$(BIN)/vicdata rollout --policy teacher --surfaces eval-3patch --seed 0 --out $(OUT)/teacher
-	$(BIN)/vicdata rollout --policy constant:0.5,0.5 --surfaces eval-3patch --seed 0 --out $(OUT)/constant-mid
-	$(BIN)/vicdata generate --recipe demo-flat --out $(OUT)/datasets/demo-flat
-	$(BIN)/vicdata validate $(OUT)/datasets/demo-flat
-	$(BIN)/vicdata train-bc --dataset $(OUT)/datasets/demo-flat --features paper6 --out $(OUT)/models/bc-demo
-	$(BIN)/vicdata rollout --policy $(OUT)/models/bc-demo --surfaces eval-3patch --seed 0 --out $(OUT)/student-demo
-	$(BIN)/vicdata rollout --policy models/bc-paper6-train-flat --surfaces eval-3patch --seed 0 --out $(OUT)/student-pretrained
+	$(BIN)/vicdata generate --recipe demo-all --out $(OUT)/datasets/demo-all --workers 2
+	$(BIN)/vicdata validate $(OUT)/datasets/demo-all
+	$(BIN)/vicdata train-bc --dataset $(OUT)/datasets/demo-all --features paper6 --out $(OUT)/models/bc-demo
+	$(BIN)/vicdata finetune --policy $(OUT)/models/bc-demo --surfaces train-flat+train-step+train-rock \
+	    --steps $(DEMO_PPO_STEPS) --eval-every 3000 --out $(OUT)/models/ppo-demo
+	$(BIN)/vicdata eval --policies $(OUT)/models/ppo-demo --policies models/ppo-paper6-all --policies teacher \
+	    --policies grid --surfaces heldout-rock --episodes 4 --workers 2 --out $(OUT)/eval
 	$(BIN)/vicdata ingest datasets/flights-synthetic/*.mcap --out $(OUT)/datasets/flights-synthetic --overwrite
 	$(BIN)/vicdata generate --recipe sim-eval-3patch --out $(OUT)/datasets/sim-eval-3patch
 	$(BIN)/vicdata compare $(OUT)/datasets/sim-eval-3patch $(OUT)/datasets/flights-synthetic --out $(OUT)/compare
-	@echo "demo results: $(OUT)/teacher/rollout.{parquet,png}, $(OUT)/constant-mid/rollout.{parquet,png}"
-	@echo "              dataset $(OUT)/datasets/demo-flat (LeRobot v3.0; vicdata info prints its summary above)"
-	@echo "              flights $(OUT)/datasets/flights-synthetic, sim vs flight $(OUT)/compare/compare.{png,md,csv}"
-	@echo "              students $(OUT)/models/bc-demo (trained now), rollouts $(OUT)/student-{demo,pretrained}/"
+	@echo "demo results:"
+	@echo "  evaluation on heldout-rock: $(OUT)/eval/summary.md, $(OUT)/eval/scatter.png, $(OUT)/eval/histories.png,"
+	@echo "                              $(OUT)/eval/metrics.csv, rollouts $(OUT)/eval/rollouts (LeRobot v3.0)"
+	@echo "  data -> student: $(OUT)/datasets/demo-all -> $(OUT)/models/bc-demo -> $(OUT)/models/ppo-demo (learning_curve.png)"
+	@echo "  teacher rollout $(OUT)/teacher/rollout.{parquet,png}; flights $(OUT)/datasets/flights-synthetic;"
+	@echo "  sim vs flight $(OUT)/compare/compare.{png,md,csv}"
+	@echo "make demo took $$(( $$(date +%s) - $$(cat $(OUT)/.demo-start) )) s (limit 900 s)"
+
+demo-clock:
+	@mkdir -p $(OUT) && date +%s > $(OUT)/.demo-start
 
 test: install
 	$(BIN)/python -m pytest -q
@@ -38,6 +46,7 @@ bench: install
 	$(BIN)/python benchmarks/sim_throughput.py
 	$(BIN)/python benchmarks/dataset_io.py
 	$(BIN)/python benchmarks/ingest.py
+	$(BIN)/python benchmarks/eval_throughput.py
 
 clean:
 	rm -rf $(OUT) .pytest_cache

@@ -2,7 +2,7 @@
 
 Equal environment-step budgets, fixed seeds, the training surfaces; returns are means over the
 same fixed evaluation episodes. Starts from the shipped BC student
-(``models/bc-paper6-train-flat``). Prints one JSON object as its last line.
+(``models/bc-paper6-all``). Prints one JSON object as its last line.
 """
 from __future__ import annotations
 
@@ -23,8 +23,8 @@ from vicdata.surfaces import load_surfaces  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def main(steps: int = 30_000, eval_every: int = 6_000, eval_episodes: int = 6, surfaces: str = "train-flat") -> dict:
-    bc_dir = ROOT / "models" / "bc-paper6-train-flat"
+def main(steps: int = 30_000, eval_every: int = 6_000, eval_episodes: int = 6, surfaces: str = "train-flat+train-step+train-rock") -> dict:
+    bc_dir = ROOT / "models" / "bc-paper6-all"
     tmp = Path(tempfile.mkdtemp(prefix="vicdata-ft-"))
     sim = SimConfig()
     surfs = load_surfaces(surfaces)

@@ -83,15 +83,24 @@ def test_rotation_helpers_agree():
 
 
 def test_teacher_rule():
-    t = HandcraftedTeacher()
-    obs = {"privileged_friction": np.array([[0.05], [0.35], [0.9], [0.2]]),
-           "privileged_heights": np.array([[0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0.01, 0.01]]),
-           "time": np.zeros((4, 1))}
+    t = HandcraftedTeacher(mu_knots=(0.1, 0.4, 0.7), k_l_knots=(0.3, 0.1, 0.0), k_a_knots=(0.4, 0.5, 0.8),
+                           k_l_rough=0.2, rough_scale=0.004, k_l_free=0.6, k_a_free=0.45, contact_gap=0.002,
+                           k_l_recede=0.5, recede=0.005, step_rise=0.006, k_a_step=0.7)
+    flat = [0.0, 0.0, 0.0, 0.0]
+    obs = {"privileged_friction": np.array([[0.05], [0.25], [0.55], [0.9], [0.25], [0.25], [0.25], [0.25]]),
+           "privileged_heights": np.array([flat, flat, flat, flat, [0, 0.001, -0.001, 0.0],
+                                           [0, 0, -0.002, -0.008], [0, 0, 0.01, 0.01], flat]),
+           "privileged_gap": np.array([[0.0]] * 7 + [[0.01]]),
+           "time": np.zeros((8, 1))}
     a = t.act(obs)
-    np.testing.assert_allclose(a[0], [0.5, 0.5])                   # low friction: mid gains
-    np.testing.assert_allclose(a[1], [0.5 - 0.4 * 0.5, 0.75])      # halfway up the schedule
-    np.testing.assert_allclose(a[2], [0.1, 1.0])                   # high friction: soft normal, stiff pitch
-    np.testing.assert_allclose(a[3], [0.0, 1.0])                   # step ahead: compliant normal
+    np.testing.assert_allclose(a[0], [0.3, 0.4])                   # below the first knot: its gains
+    np.testing.assert_allclose(a[1], [0.2, 0.45])                  # halfway between knots 1 and 2
+    np.testing.assert_allclose(a[2], [0.05, 0.65])                 # halfway between knots 2 and 3
+    np.testing.assert_allclose(a[3], [0.0, 0.8])                   # high friction: soft normal, stiff pitch
+    np.testing.assert_allclose(a[4], [0.2 + 0.2 * 0.5, 0.45])     # uneven ahead (2 mm range): stiffer normal
+    np.testing.assert_allclose(a[5], [0.5, 0.45])                  # surface falls away 8 mm: follow it
+    np.testing.assert_allclose(a[6], [0.0, 0.7])                   # step ahead: compliant normal
+    np.testing.assert_allclose(a[7], [0.6, 0.45])                  # off the wall: free-flight gains
 
 
 @pytest.mark.parametrize("text", ["constant:0.5", "constant:a,b", "constant:1.5,0.5", "constant:0.5,-1",

@@ -36,13 +36,29 @@ def _late_pitch_amplitude(cfg):
 
 def test_stability_bound_on_pitch_stiffness_and_delay(nominal):
     cfg = nominal.replace(task=dict(duration_s=5.0, hover_s=10.0, init_attitude_offset_deg=(0.0, 5.0, 0.0)))
-    stable = _late_pitch_amplitude(cfg)                                              # k_a max = 16, 30 ms
-    too_stiff = _late_pitch_amplitude(cfg.replace(controller=dict(k_a_range=(8.0, 24.0))))
-    too_slow = _late_pitch_amplitude(cfg.replace(actuator=dict(delay_s=0.05)))
-    print(f"late pitch amplitude: nominal max gains {stable:.3f} deg, k_a 24 {too_stiff:.2f} deg, "
-          f"50 ms delay {too_slow:.2f} deg")
+    k16 = cfg.replace(controller=dict(k_a_range=(10.0, 16.0)))
+    stable = _late_pitch_amplitude(k16)                                              # k_a 16, 30 ms
+    too_stiff = _late_pitch_amplitude(cfg)                                           # k_a max = 24, 30 ms
+    too_slow = _late_pitch_amplitude(k16.replace(actuator=dict(delay_s=0.05)))
+    print(f"late pitch amplitude in free flight: k_a 16 {stable:.3f} deg, k_a max 24 {too_stiff:.2f} deg, "
+          f"k_a 16 with 50 ms delay {too_slow:.2f} deg")
+    assert cfg.controller.k_a_range == (10.0, 24.0)
     assert stable < 0.1
     assert too_stiff > 3.0 and too_slow > 3.0
+
+
+def test_friction_damps_the_stiffest_pitch_gain_in_contact(nominal):
+    """k_a max limit-cycles in free flight (above) but not while sliding on a high-friction wall:
+    the friction of the contact damps the pitch loop, which is why the teacher raises k_a there."""
+    cfg = nominal.replace(task=dict(duration_s=9.0))
+    _, (tab,) = run(ConstantPolicy(0.0, 1.0), [flat_wall(0.7)], [0], cfg)
+    _, (low,) = run(ConstantPolicy(0.0, 1.0), [flat_wall(0.05)], [0], cfg)
+    late = lambda t: t[t["time"] > 6.0]  # noqa: E731
+    swing, swing_low = (float(late(t)["pitch_deg"].std()) for t in (tab, low))
+    rate, rate_low = (float(np.sqrt((late(t)["pitch_rate_dps"] ** 2).mean())) for t in (tab, low))
+    print(f"k_a max sliding: pitch std {swing:.2f} deg / rate RMS {rate:.1f} deg/s at mu 0.7; "
+          f"{swing_low:.2f} deg / {rate_low:.1f} deg/s at mu 0.05")
+    assert swing < 1.0 and swing_low > 2.0 and rate_low > 3 * rate
 
 
 @pytest.mark.parametrize("pi_l", [0.0, 0.5, 1.0])

@@ -164,7 +164,7 @@ def test_short_finetune_changes_the_actor_and_logs_every_reward_term(bc_student,
 
     student, out = bc_student
     cfg = FinetuneConfig(policy=str(out), steps=3000, critic_warmup_steps=1500, duration_s=8.0,
-                         n_steps=500, batch_size=100)
+                         n_steps=500, batch_size=100, keep_best=False)
     tuned = finetune(cfg, tmp_path / "ft", eval_every=1500, eval_episodes=2, progress=False)
     before, after = student.module.state_dict(), tuned.module.state_dict()
     changed = [k for k in before if not torch.equal(before[k], after[k])]
@@ -177,3 +177,20 @@ def test_short_finetune_changes_the_actor_and_logs_every_reward_term(bc_student,
     assert [e["phase"] for e in evals][:2] == ["start", "after critic warm-up"]
     assert evals[0]["return"] == evals[1]["return"]          # the warm-up leaves the actor alone
     assert Student.from_pretrained(tmp_path / "ft").config["finetune"]["steps"] == 3000
+
+
+def test_finetune_keeps_the_best_evaluated_checkpoint(bc_student, tmp_path):
+    from vicdata.learn.finetune import FinetuneConfig, evaluate, finetune
+
+    student, out = bc_student
+    cfg = FinetuneConfig(policy=str(out), steps=3000, critic_warmup_steps=1000, duration_s=8.0,
+                         n_steps=500, batch_size=100, learning_rate=1e-3)
+    tuned = finetune(cfg, tmp_path / "ft", eval_every=500, eval_episodes=2, progress=False)
+    m = json.loads((tmp_path / "ft" / "metrics.json").read_text())
+    best = max(m["evaluations"], key=lambda e: e["return"])
+    assert m["kept_checkpoint"]["return"] == best["return"] and m["kept_checkpoint"]["timesteps"] == best["timesteps"]
+    sim = SimConfig().replace(task=dict(duration_s=8.0))
+    surfaces = load_surfaces(cfg.surfaces)
+    again = evaluate(Student.from_pretrained(tmp_path / "ft"), surfaces[:2], [10_000, 10_001], sim)
+    assert again["return"] == pytest.approx(best["return"], rel=1e-9)
+    assert tuned.config["kept_checkpoint"]["timesteps"] == best["timesteps"]

@@ -270,37 +270,58 @@ def finetune(
     from_scratch: bool = typer.Option(False, help="same network and budget from random weights (direct RL)"),
     warmup: int = typer.Option(6_000, help="steps with the actor frozen while the critic learns"),
     eval_every: int = typer.Option(6_000, help="evaluate on fixed episodes every N steps (0: never)"),
+    keep_best: bool = typer.Option(True, help="save the best evaluated checkpoint, not the last"),
 ):
     """PPO fine-tuning in simulation, initialised from the BC student."""
     from vicdata.learn.finetune import FinetuneConfig, finetune as run
 
     res = run(FinetuneConfig(policy=str(policy), surfaces=surfaces, steps=steps, seed=seed,
-                             from_scratch=from_scratch, critic_warmup_steps=warmup), out, eval_every=eval_every)
+                             from_scratch=from_scratch, critic_warmup_steps=warmup, keep_best=keep_best), out,
+              eval_every=eval_every)
     metrics = __import__("json").loads((out / "metrics.json").read_text())
     for e in metrics["evaluations"]:
         typer.echo(f"  {e['timesteps']:>7d} steps ({e['phase']}): evaluation return {e['return']:.2f}")
+    k = metrics["kept_checkpoint"]
+    typer.echo(f"kept the checkpoint at {k['timesteps']} steps ({k['phase']})")
     typer.echo(f"wrote {out} ({res.name}): config.json, model.safetensors, episodes.csv, learning_curve.png")
 
 
 @app.command("eval")
 @user_errors
 def eval_cmd(
-    policies: list[str] = typer.Option(..., help="model dir | teacher | constant:KL,KA | grid (repeatable)"),
-    surfaces: list[str] = typer.Option(..., help="suite name or surface spec file (repeatable)"),
-    episodes: int = typer.Option(4, help="episodes per controller and surface set"),
+    policies: list[str] = typer.Option(None, help="model dir | teacher | constant:KL,KA | grid (repeatable)"),
+    surfaces: list[str] = typer.Option(None, help="suite name or surface spec file (repeatable)"),
+    episodes: int = typer.Option(None, help="episodes per controller and surface set (default 4; study 8)"),
     seed: int = typer.Option(0, help="seed of the episodes (the same for every controller)"),
-    workers: int = typer.Option(1, help="worker processes (the numbers do not depend on it)"),
+    workers: int = typer.Option(1, help="worker processes, one core each (the numbers do not depend on it)"),
     duration: float = typer.Option(None, help="episode length [s] (default 15)"),
+    history_episode: int = typer.Option(0, help="episode drawn in histories.png"),
+    rollouts: bool = typer.Option(True, help="write the evaluation rollouts as a dataset (rollouts/)"),
+    study: bool = typer.Option(False, "--study", help="run the whole study (eval/STUDY.md): datasets, students, "
+                                                       "fine-tuning, held-out evaluations, figures"),
+    shipped: Path = typer.Option(None, help="--study: evaluate this fine-tuned student instead of training one"),
     out: Path = typer.Option(..., help="output directory"),
 ):
     """Evaluate controllers on surfaces: metrics.csv, summary.md, scatter.png, histories.png, rollouts/."""
     from vicdata.evaluation.run import EvalConfig, evaluate
 
+    if study:
+        from vicdata.evaluation.study import StudyConfig, run_study
+        if policies or surfaces:
+            raise typer.BadParameter("--study trains and chooses its own controllers and surfaces")
+        extra = {"episodes": episodes} if episodes is not None else {}
+        doc = run_study(StudyConfig(seed=seed, workers=max(workers, 1), shipped=str(shipped or ""), **extra), out)
+        typer.echo(f"study written: {doc} (figures in {doc.parent / 'study'})")
+        return
+    if not policies or not surfaces:
+        raise typer.BadParameter("give --policies and --surfaces (or --study)")
     sim = {"task": {"duration_s": duration}} if duration is not None else {}
-    table = evaluate(EvalConfig(policies=tuple(policies), surfaces=tuple(surfaces), episodes=episodes, seed=seed,
-                                workers=workers, sim=sim), out)
+    table = evaluate(EvalConfig(policies=tuple(policies), surfaces=tuple(surfaces), episodes=4 if episodes is None else episodes,
+                                seed=seed, workers=workers, sim=sim, history_episode=history_episode,
+                                rollouts=rollouts), out)
     typer.echo((out / "summary.md").read_text())
-    typer.echo(f"{len(table)} episode rows; wrote {out}/metrics.csv, summary.md, scatter.png, histories.png, rollouts/")
+    typer.echo(f"{len(table)} episode rows; wrote {out}/metrics.csv, summary.md, scatter.png, histories.png"
+               + (", rollouts/" if rollouts else ""))
 
 
 def main() -> None:  # pragma: no cover

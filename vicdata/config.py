@@ -42,10 +42,14 @@ class ControllerConfig:
 
     k_l_range: tuple[float, float] = (20.0, 150.0)
     """Linear stiffness along the surface normal [N/m], learned (action 0)."""
-    k_a_range: tuple[float, float] = (8.0, 16.0)
-    """Angular stiffness about the pitch axis [N m/rad], learned (action 1). Upper bound from the
-    delay: at 30 ms the free-flight pitch loop (I_yy 0.045, zeta 0.8) is stable to ~17 and
-    limit-cycles above (24: +-7 deg); lower bound well above the buckling stiffness l F_perp."""
+    k_a_range: tuple[float, float] = (10.0, 24.0)
+    """Angular stiffness about the pitch axis [N m/rad], learned (action 1). The upper end is
+    past the delay bound on purpose: at 30 ms the free-flight pitch loop (I_yy 0.045, zeta 0.8)
+    is stable to ~17-20 and limit-cycles at 24 (+-7 deg), but while sliding on a high-friction
+    wall the contact friction damps it, and that is where a stiff pitch is needed. So the
+    stiffest gain is only safe in contact at high friction: the trade the policy must learn
+    (a constant k_a max chatters on low-friction patches). Lower bound well above the buckling
+    stiffness l F_perp (<= 6 N m/rad)."""
     k_lin_fixed: tuple[float, float] = (150.0, 150.0)
     """Fixed linear stiffness along the lateral and sliding directions [N/m]."""
     k_ang_fixed: tuple[float, float] = (15.0, 15.0)
@@ -113,6 +117,15 @@ class TaskConfig:
     """Std of white noise on F/T force [N] and torque [N m] (off by default: DESIGN §1)."""
     imu_noise: tuple[float, float] = (0.0, 0.0)
     """Std of white noise on accelerometer [m/s^2] and gyro [rad/s]."""
+    vibration_hz: float = 87.0
+    """Rotor vibration frequency [Hz] (sampled at the control rate, so it aliases as on the
+    vehicle's logs)."""
+    ft_vibration: float = 0.0
+    """Amplitude of the rotor vibration on each F/T force axis [N] (0: off)."""
+    imu_vibration: float = 0.0
+    """Amplitude of the rotor vibration on the accelerometer [m/s^2] (x, y at 0.3 of z)."""
+    ft_bias_walk: float = 0.0
+    """Random-walk drift of the F/T force bias [N/sqrt(s)] (0: off)."""
 
     @property
     def n_substeps(self) -> int:
@@ -172,13 +185,19 @@ class TerminationConfig:
 class RewardConfig:
     """Weights of r = -l_R|e_R|^2 - l_p|e_p|^2 - l_d d^2 - l_w|w|^2 - l_a|a/|a| - a_/|a_||^2.
 
-    Chosen so that each term is of order 0.01-0.1 per step in typical sliding
-    (e_R ~ 0.05 rad, e_p ~ 0.02 m tangential, d ~ 5 mm when lifting off, w ~ 0.1 rad/s)."""
+    Set by equal cost per step: 1 mm of gap between the tip and the wall costs as much as
+    5.7 deg of attitude error (l_d / l_R = 1e4: a tool off the wall does no work), 1 cm of
+    tangential tracking error as much as 1.3 deg (l_p / l_R = 5), and 1 rad/s of body rate as
+    much as 4 deg (l_w / l_R = 1/200: sustained chatter is priced, but tilt is the study's
+    quantity). With the first weights (l_d 2000, l_w 2) losing contact was free and the rate
+    term outweighed tilt, so the minimum normal stiffness won on every family and no adaptation
+    could pay (issue 6 notes); at l_w 0.5 the returns on flat walls were ranked by random
+    contact chatter more than by tilt."""
 
     attitude: float = 20.0
     position: float = 100.0
-    distance: float = 2000.0
-    rate: float = 2.0
+    distance: float = 200_000.0
+    rate: float = 0.1
     action: float = 1.0
 
 

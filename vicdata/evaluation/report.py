@@ -44,6 +44,17 @@ def summary_markdown(table: pd.DataFrame, cfg) -> str:
             if best.startswith("const") and learned:
                 lines.append(f"- **{name}**: the constant controller *{best}* is best here "
                              f"({col[best]:.3g}), better than {', '.join(learned)}.")
+        trio = ["position_rmse_m", "attitude_rmse_deg", "out_of_contact_s"]
+        consts = [p for p in means.index if p.startswith("const")]
+        for who in learned:
+            if not consts:
+                break
+            by = [c for c in consts if (means.loc[c, trio] <= means.loc[who, trio]).all()
+                  and (means.loc[c, trio] < means.loc[who, trio]).any()]
+            higher = [c for c in consts if means.loc[c, "reward"] >= means.loc[who, "reward"]]
+            lines.append(f"- *{who}*: dominated in (position RMSE, attitude RMSE, out of contact) by "
+                         f"{', '.join(by) if by else 'no constant controller'}; "
+                         f"{'constants with a return at least as high: ' + ', '.join(higher) if higher else 'a higher return than every constant'}.")
         lines.append("")
     errors = table[table["error"].astype(str).str.len() > 0]
     if len(errors):
@@ -66,7 +77,8 @@ def write_report(table: pd.DataFrame, results: list[dict], jobs, cfg, out: Path)
         from vicdata.config import SimConfig
         plot_eval_histories(histories, SimConfig.from_dict(cfg.sim), out / "histories.png",
                             title=f"episode {cfg.history_episode} on {Path(first).stem}")
-    write_rollouts(table, results, jobs, cfg, out / "rollouts")
+    if getattr(cfg, "rollouts", True):
+        write_rollouts(table, results, jobs, cfg, out / "rollouts")
 
 
 def write_rollouts(table, results, jobs, cfg, out: Path) -> None:

@@ -1,8 +1,8 @@
 """``vicdata eval``: any set of controllers on any surfaces, same episodes for all.
 
 Episode e of a surface set gets the seed drawn from (seed, e) and the surface e mod n, for
-every controller alike. Jobs (one per controller and surface set) run in this process or in
-worker processes; an episode does not depend on its batch, so the numbers do not depend on
+every controller alike. Jobs (one per controller and surface set) run in this process on one thread
+(``workers=1``) or in ``workers`` processes of one thread each; an episode does not depend on its batch, so the numbers do not depend on
 ``workers``. A controller that crashes is recorded as such (``error``) and the others go on.
 """
 from __future__ import annotations
@@ -31,6 +31,8 @@ class EvalConfig:
     workers: int = 1
     sim: dict = field(default_factory=dict)
     history_episode: int = 0
+    rollouts: bool = True
+    """Write the evaluation rollouts as a dataset (``rollouts/``)."""
 
 
 def expand_policies(specs) -> list[str]:
@@ -124,7 +126,8 @@ def evaluate(cfg: EvalConfig, out: str | Path, progress: bool = True) -> pd.Data
     out = Path(out)
     policies, families = check(cfg, out)
     cfg_dict = asdict(cfg)
-    jobs = [(p, s, cfg_dict, 2 if cfg.workers == 1 else 1) for p in policies for s in families.values()]
+    # one worker = one core: the in-process path steps on one thread, W workers are W processes
+    jobs = [(p, s, cfg_dict, 1) for p in policies for s in families.values()]
     from tqdm import tqdm
     bar = tqdm(total=len(jobs) * cfg.episodes, unit="ep", desc="eval", disable=not progress)
     results = []

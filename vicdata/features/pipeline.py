@@ -53,7 +53,12 @@ RICH = {
         {"name": "gain_k_a", "source": "gains", "index": 1},
     ],
 }
-NAMED = {"paper6": PAPER6, "rich": RICH}
+PAPER6_NOLOWPASS = {
+    "name": "paper6-nolowpass", "version": 1,
+    "doc": "paper6 with every low-pass removed (cutoff 0): the study's filtering ablation.",
+    "features": [{k: v for k, v in f.items() if k != "cutoff_hz"} for f in PAPER6["features"]],
+}
+NAMED = {"paper6": PAPER6, "rich": RICH, "paper6-nolowpass": PAPER6_NOLOWPASS}
 _FEATURE_KEYS = {"name", "source", "index", "cutoff_hz"}
 _SPEC_KEYS = {"name", "version", "doc", "contact", "features", "fps"}
 

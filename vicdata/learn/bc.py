@@ -35,8 +35,10 @@ class BCConfig:
     seed: int = 0
     patience: int = 20
     """Stop after this many epochs without a better validation loss."""
-    frames: str = "sliding"
-    """``sliding``: frames in contact once sliding (where gains matter); ``all``."""
+    frames: str = "observable"
+    """``observable``: free flight and contact once sliding, i.e. every frame except resting
+    contact before the slide (where no force reveals the friction the teacher sees);
+    ``sliding``: contact once sliding only; ``all``."""
     dagger: int = 0
     """DAgger rounds after the first fit (see :mod:`vicdata.learn.dagger`)."""
     dagger_episodes: int = 8

@@ -8,13 +8,13 @@ import dataclasses
 import numpy as np
 
 from vicdata.config import SimConfig
-from vicdata.learn.data import Frames, sliding_mask
+from vicdata.learn.data import MASKS, Frames
 from vicdata.policies.teacher import HandcraftedTeacher
 from vicdata.sim.batched import default_record, run_batch
 from vicdata.surfaces import load_surfaces
 
 
-def student_rollouts(student, surfaces, seeds, sim: SimConfig) -> Frames:
+def student_rollouts(student, surfaces, seeds, sim: SimConfig, frames: str = "observable") -> Frames:
     """The student in the loop; each step records its features and the teacher's label."""
     teacher = HandcraftedTeacher()
     last = {}
@@ -38,7 +38,7 @@ def student_rollouts(student, surfaces, seeds, sim: SimConfig) -> Frames:
     slide = sim.task.slide_start_s
     for i, r in enumerate(results):
         cols = {"action": r.steps["teacher"], "privileged.in_contact": r.steps["privileged_in_contact"]}
-        m = sliding_mask(cols, slide, sim.task.control_hz)
+        m = MASKS[frames](cols, slide, sim.task.control_hz) if frames in MASKS else np.ones(len(r.steps["teacher"]), bool)
         xs.append(r.steps["features"][m]), ys.append(r.steps["teacher"][m]), es.append(np.full(int(m.sum()), -1 - i))
     return Frames(np.concatenate(xs), np.concatenate(ys), np.concatenate(es))
 
@@ -56,7 +56,7 @@ def dagger(student, train: Frames, val: Frames, cfg, ds, progress: bool = True):
         seeds = [int(np.random.SeedSequence([cfg.seed, 0xDA66E5, k, i]).generate_state(1)[0])
                  for i in range(cfg.dagger_episodes)]
         picks = [surfaces[(k * cfg.dagger_episodes + i) % len(surfaces)] for i in range(cfg.dagger_episodes)]
-        visited = student_rollouts(student, picks, seeds, sim)
+        visited = student_rollouts(student, picks, seeds, sim, cfg.frames)
         gap = float(np.abs(student.predict(visited.x) - visited.y).mean())
         train = Frames(np.concatenate([train.x, visited.x]), np.concatenate([train.y, visited.y]),
                        np.concatenate([train.episode, visited.episode]))

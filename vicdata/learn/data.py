@@ -23,12 +23,24 @@ class Frames:
 
 
 def sliding_mask(cols: dict[str, np.ndarray], slide_start_s: float, fps: int) -> np.ndarray:
-    """Frames where the decision matters: in contact and sliding (the gains do nothing in free
-    flight, where no sensor can reveal the friction the teacher already sees)."""
+    """Frames in contact once sliding: where the friction the teacher sees shows in the F/T."""
     t = np.arange(len(cols["action"])) / fps
     contact = cols["privileged.in_contact"].reshape(-1).astype(bool) if "privileged.in_contact" in cols \
         else np.ones(len(t), dtype=bool)
     return contact & (t >= slide_start_s)
+
+
+def observable_mask(cols: dict[str, np.ndarray], slide_start_s: float, fps: int) -> np.ndarray:
+    """Frames whose teacher decision a deployable sensor can explain: contact once sliding, and
+    free flight (no contact force) at any time. Left out: resting contact before the slide
+    starts, where the teacher already sees a friction that no force reveals yet."""
+    t = np.arange(len(cols["action"])) / fps
+    contact = cols["privileged.in_contact"].reshape(-1).astype(bool) if "privileged.in_contact" in cols \
+        else np.ones(len(t), dtype=bool)
+    return ~contact | (t >= slide_start_s)
+
+
+MASKS = {"sliding": sliding_mask, "observable": observable_mask}
 
 
 def load_frames(dataset, pipeline: FeaturePipeline, split: str, frames: str = "sliding") -> Frames:
@@ -57,7 +69,7 @@ def load_frames(dataset, pipeline: FeaturePipeline, split: str, frames: str = "s
         if not (np.isfinite(x).all() and np.isfinite(y).all()):
             bad.append(e)
             continue
-        m = sliding_mask(cols, slide_start, ds.fps) if frames == "sliding" else np.ones(len(y), dtype=bool)
+        m = MASKS[frames](cols, slide_start, ds.fps) if frames in MASKS else np.ones(len(y), dtype=bool)
         xs.append(x[m]), ys.append(y[m]), es.append(np.full(int(m.sum()), e))
     if bad:
         raise TrainingDataError(f"{ds.root}: NaN or inf in the training data of episode(s) {bad}")

@@ -54,6 +54,9 @@ class FinetuneConfig:
     duration_s: float = 15.0
     reward: dict = dataclasses.field(default_factory=dict)
     """Overrides of the reward weights (``RewardConfig``)."""
+    keep_best: bool = True
+    """Save the policy of the best fixed-episode evaluation on the training surfaces (needs
+    ``eval_every``), not the last one: PPO's last update is not always its best."""
 
 
 class FeatureEnv(gymnasium.Env):
@@ -182,12 +185,15 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
     eval_seeds = [10_000 + i for i in range(eval_episodes)]
     eval_surfaces = [surfaces[i % len(surfaces)] for i in range(eval_episodes)]
     curve = []
+    kept = {}
 
     def checkpoint(label):
         if eval_every:
             s = to_student(model.policy, student, {})
             curve.append({"timesteps": int(model.num_timesteps), "phase": label,
                           **evaluate(s, eval_surfaces, eval_seeds, sim)})
+            if cfg.keep_best and curve[-1]["return"] > kept.get("return", -np.inf):
+                kept.update(curve[-1], state={k: v.detach().clone() for k, v in model.policy.state_dict().items()})
 
     warm = 0 if cfg.from_scratch else min(cfg.critic_warmup_steps, cfg.steps)
     checkpoint("start")
@@ -203,8 +209,11 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
         model.learn(n, reset_num_timesteps=False, progress_bar=False)
         done += n
         checkpoint("fine-tune")
+    if kept:
+        model.policy.load_state_dict(kept["state"])
     config = dict(student.config)
-    config.update({"name": Path(out).name, "vicdata_version": __version__, "finetune": dataclasses.asdict(cfg),
+    config.update({"name": Path(out).name, "kept_checkpoint": {k: kept[k] for k in ("timesteps", "phase", "return")}
+                   if kept else {"timesteps": int(model.num_timesteps), "phase": "last"}, "vicdata_version": __version__, "finetune": dataclasses.asdict(cfg),
                    "parent": str(Path(cfg.policy).resolve())})
     result = to_student(model.policy, student, config)
     out = Path(out)
@@ -219,7 +228,7 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
     plot_finetune(episodes, curve, out / "learning_curve.png",
                   title=f"PPO {'from scratch' if cfg.from_scratch else 'from BC'} on {cfg.surfaces}")
     (out / "metrics.json").write_text(json.dumps({"episodes": len(episodes), "env_steps": int(model.num_timesteps),
-                                                  "evaluations": curve,
+                                                  "evaluations": curve, "kept_checkpoint": config["kept_checkpoint"],
                                                   "mean_terms_last_10": episodes.tail(10)[list(TERMS) + ["reward"]].mean().to_dict()
                                                   if len(episodes) else {}}, indent=1))
     return result

@@ -128,6 +128,11 @@ class EpisodeBatch:
         self._ft = np.r_[sl["ft_force"], sl["ft_torque"]]
         self._accel, self._gyro = sl["imu_accel"], sl["imu_gyro"]
         self._noisy = any(task.ft_noise) or any(task.imu_noise)
+        self._vibrating = bool(task.ft_vibration or task.imu_vibration or task.ft_bias_walk)
+        shake = [np.random.default_rng([int(s), 0x71B]) for s in seeds]
+        self._vib_phase = np.array([r.uniform(0.0, 2 * np.pi) for r in shake])
+        self._ft_bias = np.zeros((b, 3))
+        self._shake = shake
 
     # -- reference -------------------------------------------------------------------------
     def slide_coordinate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -199,6 +204,13 @@ class EpisodeBatch:
                 wrench[i, 3:] += task.ft_noise[1] * rng.standard_normal(3)
                 accel[i] += task.imu_noise[0] * rng.standard_normal(3)
                 gyro[i] += task.imu_noise[1] * rng.standard_normal(3)
+        if self._vibrating:
+            # the flight-like sensor model of vicdata.flight.synth: rotor vibration + F/T bias drift
+            phase = 2 * np.pi * task.vibration_hz * t + self._vib_phase
+            accel += task.imu_vibration * np.sin(phase)[:, None] * np.array([0.3, 0.3, 1.0])
+            step = task.ft_bias_walk * np.sqrt(task.control_dt)
+            self._ft_bias += step * np.stack([r.standard_normal(3) for r in self._shake])
+            wrench[:, :3] += self._ft_bias + task.ft_vibration * np.sin(phase + 0.7)[:, None]
         position = qpos[:, :3].copy()
         ball = position + rotations.rotate(R, self.pole)
         contact = self.walls.tip_contact(ball, self.cfg.vehicle.tip_radius)

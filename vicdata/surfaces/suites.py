@@ -16,8 +16,16 @@ def suite_names() -> list[str]:
 
 
 def load_surfaces(name_or_path: str | Path) -> list[Surface]:
-    """A suite name (``train-flat``) or the path of a YAML surface spec -> surfaces."""
+    """A suite name (``train-flat``) or the path of a YAML surface spec -> surfaces; several
+    joined with ``+`` (``train-flat+train-rock``) -> their surfaces in that order."""
     text = str(name_or_path)
+    if "+" in text and text not in SUITES and not Path(text).exists():
+        surfaces = [s for part in text.split("+") for s in load_surfaces(part)]
+        names = [s.name for s in surfaces]
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            raise SurfaceError(f"{text!r}: surface names repeat across the joined sets: {dup}")
+        return surfaces
     if text in SUITES:
         source = _SUITE_DIR / f"{text}.yaml"
         return parse_surfaces(source.read_text(), f"suite {text}")

@@ -1,0 +1,96 @@
+"""The study's pieces: joined surface sets, the observable-frames rule, the flight-like sensor
+model, the domination rule and the STUDY.md report on a synthetic metrics table."""
+import numpy as np
+import pandas as pd
+import pytest
+
+from vicdata.config import SimConfig
+from vicdata.evaluation.study import HELDOUT, StudyConfig, dominated_by, write_study
+from vicdata.learn.data import observable_mask, sliding_mask
+from vicdata.policies import ConstantPolicy
+from vicdata.sim.batched import run_batch
+from vicdata.surfaces import SurfaceError, load_surfaces
+
+
+def test_joined_surface_sets_keep_order_and_refuse_repeats():
+    joined = load_surfaces("train-flat+train-step+train-rock")
+    parts = [load_surfaces(s) for s in ("train-flat", "train-step", "train-rock")]
+    assert [s.name for s in joined] == [s.name for p in parts for s in p]
+    with pytest.raises(SurfaceError, match="repeat.*train-flat-0"):
+        load_surfaces("train-flat+train-flat")
+    with pytest.raises(SurfaceError, match="nowhere"):
+        load_surfaces("train-flat+nowhere")
+
+
+def test_observable_frames_drop_only_resting_contact_before_the_slide():
+    fps, slide = 100, 3.5
+    t = np.arange(600) / fps
+    contact = ((t > 2.3) & ~((t > 4.0) & (t < 4.2))).astype(float)      # touches at 2.3 s, hops at 4.0 s
+    cols = {"action": np.zeros((600, 2)), "privileged.in_contact": contact[:, None]}
+    obs, sl = observable_mask(cols, slide, fps), sliding_mask(cols, slide, fps)
+    assert obs[t < 2.3].all()                                  # free flight: no force, known gains
+    assert not obs[(t > 2.3) & (t < slide)].any()              # resting contact: friction not yet felt
+    assert obs[t >= slide].all()                               # sliding, and the hop
+    assert not sl[t < slide].any() and not sl[(t > 4.0) & (t < 4.2)].any()
+
+
+def test_flight_like_sensor_model_vibrates_and_drifts_only_when_asked():
+    wall = load_surfaces("eval-3patch")[0]
+    base = SimConfig().replace(task=dict(duration_s=3.0))
+    shaky = base.replace(task=dict(ft_vibration=0.15, imu_vibration=0.6, ft_bias_walk=0.03))
+    rec = lambda b, obs, a, terms: {"wrench": obs["wrench"].copy(), "accel": obs["imu_accel"].copy(),  # noqa: E731
+                                    "pos": obs["position"].copy()}
+    (a,) = run_batch([wall], [5], ConstantPolicy(0.5, 0.5), base, record=rec)
+    (b,) = run_batch([wall], [5], ConstantPolicy(0.5, 0.5), shaky, record=rec)
+    (c,) = run_batch([wall], [5], ConstantPolicy(0.5, 0.5), shaky, record=rec)
+    np.testing.assert_array_equal(b.steps["wrench"], c.steps["wrench"])     # same seed, same noise
+    free = slice(10, 50)                                                     # hover: the true wrench is smooth
+    d_acc = b.steps["accel"][free, 2] - a.steps["accel"][free, 2]
+    assert 0.3 < np.abs(d_acc).max() <= 0.6 + 0.05                           # the 0.6 m/s^2 vibration
+    d_f = b.steps["wrench"][free, 0] - a.steps["wrench"][free, 0]
+    assert 0.05 < np.abs(d_f).max() < 0.15 + 0.1                              # 0.15 N plus a small drift
+    assert np.abs(b.steps["pos"][:5] - a.steps["pos"][:5]).max() < 1e-9      # sensing only, same physics at first
+
+
+def _table():
+    rng = np.random.default_rng(0)
+    rows = []
+    ctrls = {"BC + PPO": (0.010, 2.0, 0.1, -50), "teacher": (0.010, 1.9, 0.1, -48), "BC": (0.011, 2.2, 0.1, -60),
+             "direct RL": (0.02, 8.0, 0.5, -400), "BC, no low-pass": (0.011, 2.5, 0.1, -70),
+             "BC, flat only": (0.011, 2.4, 0.3, -80), "BC, step only": (0.011, 2.6, 0.2, -90),
+             "BC, rock only": (0.011, 2.3, 0.1, -65)}
+    for kl in ("low", "mid", "high"):
+        for ka in ("low", "mid", "high"):
+            ctrls[f"const {kl} k_l / {ka} k_a"] = (0.008 + 0.01 * ("low", "mid", "high").index(kl),
+                                                  1.5 + 5 * ("low", "mid", "high").index(kl), 0.5, -100)
+    for fam in HELDOUT:
+        for name, (p, a, o, r) in ctrls.items():
+            for e in range(3):
+                rows.append({"policy": name, "controller": name, "policy_spec": name, "surface_family": fam,
+                             "surface": f"{fam}-{e}", "episode": e, "position_rmse_m": p * (1 + 0.01 * rng.random()),
+                             "attitude_rmse_deg": a, "high_friction_pitch_deg": a * 1.2, "out_of_contact_s": o,
+                             "reward": r + rng.random(), "gain_smoothness": 0.1, "unstable": False, "error": ""})
+    return pd.DataFrame(rows)
+
+
+def test_domination_rule():
+    m = pd.DataFrame({"position_rmse_m": [1, 2, 1, 1], "attitude_rmse_deg": [1, 1, 0.5, 1],
+                      "out_of_contact_s": [0, 0, 0, 0]}, index=["me", "worse", "better", "equal"])
+    assert dominated_by(m, "me") == ["better"]
+    assert dominated_by(m, "worse") == ["me", "better", "equal"]
+
+
+def test_study_report_states_every_comparison(tmp_path):
+    main = _table()
+    flight = main[main.controller.isin(["BC", "BC, rock only"])].copy()
+    curves = {"BC + PPO": pd.DataFrame({"timesteps": [0, 100, 200], "return": [-60, -55, -50]}),
+              "direct RL": pd.DataFrame({"timesteps": [0, 100, 200], "return": [-900, -700, -400]})}
+    text = write_study(main, flight, curves, StudyConfig(), tmp_path / "study", tmp_path, minutes=1.0, log=["x"])
+    for head in ("## (a)", "## (b)", "## (c)", "## (d)", "## (e)", "## (f)"):
+        assert head in text
+    assert "vicdata eval --study" in text
+    # the constant "const low k_l / low k_a" has a lower position RMSE, but a worse attitude: not dominated
+    assert "dominated by: none" in text and "constants with a higher return: none" in text
+    for png in ("a_high_friction_tilt", "b_scatter", "c_learning_curves", "d_lowpass", "e_flight_like", "f_families"):
+        assert (tmp_path / "study" / f"{png}.png").stat().st_size > 5000
+        assert f"study/{png}.png" in text

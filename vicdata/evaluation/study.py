@@ -1,0 +1,313 @@
+"""The study's claims as one command: ``vicdata eval --study`` (issue 6).
+
+Every step writes into ``out/work`` and is skipped when its result is already there, so an
+interrupted study resumes; ``out/STUDY.md`` and the figures in ``out/study/`` are rewritten from
+the results at the end. The comparisons:
+
+(a) tilt on high-friction patches, learned vs constant (held-out flat walls);
+(b) the learned policy vs all nine constant-gain controllers on rock-like walls;
+(c) BC vs BC + PPO vs direct RL at an equal environment-step budget (learning curves);
+(d) the low-pass ablation: the student trained with and without filtered inputs;
+(e) noise-free vs noisy training, evaluated on the flight-like model (lag actuator, rotor
+    vibration, F/T bias drift: the model of ``vicdata synth-flights``);
+(f) one student trained on all surface families vs one per family.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from vicdata.errors import VicdataError
+
+FAMILIES = ("flat", "step", "rock")
+HELDOUT = tuple(f"heldout-{f}" for f in FAMILIES)
+
+FLIGHT_LIKE = {"actuator": {"model": "lag", "lag_s": 0.03, "force_rate": 400.0, "torque_rate": 60.0},
+               "task": {"ft_noise": [0.05, 0.004], "imu_noise": [0.05, 0.004], "ft_vibration": 0.15,
+                        "imu_vibration": 0.6, "ft_bias_walk": 0.03}}
+"""The flight-like model of ``vicdata.flight.synth`` expressed as simulator overrides."""
+
+
+@dataclass(frozen=True)
+class StudyConfig:
+    """What the study trains and evaluates; saved beside its results."""
+
+    episodes: int = 8
+    """Evaluation episodes per controller and held-out suite."""
+    seed: int = 0
+    workers: int = 2
+    ppo_steps: int = 60_000
+    """Environment steps for BC + PPO and for direct RL (the equal budget of (c))."""
+    eval_every: int = 10_000
+    curve_episodes: int = 6
+    ppo_surfaces: str = "train-flat+train-step+train-rock"
+    all_dataset: str = "train-all"
+    noisy_dataset: str = "train-all-noisy"
+    family_datasets: dict = field(default_factory=lambda: {f: f"train-{f}" for f in FAMILIES})
+    features: str = "paper6"
+    bc_epochs: int = 80
+    bc_batch_size: int = 1024
+    bc_patience: int = 10
+    shipped: str = ""
+    """A model directory to evaluate as the fine-tuned student instead of training one."""
+
+
+class Study:
+    def __init__(self, cfg: StudyConfig, out: str | Path, progress: bool = True):
+        self.cfg, self.out, self.progress = cfg, Path(out), progress
+        self.work = self.out / "work"
+        self.figs = self.out / "study"
+        self.log: list[str] = []
+
+    # -- steps ---------------------------------------------------------------------------
+    def say(self, text: str) -> None:
+        self.log.append(text)
+        print(f"[study] {text}", flush=True)
+
+    def dataset(self, recipe: str) -> str:
+        """A catalogue dataset, generated from its recipe unless it already is."""
+        from vicdata.data.generate import GenerateConfig, generate
+        from vicdata.data.load import read_recipe, vicdata_home
+
+        path = vicdata_home() / "datasets" / recipe
+        spec = dict(read_recipe(recipe)["generate"])
+        t0 = time.perf_counter()
+        generate(GenerateConfig(**spec, workers=self.cfg.workers), path, progress=self.progress)
+        self.say(f"dataset {recipe}: {path} ({time.perf_counter() - t0:.0f} s)")
+        return str(path)
+
+    def bc(self, name: str, dataset: str, features: str | None = None) -> Path:
+        from vicdata.learn.bc import BCConfig, train_bc
+
+        out = self.work / "models" / name
+        if not (out / "model.safetensors").is_file():
+            t0 = time.perf_counter()
+            train_bc(BCConfig(dataset=dataset, features=features or self.cfg.features, seed=self.cfg.seed,
+                              epochs=self.cfg.bc_epochs, batch_size=self.cfg.bc_batch_size,
+                              patience=self.cfg.bc_patience), out, progress=self.progress)
+            self.say(f"BC {name} on {Path(dataset).name}: {time.perf_counter() - t0:.0f} s")
+        return out
+
+    def rl(self, name: str, parent: Path, scratch: bool) -> Path:
+        from vicdata.learn.finetune import FinetuneConfig, finetune
+
+        out = self.work / "models" / name
+        if not (out / "model.safetensors").is_file():
+            t0 = time.perf_counter()
+            finetune(FinetuneConfig(policy=str(parent), surfaces=self.cfg.ppo_surfaces, steps=self.cfg.ppo_steps,
+                                    seed=self.cfg.seed, from_scratch=scratch), out,
+                     eval_every=self.cfg.eval_every, eval_episodes=self.cfg.curve_episodes, progress=self.progress)
+            self.say(f"{'direct RL' if scratch else 'BC + PPO'} {name}: {time.perf_counter() - t0:.0f} s")
+        return out
+
+    def evaluate(self, name: str, policies: list[str], sim: dict | None = None) -> pd.DataFrame:
+        from vicdata.evaluation.run import EvalConfig, evaluate
+
+        out = self.work / "eval" / name
+        if not (out / "metrics.csv").is_file():
+            cfg = EvalConfig(policies=tuple(policies), surfaces=HELDOUT, episodes=self.cfg.episodes,
+                             seed=self.cfg.seed, workers=self.cfg.workers, sim=sim or {}, rollouts=False)
+            evaluate(cfg, out, progress=self.progress)
+            self.say(f"evaluation {name}: {out}")
+        return pd.read_csv(out / "metrics.csv", keep_default_na=False, na_values=[""])
+
+    # -- the whole study -----------------------------------------------------------------
+    def run(self) -> Path:
+        cfg = self.cfg
+        t0 = time.perf_counter()
+        self.work.mkdir(parents=True, exist_ok=True)
+        self.figs.mkdir(parents=True, exist_ok=True)
+        (self.out / "study.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=1))
+        data_all = self.dataset(cfg.all_dataset)
+        bc_all = self.bc("bc-all", data_all)
+        ppo_all = Path(cfg.shipped) if cfg.shipped else self.rl("ppo-all", bc_all, scratch=False)
+        scratch = self.rl("rl-scratch", bc_all, scratch=True)
+        nolp = self.bc("bc-all-nolowpass", data_all, features=f"{cfg.features}-nolowpass")
+        fam = {f: self.bc(f"bc-{f}", self.dataset(d)) for f, d in cfg.family_datasets.items()}
+        noisy = self.bc("bc-all-noisy", self.dataset(cfg.noisy_dataset))
+        names = {str(ppo_all): "BC + PPO", str(bc_all): "BC", str(scratch): "direct RL",
+                 str(nolp): "BC, no low-pass", str(noisy): "BC, noisy training",
+                 **{str(p): f"BC, {f} only" for f, p in fam.items()}}
+        main = self.evaluate("heldout", ["grid", "teacher", str(ppo_all), str(bc_all), str(scratch), str(nolp)]
+                             + [str(p) for p in fam.values()])
+        flight = self.evaluate("heldout-flight-like", [str(bc_all), str(noisy), "constant:0,0.5"], sim=FLIGHT_LIKE)
+        for t in (main, flight):
+            t["controller"] = [names.get(s, p) for s, p in zip(t["policy_spec"], t["policy"])]
+        curves = {label: pd.read_csv(d / "learning_curve.csv") for label, d in
+                  (("BC + PPO", ppo_all), ("direct RL", scratch)) if (d / "learning_curve.csv").is_file()}
+        text = write_study(main, flight, curves, cfg, self.figs, self.out,
+                           minutes=(time.perf_counter() - t0) / 60, log=self.log)
+        (self.out / "STUDY.md").write_text(text)
+        self.say(f"wrote {self.out / 'STUDY.md'} and {self.figs}/ in {(time.perf_counter() - t0) / 60:.1f} min")
+        return self.out / "STUDY.md"
+
+
+# -- the report ------------------------------------------------------------------------------
+def _means(table: pd.DataFrame, cols) -> pd.DataFrame:
+    return table.groupby(["surface_family", "controller"], sort=False)[list(cols)].mean()
+
+
+def _md(df: pd.DataFrame, fmt: dict) -> str:
+    cols = list(df.columns)
+    lines = ["| " + " | ".join([df.index.name or ""] + cols) + " |", "|---" * (len(cols) + 1) + "|"]
+    for idx, row in df.iterrows():
+        cells = [v if isinstance(v, str) else fmt.get(c, "{:.3g}").format(v) for c, v in row.items()]
+        lines.append("| " + " | ".join([str(idx)] + cells) + " |")
+    return "\n".join(lines)
+
+
+def dominated_by(means: pd.DataFrame, who: str, keys=("position_rmse_m", "attitude_rmse_deg", "out_of_contact_s")):
+    """The controllers at least as good as ``who`` in every key and better in one."""
+    me = means.loc[who, list(keys)]
+    out = []
+    for other, row in means[list(keys)].iterrows():
+        if other != who and (row <= me).all() and (row < me).any():
+            out.append(other)
+    return out
+
+
+def write_study(main, flight, curves, cfg, figs: Path, out: Path, minutes: float, log: list[str]) -> str:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from vicdata.plotting import _save
+
+    figs.mkdir(parents=True, exist_ok=True)
+    rel = lambda p: Path(p).relative_to(out).as_posix()  # noqa: E731
+    consts = [c for c in main["controller"].unique() if c.startswith("const")]
+    learned = "BC + PPO"
+    keys = ["reward", "position_rmse_m", "attitude_rmse_deg", "high_friction_pitch_deg", "out_of_contact_s",
+            "gain_smoothness", "unstable"]
+    m = _means(main, keys)
+    fmt = {"position_rmse_m": "{:.4f}", "attitude_rmse_deg": "{:.2f}", "high_friction_pitch_deg": "{:.2f}",
+           "out_of_contact_s": "{:.3f}", "reward": "{:.1f}", "gain_smoothness": "{:.3f}", "unstable": "{:.2f}"}
+    lines = ["# The study, reproduced", "",
+             "Regenerate everything on this page (datasets, students, fine-tuning, evaluations, figures) with",
+             "", "```", "vicdata eval --study --out eval", "```", "",
+             f"Config: `{json.dumps(dataclasses.asdict(cfg))}`. Held-out suites: {', '.join(HELDOUT)} "
+             f"({cfg.episodes} episodes per controller and suite, the same seeds for every controller). "
+             f"Whole run: {minutes:.1f} min on this machine. Metrics: `eval/README.md`.", ""]
+
+    # (a) tilt on high-friction patches
+    a = m["high_friction_pitch_deg"].unstack(0)[list(HELDOUT)]
+    fig, ax = plt.subplots(figsize=(9, 3.6))
+    order = [learned, "teacher"] + consts
+    a = a.reindex([c for c in order if c in a.index])
+    x = np.arange(len(a))
+    for k, fam in enumerate(HELDOUT):
+        ax.bar(x + (k - 1) * 0.27, a[fam], 0.27, label=fam)
+    ax.set_xticks(x, [c.replace("const ", "").replace(" k_l / ", "/") for c in a.index], rotation=30, ha="right")
+    ax.set_ylabel(r"mean |pitch| on $\mu \geq 0.4$ [deg]")
+    ax.legend()
+    fa = _save(fig, figs / "a_high_friction_tilt.png", "(a) tilt on high-friction patches")
+    best_const = a.loc[consts].min()
+    lines += ["## (a) Tilt on high-friction patches, learned vs constant", "",
+              f"![(a)]({rel(fa)})", "", _md(a.T.rename_axis("suite"), {c: "{:.2f}" for c in a.index}), "",
+              "Learned / best constant: " + ", ".join(
+                  f"{fam} {a.loc[learned, fam]:.2f}° / {best_const[fam]:.2f}° ({a.loc[learned, fam] / best_const[fam]:.2f}×)"
+                  for fam in HELDOUT) + ". (The study: 1.3° learned vs 4.9° baseline.)", ""]
+
+    # (b) rock: learned vs the nine constants
+    rock = m.loc["heldout-rock"]
+    rows = rock.reindex([learned, "teacher"] + consts)
+    dom = dominated_by(rows.drop(index="teacher"), learned)
+    beaten = [c for c in consts if rock.loc[c, "reward"] >= rock.loc[learned, "reward"]]
+    from vicdata.plotting import plot_eval_scatter
+    sub = main[main["controller"].isin([learned] + consts)].copy()
+    sub["policy"] = sub["controller"]
+    fb = plot_eval_scatter(sub, figs / "b_scatter.png")
+    lines += ["## (b) The learned policy vs all nine constant gains on rock-like walls", "",
+              f"![(b)]({rel(fb)})", "", _md(rows[keys].rename_axis("heldout-rock"), fmt), "",
+              f"On heldout-rock the fine-tuned student's return is {'below ' + ', '.join(beaten) if beaten else 'above every constant'}; "
+              f"dominated in (position RMSE, attitude RMSE, out of contact) by: {', '.join(dom) if dom else 'none'}. "
+              "The scatter shows every held-out family (one point per controller and family).", ""]
+    for fam in HELDOUT:
+        fm = m.loc[fam].reindex([learned] + consts)
+        d = dominated_by(fm, learned)
+        higher = [c for c in consts if fm.loc[c, "reward"] >= fm.loc[learned, "reward"]]
+        lines.append(f"- {fam}: return {fm.loc[learned, 'reward']:.1f} vs best constant "
+                     f"{fm.loc[consts, 'reward'].max():.1f} ({fm.loc[consts, 'reward'].idxmax()}); "
+                     f"constants with a higher return: {', '.join(higher) or 'none'}; dominated by: {', '.join(d) or 'none'}; "
+                     f"unstable episodes: {int(main[(main.surface_family == fam) & (main.controller == learned)].unstable.sum())}.")
+    lines.append("")
+
+    # (c) learning curves
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    for label, c in curves.items():
+        ax.plot(c["timesteps"], c["return"], "o-", label=label)
+    if "BC + PPO" in curves:
+        ax.axhline(curves["BC + PPO"]["return"].iloc[0], color="0.5", ls="--", label="BC (start of fine-tuning)")
+    ax.set_xlabel("environment steps")
+    ax.set_ylabel(f"mean return ({cfg.curve_episodes} fixed training-surface episodes)")
+    ax.legend()
+    fc = _save(fig, figs / "c_learning_curves.png", "(c) BC vs BC + PPO vs direct RL")
+    c3 = m.loc[:, "reward"].unstack(0).reindex(["BC", "BC + PPO", "direct RL"])[list(HELDOUT)]
+    lines += ["## (c) BC vs BC + PPO vs direct RL at an equal budget", "",
+              f"![(c)]({rel(fc)})", "",
+              f"Both RL runs get {cfg.ppo_steps} environment steps on {cfg.ppo_surfaces}; BC costs no environment "
+              "steps beyond the teacher's dataset. Held-out returns:", "",
+              _md(c3.rename_axis("controller"), {f: "{:.1f}" for f in HELDOUT}), ""]
+
+    # (d) low-pass ablation and (f) one vs per family: tables
+    d4 = m.reindex(["BC", "BC, no low-pass"], level=1)[["reward", "attitude_rmse_deg", "high_friction_pitch_deg",
+                                                         "gain_smoothness", "unstable"]]
+    fd = _bars(plt, m, ["BC", "BC, no low-pass"], "reward", figs / "d_lowpass.png", "(d) low-pass ablation: return")
+    lines += ["## (d) Low-pass ablation", "",
+              f"Both students clone the same teacher data; the ablation's features are `{cfg.features}` with every "
+              "cutoff at 0 (no filtering). Gain smoothness is the mean |change of the applied gains| per second.", "",
+              f"![(d)]({rel(fd)})", "", _md(d4.reset_index(level=1).rename_axis("suite"), fmt), ""]
+
+    fam_rows = []
+    for f in FAMILIES:
+        suite = f"heldout-{f}"
+        for who in ("BC", f"BC, {f} only"):
+            r = m.loc[(suite, who)]
+            fam_rows.append({"suite": suite, "student": who, **{k: r[k] for k in ("reward", "attitude_rmse_deg",
+                                                                                  "out_of_contact_s", "unstable")}})
+    f6 = pd.DataFrame(fam_rows).set_index("suite")
+    ff = _bars(plt, m, ["BC"] + [f"BC, {f} only" for f in FAMILIES], "reward", figs / "f_families.png",
+               "(f) one student for all families vs one per family: return")
+
+    # (e) flight-like
+    fl = _means(flight, keys)
+    e5 = fl[["reward", "attitude_rmse_deg", "high_friction_pitch_deg", "out_of_contact_s", "unstable"]]
+    fe = _bars(plt, fl, list(flight["controller"].unique()), "reward", figs / "e_flight_like.png",
+               "(e) evaluated on the flight-like model: return")
+    lines += ["## (e) Noise-free vs noisy training, evaluated on the flight-like model", "",
+              "Evaluation sim: " + f"`{json.dumps(FLIGHT_LIKE)}` — the lag + rate-limited actuator, rotor vibration "
+              "and F/T bias drift of `vicdata synth-flights`. The noise-free student trained on the default sim "
+              f"(`{cfg.all_dataset}`), the noisy one on `{cfg.noisy_dataset}` (the same sensor noise during training).", "",
+              f"![(e)]({rel(fe)})", "", _md(e5.reset_index(level=1).rename_axis("suite"), fmt), "",
+              "## (f) One student on all surface families vs one per family", "",
+              f"![(f)]({rel(ff)})", "", _md(f6, fmt), "",
+              "## Log", ""] + [f"- {t}" for t in log] + [""]
+    return "\n".join(lines)
+
+
+def _bars(plt, means: pd.DataFrame, who: list[str], key: str, path: Path, title: str) -> Path:
+    from vicdata.plotting import _save
+
+    table = means[key].unstack(0)
+    table = table.reindex([w for w in who if w in table.index])
+    fig, ax = plt.subplots(figsize=(7, 3.4))
+    x = np.arange(table.shape[1])
+    width = 0.8 / max(1, len(table))
+    for k, (name, row) in enumerate(table.iterrows()):
+        ax.bar(x + (k - (len(table) - 1) / 2) * width, row.values, width, label=name)
+    ax.set_xticks(x, table.columns)
+    ax.set_ylabel(key)
+    ax.legend(fontsize=8)
+    return _save(fig, path, title)
+
+
+def run_study(cfg: StudyConfig, out: str | Path, progress: bool = True) -> Path:
+    if cfg.episodes < 1:
+        raise VicdataError(f"--episodes {cfg.episodes}: must be >= 1")
+    return Study(cfg, out, progress).run()
