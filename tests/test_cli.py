@@ -21,7 +21,7 @@ def test_rollout_writes_table_and_plot(tmp_path):
     import json
     meta = json.loads((tmp_path / "r" / "rollout.json").read_text())
     assert meta["rollout"] == {"policy": "teacher", "surfaces": "eval-3patch", "seed": 0, "surface_index": 0}
-    assert meta["sim"]["controller"]["k_a_range"] == [8.0, 16.0] and meta["terminated"] is False
+    assert meta["sim"]["controller"]["k_a_range"] == [10.0, 24.0] and meta["terminated"] is False
 
 
 @pytest.mark.parametrize("args, fragment", [

@@ -55,7 +55,7 @@ def test_impedance_law_matches_hand_computation():
     cfg = ControllerConfig()
     pi = np.array([[0.25, 0.75]])
     k_l = 20 + 130 * 0.25
-    k_a = 8 + 8 * 0.75
+    k_a = 10 + 14 * 0.75
     m, inertia = np.array([4.5]), np.array([[0.07, 0.045, 0.105]])
     pos_err, vel_err = np.array([[0.01, -0.02, 0.03]]), np.array([[0.1, 0.0, -0.1]])
     att_err, omega = np.array([[0.0, 0.05, 0.0]]), np.array([[0.0, 0.2, 0.0]])

@@ -94,3 +94,16 @@ def test_study_report_states_every_comparison(tmp_path):
     for png in ("a_high_friction_tilt", "b_scatter", "c_learning_curves", "d_lowpass", "e_flight_like", "f_families"):
         assert (tmp_path / "study" / f"{png}.png").stat().st_size > 5000
         assert f"study/{png}.png" in text
+
+
+def test_friction_ratio_source_is_friction_over_normal_while_pressing():
+    from vicdata.features.contact import RATIO_MIN_NORMAL, contact_frame_wrench
+
+    quat = np.tile([1.0, 0.0, 0.0, 0.0], (3, 1))
+    # sensor-frame wrench: the wall pushes the tool back along -x (normal) and down (friction)
+    wrench = np.array([[2.0, 0.0, 0.8, 0, 0, 0], [0.1, 0.0, 0.5, 0, 0, 0], [1.0, 0.0, 5.0, 0, 0, 0]])
+    c = contact_frame_wrench(wrench, quat, tool_mass=0.0, tool_arm=0.0)
+    assert c["normal"][0] > RATIO_MIN_NORMAL
+    np.testing.assert_allclose(c["ratio"][0], c["friction"][0] / c["normal"][0])
+    assert c["ratio"][1] == 0.0                      # 0.1 N: not pressing
+    assert abs(c["ratio"][2]) == 1.5                 # clipped (an impact, not Coulomb)

@@ -29,12 +29,19 @@ WORLD_T = np.eye(3)
 """Rows: the contact frame's axes in world coordinates (normal, lateral, sliding)."""
 
 
+RATIO_MIN_NORMAL = 0.3
+"""Normal force [N] below which the friction ratio F_par / F_perp reads 0 (not pressing)."""
+RATIO_LIMIT = 1.5
+"""|F_par / F_perp| is clipped here (Coulomb bounds it by mu; impacts do not)."""
+
+
 def contact_frame_wrench(wrench: np.ndarray, quat: np.ndarray, tool_mass: float,
                          tool_arm: float, frame: np.ndarray = WORLD_T) -> dict[str, np.ndarray]:
     """Sensor-frame F/T readings (B, 6) and body attitude (B, 4) -> contact-frame quantities.
 
     :param tool_arm: distance from the sensor to the tool's centre of mass along body x [m].
-    :returns: ``normal`` (B,), ``friction`` (B,), ``lateral`` (B,), ``force`` (B, 3) and
+    :returns: ``normal`` (B,), ``friction`` (B,), ``lateral`` (B,), ``ratio`` (B,) = friction /
+        normal while pressing (a sliding contact's friction coefficient), ``force`` (B, 3) and
         ``moment`` (B, 3): the wall's force on the tool and its moment about the sensor, in T.
     """
     R = quat_to_mat(quat)
@@ -46,5 +53,8 @@ def contact_frame_wrench(wrench: np.ndarray, quat: np.ndarray, tool_mass: float,
     moment_body = -wrench[:, 3:6] - np.cross(arm, tool_weight)
     force = rotate(R, force_body) @ frame.T
     moment = rotate(R, moment_body) @ frame.T
-    return {"normal": -force[:, 0], "friction": -force[:, 2], "lateral": force[:, 1],
-            "force": force, "moment": moment}
+    normal, friction = -force[:, 0], -force[:, 2]
+    pressing = normal > RATIO_MIN_NORMAL
+    ratio = np.where(pressing, friction / np.where(pressing, normal, 1.0), 0.0)
+    return {"normal": normal, "friction": friction, "lateral": force[:, 1],
+            "ratio": np.clip(ratio, -RATIO_LIMIT, RATIO_LIMIT), "force": force, "moment": moment}

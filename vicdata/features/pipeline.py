@@ -22,7 +22,7 @@ from vicdata.errors import VicdataError
 from vicdata.features import lowpass
 from vicdata.features.contact import contact_frame_wrench, tool_params
 
-CONTACT_SOURCES = ("contact.normal", "contact.friction", "contact.lateral", "contact.moment")
+CONTACT_SOURCES = ("contact.normal", "contact.friction", "contact.lateral", "contact.moment", "contact.ratio")
 """Derived signals: the F/T wrench projected into the contact frame (needs ``wrench`` and
 ``quaternion``)."""
 
@@ -53,12 +53,37 @@ RICH = {
         {"name": "gain_k_a", "source": "gains", "index": 1},
     ],
 }
-PAPER6_NOLOWPASS = {
-    "name": "paper6-nolowpass", "version": 1,
-    "doc": "paper6 with every low-pass removed (cutoff 0): the study's filtering ablation.",
-    "features": [{k: v for k, v in f.items() if k != "cutoff_hz"} for f in PAPER6["features"]],
+PAPER6_MU = {
+    "name": "paper6-mu", "version": 1,
+    "doc": "paper6 plus the low-pass friction ratio F_par / F_perp (0 while not pressing): an "
+           "online estimate of the friction coefficient, which an MLP finds hard to form from "
+           "the two forces when the normal force is small.",
+    "features": PAPER6["features"] + [{"name": "friction_ratio_lp", "source": "contact.ratio", "cutoff_hz": 5.0}],
 }
-NAMED = {"paper6": PAPER6, "rich": RICH, "paper6-nolowpass": PAPER6_NOLOWPASS}
+
+CONTEXT = {
+    "name": "context", "version": 1,
+    "doc": "paper6-mu plus signals that tell a flat wall from uneven ground and a resting from a "
+           "lifting contact: normal position error, pitch, low-pass normal acceleration and "
+           "low-pass pitch moment at the sensor (rich without the applied gains, which feed the "
+           "student's own past actions back and drift in the closed loop).",
+    "features": PAPER6_MU["features"] + [
+        {"name": "normal_error", "source": "position_error", "index": 0},
+        {"name": "pitch", "source": "attitude_rpy", "index": 1},
+        {"name": "accel_normal_lp", "source": "imu_accel", "index": 0, "cutoff_hz": 5.0},
+        {"name": "moment_pitch_lp", "source": "contact.moment", "index": 1, "cutoff_hz": 5.0},
+    ],
+}
+
+
+def _no_lowpass(spec: dict) -> dict:
+    return {"name": f"{spec['name']}-nolowpass", "version": spec["version"],
+            "doc": f"{spec['name']} with every low-pass removed (cutoff 0): the filtering ablation.",
+            "features": [{k: v for k, v in f.items() if k != "cutoff_hz"} for f in spec["features"]]}
+
+
+NAMED = {s["name"]: s for s in (PAPER6, RICH, PAPER6_MU, CONTEXT)}
+NAMED.update({f"{k}-nolowpass": _no_lowpass(v) for k, v in list(NAMED.items())})
 _FEATURE_KEYS = {"name", "source", "index", "cutoff_hz"}
 _SPEC_KEYS = {"name", "version", "doc", "contact", "features", "fps"}
 
