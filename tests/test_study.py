@@ -5,7 +5,8 @@ import pandas as pd
 import pytest
 
 from vicdata.config import SimConfig
-from vicdata.evaluation.study import HELDOUT, StudyConfig, dominated_by, write_study
+from vicdata.evaluation.metrics import dominated_by
+from vicdata.evaluation.study import HELDOUT, StudyConfig, write_study
 from vicdata.learn.data import observable_mask, sliding_mask
 from vicdata.policies import ConstantPolicy
 from vicdata.sim.batched import run_batch
@@ -107,3 +108,11 @@ def test_friction_ratio_source_is_friction_over_normal_while_pressing():
     np.testing.assert_allclose(c["ratio"][0], c["friction"][0] / c["normal"][0])
     assert c["ratio"][1] == 0.0                      # 0.1 N: not pressing
     assert abs(c["ratio"][2]) == 1.5                 # clipped (an impact, not Coulomb)
+
+
+def test_unknown_frame_rule_is_refused_by_name(tiny_dataset):
+    from vicdata.features.pipeline import FeaturePipeline
+    from vicdata.learn.data import TrainingDataError, load_frames
+
+    with pytest.raises(TrainingDataError, match="frames 'bogus': expected one of sliding, observable, all"):
+        load_frames(tiny_dataset, FeaturePipeline.named("paper6"), "train", "bogus")

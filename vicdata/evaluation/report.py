@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from vicdata.evaluation.metrics import HIGH_FRICTION, mean_ci
+from vicdata.evaluation.metrics import HIGH_FRICTION, dominated_by, mean_ci
 
 SHOWN = [("position_rmse_m", "pos. RMSE [mm]", 1000.0, "low"), ("attitude_rmse_deg", "att. RMSE [deg]", 1.0, "low"),
          ("high_friction_pitch_deg", f"|pitch| mu>={HIGH_FRICTION} [deg]", 1.0, "low"),
@@ -44,13 +44,9 @@ def summary_markdown(table: pd.DataFrame, cfg) -> str:
             if best.startswith("const") and learned:
                 lines.append(f"- **{name}**: the constant controller *{best}* is best here "
                              f"({col[best]:.3g}), better than {', '.join(learned)}.")
-        trio = ["position_rmse_m", "attitude_rmse_deg", "out_of_contact_s"]
         consts = [p for p in means.index if p.startswith("const")]
-        for who in learned:
-            if not consts:
-                break
-            by = [c for c in consts if (means.loc[c, trio] <= means.loc[who, trio]).all()
-                  and (means.loc[c, trio] < means.loc[who, trio]).any()]
+        for who in learned if consts else []:
+            by = dominated_by(means, who, among=consts)
             higher = [c for c in consts if means.loc[c, "reward"] >= means.loc[who, "reward"]]
             lines.append(f"- *{who}*: dominated in (position RMSE, attitude RMSE, out of contact) by "
                          f"{', '.join(by) if by else 'no constant controller'}; "
@@ -77,7 +73,7 @@ def write_report(table: pd.DataFrame, results: list[dict], jobs, cfg, out: Path)
         from vicdata.config import SimConfig
         plot_eval_histories(histories, SimConfig.from_dict(cfg.sim), out / "histories.png",
                             title=f"episode {cfg.history_episode} on {Path(first).stem}")
-    if getattr(cfg, "rollouts", True):
+    if cfg.rollouts:
         write_rollouts(table, results, jobs, cfg, out / "rollouts")
 
 

@@ -24,6 +24,7 @@ import numpy as np
 import pandas as pd
 
 from vicdata.errors import VicdataError
+from vicdata.evaluation.metrics import dominated_by
 
 FAMILIES = ("flat", "step", "rock")
 HELDOUT = tuple(f"heldout-{f}" for f in FAMILIES)
@@ -160,16 +161,6 @@ def _md(df: pd.DataFrame, fmt: dict) -> str:
         cells = [v if isinstance(v, str) else fmt.get(c, "{:.3g}").format(v) for c, v in row.items()]
         lines.append("| " + " | ".join([str(idx)] + cells) + " |")
     return "\n".join(lines)
-
-
-def dominated_by(means: pd.DataFrame, who: str, keys=("position_rmse_m", "attitude_rmse_deg", "out_of_contact_s")):
-    """The controllers at least as good as ``who`` in every key and better in one."""
-    me = means.loc[who, list(keys)]
-    out = []
-    for other, row in means[list(keys)].iterrows():
-        if other != who and (row <= me).all() and (row < me).any():
-            out.append(other)
-    return out
 
 
 def write_study(main, flight, curves, cfg, figs: Path, out: Path, minutes: float, log: list[str]) -> str:

@@ -8,7 +8,7 @@ import dataclasses
 import numpy as np
 
 from vicdata.config import SimConfig
-from vicdata.learn.data import MASKS, Frames
+from vicdata.learn.data import Frames, frame_mask
 from vicdata.policies.teacher import HandcraftedTeacher
 from vicdata.sim.batched import default_record, run_batch
 from vicdata.surfaces import load_surfaces
@@ -38,7 +38,7 @@ def student_rollouts(student, surfaces, seeds, sim: SimConfig, frames: str = "ob
     slide = sim.task.slide_start_s
     for i, r in enumerate(results):
         cols = {"action": r.steps["teacher"], "privileged.in_contact": r.steps["privileged_in_contact"]}
-        m = MASKS[frames](cols, slide, sim.task.control_hz) if frames in MASKS else np.ones(len(r.steps["teacher"]), bool)
+        m = frame_mask(cols, frames, slide, sim.task.control_hz)
         xs.append(r.steps["features"][m]), ys.append(r.steps["teacher"][m]), es.append(np.full(int(m.sum()), -1 - i))
     return Frames(np.concatenate(xs), np.concatenate(ys), np.concatenate(es))
 

@@ -22,11 +22,16 @@ class Frames:
     episode: np.ndarray    # (N,) episode index of each frame
 
 
-def sliding_mask(cols: dict[str, np.ndarray], slide_start_s: float, fps: int) -> np.ndarray:
-    """Frames in contact once sliding: where the friction the teacher sees shows in the F/T."""
+def _contact_and_time(cols: dict[str, np.ndarray], fps: int) -> tuple[np.ndarray, np.ndarray]:
     t = np.arange(len(cols["action"])) / fps
     contact = cols["privileged.in_contact"].reshape(-1).astype(bool) if "privileged.in_contact" in cols \
         else np.ones(len(t), dtype=bool)
+    return contact, t
+
+
+def sliding_mask(cols: dict[str, np.ndarray], slide_start_s: float, fps: int) -> np.ndarray:
+    """Frames in contact once sliding: where the friction the teacher sees shows in the F/T."""
+    contact, t = _contact_and_time(cols, fps)
     return contact & (t >= slide_start_s)
 
 
@@ -34,16 +39,22 @@ def observable_mask(cols: dict[str, np.ndarray], slide_start_s: float, fps: int)
     """Frames whose teacher decision a deployable sensor can explain: contact once sliding, and
     free flight (no contact force) at any time. Left out: resting contact before the slide
     starts, where the teacher already sees a friction that no force reveals yet."""
-    t = np.arange(len(cols["action"])) / fps
-    contact = cols["privileged.in_contact"].reshape(-1).astype(bool) if "privileged.in_contact" in cols \
-        else np.ones(len(t), dtype=bool)
+    contact, t = _contact_and_time(cols, fps)
     return ~contact | (t >= slide_start_s)
 
 
-MASKS = {"sliding": sliding_mask, "observable": observable_mask}
+MASKS = {"sliding": sliding_mask, "observable": observable_mask,
+         "all": lambda cols, slide_start_s, fps: np.ones(len(cols["action"]), dtype=bool)}
 
 
-def load_frames(dataset, pipeline: FeaturePipeline, split: str, frames: str = "sliding") -> Frames:
+def frame_mask(cols: dict[str, np.ndarray], frames: str, slide_start_s: float, fps: int) -> np.ndarray:
+    """The training frames of one episode under the rule ``frames`` (a key of ``MASKS``)."""
+    if frames not in MASKS:
+        raise TrainingDataError(f"frames {frames!r}: expected one of {', '.join(MASKS)}")
+    return MASKS[frames](cols, slide_start_s, fps)
+
+
+def load_frames(dataset, pipeline: FeaturePipeline, split: str, frames: str = "observable") -> Frames:
     """Features recomputed from the raw signals with ``pipeline`` (offline), and the teacher's
     actions, for the frames of ``split``."""
     ds = load_dataset(dataset, split=split)
@@ -69,7 +80,7 @@ def load_frames(dataset, pipeline: FeaturePipeline, split: str, frames: str = "s
         if not (np.isfinite(x).all() and np.isfinite(y).all()):
             bad.append(e)
             continue
-        m = MASKS[frames](cols, slide_start, ds.fps) if frames in MASKS else np.ones(len(y), dtype=bool)
+        m = frame_mask(cols, frames, slide_start, ds.fps)
         xs.append(x[m]), ys.append(y[m]), es.append(np.full(int(m.sum()), e))
     if bad:
         raise TrainingDataError(f"{ds.root}: NaN or inf in the training data of episode(s) {bad}")

@@ -211,10 +211,13 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
         checkpoint("fine-tune")
     if kept:
         model.policy.load_state_dict(kept["state"])
+    if kept:
+        chosen = {k: kept[k] for k in ("timesteps", "phase", "return")}
+    else:
+        chosen = {"timesteps": int(model.num_timesteps), "phase": "last"}
     config = dict(student.config)
-    config.update({"name": Path(out).name, "kept_checkpoint": {k: kept[k] for k in ("timesteps", "phase", "return")}
-                   if kept else {"timesteps": int(model.num_timesteps), "phase": "last"}, "vicdata_version": __version__, "finetune": dataclasses.asdict(cfg),
-                   "parent": str(Path(cfg.policy).resolve())})
+    config.update({"name": Path(out).name, "kept_checkpoint": chosen, "vicdata_version": __version__,
+                   "finetune": dataclasses.asdict(cfg), "parent": str(Path(cfg.policy).resolve())})
     result = to_student(model.policy, student, config)
     out = Path(out)
     result.save_pretrained(out)
