@@ -6,10 +6,13 @@ arrays acts row by row). Only training surfaces are used (train-flat, train-step
 never a held-out suite). The score of a candidate on a family is its return's relative margin
 over the best of the nine grid constants on the same episodes, minus 0.3 where some grid
 constant dominates it in (position RMSE, attitude RMSE, time out of contact); a candidate's
-score is the worst family's plus a tenth of the mean. Prints each generation and, as its last
-line, JSON with the best parameters and their per-family margins.
+score is the worst family's plus a tenth of the mean. Every episode draws a friction factor
+(``randomisation.friction_rel``, default +-20 %), so the friction schedule is fitted to a
+continuum of frictions rather than to the training suites' six exact values (fitted to those,
+it was worse than a constant between them). Prints each generation and, as its last line, JSON
+with the best parameters and their per-family margins.
 
-    python benchmarks/teacher_search.py [GENERATIONS] [POPULATION]
+    python benchmarks/teacher_search.py [GENERATIONS] [POPULATION] [FRICTION_REL]
 """
 from __future__ import annotations
 
@@ -77,8 +80,8 @@ def scores(results, sim: SimConfig, family: np.ndarray, n_candidates: int):
     return R, M
 
 
-def main(generations: int = 10, population: int = 16, seed: int = 0) -> dict:
-    sim = SimConfig()
+def main(generations: int = 10, population: int = 16, friction_rel: float = 0.2, seed: int = 0) -> dict:
+    sim = SimConfig().replace(randomisation=dict(friction_rel=friction_rel))
     surfaces, seeds, family = episodes()
     n = len(surfaces)
     base = run_batch(surfaces * len(GRID), seeds * len(GRID),
@@ -126,6 +129,6 @@ def main(generations: int = 10, population: int = 16, seed: int = 0) -> dict:
 
 
 if __name__ == "__main__":
-    args = [int(a) for a in sys.argv[1:3]]
+    args = [int(a) for a in sys.argv[1:3]] + [float(a) for a in sys.argv[3:4]]
     result = main(*args)
     print(json.dumps(result))

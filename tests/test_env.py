@@ -161,3 +161,32 @@ def test_reference_is_consistent_and_puts_the_tip_delta_behind_the_map():
     mapped = np.array([surfaces[i].profile(np.array([s[i]]))[0] for i in range(2)]) + batch.params.map_error
     tip_x = pos[:, k, 0] + cfg.vehicle.pole_length + cfg.vehicle.tip_radius
     np.testing.assert_allclose(tip_x, -mapped + cfg.task.penetration, atol=1e-6)
+
+
+def test_friction_randomisation_scales_physics_privileged_signal_and_nothing_else():
+    seeds = np.array([5, 6, 7, 8])
+    base, rand = sample_params(seeds, SimConfig()), sample_params(seeds, SimConfig().replace(
+        randomisation=dict(friction_rel=0.2)))
+    np.testing.assert_array_equal(base.friction_scale, 1.0)           # off by default
+    assert np.all(np.abs(rand.friction_scale - 1.0) <= 0.2) and np.ptp(rand.friction_scale) > 0.05
+    for name in ("mass", "inertia", "com_offset", "delay_steps", "force_limit", "map_error"):
+        np.testing.assert_array_equal(getattr(rand, name), getattr(base, name))   # other draws unchanged
+    cfg = SHORT.replace(randomisation=dict(friction_rel=0.2))
+    wall = flat_wall(0.5)
+    r = run_batch([wall], [7], ConstantPolicy(0.0, 0.5), cfg)[0]
+    k = r.params["friction_scale"]
+    touching = r.steps["privileged_in_contact"][:, 0] > 0
+    assert touching.sum() > 100
+    np.testing.assert_allclose(r.steps["privileged_friction"][touching, 0], 0.5 * k, rtol=1e-12)
+    # the dm_control env puts the same scaled friction into MuJoCo as the batched stepper
+    env = load([wall], cfg=cfg)
+    env.task.set_next_episode(7, 0)
+    env.reset()
+    assert env.physics.named.model.geom_friction["patch0", 0] == pytest.approx(0.5 * k, rel=1e-12)
+    single = []
+    env.task.set_next_episode(7, 0)
+    ts = env.reset()
+    while not ts.last():
+        ts = env.step(np.array([0.0, 0.5]))
+        single.append(ts.observation["position"])
+    np.testing.assert_array_equal(r.steps["position"][1:], np.array(single)[:-1])

@@ -46,6 +46,8 @@ def test_grid_expands_to_nine_constant_controllers():
     (["--surfaces", "heldout-moon"], "neither a suite"),
     (["--episodes", "0"], "--episodes 0: must be >= 1"),
     (["--out", "FILE/sub"], "output directory is not writable"),
+    (["--sim", "{randomisation"], "--sim: neither a readable YAML/JSON file nor inline JSON"),
+    (["--sim", '{"randomisation": {"friction": 0.2}}'], "friction"),
 ])
 def test_invalid_inputs_fail_in_one_line_before_any_rollout(tmp_path, args, fragment):
     (tmp_path / "FILE").write_text("x")

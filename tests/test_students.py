@@ -191,6 +191,45 @@ def test_finetune_keeps_the_best_evaluated_checkpoint(bc_student, tmp_path):
     assert m["kept_checkpoint"]["return"] == best["return"] and m["kept_checkpoint"]["timesteps"] == best["timesteps"]
     sim = SimConfig().replace(task=dict(duration_s=8.0))
     surfaces = load_surfaces(cfg.surfaces)
-    again = evaluate(Student.from_pretrained(tmp_path / "ft"), surfaces[:2], [10_000, 10_001], sim)
+    picks = [surfaces[0], surfaces[len(surfaces) // 2]]       # evaluation episodes are spread over the set
+    again = evaluate(Student.from_pretrained(tmp_path / "ft"), picks, [10_000, 10_001], sim)
     assert again["return"] == pytest.approx(best["return"], rel=1e-9)
     assert tuned.config["kept_checkpoint"]["timesteps"] == best["timesteps"]
+
+
+def test_finetuning_runs_in_the_simulator_of_the_students_data():
+    from types import SimpleNamespace
+
+    from vicdata.learn.finetune import FinetuneConfig, training_sim
+
+    data_sim = {"randomisation": {"friction_rel": 0.2}, "task": {"ft_noise": [0.05, 0.004], "duration_s": 12.0}}
+    student = SimpleNamespace(config={"dataset": {"provenance": {"generate": {"sim": data_sim}}}})
+    sim = training_sim(student, FinetuneConfig(policy="x", duration_s=8.0, reward={"attitude": 5.0}))
+    assert sim.randomisation.friction_rel == 0.2 and tuple(sim.task.ft_noise) == (0.05, 0.004)
+    assert sim.task.duration_s == 8.0 and sim.reward.attitude == 5.0        # fine-tuning's own settings win
+    bare = training_sim(SimpleNamespace(config={}), FinetuneConfig(policy="x"))
+    assert bare.randomisation.friction_rel == 0.0 and bare.task.duration_s == 15.0
+
+
+def test_l1_loss_clones_the_median_where_inputs_are_ambiguous():
+    """Two situations the inputs cannot tell apart (70 % want k_l 0, 30 % want 1): the MSE
+    student answers the mean (0.3), the L1 student the median (0)."""
+    from vicdata.errors import VicdataError
+    from vicdata.learn.bc import fit_mlp
+    from vicdata.learn.data import Frames
+
+    rng = np.random.default_rng(0)
+    x = rng.uniform(-1, 1, (4000, 2))
+    y = np.stack([(rng.uniform(size=4000) < 0.3).astype(float), 0.5 + 0.3 * x[:, 0]], -1)
+    train, val = Frames(x[:3000], y[:3000], np.zeros(3000)), Frames(x[3000:], y[3000:], np.zeros(1000))
+    probe = torch.as_tensor(x[3000:], dtype=torch.float32)
+    out = {}
+    for loss in ("mse", "l1"):
+        model, _ = fit_mlp(train, val, BCConfig(dataset="-", loss=loss, epochs=60, patience=60), progress=False)
+        with torch.no_grad():
+            out[loss] = model(probe).numpy()
+    assert abs(out["mse"][:, 0].mean() - 0.3) < 0.05 and out["l1"][:, 0].mean() < 0.05
+    for loss in out:                          # the unambiguous gain is learnt either way
+        np.testing.assert_allclose(out[loss][:, 1], y[3000:, 1], atol=0.05)
+    with pytest.raises(VicdataError, match="--loss 'huber'"):
+        train_bc(BCConfig(dataset="-", loss="huber"), "unused")

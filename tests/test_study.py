@@ -57,7 +57,7 @@ def _table():
     rng = np.random.default_rng(0)
     rows = []
     ctrls = {"BC + PPO": (0.010, 2.0, 0.1, -50), "teacher": (0.010, 1.9, 0.1, -48), "BC": (0.011, 2.2, 0.1, -60),
-             "direct RL": (0.02, 8.0, 0.5, -400), "BC, no low-pass": (0.011, 2.5, 0.1, -70),
+             "direct RL": (0.02, 8.0, 0.5, -400), "BC, low-pass inputs": (0.011, 2.5, 0.1, -70),
              "BC, flat only": (0.011, 2.4, 0.3, -80), "BC, step only": (0.011, 2.6, 0.2, -90),
              "BC, rock only": (0.011, 2.3, 0.1, -65)}
     for kl in ("low", "mid", "high"):
@@ -90,6 +90,9 @@ def test_study_report_states_every_comparison(tmp_path):
     for head in ("## (a)", "## (b)", "## (c)", "## (d)", "## (e)", "## (f)"):
         assert head in text
     assert "vicdata eval --study" in text
+    from vicdata.evaluation.study import lowpass_twin
+    assert lowpass_twin("paper6") == "paper6-nolowpass" and lowpass_twin("paper6-nolowpass") == "paper6"
+    assert "'BC, low-pass inputs' reads `paper6`" in text          # (d) names both feature sets
     # the constant "const low k_l / low k_a" has a lower position RMSE, but a worse attitude: not dominated
     assert "dominated by: none" in text and "constants with a higher return: none" in text
     for png in ("a_high_friction_tilt", "b_scatter", "c_learning_curves", "d_lowpass", "e_flight_like", "f_families"):

@@ -239,6 +239,7 @@ def train_bc(
     model: str = typer.Option("mlp", help="mlp | sklearn-ridge"),
     epochs: int = typer.Option(200, help="maximum epochs (early stopping on validation loss)"),
     lr: float = typer.Option(3e-3, help="Adam learning rate"),
+    loss: str = typer.Option("mse", help="mse (conditional mean of the teacher's gains) | l1 (median)"),
     batch_size: int = typer.Option(256, help="minibatch size"),
     seed: int = typer.Option(0, help="seed (same seed => identical weights)"),
     dagger: int = typer.Option(0, help="DAgger rounds after the first fit"),
@@ -247,7 +248,7 @@ def train_bc(
     """Behaviour cloning of the teacher: the study's MLP student, or a ridge baseline."""
     from vicdata.learn.bc import BCConfig, train_bc as run
 
-    cfg = BCConfig(dataset=dataset, features=features, model=model, epochs=epochs, lr=lr,
+    cfg = BCConfig(dataset=dataset, features=features, model=model, epochs=epochs, lr=lr, loss=loss,
                    batch_size=batch_size, seed=seed, dagger=dagger, dagger_episodes=dagger_episodes)
     student = run(cfg, out)
     m = student.config["metrics"]
@@ -271,13 +272,14 @@ def finetune(
     warmup: int = typer.Option(6_000, help="steps with the actor frozen while the critic learns"),
     eval_every: int = typer.Option(6_000, help="evaluate on fixed episodes every N steps (0: never)"),
     keep_best: bool = typer.Option(True, help="save the best evaluated checkpoint, not the last"),
+    eval_episodes: int = typer.Option(4, help="fixed episodes per evaluation, spread over the surfaces"),
 ):
     """PPO fine-tuning in simulation, initialised from the BC student."""
     from vicdata.learn.finetune import FinetuneConfig, finetune as run
 
     res = run(FinetuneConfig(policy=str(policy), surfaces=surfaces, steps=steps, seed=seed,
                              from_scratch=from_scratch, critic_warmup_steps=warmup, keep_best=keep_best), out,
-              eval_every=eval_every)
+              eval_every=eval_every, eval_episodes=eval_episodes)
     metrics = __import__("json").loads((out / "metrics.json").read_text())
     for e in metrics["evaluations"]:
         typer.echo(f"  {e['timesteps']:>7d} steps ({e['phase']}): evaluation return {e['return']:.2f}")
@@ -295,6 +297,8 @@ def eval_cmd(
     seed: int = typer.Option(0, help="seed of the episodes (the same for every controller)"),
     workers: int = typer.Option(1, help="worker processes, one core each (the numbers do not depend on it)"),
     duration: float = typer.Option(None, help="episode length [s] (default 15)"),
+    sim: str = typer.Option(None, help="simulator overrides: a YAML/JSON file or inline JSON, e.g. "
+                                       "'{\"randomisation\": {\"friction_rel\": 0.2}}'"),
     history_episode: int = typer.Option(0, help="episode drawn in histories.png"),
     rollouts: bool = typer.Option(True, help="write the evaluation rollouts as a dataset (rollouts/)"),
     study: bool = typer.Option(False, "--study", help="run the whole study (eval/STUDY.md): datasets, students, "
@@ -315,13 +319,35 @@ def eval_cmd(
         return
     if not policies or not surfaces:
         raise typer.BadParameter("give --policies and --surfaces (or --study)")
-    sim = {"task": {"duration_s": duration}} if duration is not None else {}
+    sim = _sim_overrides(sim)
+    if duration is not None:
+        sim.setdefault("task", {})["duration_s"] = duration
     table = evaluate(EvalConfig(policies=tuple(policies), surfaces=tuple(surfaces), episodes=4 if episodes is None else episodes,
                                 seed=seed, workers=workers, sim=sim, history_episode=history_episode,
                                 rollouts=rollouts), out)
     typer.echo((out / "summary.md").read_text())
     typer.echo(f"{len(table)} episode rows; wrote {out}/metrics.csv, summary.md, scatter.png, histories.png"
                + (", rollouts/" if rollouts else ""))
+
+
+def _sim_overrides(text: str | None) -> dict:
+    """``--sim``: inline JSON or a YAML/JSON file of SimConfig overrides, checked against the config."""
+    import json
+
+    import yaml
+
+    from vicdata.config import SimConfig
+    if not text:
+        return {}
+    path = Path(text)
+    where = str(path) if path.is_file() else "--sim"
+    try:
+        data = yaml.safe_load(path.read_text()) if path.is_file() else json.loads(text)
+    except (yaml.YAMLError, json.JSONDecodeError) as exc:
+        raise VicdataError(f"{where}: neither a readable YAML/JSON file nor inline JSON "
+                           f"({str(exc).splitlines()[0]})") from None
+    SimConfig.from_dict(data)  # names a wrong section, field or type
+    return data
 
 
 def main() -> None:  # pragma: no cover

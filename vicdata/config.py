@@ -167,6 +167,11 @@ class RandomisationConfig:
     """Uniform relative error of the force/torque limits +-."""
     map_error: float = 0.01
     """Std of the surface-map error along the normal [m]."""
+    friction_rel: float = 0.0
+    """Uniform relative error of every patch friction of the episode +- (one factor per
+    episode). 0 in the default sim, so evaluation surfaces keep the frictions they state; the
+    training recipes set it (a real wall's friction is known to tens of percent at best, and a
+    student that saw only a handful of exact values interpolates poorly between them)."""
     enabled: bool = True
 
 

@@ -6,3 +6,6 @@ generate:
   seed: 0
   teacher: handcrafted
   pipeline: paper6
+  sim:
+    randomisation:
+      friction_rel: 0.3

@@ -8,6 +8,8 @@ generate:
   teacher: handcrafted
   pipeline: paper6
   sim:
+    randomisation:
+      friction_rel: 0.3
     task:
       ft_noise: [0.05, 0.004]
       imu_noise: [0.05, 0.004]

@@ -7,3 +7,6 @@ generate:
   seed: 4
   teacher: handcrafted
   pipeline: paper6
+  sim:
+    randomisation:
+      friction_rel: 0.3

@@ -5,3 +5,6 @@ generate:
   seed: 3
   teacher: handcrafted
   pipeline: paper6
+  sim:
+    randomisation:
+      friction_rel: 0.3

@@ -46,15 +46,22 @@ class StudyConfig:
     ppo_steps: int = 60_000
     """Environment steps for BC + PPO and for direct RL (the equal budget of (c))."""
     eval_every: int = 10_000
-    curve_episodes: int = 6
+    curve_episodes: int = 12
+    """Fixed training-surface episodes per learning-curve point (spread over the families)."""
     ppo_surfaces: str = "train-flat+train-step+train-rock"
     all_dataset: str = "train-all"
     noisy_dataset: str = "train-all-noisy"
     family_datasets: dict = field(default_factory=lambda: {f: f"train-{f}" for f in FAMILIES})
-    features: str = "paper6"
+    features: str = "paper6-nolowpass"
+    """The shipped student's recipe (chosen on training walls, eval/README.md): the study's six
+    signals unfiltered, L1 loss, 8 DAgger rounds; the ablation (d) is its low-pass twin."""
     bc_epochs: int = 80
     bc_batch_size: int = 1024
     bc_patience: int = 10
+    bc_loss: str = "l1"
+    dagger: int = 8
+    """DAgger rounds after each student's first fit (the recipe of the shipped student); 0: plain BC."""
+    dagger_episodes: int = 19
     shipped: str = ""
     """A model directory to evaluate as the fine-tuned student instead of training one."""
 
@@ -83,29 +90,22 @@ class Study:
         self.say(f"dataset {recipe}: {path} ({time.perf_counter() - t0:.0f} s)")
         return str(path)
 
-    def bc(self, name: str, dataset: str, features: str | None = None) -> Path:
-        from vicdata.learn.bc import BCConfig, train_bc
+    def train(self, jobs: dict[str, tuple]) -> dict[str, Path]:
+        """Train the models named in ``jobs`` that are not cached yet, ``workers`` at a time
+        (one process and one torch thread each); ``jobs[name] = (kind, *args)`` with kind
+        ``bc`` (dataset, features, dagger rounds) or ``rl`` (parent model, from scratch)."""
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
 
-        out = self.work / "models" / name
-        if not (out / "model.safetensors").is_file():
-            t0 = time.perf_counter()
-            train_bc(BCConfig(dataset=dataset, features=features or self.cfg.features, seed=self.cfg.seed,
-                              epochs=self.cfg.bc_epochs, batch_size=self.cfg.bc_batch_size,
-                              patience=self.cfg.bc_patience), out, progress=self.progress)
-            self.say(f"BC {name} on {Path(dataset).name}: {time.perf_counter() - t0:.0f} s")
-        return out
-
-    def rl(self, name: str, parent: Path, scratch: bool) -> Path:
-        from vicdata.learn.finetune import FinetuneConfig, finetune
-
-        out = self.work / "models" / name
-        if not (out / "model.safetensors").is_file():
-            t0 = time.perf_counter()
-            finetune(FinetuneConfig(policy=str(parent), surfaces=self.cfg.ppo_surfaces, steps=self.cfg.ppo_steps,
-                                    seed=self.cfg.seed, from_scratch=scratch), out,
-                     eval_every=self.cfg.eval_every, eval_episodes=self.cfg.curve_episodes, progress=self.progress)
-            self.say(f"{'direct RL' if scratch else 'BC + PPO'} {name}: {time.perf_counter() - t0:.0f} s")
-        return out
+        paths = {name: self.work / "models" / name for name in jobs}
+        todo = [n for n in jobs if not (paths[n] / "model.safetensors").is_file()]
+        if todo:
+            ctx = multiprocessing.get_context("spawn")
+            with ProcessPoolExecutor(max_workers=max(1, min(self.cfg.workers, len(todo))), mp_context=ctx) as pool:
+                futures = {n: pool.submit(_train_job, self.cfg, jobs[n], str(paths[n])) for n in todo}
+                for n, fut in futures.items():
+                    self.say(f"{_describe(jobs[n])} {n}: {fut.result():.0f} s")
+        return paths
 
     def evaluate(self, name: str, policies: list[str], sim: dict | None = None) -> pd.DataFrame:
         from vicdata.evaluation.run import EvalConfig, evaluate
@@ -126,18 +126,28 @@ class Study:
         self.figs.mkdir(parents=True, exist_ok=True)
         (self.out / "study.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=1))
         data_all = self.dataset(cfg.all_dataset)
-        bc_all = self.bc("bc-all", data_all)
-        ppo_all = Path(cfg.shipped) if cfg.shipped else self.rl("ppo-all", bc_all, scratch=False)
-        scratch = self.rl("rl-scratch", bc_all, scratch=True)
-        nolp = self.bc("bc-all-nolowpass", data_all, features=f"{cfg.features}-nolowpass")
-        fam = {f: self.bc(f"bc-{f}", self.dataset(d)) for f, d in cfg.family_datasets.items()}
-        noisy = self.bc("bc-all-noisy", self.dataset(cfg.noisy_dataset))
+        fams = {f: self.dataset(d) for f, d in cfg.family_datasets.items()}
+        data_noisy = self.dataset(cfg.noisy_dataset)
+        # every student is trained the same way (BC + cfg.dagger DAgger rounds) except the
+        # plain-BC row; the models train workers-at-a-time, then the two RL runs
+        bc = self.train({"bc-all": ("bc", data_all, cfg.features, cfg.dagger),
+                         "bc-all-nodagger": ("bc", data_all, cfg.features, 0),
+                         "bc-all-twin": ("bc", data_all, lowpass_twin(cfg.features), cfg.dagger),
+                         "bc-all-noisy": ("bc", data_noisy, cfg.features, cfg.dagger),
+                         **{f"bc-{f}": ("bc", d, cfg.features, cfg.dagger) for f, d in fams.items()}})
+        rl = self.train({**({} if cfg.shipped else {"ppo-all": ("rl", str(bc["bc-all"]), False)}),
+                         "rl-scratch": ("rl", str(bc["bc-all"]), True)})
+        bc_all, twin, noisy, plain = bc["bc-all"], bc["bc-all-twin"], bc["bc-all-noisy"], bc["bc-all-nodagger"]
+        fam = {f: bc[f"bc-{f}"] for f in fams}
+        ppo_all = Path(cfg.shipped) if cfg.shipped else rl["ppo-all"]
+        scratch = rl["rl-scratch"]
         names = {str(ppo_all): "BC + PPO", str(bc_all): "BC", str(scratch): "direct RL",
-                 str(nolp): "BC, no low-pass", str(noisy): "BC, noisy training",
+                 str(plain): "BC, no DAgger", str(twin): twin_label(cfg), str(noisy): "BC, noisy training",
                  **{str(p): f"BC, {f} only" for f, p in fam.items()}}
-        main = self.evaluate("heldout", ["grid", "teacher", str(ppo_all), str(bc_all), str(scratch), str(nolp)]
+        main = self.evaluate("heldout", ["grid", "teacher", str(ppo_all), str(bc_all), str(plain), str(scratch), str(twin)]
                              + [str(p) for p in fam.values()])
-        flight = self.evaluate("heldout-flight-like", [str(bc_all), str(noisy), "constant:0,0.5"], sim=FLIGHT_LIKE)
+        flight = self.evaluate("heldout-flight-like", [str(bc_all), str(noisy), str(twin), "constant:0,0.5"],
+                               sim=FLIGHT_LIKE)
         for t in (main, flight):
             t["controller"] = [names.get(s, p) for s, p in zip(t["policy_spec"], t["policy"])]
         curves = {label: pd.read_csv(d / "learning_curve.csv") for label, d in
@@ -184,6 +194,9 @@ def write_study(main, flight, curves, cfg, figs: Path, out: Path, minutes: float
              "", "```", "vicdata eval --study --out eval", "```", "",
              f"Config: `{json.dumps(dataclasses.asdict(cfg))}`. Held-out suites: {', '.join(HELDOUT)} "
              f"({cfg.episodes} episodes per controller and suite, the same seeds for every controller). "
+             f"Every student is the study's MLP on `{cfg.features}` inputs (unless its row says otherwise), "
+             f"trained by behaviour cloning of the privileged teacher plus {cfg.dagger} DAgger rounds of "
+             f"{cfg.dagger_episodes} episodes on its dataset's surfaces; 'BC + PPO' fine-tunes 'BC'. "
              f"Whole run: {minutes:.1f} min on this machine. Metrics: `eval/README.md`.", ""]
 
     # (a) tilt on high-friction patches
@@ -239,20 +252,26 @@ def write_study(main, flight, curves, cfg, figs: Path, out: Path, minutes: float
     ax.set_ylabel(f"mean return ({cfg.curve_episodes} fixed training-surface episodes)")
     ax.legend()
     fc = _save(fig, figs / "c_learning_curves.png", "(c) BC vs BC + PPO vs direct RL")
-    c3 = m.loc[:, "reward"].unstack(0).reindex(["BC", "BC + PPO", "direct RL"])[list(HELDOUT)]
+    c3 = m.loc[:, "reward"].unstack(0).reindex(["BC, no DAgger", "BC", "BC + PPO", "direct RL"])[list(HELDOUT)]
+    c3 = c3.dropna(how="all")
+    dagger_steps = cfg.dagger * cfg.dagger_episodes * 1500
     lines += ["## (c) BC vs BC + PPO vs direct RL at an equal budget", "",
               f"![(c)]({rel(fc)})", "",
-              f"Both RL runs get {cfg.ppo_steps} environment steps on {cfg.ppo_surfaces}; BC costs no environment "
-              "steps beyond the teacher's dataset. Held-out returns:", "",
+              f"Both RL runs get {cfg.ppo_steps} environment steps on {cfg.ppo_surfaces} (reward only); "
+              f"direct RL starts from random weights. 'BC' is behaviour cloning plus {cfg.dagger} DAgger rounds of "
+              f"{cfg.dagger_episodes} episodes (≈ {dagger_steps} student steps labelled by the teacher, no reward); "
+              "'BC, no DAgger' clones the dataset only. Held-out returns:", "",
               _md(c3.rename_axis("controller"), {f: "{:.1f}" for f in HELDOUT}), ""]
 
     # (d) low-pass ablation and (f) one vs per family: tables
-    d4 = m.reindex(["BC", "BC, no low-pass"], level=1)[["reward", "attitude_rmse_deg", "high_friction_pitch_deg",
+    d4 = m.reindex(["BC", twin_label(cfg)], level=1)[["reward", "attitude_rmse_deg", "high_friction_pitch_deg",
                                                          "gain_smoothness", "unstable"]]
-    fd = _bars(plt, m, ["BC", "BC, no low-pass"], "reward", figs / "d_lowpass.png", "(d) low-pass ablation: return")
+    fd = _bars(plt, m, ["BC", twin_label(cfg)], "reward", figs / "d_lowpass.png", "(d) low-pass ablation: return")
     lines += ["## (d) Low-pass ablation", "",
-              f"Both students clone the same teacher data; the ablation's features are `{cfg.features}` with every "
-              "cutoff at 0 (no filtering). Gain smoothness is the mean |change of the applied gains| per second.", "",
+              f"Both students clone the same teacher data the same way; 'BC' reads `{cfg.features}`, "
+              f"'{twin_label(cfg)}' reads `{lowpass_twin(cfg.features)}` (the same signals "
+              f"{'with the 5 Hz first-order low-pass' if cfg.features.endswith('-nolowpass') else 'with every cutoff at 0, i.e. unfiltered'}). "
+              "Gain smoothness is the mean |change of the applied gains| per second.", "",
               f"![(d)]({rel(fd)})", "", _md(d4.reset_index(level=1).rename_axis("suite"), fmt), ""]
 
     fam_rows = []
@@ -296,6 +315,42 @@ def _bars(plt, means: pd.DataFrame, who: list[str], key: str, path: Path, title:
     ax.set_ylabel(key)
     ax.legend(fontsize=8)
     return _save(fig, path, title)
+
+
+def lowpass_twin(features: str) -> str:
+    """The feature set of the low-pass ablation: ``X`` <-> ``X-nolowpass``."""
+    return features.removesuffix("-nolowpass") if features.endswith("-nolowpass") else f"{features}-nolowpass"
+
+
+def twin_label(cfg: StudyConfig) -> str:
+    return "BC, low-pass inputs" if cfg.features.endswith("-nolowpass") else "BC, no low-pass"
+
+
+def _describe(job: tuple) -> str:
+    if job[0] == "bc":
+        return f"BC{f' + DAgger {job[3]}' if job[3] else ''} ({job[2]}) on {Path(job[1]).name}:"
+    return f"{'direct RL' if job[2] else 'BC + PPO'} from {Path(job[1]).name}:"
+
+
+def _train_job(cfg: StudyConfig, job: tuple, out: str) -> float:
+    """One study model (runs in a worker process): returns its wall time [s]."""
+    import torch
+
+    torch.set_num_threads(1)
+    t0 = time.perf_counter()
+    if job[0] == "bc":
+        from vicdata.learn.bc import BCConfig, train_bc
+        _, dataset, features, rounds = job
+        train_bc(BCConfig(dataset=dataset, features=features, seed=cfg.seed, epochs=cfg.bc_epochs,
+                          batch_size=cfg.bc_batch_size, patience=cfg.bc_patience, loss=cfg.bc_loss, dagger=rounds,
+                          dagger_episodes=cfg.dagger_episodes), out, progress=False)
+    else:
+        from vicdata.learn.finetune import FinetuneConfig, finetune
+        _, parent, scratch = job
+        finetune(FinetuneConfig(policy=parent, surfaces=cfg.ppo_surfaces, steps=cfg.ppo_steps, seed=cfg.seed,
+                                from_scratch=scratch), out, eval_every=cfg.eval_every,
+                 eval_episodes=cfg.curve_episodes, progress=False)
+    return time.perf_counter() - t0
 
 
 def run_study(cfg: StudyConfig, out: str | Path, progress: bool = True) -> Path:

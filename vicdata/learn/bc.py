@@ -31,6 +31,11 @@ class BCConfig:
     """``mlp`` (the study's student) or ``sklearn-ridge`` (the linear baseline)."""
     epochs: int = 200
     lr: float = 3e-3
+    loss: str = "mse"
+    """``mse`` (the study's: the conditional mean of the teacher's gains) or ``l1`` (their
+    conditional median: where the inputs cannot tell two situations apart, e.g. a flat wall
+    from uneven ground, the median keeps the gain the majority of them wants instead of
+    averaging them)."""
     batch_size: int = 256
     seed: int = 0
     patience: int = 20
@@ -48,6 +53,13 @@ def r2(y: np.ndarray, pred: np.ndarray) -> list[float]:
     ss_res = ((y - pred) ** 2).sum(0)
     ss_tot = ((y - y.mean(0)) ** 2).sum(0)
     return (1.0 - ss_res / np.maximum(ss_tot, 1e-12)).tolist()
+
+
+LOSSES = ("mse", "l1")
+
+
+def _loss(err: torch.Tensor, kind: str) -> torch.Tensor:
+    return (err ** 2).sum(-1).mean() if kind == "mse" else err.abs().sum(-1).mean()
 
 
 def fit_mlp(train: Frames, val: Frames, cfg: BCConfig, progress: bool = True) -> tuple[MLP, list[dict]]:
@@ -68,14 +80,14 @@ def fit_mlp(train: Frames, val: Frames, cfg: BCConfig, progress: bool = True) ->
         total = 0.0
         for k in range(0, len(xt), cfg.batch_size):
             idx = perm[k:k + cfg.batch_size]
-            loss = ((model(xt[idx]) - yt[idx]) ** 2).sum(-1).mean()
+            loss = _loss(model(xt[idx]) - yt[idx], cfg.loss)
             opt.zero_grad()
             loss.backward()
             opt.step()
             total += float(loss.detach()) * len(idx)
         model.eval()
         with torch.no_grad():
-            val_loss = float(((model(xv) - yv) ** 2).sum(-1).mean())
+            val_loss = float(_loss(model(xv) - yv, cfg.loss))
         curve.append({"epoch": epoch + 1, "train_loss": total / len(xt), "val_loss": val_loss})
         bar.set_postfix(train=f"{total / len(xt):.4f}", val=f"{val_loss:.4f}")
         if val_loss < best - 1e-7:
@@ -118,6 +130,8 @@ def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
     """Train, evaluate on the validation split, save the model directory at ``out``."""
     if cfg.model not in ("mlp", "sklearn-ridge"):
         raise VicdataError(f"--model {cfg.model!r}: expected 'mlp' or 'sklearn-ridge'")
+    if cfg.loss not in LOSSES:
+        raise VicdataError(f"--loss {cfg.loss!r}: expected one of {', '.join(LOSSES)}")
     for name in ("epochs", "batch_size"):
         if getattr(cfg, name) < 1:
             raise VicdataError(f"--{name.replace('_', '-')} {getattr(cfg, name)}: must be >= 1")

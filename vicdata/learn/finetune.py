@@ -173,17 +173,26 @@ def evaluate(policy, surfaces, seeds, sim: SimConfig) -> dict:
     return {"return": float(np.mean(returns)), "unstable": int(sum(r.terminated for r in res))}
 
 
+def training_sim(student: Student, cfg: FinetuneConfig) -> SimConfig:
+    """The simulator the student's data came from (its dataset's overrides: friction
+    randomisation, sensor noise), with fine-tuning's episode length and reward on top."""
+    data = ((student.config.get("dataset") or {}).get("provenance") or {}).get("generate", {}).get("sim", {})
+    return SimConfig.from_dict(data).replace(task=dict(duration_s=cfg.duration_s), reward=dict(cfg.reward))
+
+
 def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_episodes: int = 4,
              progress: bool = True) -> Student:
     if cfg.steps < cfg.n_steps:
         raise VicdataError(f"--steps {cfg.steps}: must be at least one rollout ({cfg.n_steps} steps)")
     student = Student.from_pretrained(cfg.policy)
-    sim = SimConfig().replace(task=dict(duration_s=cfg.duration_s), reward=dict(cfg.reward))
+    sim = training_sim(student, cfg)
     surfaces = load_surfaces(cfg.surfaces)
     env = FeatureEnv(student.pipeline, surfaces, sim, cfg.seed)
     model = make_ppo(student, env, cfg)
     eval_seeds = [10_000 + i for i in range(eval_episodes)]
-    eval_surfaces = [surfaces[i % len(surfaces)] for i in range(eval_episodes)]
+    # evenly spaced over the surface list, so a joined set (flat+step+rock) is sampled across
+    # its families rather than on its first walls only
+    eval_surfaces = [surfaces[(i * len(surfaces)) // eval_episodes] for i in range(eval_episodes)]
     curve = []
     kept = {}
 
@@ -217,7 +226,7 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
         chosen = {"timesteps": int(model.num_timesteps), "phase": "last"}
     config = dict(student.config)
     config.update({"name": Path(out).name, "kept_checkpoint": chosen, "vicdata_version": __version__,
-                   "finetune": dataclasses.asdict(cfg), "parent": str(Path(cfg.policy).resolve())})
+                   "finetune": dataclasses.asdict(cfg), "finetune_sim": sim.to_dict(), "parent": str(Path(cfg.policy).resolve())})
     result = to_student(model.policy, student, config)
     out = Path(out)
     result.save_pretrained(out)

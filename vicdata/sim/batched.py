@@ -98,7 +98,7 @@ def run_batch(surfaces: list[Surface], seeds, policy: Policy, cfg: SimConfig | N
             steps = {key: v[i, :length[i]] for key, v in stacked.items()}
             params = {name: getattr(batch.params, name)[i] for name in
                       ("mass", "inertia", "com_offset", "delay_steps", "force_limit", "torque_limit",
-                       "map_error")}
+                       "map_error", "friction_scale")}
             results.append(EpisodeResult(seed=int(batch.params.seed[i]), surface=batch.surfaces[i],
                                          steps=steps, terminated=bool(terminated[i]),
                                          length=int(length[i]), params=params))

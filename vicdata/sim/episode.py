@@ -52,6 +52,7 @@ class EpisodeParams:
     force_limit: np.ndarray   # (B,)
     torque_limit: np.ndarray  # (B,)
     map_error: np.ndarray     # (B,) surface-map error along the normal [m]
+    friction_scale: np.ndarray  # (B,) factor on every patch friction of the episode
 
 
 def sample_params(seeds: np.ndarray, cfg: SimConfig) -> EpisodeParams:
@@ -69,15 +70,15 @@ def sample_params(seeds: np.ndarray, cfg: SimConfig) -> EpisodeParams:
                          rz.com_offset * u[4:7], int(round(delay / dt)),
                          act.force_limit * (1 + rz.saturation_rel * u[7]),
                          act.torque_limit * (1 + rz.saturation_rel * u[8]),
-                         rz.map_error * float(rng.standard_normal())))
+                         rz.map_error * float(rng.standard_normal()), 1.0 + rz.friction_rel * u[9]))
         else:
             rows.append((veh.mass, np.array(veh.inertia), np.zeros(3), int(round(act.delay_s / dt)),
-                         act.force_limit, act.torque_limit, 0.0))
+                         act.force_limit, act.torque_limit, 0.0, 1.0))
     cols = list(zip(*rows))
     return EpisodeParams(seed=np.asarray(seeds), mass=np.array(cols[0]), inertia=np.stack(cols[1]),
                          com_offset=np.stack(cols[2]), delay_steps=np.array(cols[3], dtype=int),
                          force_limit=np.array(cols[4]), torque_limit=np.array(cols[5]),
-                         map_error=np.array(cols[6]))
+                         map_error=np.array(cols[6]), friction_scale=np.array(cols[7]))
 
 
 class EpisodeBatch:
@@ -95,7 +96,10 @@ class EpisodeBatch:
         for s in surfaces:
             s.check_travel(task.travel)
         self.params = sample_params(seeds, cfg)
-        self.walls = Walls.from_surfaces(surfaces, task.start_height)
+        # the episode's true surfaces (frictions scaled by its randomisation): physics, the
+        # privileged signals and the teacher all see these
+        self.surfaces = [s.with_friction_scale(f) for s, f in zip(surfaces, self.params.friction_scale)]
+        self.walls = Walls.from_surfaces(self.surfaces, task.start_height)
         m = smoothed(self.walls.profile, task.map_blend)
         values = m.values + self.params.map_error[:, None]
         self.map = Grid(values, m.s0, m.ds)

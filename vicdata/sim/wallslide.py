@@ -67,7 +67,7 @@ class WallSlide(base.Task):
         self.episode_seed, self.surface = seed, self.surfaces[index]
         self.batch = EpisodeBatch([self.surface], [seed], self.cfg)
         p = self.batch.params
-        apply_surface(physics.model.ptr, self.surface, self.cfg.task.start_height)
+        apply_surface(physics.model.ptr, self.batch.surfaces[0], self.cfg.task.start_height)
         apply_vehicle(physics.model.ptr, self.cfg, p.mass[0], p.inertia[0], p.com_offset[0])
         qpos, qvel = self.batch.initial_state()
         physics.sensor_mean = initial_sensors(physics.model.ptr, physics.data.ptr, qpos[0], qvel[0],

@@ -9,6 +9,7 @@ patches deterministically from their seed.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -54,6 +55,13 @@ class Surface:
             "offset": np.array([p.offset for p in self.patches]),
             "tilt": np.deg2rad([p.tilt_deg for p in self.patches]),
         }
+
+    def with_friction_scale(self, factor: float) -> "Surface":
+        """The same wall with every patch friction multiplied by ``factor`` (itself if 1)."""
+        if factor == 1.0:
+            return self
+        return dataclasses.replace(self, patches=tuple(dataclasses.replace(p, friction=p.friction * float(factor))
+                                                        for p in self.patches))
 
     def patch_index(self, s: np.ndarray) -> np.ndarray:
         """Index of the patch under path coordinate ``s`` (clamped to the wall)."""
