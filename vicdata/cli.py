@@ -241,6 +241,7 @@ def train_bc(
     lr: float = typer.Option(3e-3, help="Adam learning rate"),
     loss: str = typer.Option("mse", help="mse (conditional mean of the teacher's gains) | l1 (median)"),
     batch_size: int = typer.Option(256, help="minibatch size"),
+    patience: int = typer.Option(20, help="stop after this many epochs without a better validation loss"),
     seed: int = typer.Option(0, help="seed (same seed => identical weights)"),
     dagger: int = typer.Option(0, help="DAgger rounds after the first fit"),
     dagger_episodes: int = typer.Option(8, help="student rollouts per DAgger round"),
@@ -249,7 +250,7 @@ def train_bc(
     from vicdata.learn.bc import BCConfig, train_bc as run
 
     cfg = BCConfig(dataset=dataset, features=features, model=model, epochs=epochs, lr=lr, loss=loss,
-                   batch_size=batch_size, seed=seed, dagger=dagger, dagger_episodes=dagger_episodes)
+                   batch_size=batch_size, patience=patience, seed=seed, dagger=dagger, dagger_episodes=dagger_episodes)
     student = run(cfg, out)
     m = student.config["metrics"]
     typer.echo(f"{model} student: validation R2 k_l {m['val_r2']['k_l']:.3f}, k_a {m['val_r2']['k_a']:.3f}; "

@@ -191,13 +191,17 @@ def write_study(main, flight, curves, cfg, figs: Path, out: Path, minutes: float
            "out_of_contact_s": "{:.3f}", "reward": "{:.1f}", "gain_smoothness": "{:.3f}", "unstable": "{:.2f}"}
     lines = ["# The study, reproduced", "",
              "Regenerate everything on this page (datasets, students, fine-tuning, evaluations, figures) with",
-             "", "```", "vicdata eval --study --out eval", "```", "",
+             "", "```", "vicdata eval --study --out eval" + (f" --shipped {cfg.shipped}" if cfg.shipped else ""),
+             "```", "",
              f"Config: `{json.dumps(dataclasses.asdict(cfg))}`. Held-out suites: {', '.join(HELDOUT)} "
              f"({cfg.episodes} episodes per controller and suite, the same seeds for every controller). "
              f"Every student is the study's MLP on `{cfg.features}` inputs (unless its row says otherwise), "
              f"trained by behaviour cloning of the privileged teacher plus {cfg.dagger} DAgger rounds of "
-             f"{cfg.dagger_episodes} episodes on its dataset's surfaces; 'BC + PPO' fine-tunes 'BC'. "
-             f"Whole run: {minutes:.1f} min on this machine. Metrics: `eval/README.md`.", ""]
+             f"{cfg.dagger_episodes} episodes on its dataset's surfaces; "
+             + (f"'BC + PPO' is the shipped fine-tuned student `{cfg.shipped}` (`--shipped`; its BC parent "
+                "follows the same recipe, trained on its own, see its model card). " if cfg.shipped
+                else "'BC + PPO' fine-tunes 'BC'. ")
+             + f"Whole run: {minutes:.1f} min on this machine. Metrics: `eval/README.md`.", ""]
 
     # (a) tilt on high-friction patches
     a = m["high_friction_pitch_deg"].unstack(0)[list(HELDOUT)]

@@ -132,7 +132,7 @@ def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
         raise VicdataError(f"--model {cfg.model!r}: expected 'mlp' or 'sklearn-ridge'")
     if cfg.loss not in LOSSES:
         raise VicdataError(f"--loss {cfg.loss!r}: expected one of {', '.join(LOSSES)}")
-    for name in ("epochs", "batch_size"):
+    for name in ("epochs", "batch_size", "patience"):
         if getattr(cfg, name) < 1:
             raise VicdataError(f"--{name.replace('_', '-')} {getattr(cfg, name)}: must be >= 1")
     from vicdata.data.load import load_dataset
