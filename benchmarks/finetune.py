@@ -15,7 +15,7 @@ from pathlib import Path
 
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
 
-from vicdata.learn.finetune import FinetuneConfig, evaluate, finetune, training_sim  # noqa: E402
+from vicdata.learn.finetune import FinetuneConfig, evaluate, evaluation_episodes, finetune, training_sim  # noqa: E402
 from vicdata.learn.student import Student  # noqa: E402
 from vicdata.surfaces import load_surfaces  # noqa: E402
 
@@ -28,8 +28,7 @@ def main(steps: int = 30_000, eval_every: int = 6_000, eval_episodes: int = 6, s
     student = Student.from_pretrained(bc_dir)
     sim = training_sim(student, FinetuneConfig(policy=str(bc_dir)))    # the simulator fine-tuning runs in
     surfs = load_surfaces(surfaces)
-    seeds = [10_000 + i for i in range(eval_episodes)]
-    picks = [surfs[(i * len(surfs)) // eval_episodes] for i in range(eval_episodes)]   # as finetune's
+    picks, seeds = evaluation_episodes(surfs, eval_episodes)       # the same episodes as finetune's
     bc = evaluate(student, picks, seeds, sim)
     t0 = time.perf_counter()
     tuned = finetune(FinetuneConfig(policy=str(bc_dir), surfaces=surfaces, steps=steps), tmp / "bc_ppo",

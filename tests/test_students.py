@@ -180,7 +180,7 @@ def test_short_finetune_changes_the_actor_and_logs_every_reward_term(bc_student,
 
 
 def test_finetune_keeps_the_best_evaluated_checkpoint(bc_student, tmp_path):
-    from vicdata.learn.finetune import FinetuneConfig, evaluate, finetune
+    from vicdata.learn.finetune import FinetuneConfig, evaluate, evaluation_episodes, finetune
 
     student, out = bc_student
     cfg = FinetuneConfig(policy=str(out), steps=3000, critic_warmup_steps=1000, duration_s=8.0,
@@ -191,8 +191,9 @@ def test_finetune_keeps_the_best_evaluated_checkpoint(bc_student, tmp_path):
     assert m["kept_checkpoint"]["return"] == best["return"] and m["kept_checkpoint"]["timesteps"] == best["timesteps"]
     sim = SimConfig().replace(task=dict(duration_s=8.0))
     surfaces = load_surfaces(cfg.surfaces)
-    picks = [surfaces[0], surfaces[len(surfaces) // 2]]       # evaluation episodes are spread over the set
-    again = evaluate(Student.from_pretrained(tmp_path / "ft"), picks, [10_000, 10_001], sim)
+    picks, seeds = evaluation_episodes(surfaces, 2)
+    assert picks == [surfaces[0], surfaces[len(surfaces) // 2]]    # spread over the set, not its first walls
+    again = evaluate(Student.from_pretrained(tmp_path / "ft"), picks, seeds, sim)
     assert again["return"] == pytest.approx(best["return"], rel=1e-9)
     assert tuned.config["kept_checkpoint"]["timesteps"] == best["timesteps"]
 

@@ -173,6 +173,13 @@ def evaluate(policy, surfaces, seeds, sim: SimConfig) -> dict:
     return {"return": float(np.mean(returns)), "unstable": int(sum(r.terminated for r in res))}
 
 
+def evaluation_episodes(surfaces: list, n: int) -> tuple[list, list[int]]:
+    """Fine-tuning's fixed evaluation episodes: walls evenly spaced over the surface list (so a
+    joined set such as flat+step+rock is sampled across its families, not on its first walls)
+    and seeds 10 000 + i."""
+    return [surfaces[(i * len(surfaces)) // n] for i in range(n)], [10_000 + i for i in range(n)]
+
+
 def training_sim(student: Student, cfg: FinetuneConfig) -> SimConfig:
     """The simulator the student's data came from (its dataset's overrides: friction
     randomisation, sensor noise), with fine-tuning's episode length and reward on top."""
@@ -189,10 +196,7 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
     surfaces = load_surfaces(cfg.surfaces)
     env = FeatureEnv(student.pipeline, surfaces, sim, cfg.seed)
     model = make_ppo(student, env, cfg)
-    eval_seeds = [10_000 + i for i in range(eval_episodes)]
-    # evenly spaced over the surface list, so a joined set (flat+step+rock) is sampled across
-    # its families rather than on its first walls only
-    eval_surfaces = [surfaces[(i * len(surfaces)) // eval_episodes] for i in range(eval_episodes)]
+    eval_surfaces, eval_seeds = evaluation_episodes(surfaces, eval_episodes)
     curve = []
     kept = {}
 
