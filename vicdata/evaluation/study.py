@@ -258,7 +258,8 @@ def write_study(main, flight, curves, cfg, figs: Path, out: Path, minutes: float
     fc = _save(fig, figs / "c_learning_curves.png", "(c) BC vs BC + PPO vs direct RL")
     c3 = m.loc[:, "reward"].unstack(0).reindex(["BC, no DAgger", "BC", "BC + PPO", "direct RL"])[list(HELDOUT)]
     c3 = c3.dropna(how="all")
-    dagger_steps = cfg.dagger * cfg.dagger_episodes * 1500
+    from vicdata.config import SimConfig
+    dagger_steps = cfg.dagger * cfg.dagger_episodes * SimConfig().task.n_steps
     lines += ["## (c) BC vs BC + PPO vs direct RL at an equal budget", "",
               f"![(c)]({rel(fc)})", "",
               f"Both RL runs get {cfg.ppo_steps} environment steps on {cfg.ppo_surfaces} (reward only); "
