@@ -144,7 +144,8 @@ class Study:
         names = {str(ppo_all): "BC + PPO", str(bc_all): "BC", str(scratch): "direct RL",
                  str(plain): "BC, no DAgger", str(twin): twin_label(cfg), str(noisy): "BC, noisy training",
                  **{str(p): f"BC, {f} only" for f, p in fam.items()}}
-        main = self.evaluate("heldout", ["grid", "teacher", str(ppo_all), str(bc_all), str(plain), str(scratch), str(twin)]
+        main = self.evaluate("heldout", ["grid", "teacher", str(ppo_all), str(bc_all), str(plain), str(scratch),
+                                         str(twin)]
                              + [str(p) for p in fam.values()])
         flight = self.evaluate("heldout-flight-like", [str(bc_all), str(noisy), str(twin), "constant:0,0.5"],
                                sim=FLIGHT_LIKE)
@@ -275,8 +276,9 @@ def write_study(main, flight, curves, cfg, figs: Path, out: Path, minutes: float
     lines += ["## (d) Low-pass ablation", "",
               f"Both students clone the same teacher data the same way; 'BC' reads `{cfg.features}`, "
               f"'{twin_label(cfg)}' reads `{lowpass_twin(cfg.features)}` (the same signals "
-              f"{'with the 5 Hz first-order low-pass' if cfg.features.endswith('-nolowpass') else 'with every cutoff at 0, i.e. unfiltered'}). "
-              "Gain smoothness is the mean |change of the applied gains| per second.", "",
+              + ("with the 5 Hz first-order low-pass). " if cfg.features.endswith("-nolowpass")
+                 else "with every cutoff at 0, i.e. unfiltered). ")
+              + "Gain smoothness is the mean |change of the applied gains| per second.", "",
               f"![(d)]({rel(fd)})", "", _md(d4.reset_index(level=1).rename_axis("suite"), fmt), ""]
 
     fam_rows = []

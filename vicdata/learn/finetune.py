@@ -230,7 +230,8 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
         chosen = {"timesteps": int(model.num_timesteps), "phase": "last"}
     config = dict(student.config)
     config.update({"name": Path(out).name, "kept_checkpoint": chosen, "vicdata_version": __version__,
-                   "finetune": dataclasses.asdict(cfg), "finetune_sim": sim.to_dict(), "parent": str(Path(cfg.policy).resolve())})
+                   "finetune": dataclasses.asdict(cfg), "finetune_sim": sim.to_dict(),
+                   "parent": str(Path(cfg.policy).resolve())})
     result = to_student(model.policy, student, config)
     out = Path(out)
     result.save_pretrained(out)

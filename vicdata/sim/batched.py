@@ -8,6 +8,7 @@ not depend on the batch it ran in.
 from __future__ import annotations
 
 import copy
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -96,9 +97,8 @@ def run_batch(surfaces: list[Surface], seeds, policy: Policy, cfg: SimConfig | N
         results = []
         for i in range(b):
             steps = {key: v[i, :length[i]] for key, v in stacked.items()}
-            params = {name: getattr(batch.params, name)[i] for name in
-                      ("mass", "inertia", "com_offset", "delay_steps", "force_limit", "torque_limit",
-                       "map_error", "friction_scale")}
+            params = {f.name: getattr(batch.params, f.name)[i] for f in dataclasses.fields(batch.params)
+                      if f.name != "seed"}
             results.append(EpisodeResult(seed=int(batch.params.seed[i]), surface=batch.surfaces[i],
                                          steps=steps, terminated=bool(terminated[i]),
                                          length=int(length[i]), params=params))
