@@ -1,3 +1,4 @@
+import dataclasses
 import math
 
 import numpy as np
@@ -85,7 +86,7 @@ def test_rotation_helpers_agree():
 def test_teacher_rule():
     t = HandcraftedTeacher(mu_knots=(0.1, 0.4, 0.7), k_l_knots=(0.3, 0.1, 0.0), k_a_knots=(0.4, 0.5, 0.8),
                            k_l_rough=0.2, rough_scale=0.004, k_l_free=0.6, k_a_free=0.45, contact_gap=0.002,
-                           k_l_recede=0.5, recede=0.005, step_rise=0.006, k_a_step=0.7)
+                           k_l_recede=0.5, recede=0.005, step_rise=0.006, k_a_step=0.7, hold_force_n=0.0)
     flat = [0.0, 0.0, 0.0, 0.0]
     obs = {"privileged_friction": np.array([[0.05], [0.25], [0.55], [0.9], [0.25], [0.25], [0.25], [0.25]]),
            "privileged_heights": np.array([flat, flat, flat, flat, [0, 0.001, -0.001, 0.0],
@@ -101,6 +102,17 @@ def test_teacher_rule():
     np.testing.assert_allclose(a[5], [0.5, 0.45])                  # surface falls away 8 mm: follow it
     np.testing.assert_allclose(a[6], [0.0, 0.7])                   # step ahead: compliant normal
     np.testing.assert_allclose(a[7], [0.6, 0.45])                  # off the wall: free-flight gains
+    # the contact floor: k_l whose steady force, in series with the tip's 1000 N/m, is 3 N:
+    # k = 3 * 1000 / (0.07 * 1000 - 3) = 44.78 N/m -> (44.78 - 20) / 130 = 0.1906
+    held = dataclasses.replace(t, hold_force_n=3.0)
+    assert held.contact_floor() == pytest.approx((3000 / 67 - 20) / 130, rel=1e-9)
+    b = held.act(obs)
+    f = held.contact_floor()
+    #       schedule above the floor | lifted to it | uneven: floor... + 0.1 | recede | step: floor | free
+    np.testing.assert_allclose(b[:, 0], [0.3, 0.2, f, f, 0.2 + 0.1, 0.5, f, 0.6], atol=1e-12)
+    assert b[3, 1] == pytest.approx(0.8) and b[6, 1] == pytest.approx(0.7)   # k_a unchanged by the floor
+    k_l_phys = 20 + 130 * held.contact_floor()
+    assert k_l_phys * 1000 / (k_l_phys + 1000) * 0.07 == pytest.approx(3.0, rel=1e-9)
 
 
 @pytest.mark.parametrize("text", ["constant:0.5", "constant:a,b", "constant:1.5,0.5", "constant:0.5,-1",
@@ -162,3 +174,11 @@ def test_reward_terms_match_the_formula_term_by_term():
                                                                 "r_rate", "r_action")))
     # penetration is not penalised by d: only a gap is
     assert reward_terms(e_r, e_p, np.array([-0.01]), omega, a, a, w)["r_distance"][0] == 0.0
+    # lost contact: l_c ((F_min - F) / F_min)^2 below the floor, 0 above it and where not commanded
+    wc = RewardConfig(contact=4.0, contact_floor_n=2.0)
+    f = np.array([0.0, 0.5, 2.0, 5.0, np.nan])
+    many = lambda x: np.repeat(x, 5, axis=0)  # noqa: E731
+    tc = reward_terms(many(e_r), many(e_p), np.zeros(5), many(omega), many(a), many(a_prev), wc, contact_force=f)
+    np.testing.assert_allclose(tc["r_contact"], [-4.0, -4.0 * 0.75 ** 2, 0.0, 0.0, 0.0])
+    np.testing.assert_allclose(tc["reward"], sum(tc[k] for k in tc if k != "reward"))
+    assert (reward_terms(e_r, e_p, gap, omega, a, a_prev, wc)["r_contact"] == 0).all()   # no force given

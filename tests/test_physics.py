@@ -63,14 +63,20 @@ def test_friction_damps_the_stiffest_pitch_gain_in_contact(nominal):
 
 @pytest.mark.parametrize("pi_l", [0.0, 0.5, 1.0])
 def test_steady_contact_normal_force_is_k_delta(nominal, pi_l):
-    cfg = nominal.replace(task=dict(duration_s=6.0, settle_s=10.0))     # contact, no sliding
+    cfg = nominal.replace(task=dict(duration_s=8.0, settle_s=10.0))     # contact, no sliding
     (r,), (tab,) = run(ConstantPolicy(pi_l, 0.5), [flat_wall(0.4)], [0], cfg)
     k_l = cfg.controller.k_l_range[0] + pi_l * (cfg.controller.k_l_range[1] - cfg.controller.k_l_range[0])
-    fn = tab["force_normal"][tab["time"] > 4.5].mean()
-    expected = k_l * cfg.task.penetration
-    print(f"k_l {k_l:.0f}: F_n {fn:.3f} N vs k delta {expected:.3f} N")
-    assert fn == pytest.approx(expected, rel=0.10)
-    assert tab["in_contact"][tab["time"] > 4.5].all()
+    late = tab[tab["time"] > 6.5]         # the press ends at 3.1 s; k_l min settles in ~2.4 s
+    fn = late["force_normal"].mean()
+    # the controller's spring k_l in series with the tip's contact spring k_c: the tip sinks
+    # F/k_c into the wall, so F = k_l (delta - F/k_c) = k_l k_c / (k_l + k_c) delta
+    k_c = cfg.contact.stiffness
+    expected = k_l * k_c / (k_l + k_c) * cfg.task.penetration
+    print(f"k_l {k_l:.0f}: F_n {fn:.3f} N vs series k delta {expected:.3f} N (k_l delta {k_l * cfg.task.penetration:.3f})")
+    assert fn == pytest.approx(expected, rel=0.01)
+    assert late["contact_force_n"].mean() == pytest.approx(fn, rel=0.01)       # F/T == true contact
+    assert -late["gap_m"].mean() == pytest.approx(fn / k_c, rel=0.02)          # penetration F / k_c
+    assert tab["in_contact"][tab["time"] > 6.5].all()
 
 
 @pytest.mark.parametrize("mu", [0.1, 0.4, 0.8])
@@ -82,7 +88,9 @@ def test_sliding_friction_ratio_and_quiet_normal_force(nominal, mu):
     noise = sliding["force_normal"].std() / sliding["force_normal"].mean()
     print(f"mu {mu}: |F_f|/F_n {ratio:.4f}, F_n std {100 * noise:.1f} % of mean")
     assert ratio == pytest.approx(mu, rel=0.10)
-    assert noise <= 0.15
+    assert noise <= 0.10
+    true = sliding["contact_force_n"]
+    assert true.std() / true.mean() <= 0.10 and true.mean() == pytest.approx(sliding["force_normal"].mean(), rel=0.01)
 
 
 def test_constant_gain_tilt_grows_with_friction(nominal):

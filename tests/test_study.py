@@ -69,14 +69,14 @@ def _table():
             for e in range(3):
                 rows.append({"policy": name, "controller": name, "policy_spec": name, "surface_family": fam,
                              "surface": f"{fam}-{e}", "episode": e, "position_rmse_m": p * (1 + 0.01 * rng.random()),
-                             "attitude_rmse_deg": a, "high_friction_pitch_deg": a * 1.2, "out_of_contact_s": o,
+                             "attitude_rmse_deg": a, "high_friction_pitch_deg": a * 1.2, "out_of_contact_s": o, "contact_loss_s": o,
                              "reward": r + rng.random(), "gain_smoothness": 0.1, "unstable": False, "error": ""})
     return pd.DataFrame(rows)
 
 
 def test_domination_rule():
     m = pd.DataFrame({"position_rmse_m": [1, 2, 1, 1], "attitude_rmse_deg": [1, 1, 0.5, 1],
-                      "out_of_contact_s": [0, 0, 0, 0]}, index=["me", "worse", "better", "equal"])
+                      "contact_loss_s": [0, 0, 0, 0]}, index=["me", "worse", "better", "equal"])
     assert dominated_by(m, "me") == ["better"]
     assert dominated_by(m, "worse") == ["me", "better", "equal"]
 

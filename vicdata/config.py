@@ -96,7 +96,12 @@ class TaskConfig:
     approach_s: float = 2.0
     """Smooth (quintic) approach from free flight to the contact set point."""
     settle_s: float = 1.0
-    """Hold in contact before sliding."""
+    """Hold in contact before sliding (the press happens in its first ``press_s``)."""
+    press_s: float = 0.6
+    """After the approach has brought the tip to the mapped surface at rest, the set point is
+    pressed ``penetration`` into the wall over this time (quintic), so the tip lands softly
+    rather than hitting the wall at the approach's speed (a compliant, lightly damped tip
+    bounces off: issue 11)."""
     slide_ramp_s: float = 0.5
     """Smooth ramp of the sliding speed from 0 to ``slide_speed``."""
     slide_speed: float = 0.2
@@ -140,6 +145,11 @@ class TaskConfig:
         return int(round(self.duration_s * self.control_hz))
 
     @property
+    def contact_start_s(self) -> float:
+        """When contact is commanded (the end of the approach)."""
+        return self.hover_s + self.approach_s
+
+    @property
     def slide_start_s(self) -> float:
         return self.hover_s + self.approach_s + self.settle_s
 
@@ -148,6 +158,32 @@ class TaskConfig:
         """Distance the reference slides in one episode [m]."""
         slide = max(0.0, self.duration_s - self.slide_start_s)
         return self.slide_speed * max(0.0, slide - 0.5 * self.slide_ramp_s)
+
+
+@dataclass(frozen=True)
+class ContactConfig:
+    """The tip's contact with the wall as a physical spring-damper (issue 11).
+
+    The real tool is a ping-pong ball on a pole: its compliance along the surface normal is a
+    physical quantity (pole bending + ball shell, order 1e3 N/m, lightly damped). MuJoCo's
+    contact is mapped onto it (``vicdata.sim.model.contact_solref``): direct stiffness/damping
+    solref scaled by the contact's approximate inverse mass, and a small constant impedance, so
+    that the constraint force is the penalty force ``max(0, k p + b dp/dt)`` of the penetration
+    p to within ~``impedance``. The contact numbers (losses, force variation) then depend on
+    these two physical values, not on a numerical time constant, and converge with the time step
+    (``tests/test_contact.py``, ``benchmarks/contact_convergence.py``)."""
+
+    stiffness: float = 1000.0
+    """Normal stiffness of pole + ball [N/m]; 1.4 N (k_l min * delta) compresses it 1.4 mm."""
+    damping: float = 3.0
+    """Normal damping [N s/m]: light (damping ratio ~0.02 against the vehicle's 4.5 kg)."""
+    impedance: float = 0.01
+    """MuJoCo constraint impedance d (solimp, constant). The contact force deviates from the
+    penalty law by about this fraction of the applied force; much smaller makes the friction
+    constraint softer than needed (see ``impratio``)."""
+    impratio: float = 100.0
+    """MuJoCo's frictional-to-normal impedance ratio (elliptic cones): keeps the friction
+    constraint hard while the normal one is a soft spring, so |F_t| = mu F_n while sliding."""
 
 
 @dataclass(frozen=True)
@@ -172,6 +208,10 @@ class RandomisationConfig:
     episode). 0 in the default sim, so evaluation surfaces keep the frictions they state; the
     training recipes set it (a real wall's friction is known to tens of percent at best, and a
     student that saw only a handful of exact values interpolates poorly between them)."""
+    contact_stiffness_rel: float = 0.3
+    """Uniform relative error of the tip's contact stiffness +- (700-1300 N/m by default)."""
+    contact_damping_rel: float = 0.3
+    """Uniform relative error of the tip's contact damping +-."""
     enabled: bool = True
 
 
@@ -204,6 +244,10 @@ class RewardConfig:
     distance: float = 200_000.0
     rate: float = 0.1
     action: float = 1.0
+    contact: float = 1.0
+    """l_c: cost of one control period with the tool off the wall (contact force 0)."""
+    contact_floor_n: float = 1.0
+    """F_min [N]: contact forces below it are penalised, quadratically in the shortfall."""
 
 
 @dataclass(frozen=True)
@@ -211,6 +255,7 @@ class SimConfig:
     vehicle: VehicleConfig = field(default_factory=VehicleConfig)
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     actuator: ActuatorConfig = field(default_factory=ActuatorConfig)
+    contact: ContactConfig = field(default_factory=ContactConfig)
     task: TaskConfig = field(default_factory=TaskConfig)
     randomisation: RandomisationConfig = field(default_factory=RandomisationConfig)
     termination: TerminationConfig = field(default_factory=TerminationConfig)

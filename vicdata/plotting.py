@@ -10,6 +10,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from vicdata.control.reward import TERMS  # noqa: E402
 from vicdata.surfaces import Surface  # noqa: E402
 
 
@@ -48,8 +49,11 @@ def plot_rollout(table: pd.DataFrame, surface: Surface, title: str, path: Path) 
     ax2 = ax.twinx()
     ax2.plot(t, table["k_a"], color="C2", label="k_a [N m/rad]")
     ax2.set_ylabel("k_a [N m/rad]", color="C2")
-    axes[2].plot(t, table["force_normal"], color="C3", label="normal")
+    axes[2].plot(t, table["force_normal"], color="C3", label="normal (F/T, contact frame)")
     axes[2].plot(t, table["force_friction"], color="C4", label="friction")
+    if "contact_force_n" in table:
+        axes[2].plot(t, table["contact_force_n"], color="k", lw=0.7, ls=":", label="true contact force")
+        axes[2].axhline(0.2, color="0.6", lw=0.6)
     axes[2].set_ylabel("contact force [N]")
     axes[2].legend(loc="upper left", fontsize=8)
     axes[2].set_xlabel("time [s]")
@@ -102,7 +106,7 @@ def plot_finetune(episodes, curve: list[dict], path: Path, title: str = "") -> P
     """Training-episode returns with each reward term, and the fixed-episode evaluations."""
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
     if len(episodes):
-        for k in ("reward", "r_attitude", "r_position", "r_distance", "r_rate", "r_action"):
+        for k in ("reward",) + TERMS:
             axes[0].plot(episodes["episode"], episodes[k], label=k, lw=1.5 if k == "reward" else 0.8)
     axes[0].set_xlabel("training episode")
     axes[0].set_ylabel("episode return (and terms)")

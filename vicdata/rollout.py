@@ -34,7 +34,8 @@ class RolloutConfig:
 def step_table(steps: dict[str, np.ndarray], cfg: SimConfig) -> pd.DataFrame:
     """Per-step records (T, ...) of one episode -> the rollout table (one row per control step).
 
-    ``in_contact`` is geometric: the ball's gap to the surface below 1 mm."""
+    ``in_contact`` is geometric: the ball's gap to the surface below 1 mm; ``contact_force_n``
+    is the true tip-wall normal force (simulator truth, mean over the control period)."""
     veh = cfg.vehicle
     cw = contact_frame_wrench(steps["wrench"], steps["quaternion"], **tool_params(veh))
     rpy = np.rad2deg(steps["attitude_rpy"])
@@ -54,6 +55,7 @@ def step_table(steps: dict[str, np.ndarray], cfg: SimConfig) -> pd.DataFrame:
         "friction_true": steps["privileged_friction"][:, 0],
         "gap_m": steps["privileged_gap"][:, 0],
         "in_contact": steps["privileged_gap"][:, 0] < 0.001,
+        "contact_force_n": steps["privileged_contact_force"][:, 0],
     }
     if "reward" in steps:
         table["reward"] = steps["reward"]

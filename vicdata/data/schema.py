@@ -24,7 +24,7 @@ _NAMES = {
 _DIMS = {"position": 3, "tip_position": 3, "quaternion": 4, "attitude_rpy": 3, "linear_velocity": 3,
          "angular_velocity": 3, "imu_accel": 3, "imu_gyro": 3, "wrench": 6, "reference_position": 3,
          "reference_velocity": 3, "position_error": 3, "attitude_error": 3, "gains": 2,
-         "friction": 1, "normal": 3, "heights": 4, "gap": 1, "in_contact": 1}
+         "friction": 1, "normal": 3, "heights": 4, "gap": 1, "in_contact": 1, "contact_force": 1}
 BOOL_SIGNALS = {"privileged.in_contact", "next.done"}
 
 

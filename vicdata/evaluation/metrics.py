@@ -8,6 +8,13 @@ All tracking metrics are over the sliding phase (after the slide starts), where 
 * ``attitude_rmse_deg``: RMS attitude error (rotation angle);
 * ``high_friction_pitch_deg``: mean |pitch| on patches with friction >= ``HIGH_FRICTION``;
 * ``out_of_contact_s``: time with the tip's geometric gap > 1 mm once contact is commanded;
+* ``contact_loss_s``: time in the contact phase — the slide, through which the study asks the
+  contact force to stay positive — with the true tip-wall contact force (simulator truth, mean
+  over each control period) <= ``CONTACT_FLOOR_N``;
+  ``contact_losses``: the number of separate such intervals. Sub-millimetre hops that the 1 mm
+  gap cannot see show here (issue 11);
+* ``pitch_rate_rms_dps``: RMS pitch rate while sliding; ``normal_force_mean_n`` and
+  ``normal_force_cv`` (std / mean): the true contact force while sliding;
 * ``peak_pitch_rate_dps``; ``gain_smoothness``: mean |change of the applied normalised gains|
   per second; ``reward``: the episode's return (DESIGN §2); ``unstable``: terminated early.
 """
@@ -17,8 +24,23 @@ import numpy as np
 import pandas as pd
 
 HIGH_FRICTION = 0.4
+CONTACT_FLOOR_N = 0.2
+"""A control period whose true contact force is at most this has lost contact [N]."""
 METRICS = ("position_rmse_m", "normal_rmse_m", "attitude_rmse_deg", "high_friction_pitch_deg",
-           "out_of_contact_s", "peak_pitch_rate_dps", "gain_smoothness", "reward", "unstable")
+           "out_of_contact_s", "contact_loss_s", "contact_losses", "pitch_rate_rms_dps",
+           "normal_force_mean_n", "normal_force_cv", "peak_pitch_rate_dps", "gain_smoothness",
+           "reward", "unstable")
+
+
+def lost_contact(force: np.ndarray, phase: np.ndarray) -> np.ndarray:
+    """(T,) True where the contact force is at or below the floor inside ``phase``."""
+    return (np.asarray(force) <= CONTACT_FLOOR_N) & np.asarray(phase, dtype=bool)
+
+
+def count_intervals(mask: np.ndarray) -> int:
+    """Number of separate runs of True in ``mask``."""
+    m = np.asarray(mask, dtype=np.int8)
+    return int(((np.diff(m, prepend=0)) == 1).sum())
 
 
 def episode_metrics(table: pd.DataFrame, steps: dict, terminated: bool, slide_start_s: float,
@@ -31,6 +53,9 @@ def episode_metrics(table: pd.DataFrame, steps: dict, terminated: bool, slide_st
     gap = table["gap_m"].to_numpy()
     high = slide & (table["friction_true"].to_numpy() >= HIGH_FRICTION)
     gains = steps["gains"]
+    force = table["contact_force_n"].to_numpy()
+    lost = lost_contact(force, slide)
+    f_slide = force[slide]
 
     def rms(x):
         return float(np.sqrt(np.mean(x ** 2))) if len(x) else float("nan")
@@ -41,6 +66,11 @@ def episode_metrics(table: pd.DataFrame, steps: dict, terminated: bool, slide_st
         "attitude_rmse_deg": rms(att[slide]),
         "high_friction_pitch_deg": float(np.abs(table["pitch_deg"].to_numpy()[high]).mean()) if high.any() else float("nan"),
         "out_of_contact_s": float(((gap > 0.001) & contact_phase).sum() * dt),
+        "contact_loss_s": float(lost.sum() * dt),
+        "contact_losses": count_intervals(lost),
+        "pitch_rate_rms_dps": rms(table["pitch_rate_dps"].to_numpy()[slide]),
+        "normal_force_mean_n": float(f_slide.mean()) if len(f_slide) else float("nan"),
+        "normal_force_cv": float(f_slide.std() / f_slide.mean()) if len(f_slide) and f_slide.mean() > 0 else float("nan"),
         "peak_pitch_rate_dps": float(np.abs(table["pitch_rate_dps"].to_numpy()).max()) if len(t) else float("nan"),
         "gain_smoothness": float(np.abs(np.diff(gains, axis=0)).sum(1).mean() / dt) if len(gains) > 1 else 0.0,
         "reward": float(table["reward"].sum()) if "reward" in table else float("nan"),
@@ -62,7 +92,7 @@ def mean_ci(x: np.ndarray) -> tuple[float, float]:
     return float(x.mean()), float(half)
 
 
-TRACKING = ("position_rmse_m", "attitude_rmse_deg", "out_of_contact_s")
+TRACKING = ("position_rmse_m", "attitude_rmse_deg", "contact_loss_s")
 """The three metrics of the study's "lower left of every constant gain" (all lower is better)."""
 
 

@@ -7,11 +7,15 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from vicdata.evaluation.metrics import HIGH_FRICTION, dominated_by, mean_ci
+from vicdata.evaluation.metrics import CONTACT_FLOOR_N, HIGH_FRICTION, TRACKING, mean_ci
+from vicdata.evaluation.paired import dominated_by_paired, paired, return_sentence, verdict
 
 SHOWN = [("position_rmse_m", "pos. RMSE [mm]", 1000.0, "low"), ("attitude_rmse_deg", "att. RMSE [deg]", 1.0, "low"),
          ("high_friction_pitch_deg", f"|pitch| mu>={HIGH_FRICTION} [deg]", 1.0, "low"),
-         ("out_of_contact_s", "out of contact [s]", 1.0, "low"), ("peak_pitch_rate_dps", "peak pitch rate [deg/s]", 1.0, "low"),
+         ("contact_loss_s", "contact lost [s]", 1.0, "low"), ("contact_losses", "contact losses", 1.0, "low"),
+         ("pitch_rate_rms_dps", "pitch rate RMS [deg/s]", 1.0, "low"),
+         ("normal_force_mean_n", "F_n mean [N]", 1.0, "none"), ("normal_force_cv", "F_n CV", 1.0, "low"),
+         ("out_of_contact_s", "gap > 1 mm [s]", 1.0, "low"), ("peak_pitch_rate_dps", "peak pitch rate [deg/s]", 1.0, "low"),
          ("gain_smoothness", "gain change [1/s]", 1.0, "low"), ("reward", "return", 1.0, "high")]
 
 
@@ -23,9 +27,15 @@ def _cell(x, scale):
 
 
 def summary_markdown(table: pd.DataFrame, cfg) -> str:
+    """The evaluation table per surface set, then generated statements: every comparison of a
+    learned controller with the constants is a paired per-episode difference with its 95 %
+    interval, and says "tied" where the interval holds zero."""
     lines = ["# Evaluation summary", "",
              f"{cfg.episodes} episodes per controller and surface set, seed {cfg.seed}; mean ± 95 % interval "
-             "over episodes. Tracking metrics over the sliding phase; out of contact = geometric tip gap > 1 mm.", ""]
+             "over episodes. Tracking metrics over the sliding phase; contact lost = time while sliding with "
+             f"the true contact force <= {CONTACT_FLOOR_N} N; gap > 1 mm = geometric tip gap once contact is "
+             "commanded. Comparisons below are paired (same wall, same episode seed): the mean per-episode "
+             "difference ± its 95 % interval; \"tied\" where the interval holds zero.", ""]
     for fam, sub in table.groupby("surface_family", sort=False):
         lines += [f"## {fam}", "", "| controller | unstable | " + " | ".join(s[1] for s in SHOWN) + " |",
                   "|---|---|" + "---|" * len(SHOWN)]
@@ -34,23 +44,21 @@ def summary_markdown(table: pd.DataFrame, cfg) -> str:
             unstable = f"{int(rows['unstable'].sum())}/{len(rows)}" + (" (crashed)" if err else "")
             lines.append(f"| {pol} | {unstable} | " + " | ".join(_cell(rows[k], sc) for k, _, sc, _ in SHOWN) + " |")
         lines.append("")
-        means = sub.groupby("policy", sort=False)[[k for k, *_ in SHOWN]].mean()
-        learned = [p for p in means.index if not p.startswith("const")]
-        for key, name, _, better in SHOWN:
-            col = means[key].dropna()
-            if col.empty:
-                continue
-            best = col.idxmax() if better == "high" else col.idxmin()
-            if best.startswith("const") and learned:
-                lines.append(f"- **{name}**: the constant controller *{best}* is best here "
-                             f"({col[best]:.3g}), better than {', '.join(learned)}.")
-        consts = [p for p in means.index if p.startswith("const")]
+        policies = list(dict.fromkeys(sub["policy"]))
+        consts = [p for p in policies if p.startswith("const")]
+        learned = [p for p in policies if not p.startswith("const")]
         for who in learned if consts else []:
-            by = dominated_by(means, who, among=consts)
-            higher = [c for c in consts if means.loc[c, "reward"] >= means.loc[who, "reward"]]
-            lines.append(f"- *{who}*: dominated in (position RMSE, attitude RMSE, out of contact) by "
-                         f"{', '.join(by) if by else 'no constant controller'}; "
-                         f"{'constants with a return at least as high: ' + ', '.join(higher) if higher else 'a higher return than every constant'}.")
+            by = dominated_by_paired(sub, who, TRACKING, consts)
+            lines.append(f"- *{who}*: {return_sentence(sub, who, consts)}; dominated in "
+                         f"(position RMSE, attitude RMSE, contact lost) by "
+                         f"{', '.join(by) if by else 'no constant controller'}.")
+            for key, name, _, better in SHOWN:
+                if better == "none" or key == "reward":
+                    continue
+                wins = [c for c in consts if verdict(paired(sub, who, c, key), better == "high") == "worse"]
+                if wins:
+                    lines.append(f"  - {name}: significantly better than *{who}*: " + ", ".join(
+                        f"{c} ({paired(sub, who, c, key).text()})" for c in wins) + ".")
         lines.append("")
     errors = table[table["error"].astype(str).str.len() > 0]
     if len(errors):

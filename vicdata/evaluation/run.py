@@ -52,7 +52,23 @@ def label(policy: str) -> str:
         names = {v: k for k, v in GRID_LEVELS.items()}
         if kl in names and ka in names:
             return f"const {names[kl]} k_l / {names[ka]} k_a"
-    return Path(policy).name if Path(policy).is_dir() else policy
+    if Path(policy).is_dir():
+        return model_label(Path(policy))
+    return policy
+
+
+def model_label(directory: Path) -> str:
+    """A model directory's name; a fine-tuned model whose weights equal its parent's (PPO kept
+    its start) is labelled as the parent, since that is what it is."""
+    try:
+        config = json.loads((directory / "config.json").read_text())
+    except (OSError, ValueError):
+        return directory.name
+    kept = config.get("kept_checkpoint") or {}
+    same = config.get("same_weights_as_parent", kept.get("phase") == "start" and "parent" in config)
+    if same and config.get("parent"):
+        return f"{Path(config['parent']).name} (= {directory.name}: PPO kept its start)"
+    return directory.name
 
 
 def family(surfaces: str) -> str:

@@ -185,7 +185,7 @@ def write_study(main, flight, curves, cfg, figs: Path, out: Path, minutes: float
     rel = lambda p: Path(p).relative_to(out).as_posix()  # noqa: E731
     consts = [c for c in main["controller"].unique() if c.startswith("const")]
     learned = "BC + PPO"
-    keys = ["reward", "position_rmse_m", "attitude_rmse_deg", "high_friction_pitch_deg", "out_of_contact_s",
+    keys = ["reward", "position_rmse_m", "attitude_rmse_deg", "high_friction_pitch_deg", "out_of_contact_s", "contact_loss_s",
             "gain_smoothness", "unstable"]
     m = _means(main, keys)
     fmt = {"position_rmse_m": "{:.4f}", "attitude_rmse_deg": "{:.2f}", "high_friction_pitch_deg": "{:.2f}",

@@ -21,12 +21,12 @@ import torch
 
 from vicdata import __version__
 from vicdata.config import SimConfig
+from vicdata.control.reward import TERMS
 from vicdata.errors import VicdataError
 from vicdata.learn.student import MLP, Student
 from vicdata.sim.wallslide import load
 from vicdata.surfaces import load_surfaces
 
-TERMS = ("r_attitude", "r_position", "r_distance", "r_rate", "r_action")
 
 
 @dataclass(frozen=True)
@@ -233,6 +233,10 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
                    "finetune": dataclasses.asdict(cfg), "finetune_sim": sim.to_dict(),
                    "parent": str(Path(cfg.policy).resolve())})
     result = to_student(model.policy, student, config)
+    # a fine-tuning that kept its start is its parent, and is labelled so (issue 11)
+    same = all(torch.equal(a, b) for a, b in zip(result.module.state_dict().values(),
+                                                   student.module.state_dict().values()))
+    result.config["same_weights_as_parent"] = bool(same and not cfg.from_scratch)
     out = Path(out)
     result.save_pretrained(out)
     import pandas as pd

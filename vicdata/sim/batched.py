@@ -18,7 +18,7 @@ import numpy as np
 from vicdata.config import SimConfig
 from vicdata.policies.base import Policy
 from vicdata.sim.episode import EpisodeBatch
-from vicdata.sim.model import apply_surface, apply_vehicle, compile_model
+from vicdata.sim.model import apply_contact, apply_surface, apply_vehicle, compile_model
 from vicdata.sim.physics import BatchPhysics, initial_sensors
 from vicdata.surfaces import Surface
 
@@ -42,6 +42,7 @@ def _models_for(batch: EpisodeBatch, base, cfg: SimConfig) -> list:
         m = copy.copy(base)
         apply_surface(m, surface, cfg.task.start_height)
         apply_vehicle(m, cfg, p.mass[i], p.inertia[i], p.com_offset[i])
+        apply_contact(m, p.contact_stiffness[i], p.contact_damping[i])
         models.append(m)
     return models
 

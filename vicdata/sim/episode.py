@@ -32,10 +32,11 @@ DEPLOYABLE_KEYS = (
 ``tip_position`` is the ball centre from the pose and the known pole geometry)."""
 PRIVILEGED_KEYS = (
     "privileged_friction", "privileged_normal", "privileged_heights", "privileged_gap",
-    "privileged_in_contact",
+    "privileged_in_contact", "privileged_contact_force",
 )
 """Simulator ground truth for teachers only: friction at the contact point, local surface
-normal, surface heights ahead of the tip, geometric tip gap, in-contact flag (gap < 1 mm)."""
+normal, surface heights ahead of the tip, geometric tip gap, in-contact flag (gap < 1 mm) and
+the true tip-wall normal contact force [N] (MuJoCo's touch sensor, mean over the period)."""
 CONTACT_GAP = 0.001
 """The tip is in contact when its geometric gap to the surface is below this [m]."""
 
@@ -53,11 +54,13 @@ class EpisodeParams:
     torque_limit: np.ndarray  # (B,)
     map_error: np.ndarray     # (B,) surface-map error along the normal [m]
     friction_scale: np.ndarray  # (B,) factor on every patch friction of the episode
+    contact_stiffness: np.ndarray  # (B,) tip contact stiffness [N/m]
+    contact_damping: np.ndarray    # (B,) tip contact damping [N s/m]
 
 
 def sample_params(seeds: np.ndarray, cfg: SimConfig) -> EpisodeParams:
     """Draw each episode's randomisation from ``np.random.default_rng(seed)``."""
-    rz, veh, act = cfg.randomisation, cfg.vehicle, cfg.actuator
+    rz, veh, act, con = cfg.randomisation, cfg.vehicle, cfg.actuator, cfg.contact
     dt = cfg.task.control_dt
     rows = []
     for seed in seeds:
@@ -71,14 +74,19 @@ def sample_params(seeds: np.ndarray, cfg: SimConfig) -> EpisodeParams:
                          act.force_limit * (1 + rz.saturation_rel * u[7]),
                          act.torque_limit * (1 + rz.saturation_rel * u[8]),
                          rz.map_error * float(rng.standard_normal()), 1.0 + rz.friction_rel * u[9]))
+            # drawn after every earlier draw, so adding them left those unchanged
+            c = rng.uniform(-1.0, 1.0, size=2)
+            rows[-1] += (con.stiffness * (1 + rz.contact_stiffness_rel * c[0]),
+                         con.damping * (1 + rz.contact_damping_rel * c[1]))
         else:
             rows.append((veh.mass, np.array(veh.inertia), np.zeros(3), int(round(act.delay_s / dt)),
-                         act.force_limit, act.torque_limit, 0.0, 1.0))
+                         act.force_limit, act.torque_limit, 0.0, 1.0, con.stiffness, con.damping))
     cols = list(zip(*rows))
     return EpisodeParams(seed=np.asarray(seeds), mass=np.array(cols[0]), inertia=np.stack(cols[1]),
                          com_offset=np.stack(cols[2]), delay_steps=np.array(cols[3], dtype=int),
                          force_limit=np.array(cols[4]), torque_limit=np.array(cols[5]),
-                         map_error=np.array(cols[6]), friction_scale=np.array(cols[7]))
+                         map_error=np.array(cols[6]), friction_scale=np.array(cols[7]),
+                         contact_stiffness=np.array(cols[8]), contact_damping=np.array(cols[9]))
 
 
 class EpisodeBatch:
@@ -130,7 +138,7 @@ class EpisodeBatch:
         self.last_wrench = self.hover.copy()
         sl = sensor_slices()
         self._ft = np.r_[sl["ft_force"], sl["ft_torque"]]
-        self._accel, self._gyro = sl["imu_accel"], sl["imu_gyro"]
+        self._accel, self._gyro, self._touch = sl["imu_accel"], sl["imu_gyro"], sl["tip_touch"]
         self._noisy = any(task.ft_noise) or any(task.imu_noise)
         self._vibrating = bool(task.ft_vibration or task.imu_vibration or task.ft_bias_walk)
         shake = [np.random.default_rng([int(s), 0x71B]) for s in seeds]
@@ -154,8 +162,9 @@ class EpisodeBatch:
         """Body position/velocity/acceleration reference (3, B, T, 3) at times t (T,); the
         attitude reference is level.
 
-        Free flight at ``start_gap`` from the mapped surface, a quintic approach to the tip
-        point ``penetration`` behind it, a hold, then sliding up at ``slide_speed`` while the
+        Free flight at ``start_gap`` from the mapped surface, a quintic approach that brings the
+        tip to the mapped surface at rest (a soft landing: no impact bounce), a quintic press of
+        the set point to ``penetration`` behind it over ``press_s``, a hold, then sliding up at ``slide_speed`` while the
         normal set point follows the (smoothed, imperfect) map. A function of time and the map
         only, so it is computed once per episode for every control step."""
         task, b = self.cfg.task, self.size
@@ -163,14 +172,20 @@ class EpisodeBatch:
         ref = np.zeros((3, b, len(t), 3))
         pos, vel, acc = ref
         blend, dblend, ddblend = quintic((t - task.hover_s) / task.approach_s)
-        span = task.start_gap + task.penetration
+        touch = task.hover_s + task.approach_s
+        press, dpress, ddpress = quintic((t - touch) / task.press_s)
+        span, pen = task.start_gap, task.penetration
         surface, slope = self.map.at(s)
         curv = self.map_curv.at(s)[0]
-        approach = t < task.hover_s + task.approach_s
-        pos[..., 0] = np.where(approach, (-task.start_gap - self.tip_arm + span * blend) - self.map_at_start[:, None],
-                               (task.penetration - self.tip_arm) - surface)
-        vel[..., 0] = np.where(approach, span * dblend / task.approach_s, -sd * slope)
-        acc[..., 0] = np.where(approach, span * ddblend / task.approach_s ** 2, -(sd * sd) * curv - sdd * slope)
+        approach = t < touch
+        settle = (t >= touch) & (t < task.slide_start_s)
+        start = self.map_at_start[:, None]
+        pos[..., 0] = np.where(approach, (-task.start_gap - self.tip_arm + span * blend) - start,
+                               np.where(settle, (pen * press - self.tip_arm) - start, (pen - self.tip_arm) - surface))
+        vel[..., 0] = np.where(approach, span * dblend / task.approach_s,
+                               np.where(settle, pen * dpress / task.press_s, -sd * slope))
+        acc[..., 0] = np.where(approach, span * ddblend / task.approach_s ** 2,
+                               np.where(settle, pen * ddpress / task.press_s ** 2, -(sd * sd) * curv - sdd * slope))
         pos[..., 2] = task.start_height + s
         vel[..., 2], acc[..., 2] = sd, sdd
         return ref
@@ -240,6 +255,7 @@ class EpisodeBatch:
             "privileged_heights": self.walls.heights_ahead(ball[:, 2] - task.start_height),
             "privileged_gap": gap,
             "privileged_in_contact": (gap < CONTACT_GAP).astype(np.float64),
+            "privileged_contact_force": sensor_mean[:, self._touch].copy(),
         }
         self._ref_acc = ref["acceleration"]
         self.obs = obs
@@ -272,13 +288,16 @@ class EpisodeBatch:
     def reward(self, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         """Reward terms (B,) for reaching ``obs``; the gap term counts once contact is commanded."""
         task = self.cfg.task
-        gap = obs["privileged_gap"][:, 0] if obs["time"][0, 0] >= task.hover_s + task.approach_s \
-            else np.zeros(self.size)
+        t = obs["time"][0, 0]
+        # contact is priced through the slide (as the contact metrics count it): before it, the
+        # map error alone decides how far the tip is from the wall while the set point presses in
+        gap = obs["privileged_gap"][:, 0] if t >= task.slide_start_s else np.zeros(self.size)
+        force = obs["privileged_contact_force"][:, 0] if t >= task.slide_start_s else np.full(self.size, np.nan)
         # e_p: the tangential tracking error (lateral, sliding); along the normal the reference is
         # penetration behind the wall by design, and d (the gap) is the normal term
         terms = reward.reward_terms(obs["attitude_error"], obs["position_error"][:, 1:], gap,
                                     obs["angular_velocity"], self.last_action, self.prev_action,
-                                    self.cfg.reward)
+                                    self.cfg.reward, contact_force=force)
         self.prev_action = self.last_action
         return terms
 

@@ -22,11 +22,9 @@ WALL_THICKNESS = 0.05
 WALL_HALF_WIDTH = 0.4
 LEAD_IN = 0.6
 """The first patch extends this far below the start of contact, the last one beyond its end [m]."""
-SOLREF = (0.05, 1.0)
-SOLIMP = (0.9, 0.95, 0.005)
-
-# sensor layout in sensordata (all read in the site frames)
-SENSORS = (("ft_force", 3), ("ft_torque", 3), ("imu_accel", 3), ("imu_gyro", 3))
+# sensor layout in sensordata (all read in the site frames); ``tip_touch`` is the true normal
+# force of the tip-wall contact (MuJoCo touch sensor on a site around the ball): simulator truth
+SENSORS = (("ft_force", 3), ("ft_torque", 3), ("imu_accel", 3), ("imu_gyro", 3), ("tip_touch", 1))
 
 
 def sensor_slices() -> dict[str, slice]:
@@ -94,18 +92,20 @@ def build_mjcf(cfg: SimConfig) -> str:
     veh, task = cfg.vehicle, cfg.task
     l, r, s_off = veh.pole_length, veh.tip_radius, veh.sensor_offset
     tg = tool_geometry(cfg)
-    # one static body per patch: moving the *body* keeps its geom's bounding volume valid
+    # one static body per patch: moving the *body* keeps its geom's bounding volume valid; the
+    # patches have priority, so their contact parameters govern the tip-wall contact
+    solver = 'solref="-1000 -3" solimp="{0} {0} 0.001 0.5 2"'.format(f"{cfg.contact.impedance:.9g}")
     geoms = "\n".join(
         f'    <body name="patch{i}" pos="{_fmt(_PARK)}"><geom name="patch{i}" type="box" '
-        f'size="0.025 0.4 0.5" friction="0.5 0.005 0.0001" priority="1" condim="3" '
+        f'size="0.025 0.4 0.5" friction="0.5 0.005 0.0001" priority="1" condim="3" {solver} '
         f'contype="1" conaffinity="1"/></body>'
         for i in range(MAX_PATCHES))
     gear = "\n".join(
         f'    <motor name="w{i}" joint="root" gear="{_fmt(np.eye(6)[i])}"/>' for i in range(6))
     return f"""<mujoco model="wallslide">
   <compiler angle="radian" inertiafromgeom="false"/>
-  <option timestep="{task.physics_dt:.9g}" gravity="0 0 -9.81" cone="elliptic"/>
-  <default><geom solref="{_fmt(SOLREF)}" solimp="{_fmt(SOLIMP)}" contype="0" conaffinity="0"/></default>
+  <option timestep="{task.physics_dt:.9g}" gravity="0 0 -9.81" cone="elliptic" impratio="{cfg.contact.impratio:.9g}"/>
+  <default><geom contype="0" conaffinity="0"/></default>
   <visual><global offwidth="640" offheight="480"/></visual>
   <worldbody>
     <light pos="-1 -1 3" dir="0.3 0.3 -1"/>
@@ -121,6 +121,7 @@ def build_mjcf(cfg: SimConfig) -> str:
         <geom name="pole" type="capsule" fromto="0 0 0 {l - s_off - r:.9g} 0 0" size="0.008" rgba="0.1 0.1 0.1 1"/>
         <geom name="tip" type="sphere" pos="{l - s_off:.9g} 0 0" size="{r:.9g}" contype="1" conaffinity="1"
               friction="0 0 0" rgba="1 0.6 0.1 1"/>
+        <site name="tip_touch" type="sphere" pos="{l - s_off:.9g} 0 0" size="{1.5 * r:.9g}" rgba="0 0 0 0"/>
       </body>
     </body>
   </worldbody>
@@ -132,13 +133,17 @@ def build_mjcf(cfg: SimConfig) -> str:
     <torque name="ft_torque" site="ft"/>
     <accelerometer name="imu_accel" site="imu"/>
     <gyro name="imu_gyro" site="imu"/>
+    <touch name="tip_touch" site="tip_touch"/>
   </sensor>
 </mujoco>
 """
 
 
 def compile_model(cfg: SimConfig) -> mujoco.MjModel:
-    return mujoco.MjModel.from_xml_string(build_mjcf(cfg))
+    """The compiled model with the nominal contact (episodes set their own: apply_contact)."""
+    model = mujoco.MjModel.from_xml_string(build_mjcf(cfg))
+    apply_contact(model, cfg.contact.stiffness, cfg.contact.damping)
+    return model
 
 
 def apply_surface(model: mujoco.MjModel, surface: Surface, start_height: float) -> None:
@@ -180,3 +185,26 @@ def apply_vehicle(model: mujoco.MjModel, cfg: SimConfig, mass: float, inertia: n
     model.body_mass[bid] = mass - cfg.vehicle.tool_mass
     model.body_inertia[bid] = tg["inertia"] * scale
     model.body_ipos[bid] = tg["ipos"] + com_offset
+
+
+def contact_solref(model: mujoco.MjModel, stiffness: float, damping: float) -> tuple[float, float]:
+    """MuJoCo solref for a tip-wall contact of physical ``stiffness`` [N/m] and ``damping`` [N s/m].
+
+    With a constant impedance d (solimp d0 = dmax = d) and direct solref (-s0, -s1), MuJoCo's
+    contact force on penetration p is f = d/(A + R) (s0/d p + s1/d dp/dt - a0), where
+    R = (1 - d)/d A' is the regulariser built from the approximate inverse mass A' of the
+    contact (the two bodies' ``body_invweight0``). For small d, A + R -> A'/d and
+    f -> (s0 p + s1 dp/dt) / ((1 - d) A') (the d·a0 term is ~d of the applied force): a penalty
+    spring-damper, clamped at 0 by the solver. So s0 = k (1 - d) A', s1 = b (1 - d) A'
+    (measured: static force / penetration = k to 0.1 %, tests/test_contact.py)."""
+    body = model.geom_bodyid[model.geom("tip").id]
+    d = float(model.geom_solimp[model.geom("patch0").id, 0])
+    inv_mass = float(model.body_invweight0[body, 0]) * (1.0 - d)   # the static wall adds nothing
+    return stiffness * inv_mass, damping * inv_mass
+
+
+def apply_contact(model: mujoco.MjModel, stiffness: float, damping: float) -> None:
+    """Set the tip's physical contact stiffness [N/m] and damping [N s/m] (per episode)."""
+    s0, s1 = contact_solref(model, stiffness, damping)
+    for i in range(MAX_PATCHES):
+        model.geom_solref[model.geom(f"patch{i}").id] = (-s0, -s1)

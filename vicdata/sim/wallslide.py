@@ -17,7 +17,7 @@ from dm_env import specs
 
 from vicdata.config import SimConfig
 from vicdata.sim.episode import EpisodeBatch
-from vicdata.sim.model import apply_surface, apply_vehicle, build_mjcf
+from vicdata.sim.model import apply_contact, apply_surface, apply_vehicle, build_mjcf
 from vicdata.sim.physics import initial_sensors, step_period
 from vicdata.surfaces import Surface, load_surfaces
 
@@ -69,6 +69,7 @@ class WallSlide(base.Task):
         p = self.batch.params
         apply_surface(physics.model.ptr, self.batch.surfaces[0], self.cfg.task.start_height)
         apply_vehicle(physics.model.ptr, self.cfg, p.mass[0], p.inertia[0], p.com_offset[0])
+        apply_contact(physics.model.ptr, p.contact_stiffness[0], p.contact_damping[0])
         qpos, qvel = self.batch.initial_state()
         physics.sensor_mean = initial_sensors(physics.model.ptr, physics.data.ptr, qpos[0], qvel[0],
                                               self.batch.hover[0])

@@ -89,6 +89,7 @@ _PROCEDURAL = {
     "rock": {"kind", "seed", "frictions", "friction_switch_s", "offset_std", "tilt_deg_std",
              "patch_length", "length", "slide_speed"},
     "flat": {"kind", "seed", "frictions", "patch_length", "length"},
+    "step": {"kind", "seed", "frictions", "steps", "patch_length", "length"},
 }
 
 
@@ -167,6 +168,22 @@ def expand_procedural(raw: Any, where: str) -> tuple[Patch, ...]:
             patches.append(Patch(length=round(length, 4), friction=mu))
             s += length
             last = mu
+        return tuple(patches)
+    if kind == "step":
+        # patches of one friction drawn per wall, each after the first raised (step > 0:
+        # towards the vehicle) or lowered by a height drawn from `steps` [m]
+        heights = raw.get("steps")
+        if not isinstance(heights, list) or not heights:
+            raise SurfaceError(f"{where}.steps: expected a non-empty list of step heights [m]")
+        heights = [_number(h, f"{where}.steps[{i}]") for i, h in enumerate(heights)]
+        lo, hi = _range(raw.get("patch_length", [0.6, 1.0]), f"{where}.patch_length")
+        mu = float(rng.choice(frictions))
+        patches, s, offset = [], 0.0, 0.0
+        while s < total:
+            length = round(float(rng.uniform(lo, hi)), 4)
+            patches.append(Patch(length=length, friction=mu, offset=round(offset, 5)))
+            s += length
+            offset += float(rng.choice(heights))
         return tuple(patches)
     # rock: a continuous piecewise-planar profile (knots on a mean-reverting random walk,
     # slopes bounded by the tilt spread) with friction re-drawn every `friction_switch_s`
