@@ -149,7 +149,16 @@ def test_reference_is_consistent_and_puts_the_tip_delta_behind_the_map():
     # the velocity integrates to the position, the acceleration to the velocity (trapezoid rule)
     def integral(x):
         return np.concatenate([np.zeros_like(x[:, :1]), np.cumsum(0.5 * (x[:, 1:] + x[:, :-1]) * dt, 1)], 1)
-    np.testing.assert_allclose(pos[:, :1] + integral(vel), pos, atol=1e-3)
+    # ... except along the normal during the quasi-static press, where the set point moves
+    # delta into the wall with no rate fed forward
+    t = np.arange(pos.shape[1]) * dt
+    touch = cfg.task.hover_s + cfg.task.approach_s
+    press = (t > touch) & (t <= touch + cfg.task.press_s + dt)
+    jump = np.zeros_like(pos)
+    jump[..., 0] = np.cumsum(np.where(press, np.diff(pos[..., 0], prepend=pos[:, :1, 0]), 0.0), axis=1)
+    np.testing.assert_allclose(jump[:, -1, 0], cfg.task.penetration, atol=1e-9)
+    np.testing.assert_allclose(vel[:, press, 0], 0.0)
+    np.testing.assert_allclose(pos[:, :1] + integral(vel) + jump, pos, atol=1e-3)
     # (the map's curvature is piecewise constant, so the rule errs by half a sample at each
     # jump: ~0.01 m/s; a wrong sign or factor would be 0.1-0.2 m/s across a step)
     np.testing.assert_allclose(vel[:, :1] + integral(acc), vel, atol=0.02)

@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 
 from vicdata.config import SimConfig
-from vicdata.evaluation.metrics import dominated_by
+from vicdata.evaluation.paired import dominated_by, paired, verdict
 from vicdata.evaluation.study import HELDOUT, StudyConfig, write_study
 from vicdata.learn.data import observable_mask, sliding_mask
 from vicdata.policies import ConstantPolicy
@@ -74,11 +74,26 @@ def _table():
     return pd.DataFrame(rows)
 
 
-def test_domination_rule():
-    m = pd.DataFrame({"position_rmse_m": [1, 2, 1, 1], "attitude_rmse_deg": [1, 1, 0.5, 1],
-                      "contact_loss_s": [0, 0, 0, 0]}, index=["me", "worse", "better", "equal"])
-    assert dominated_by(m, "me") == ["better"]
-    assert dominated_by(m, "worse") == ["me", "better", "equal"]
+def test_domination_rule_is_judged_on_paired_intervals():
+    """A constant dominates only if it is significantly better (paired 95 % interval) in one
+    key and significantly worse in none; equal or noisy-but-tied controllers do not."""
+    rng = np.random.default_rng(1)
+    rows = []
+    for e in range(8):
+        base = {"surface_family": "f", "surface": f"w{e}", "episode": e, "seed": e}
+        noise = 0.01 * rng.standard_normal()
+        for name, att, pos in (("me", 1.0, 1.0), ("better", 0.5, 1.0), ("equal", 1.0, 1.0),
+                               ("tied", 1.0 + 0.3 * (-1) ** e, 1.0), ("worse", 1.0, 2.0)):
+            rows.append({**base, "policy": name, "position_rmse_m": pos + noise, "attitude_rmse_deg": att + noise,
+                         "contact_loss_s": 0.0})
+    t = pd.DataFrame(rows)
+    keys = ("position_rmse_m", "attitude_rmse_deg", "contact_loss_s")
+    assert dominated_by(t, "me", keys, ["better", "equal", "tied", "worse"]) == ["better"]
+    assert dominated_by(t, "worse", keys, ["me", "better", "equal", "tied"]) == ["me", "better", "equal", "tied"]
+    d = paired(t, "tied", "me", "attitude_rmse_deg")
+    assert d.n == 8 and d.mean == pytest.approx(0.0, abs=1e-12) and d.sign() == 0
+    assert verdict(paired(t, "better", "me", "attitude_rmse_deg"), higher_is_better=False) == "better"
+    assert verdict(d, higher_is_better=False) == "tied"
 
 
 def test_study_report_states_every_comparison(tmp_path):
@@ -94,7 +109,7 @@ def test_study_report_states_every_comparison(tmp_path):
     assert lowpass_twin("paper6") == "paper6-nolowpass" and lowpass_twin("paper6-nolowpass") == "paper6"
     assert "'BC, low-pass inputs' reads `paper6`" in text          # (d) names both feature sets
     # the constant "const low k_l / low k_a" has a lower position RMSE, but a worse attitude: not dominated
-    assert "dominated by: none" in text and "constants with a higher return: none" in text
+    assert "dominated by: none" in text and "a higher return than every one" in text
     for png in ("a_high_friction_tilt", "b_scatter", "c_learning_curves", "d_lowpass", "e_flight_like", "f_families"):
         assert (tmp_path / "study" / f"{png}.png").stat().st_size > 5000
         assert f"study/{png}.png" in text

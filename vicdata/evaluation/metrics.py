@@ -94,11 +94,3 @@ def mean_ci(x: np.ndarray) -> tuple[float, float]:
 
 TRACKING = ("position_rmse_m", "attitude_rmse_deg", "contact_loss_s")
 """The three metrics of the study's "lower left of every constant gain" (all lower is better)."""
-
-
-def dominated_by(means: pd.DataFrame, who: str, keys=TRACKING, among=None) -> list[str]:
-    """Rows of ``means`` (one per controller) at least as good as ``who`` in every key and
-    better in one; ``among`` restricts the candidates."""
-    me = means.loc[who, list(keys)]
-    rows = means[list(keys)] if among is None else means.loc[list(among), list(keys)]
-    return [other for other, row in rows.iterrows() if other != who and (row <= me).all() and (row < me).any()]

@@ -71,7 +71,7 @@ def verdict(diff: Paired, higher_is_better: bool, better: str = "better", worse:
     return better if s > 0 else worse if s < 0 else "tied"
 
 
-def dominated_by_paired(table: pd.DataFrame, who: str, keys, among, by: str = "policy") -> list[str]:
+def dominated_by(table: pd.DataFrame, who: str, keys, among, by: str = "policy") -> list[str]:
     """Controllers of ``among`` that dominate ``who`` in ``keys`` (all lower is better), judged
     on paired intervals: no key where ``who`` is significantly better (interval of who - other
     below zero) and at least one where it is significantly worse (interval above zero)."""

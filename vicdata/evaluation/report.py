@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 
 from vicdata.evaluation.metrics import CONTACT_FLOOR_N, HIGH_FRICTION, TRACKING, mean_ci
-from vicdata.evaluation.paired import dominated_by_paired, paired, return_sentence, verdict
+from vicdata.evaluation.paired import dominated_by, paired, return_sentence, verdict
 
 SHOWN = [("position_rmse_m", "pos. RMSE [mm]", 1000.0, "low"), ("attitude_rmse_deg", "att. RMSE [deg]", 1.0, "low"),
          ("high_friction_pitch_deg", f"|pitch| mu>={HIGH_FRICTION} [deg]", 1.0, "low"),
@@ -48,17 +48,18 @@ def summary_markdown(table: pd.DataFrame, cfg) -> str:
         consts = [p for p in policies if p.startswith("const")]
         learned = [p for p in policies if not p.startswith("const")]
         for who in learned if consts else []:
-            by = dominated_by_paired(sub, who, TRACKING, consts)
+            by = dominated_by(sub, who, TRACKING, consts)
             lines.append(f"- *{who}*: {return_sentence(sub, who, consts)}; dominated in "
                          f"(position RMSE, attitude RMSE, contact lost) by "
                          f"{', '.join(by) if by else 'no constant controller'}.")
             for key, name, _, better in SHOWN:
                 if better == "none" or key == "reward":
                     continue
-                wins = [c for c in consts if verdict(paired(sub, who, c, key), better == "high") == "worse"]
+                diffs = {c: paired(sub, who, c, key) for c in consts}
+                wins = [c for c, d in diffs.items() if verdict(d, better == "high") == "worse"]
                 if wins:
                     lines.append(f"  - {name}: significantly better than *{who}*: " + ", ".join(
-                        f"{c} ({paired(sub, who, c, key).text()})" for c in wins) + ".")
+                        f"{c} ({who} − {c}: {diffs[c].text()})" for c in wins) + ".")
         lines.append("")
     errors = table[table["error"].astype(str).str.len() > 0]
     if len(errors):

@@ -24,7 +24,8 @@ import numpy as np
 import pandas as pd
 
 from vicdata.errors import VicdataError
-from vicdata.evaluation.metrics import dominated_by
+from vicdata.evaluation.metrics import TRACKING
+from vicdata.evaluation.paired import dominated_by, return_sentence
 
 FAMILIES = ("flat", "step", "rock")
 HELDOUT = tuple(f"heldout-{f}" for f in FAMILIES)
@@ -226,25 +227,25 @@ def write_study(main, flight, curves, cfg, figs: Path, out: Path, minutes: float
     # (b) rock: learned vs the nine constants
     rock = m.loc["heldout-rock"]
     rows = rock.reindex([learned, "teacher"] + consts)
-    dom = dominated_by(rows.drop(index="teacher"), learned)
-    beaten = [c for c in consts if rock.loc[c, "reward"] >= rock.loc[learned, "reward"]]
+    rock_rows = main[main["surface_family"] == "heldout-rock"]
+    dom = dominated_by(rock_rows, learned, TRACKING, consts, by="controller")
     from vicdata.plotting import plot_eval_scatter
     sub = main[main["controller"].isin([learned] + consts)].copy()
     sub["policy"] = sub["controller"]
     fb = plot_eval_scatter(sub, figs / "b_scatter.png")
     lines += ["## (b) The learned policy vs all nine constant gains on rock-like walls", "",
               f"![(b)]({rel(fb)})", "", _md(rows[keys].rename_axis("heldout-rock"), fmt), "",
-              f"On heldout-rock the fine-tuned student's return is {'below ' + ', '.join(beaten) if beaten else 'above every constant'}; "
-              f"dominated in (position RMSE, attitude RMSE, out of contact) by: {', '.join(dom) if dom else 'none'}. "
+              f"On heldout-rock the fine-tuned student has {return_sentence(rock_rows, learned, consts, by='controller')}; "
+              f"dominated in (position RMSE, attitude RMSE, contact lost; paired intervals) by: "
+              f"{', '.join(dom) if dom else 'none'}. Differences are paired per episode (same wall, same seed), "
+              "± their 95 % interval; \"tied\" where it holds zero. "
               "The scatter shows every held-out family (one point per controller and family).", ""]
     for fam in HELDOUT:
-        fm = m.loc[fam].reindex([learned] + consts)
-        d = dominated_by(fm, learned)
-        higher = [c for c in consts if fm.loc[c, "reward"] >= fm.loc[learned, "reward"]]
-        lines.append(f"- {fam}: return {fm.loc[learned, 'reward']:.1f} vs best constant "
-                     f"{fm.loc[consts, 'reward'].max():.1f} ({fm.loc[consts, 'reward'].idxmax()}); "
-                     f"constants with a higher return: {', '.join(higher) or 'none'}; dominated by: {', '.join(d) or 'none'}; "
-                     f"unstable episodes: {int(main[(main.surface_family == fam) & (main.controller == learned)].unstable.sum())}.")
+        rows_f = main[main["surface_family"] == fam]
+        d = dominated_by(rows_f, learned, TRACKING, consts, by="controller")
+        lines.append(f"- {fam}: {return_sentence(rows_f, learned, consts, by='controller')}; "
+                     f"dominated by: {', '.join(d) or 'none'}; unstable episodes: "
+                     f"{int(rows_f[rows_f.controller == learned].unstable.sum())}.")
     lines.append("")
 
     # (c) learning curves

@@ -5,6 +5,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vicdata.config import ContactConfig, ControllerConfig, TaskConfig
+
 
 def _ramp(x, lo, hi):
     return np.minimum(np.maximum((x - lo) / (hi - lo), 0.0), 1.0)
@@ -43,7 +45,8 @@ class HandcraftedTeacher:
     friction the lowest tilt among the gains that kept contact through the slide and whose
     pitch-rate RMS stayed under 3 deg/s. The terrain parameters are those of the session-3
     search on the training suites (``benchmarks/teacher_search.py``), except ``k_l_recede``
-    (0.31 -> 0.5) and ``k_a_step`` (0.26 -> 0.4), re-chosen on train-rock (fresh seeds) for
+    (0.31 -> 0.5), ``k_a_step`` (0.26 -> 0.4) and ``step_rise`` (3.8 -> 8 mm: rock-like ground
+    rises by more than 3.8 mm within 10 cm everywhere), re-chosen on train-rock (fresh seeds) for
     contact first, then tilt. A feedback term on the true contact force (raise k_l when it
     drops) was tried and changed nothing measurable: the 2 Hz gain filter is slower than a
     stick-slip hop, so the floor has to be there before the hop.
@@ -56,12 +59,12 @@ class HandcraftedTeacher:
     """Pitch stiffness at the friction knots."""
     hold_force_n: float = 3.0
     """Steady normal force [N] that the contact floor guarantees on a flat wall."""
-    k_l_range: tuple[float, float] = (20.0, 150.0)
-    """The controller's k_l range [N/m] (``ControllerConfig``), to turn forces into gains."""
-    penetration: float = 0.07
-    """delta [m] (``TaskConfig``)."""
-    contact_stiffness: float = 1000.0
-    """Nominal tip contact stiffness [N/m] (``ContactConfig``)."""
+    k_l_range: tuple[float, float] = ControllerConfig.k_l_range
+    """The controller's k_l range [N/m], to turn forces into gains (the config's default)."""
+    penetration: float = TaskConfig.penetration
+    """delta [m] (the config's default)."""
+    contact_stiffness: float = ContactConfig.stiffness
+    """Nominal tip contact stiffness [N/m] (the config's default)."""
     k_l_rough: float = 0.11
     rough_scale: float = 0.0047
     """Height range [m] of the surface ahead at which ``k_l_rough`` is fully added."""
@@ -72,7 +75,7 @@ class HandcraftedTeacher:
     k_l_recede: float = 0.5
     recede: float = 0.0053
     """Fall-away [m] of the surface within the look-ahead that triggers ``k_l_recede``."""
-    step_rise: float = 0.0038
+    step_rise: float = 0.008
     k_a_step: float = 0.4
     name: str = "teacher"
 

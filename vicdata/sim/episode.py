@@ -163,8 +163,8 @@ class EpisodeBatch:
         attitude reference is level.
 
         Free flight at ``start_gap`` from the mapped surface, a quintic approach that brings the
-        tip to the mapped surface at rest (a soft landing: no impact bounce), a quintic press of
-        the set point to ``penetration`` behind it over ``press_s``, a hold, then sliding up at ``slide_speed`` while the
+        tip to the mapped surface at rest (a soft landing: no impact bounce), a quasi-static quintic
+        press of the set point to ``penetration`` behind it over ``press_s``, a hold, then sliding up at ``slide_speed`` while the
         normal set point follows the (smoothed, imperfect) map. A function of time and the map
         only, so it is computed once per episode for every control step."""
         task, b = self.cfg.task, self.size
@@ -173,7 +173,7 @@ class EpisodeBatch:
         pos, vel, acc = ref
         blend, dblend, ddblend = quintic((t - task.hover_s) / task.approach_s)
         touch = task.hover_s + task.approach_s
-        press, dpress, ddpress = quintic((t - touch) / task.press_s)
+        press = quintic((t - touch) / task.press_s)[0]
         span, pen = task.start_gap, task.penetration
         surface, slope = self.map.at(s)
         curv = self.map_curv.at(s)[0]
@@ -182,10 +182,11 @@ class EpisodeBatch:
         start = self.map_at_start[:, None]
         pos[..., 0] = np.where(approach, (-task.start_gap - self.tip_arm + span * blend) - start,
                                np.where(settle, (pen * press - self.tip_arm) - start, (pen - self.tip_arm) - surface))
-        vel[..., 0] = np.where(approach, span * dblend / task.approach_s,
-                               np.where(settle, pen * dpress / task.press_s, -sd * slope))
+        # the press is quasi-static: the set point moves into the wall, which the tip cannot
+        # follow, so its rate is not fed forward (D v_ref would push the tip at the press speed)
+        vel[..., 0] = np.where(approach, span * dblend / task.approach_s, np.where(settle, 0.0, -sd * slope))
         acc[..., 0] = np.where(approach, span * ddblend / task.approach_s ** 2,
-                               np.where(settle, pen * ddpress / task.press_s ** 2, -(sd * sd) * curv - sdd * slope))
+                               np.where(settle, 0.0, -(sd * sd) * curv - sdd * slope))
         pos[..., 2] = task.start_height + s
         vel[..., 2], acc[..., 2] = sd, sdd
         return ref

@@ -94,7 +94,8 @@ def build_mjcf(cfg: SimConfig) -> str:
     tg = tool_geometry(cfg)
     # one static body per patch: moving the *body* keeps its geom's bounding volume valid; the
     # patches have priority, so their contact parameters govern the tip-wall contact
-    solver = 'solref="-1000 -3" solimp="{0} {0} 0.001 0.5 2"'.format(f"{cfg.contact.impedance:.9g}")
+    # (their solref, the tip's physical stiffness and damping, is set by apply_contact)
+    solver = 'solimp="{0} {0} 0.001 0.5 2"'.format(f"{cfg.contact.impedance:.9g}")
     geoms = "\n".join(
         f'    <body name="patch{i}" pos="{_fmt(_PARK)}"><geom name="patch{i}" type="box" '
         f'size="0.025 0.4 0.5" friction="0.5 0.005 0.0001" priority="1" condim="3" {solver} '
