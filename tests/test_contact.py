@@ -37,7 +37,7 @@ def test_contact_numbers_converge_with_the_time_step(nominal):
     cfg = nominal.replace(task=dict(duration_s=9.0))
     wall = flat_wall(0.1)
     full, _ = _metrics(ConstantPolicy(0.0, 1.0), wall, cfg)
-    half, _ = _metrics(ConstantPolicy(0.0, 1.0), wall, cfg.replace(task=dict(duration_s=9.0, physics_dt=0.0005)))
+    half, _ = _metrics(ConstantPolicy(0.0, 1.0), wall, cfg.replace(task=dict(duration_s=9.0, physics_dt=cfg.task.physics_dt / 2)))
     slide = cfg.task.duration_s - cfg.task.slide_start_s
     print({k: (full[k], half[k]) for k in ("contact_loss_s", "contact_losses", "pitch_rate_rms_dps")})
     assert full["contact_losses"] > 10

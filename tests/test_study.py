@@ -6,7 +6,8 @@ import pytest
 
 from vicdata.config import SimConfig
 from vicdata.evaluation.paired import dominated_by, paired, verdict
-from vicdata.evaluation.study import HELDOUT, StudyConfig, write_study
+from vicdata.study import HELDOUT, StudyConfig
+from vicdata.study.report import write_study
 from vicdata.learn.data import observable_mask, sliding_mask
 from vicdata.policies import ConstantPolicy
 from vicdata.sim.batched import run_batch
@@ -70,6 +71,7 @@ def _table():
                 rows.append({"policy": name, "controller": name, "policy_spec": name, "surface_family": fam,
                              "surface": f"{fam}-{e}", "episode": e, "position_rmse_m": p * (1 + 0.01 * rng.random()),
                              "attitude_rmse_deg": a, "high_friction_pitch_deg": a * 1.2, "out_of_contact_s": o, "contact_loss_s": o,
+                             "contact_losses": 10 * o, "pitch_rate_rms_dps": 5.0,
                              "reward": r + rng.random(), "gain_smoothness": 0.1, "unstable": False, "error": ""})
     return pd.DataFrame(rows)
 
@@ -101,11 +103,20 @@ def test_study_report_states_every_comparison(tmp_path):
     flight = main[main.controller.isin(["BC", "BC, rock only"])].copy()
     curves = {"BC + PPO": pd.DataFrame({"timesteps": [0, 100, 200], "return": [-60, -55, -50]}),
               "direct RL": pd.DataFrame({"timesteps": [0, 100, 200], "return": [-900, -700, -400]})}
-    text = write_study(main, flight, curves, StudyConfig(), tmp_path / "study", tmp_path, minutes=1.0, log=["x"])
+    budget = {"BC": {"labelled": 1000, "rl_steps": 0}, "BC + PPO": {"labelled": 1000, "rl_steps": 200},
+              "direct RL": {"labelled": 0, "rl_steps": 1200}}
+    text = write_study(main, flight, curves, StudyConfig(), tmp_path / "study", tmp_path, budget=budget,
+                       minutes=1.0, log=["x"])
     for head in ("## (a)", "## (b)", "## (c)", "## (d)", "## (e)", "## (f)"):
         assert head in text
-    assert "vicdata eval --study" in text
-    from vicdata.evaluation.study import lowpass_twin
+    assert "vicdata study --out eval" in text
+    # budgets in the same units on every side of (c)
+    assert "- BC: 1,000 teacher-labelled + 0 RL = 1,000 simulator steps" in text
+    assert "- direct RL: 0 teacher-labelled + 1,200 RL = 1,200 simulator steps" in text
+    # claims are paired differences with their interval and a generated verdict
+    assert "BC + PPO − BC: +" in text and "(paired, n = 3) → **higher**" in text
+    assert "BC, low-pass inputs − BC: -" in text and "→ **lower**" in text
+    from vicdata.study import lowpass_twin
     assert lowpass_twin("paper6") == "paper6-nolowpass" and lowpass_twin("paper6-nolowpass") == "paper6"
     assert "'BC, low-pass inputs' reads `paper6`" in text          # (d) names both feature sets
     # the constant "const low k_l / low k_a" has a lower position RMSE, but a worse attitude: not dominated

@@ -289,12 +289,33 @@ def finetune(
     typer.echo(f"wrote {out} ({res.name}): config.json, model.safetensors, episodes.csv, learning_curve.png")
 
 
+def _run_study(out: Path, episodes: int | None, seed: int, workers: int, shipped: Path | None) -> None:
+    from vicdata.study import StudyConfig, run_study
+
+    extra = {"episodes": episodes} if episodes is not None else {}
+    doc = run_study(StudyConfig(seed=seed, workers=max(workers, 1), shipped=str(shipped or ""), **extra), out)
+    typer.echo(f"study written: {doc} (figures in {doc.parent / 'study'})")
+
+
+@app.command("study")
+@user_errors
+def study_cmd(
+    out: Path = typer.Option(..., help="output directory (STUDY.md, study/ figures, work/ cache)"),
+    episodes: int = typer.Option(None, help="held-out episodes per controller and suite (default 16)"),
+    seed: int = typer.Option(0, help="seed of the evaluation episodes"),
+    workers: int = typer.Option(2, help="worker processes, one core each"),
+    shipped: Path = typer.Option(None, help="evaluate this fine-tuned student instead of training one"),
+):
+    """The whole study: datasets, students, fine-tuning, held-out evaluations, STUDY.md + figures."""
+    _run_study(out, episodes, seed, workers, shipped)
+
+
 @app.command("eval")
 @user_errors
 def eval_cmd(
     policies: list[str] = typer.Option(None, help="model dir | teacher | constant:KL,KA | grid (repeatable)"),
     surfaces: list[str] = typer.Option(None, help="suite name or surface spec file (repeatable)"),
-    episodes: int = typer.Option(None, help="episodes per controller and surface set (default 4; study 8)"),
+    episodes: int = typer.Option(None, help="episodes per controller and surface set (default 4; study 16)"),
     seed: int = typer.Option(0, help="seed of the episodes (the same for every controller)"),
     workers: int = typer.Option(1, help="worker processes, one core each (the numbers do not depend on it)"),
     duration: float = typer.Option(None, help="episode length [s] (default 15)"),
@@ -302,21 +323,17 @@ def eval_cmd(
                                        "'{\"randomisation\": {\"friction_rel\": 0.2}}'"),
     history_episode: int = typer.Option(0, help="episode drawn in histories.png"),
     rollouts: bool = typer.Option(True, help="write the evaluation rollouts as a dataset (rollouts/)"),
-    study: bool = typer.Option(False, "--study", help="run the whole study (eval/STUDY.md): datasets, students, "
-                                                       "fine-tuning, held-out evaluations, figures"),
+    study: bool = typer.Option(False, "--study", help="the same as `vicdata study` (eval/STUDY.md)"),
     shipped: Path = typer.Option(None, help="--study: evaluate this fine-tuned student instead of training one"),
     out: Path = typer.Option(..., help="output directory"),
 ):
     """Evaluate controllers on surfaces: metrics.csv, summary.md, scatter.png, histories.png, rollouts/."""
     from vicdata.evaluation.run import EvalConfig, evaluate
 
-    if study:
-        from vicdata.evaluation.study import StudyConfig, run_study
+    if study:                                   # an alias of `vicdata study`
         if policies or surfaces:
             raise typer.BadParameter("--study trains and chooses its own controllers and surfaces")
-        extra = {"episodes": episodes} if episodes is not None else {}
-        doc = run_study(StudyConfig(seed=seed, workers=max(workers, 1), shipped=str(shipped or ""), **extra), out)
-        typer.echo(f"study written: {doc} (figures in {doc.parent / 'study'})")
+        _run_study(out, episodes, seed, workers, shipped)
         return
     if not policies or not surfaces:
         raise typer.BadParameter("give --policies and --surfaces (or --study)")

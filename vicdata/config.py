@@ -88,7 +88,10 @@ class ActuatorConfig:
 class TaskConfig:
     """Timing and reference of one wall-sliding episode."""
 
-    physics_dt: float = 0.001
+    physics_dt: float = 0.0005
+    """Physics time step [s]. 0.5 ms: with the compliant tip the contact numbers agree with
+    those at 0.25 ms (at 1 ms the pitch-rate RMS of a k_a-max limit cycle on a low-friction
+    wall was 35.6 vs 26.3 deg/s; ``benchmarks/contact_convergence.py``)."""
     control_hz: int = 100
     duration_s: float = 15.0
     hover_s: float = 0.5

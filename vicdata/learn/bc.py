@@ -153,7 +153,10 @@ def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
                "val_r2": dict(zip(["k_l", "k_a"], r2(val.y, pred_v))),
                "train_r2": dict(zip(["k_l", "k_a"], r2(train.y, pred_t))),
                "train_frames": len(train.y), "val_frames": len(val.y),
-               "epochs_run": len(curve), "dagger": rounds}
+               "epochs_run": len(curve), "dagger": rounds,
+               # every step the teacher labelled: the whole dataset, then each DAgger round's
+               # rollouts (what an "equal budget" comparison with RL counts)
+               "teacher_labelled_steps": len(ds) + sum(r["labelled_steps"] for r in rounds)}
     config = {"name": Path(out).name, "vicdata_version": __version__,
               "architecture": architecture(cfg, len(pipe.names)), "pipeline": pipe.to_dict(),
               "normalization": {"mean": module.mean.tolist(), "std": module.std.tolist()},

@@ -14,8 +14,10 @@ from vicdata.sim.batched import default_record, run_batch
 from vicdata.surfaces import load_surfaces
 
 
-def student_rollouts(student, surfaces, seeds, sim: SimConfig, frames: str = "observable") -> Frames:
-    """The student in the loop; each step records its features and the teacher's label."""
+def student_rollouts(student, surfaces, seeds, sim: SimConfig, frames: str = "observable") -> tuple[Frames, int]:
+    """The student in the loop; each step records its features and the teacher's label.
+    Returns the kept frames and the number of control steps the teacher labelled (all of them,
+    kept or not: what a budget counts)."""
     teacher = HandcraftedTeacher()
     last = {}
 
@@ -40,7 +42,7 @@ def student_rollouts(student, surfaces, seeds, sim: SimConfig, frames: str = "ob
         cols = {"action": r.steps["teacher"], "privileged.in_contact": r.steps["privileged_in_contact"]}
         m = frame_mask(cols, frames, slide, sim.task.control_hz)
         xs.append(r.steps["features"][m]), ys.append(r.steps["teacher"][m]), es.append(np.full(int(m.sum()), -1 - i))
-    return Frames(np.concatenate(xs), np.concatenate(ys), np.concatenate(es))
+    return Frames(np.concatenate(xs), np.concatenate(ys), np.concatenate(es)), int(sum(r.length for r in results))
 
 
 def dagger(student, train: Frames, val: Frames, cfg, ds, progress: bool = True):
@@ -56,11 +58,12 @@ def dagger(student, train: Frames, val: Frames, cfg, ds, progress: bool = True):
         seeds = [int(np.random.SeedSequence([cfg.seed, 0xDA66E5, k, i]).generate_state(1)[0])
                  for i in range(cfg.dagger_episodes)]
         picks = [surfaces[(k * cfg.dagger_episodes + i) % len(surfaces)] for i in range(cfg.dagger_episodes)]
-        visited = student_rollouts(student, picks, seeds, sim, cfg.frames)
+        visited, labelled = student_rollouts(student, picks, seeds, sim, cfg.frames)
         gap = float(np.abs(student.predict(visited.x) - visited.y).mean())
         train = Frames(np.concatenate([train.x, visited.x]), np.concatenate([train.y, visited.y]),
                        np.concatenate([train.episode, visited.episode]))
         module, _ = fit(train, val, dataclasses.replace(cfg, seed=cfg.seed + k), progress)
         student = Student(module, student.pipeline, student.config)
-        rounds.append({"round": k, "action_gap": gap, "frames": len(visited.y), "aggregated": len(train.y)})
+        rounds.append({"round": k, "action_gap": gap, "frames": len(visited.y), "labelled_steps": labelled,
+                       "aggregated": len(train.y)})
     return student, train, rounds

@@ -1,0 +1,55 @@
+"""What the study trains and evaluates (``vicdata study``): its config and names."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+FAMILIES = ("flat", "step", "rock")
+HELDOUT = tuple(f"heldout-{f}" for f in FAMILIES)
+
+FLIGHT_LIKE = {"actuator": {"model": "lag", "lag_s": 0.03, "force_rate": 400.0, "torque_rate": 60.0},
+               "task": {"ft_noise": [0.05, 0.004], "imu_noise": [0.05, 0.004], "ft_vibration": 0.15,
+                        "imu_vibration": 0.6, "ft_bias_walk": 0.03}}
+"""The flight-like model of ``vicdata.flight.synth`` expressed as simulator overrides."""
+
+
+@dataclass(frozen=True)
+class StudyConfig:
+    """What the study trains and evaluates; saved beside its results."""
+
+    episodes: int = 16
+    """Evaluation episodes per controller and held-out suite (each suite has 16 walls, so
+    every episode is on a wall of its own)."""
+    seed: int = 0
+    workers: int = 2
+    ppo_steps: int = 60_000
+    """RL environment steps of BC + PPO. Direct RL gets these plus every step the teacher
+    labelled for BC + PPO's parent (its dataset and DAgger rollouts): the equal budget of (c),
+    in simulator steps."""
+    eval_every: int = 10_000
+    curve_episodes: int = 12
+    """Fixed training-surface episodes per learning-curve point (spread over the families)."""
+    ppo_surfaces: str = "train-flat+train-step+train-rock"
+    all_dataset: str = "train-all"
+    noisy_dataset: str = "train-all-noisy"
+    family_datasets: dict = field(default_factory=lambda: {f: f"train-{f}" for f in FAMILIES})
+    features: str = "paper6-nolowpass"
+    """The shipped student's recipe (chosen on training walls, eval/README.md): the study's six
+    signals unfiltered, L1 loss, 8 DAgger rounds; the ablation (d) is its low-pass twin."""
+    bc_epochs: int = 80
+    bc_batch_size: int = 1024
+    bc_patience: int = 10
+    bc_loss: str = "l1"
+    dagger: int = 8
+    """DAgger rounds after each student's first fit (the recipe of the shipped student); 0: plain BC."""
+    dagger_episodes: int = 19
+    shipped: str = ""
+    """A model directory to evaluate as the fine-tuned student instead of training one."""
+
+
+def lowpass_twin(features: str) -> str:
+    """The feature set of the low-pass ablation: ``X`` <-> ``X-nolowpass``."""
+    return features.removesuffix("-nolowpass") if features.endswith("-nolowpass") else f"{features}-nolowpass"
+
+
+def twin_label(cfg: StudyConfig) -> str:
+    return "BC, low-pass inputs" if cfg.features.endswith("-nolowpass") else "BC, no low-pass"

@@ -1,0 +1,187 @@
+"""``STUDY.md`` from the study's per-episode tables: every sentence is generated from numbers.
+
+Every comparison of two controllers is paired (same wall, same episode seed): the mean
+per-episode difference with its 95 % interval, and the words follow from it — "tied" wherever
+the interval holds zero (:mod:`vicdata.evaluation.paired`). Budgets are stated in simulator
+steps for every side of a comparison.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import pandas as pd
+
+from vicdata.evaluation.metrics import CONTACT_FLOOR_N, TRACKING
+from vicdata.evaluation.paired import dominated_by, paired, return_sentence, verdict
+from vicdata.study.config import FAMILIES, FLIGHT_LIKE, HELDOUT, lowpass_twin, twin_label
+from vicdata.study import figures
+
+FMT = {"position_rmse_m": "{:.4f}", "attitude_rmse_deg": "{:.2f}", "high_friction_pitch_deg": "{:.2f}",
+       "out_of_contact_s": "{:.3f}", "contact_loss_s": "{:.3f}", "contact_losses": "{:.1f}",
+       "pitch_rate_rms_dps": "{:.1f}", "reward": "{:.1f}", "gain_smoothness": "{:.3f}", "unstable": "{:.2f}"}
+KEYS = ["reward", "position_rmse_m", "attitude_rmse_deg", "high_friction_pitch_deg", "contact_loss_s",
+        "contact_losses", "pitch_rate_rms_dps", "gain_smoothness", "unstable"]
+MID = "const mid k_l / mid k_a"
+
+
+def _means(table: pd.DataFrame, cols) -> pd.DataFrame:
+    return table.groupby(["surface_family", "controller"], sort=False)[list(cols)].mean()
+
+
+def _md(df: pd.DataFrame, fmt: dict) -> str:
+    cols = list(df.columns)
+    lines = ["| " + " | ".join([df.index.name or ""] + cols) + " |", "|---" * (len(cols) + 1) + "|"]
+    for idx, row in df.iterrows():
+        cells = [v if isinstance(v, str) else fmt.get(c, "{:.3g}").format(v) for c, v in row.items()]
+        lines.append("| " + " | ".join([str(idx)] + cells) + " |")
+    return "\n".join(lines)
+
+
+def claim(table: pd.DataFrame, a: str, b: str, metric: str, higher_is_better: bool, words=("better", "worse")) -> str:
+    """'a − b: +x ± h (paired, n = N): better|worse|tied' for one suite's rows."""
+    d = paired(table, a, b, metric, by="controller")
+    if d.n == 0:
+        return f"{a} − {b}: no paired episodes"
+    return f"{a} − {b}: {d.text()} → **{verdict(d, higher_is_better, *words)}**"
+
+
+def _suite(table: pd.DataFrame, fam: str) -> pd.DataFrame:
+    return table[table["surface_family"] == fam]
+
+
+def _budget_text(budget: dict, who: str) -> str:
+    b = budget.get(who) or {}
+    lab, rl = b.get("labelled"), b.get("rl_steps", 0)
+    lab_t = f"{lab:,}" if lab is not None else "unknown"
+    total = f"{lab + rl:,}" if lab is not None else "unknown"
+    return f"{lab_t} teacher-labelled + {rl:,} RL = {total} simulator steps"
+
+
+def write_study(main, flight, curves, cfg, figs: Path, out: Path, budget: dict, minutes: float,
+                log: list[str]) -> str:
+    figs.mkdir(parents=True, exist_ok=True)
+    rel = lambda p: Path(p).relative_to(out).as_posix()  # noqa: E731
+    controllers = list(dict.fromkeys(main["controller"]))
+    consts = [c for c in controllers if c.startswith("const")]
+    learned = next((c for c in controllers if c.startswith("BC + PPO")), "BC + PPO")
+    m = _means(main, KEYS)
+    lines = ["# The study, reproduced", "",
+             "Regenerate everything on this page (datasets, students, fine-tuning, evaluations, figures) with",
+             "", "```", "vicdata study --out eval" + (f" --shipped {cfg.shipped}" if cfg.shipped else ""),
+             "```", "",
+             f"Config: `{json.dumps(dataclasses.asdict(cfg))}`. Held-out suites: {', '.join(HELDOUT)} "
+             f"({cfg.episodes} episodes per controller and suite, one wall each, the same seeds for every "
+             f"controller). Every student is the study's MLP on `{cfg.features}` inputs (unless its row says "
+             f"otherwise), trained by behaviour cloning of the privileged teacher plus {cfg.dagger} DAgger rounds "
+             f"of {cfg.dagger_episodes} episodes on its dataset's surfaces; "
+             + (f"'{learned}' is the shipped fine-tuned student `{cfg.shipped}` (`--shipped`). " if cfg.shipped
+                else f"'{learned}' fine-tunes 'BC'. ")
+             + f"Whole run: {minutes:.1f} min on this machine. Metrics: `eval/README.md`; contact lost = time "
+               f"while sliding with the true contact force ≤ {CONTACT_FLOOR_N} N.", "",
+             "Every comparison below is **paired**: the mean per-episode difference (same wall, same seed) "
+             "± its 95 % interval (Student t); the verdict in bold is generated from the interval and says "
+             "**tied** wherever it holds zero.", ""]
+
+    # (a) tilt on high-friction patches, with the contact it was bought with
+    a = m["high_friction_pitch_deg"].unstack(0)[list(HELDOUT)]
+    a = a.reindex([c for c in [learned, "teacher"] + consts if c in a.index])
+    lost = m["contact_loss_s"].unstack(0)[list(HELDOUT)].reindex(a.index)
+    fa = figures.grouped_bars(a.T, figs / "a_high_friction_tilt.png", "(a) tilt on high-friction patches",
+                              r"mean |pitch| on $\mu \geq 0.4$ [deg]")
+    lines += ["## (a) Tilt on high-friction patches, learned vs constant", "", f"![(a)]({rel(fa)})", "",
+              _md(a.T.rename_axis("mean |pitch| [deg]"), {c: "{:.2f}" for c in a.index}), "",
+              _md(lost.T.rename_axis("contact lost [s]"), {c: "{:.3f}" for c in lost.index}), ""]
+    for fam in HELDOUT:
+        rows = _suite(main, fam)
+        if MID in consts:
+            ratio = a.loc[learned, fam] / a.loc[MID, fam]
+            lines.append(f"- {fam}: {learned} tilt {a.loc[learned, fam]:.2f}° = {ratio:.2f}× mid/mid "
+                         f"({a.loc[MID, fam]:.2f}°); "
+                         + claim(rows, learned, MID, "high_friction_pitch_deg", False, ("lower", "higher")) + "; contact lost "
+                         + claim(rows, learned, MID, "contact_loss_s", False, ("less", "more")) + ".")
+    lines += ["", "(The study: 1.3° learned vs 4.9° baseline.) A low tilt bought by leaving the wall is no "
+              "win: read it beside the contact table.", ""]
+
+    # (b) rock: learned vs the nine constants
+    rock = m.loc["heldout-rock"].reindex([learned, "teacher"] + consts)
+    rock_rows = _suite(main, "heldout-rock")
+    dom = dominated_by(rock_rows, learned, TRACKING, consts, by="controller")
+    fb = figures.scatter(main, [learned] + consts, figs / "b_scatter.png")
+    lines += ["## (b) The learned policy vs all nine constant gains on rock-like walls", "",
+              f"![(b)]({rel(fb)})", "", _md(rock[KEYS].rename_axis("heldout-rock"), FMT), "",
+              f"On heldout-rock {learned} has {return_sentence(rock_rows, learned, consts, by='controller')}; "
+              f"dominated in (position RMSE, attitude RMSE, contact lost; paired intervals) by: "
+              f"{', '.join(dom) if dom else 'none'}. The scatter shows every held-out family.", ""]
+    for fam in HELDOUT:
+        rows = _suite(main, fam)
+        d = dominated_by(rows, learned, TRACKING, consts, by="controller")
+        lines.append(f"- {fam}: {return_sentence(rows, learned, consts, by='controller')}; dominated by: "
+                     f"{', '.join(d) or 'none'}; unstable episodes: "
+                     f"{int(rows[rows.controller == learned].unstable.sum())}.")
+    lines.append("")
+
+    # (c) BC vs BC + PPO vs direct RL at an equal budget
+    offsets = {k: (budget.get("BC + PPO", {}).get("labelled") or 0) if k.startswith("BC + PPO") else 0 for k in curves}
+    fc = figures.learning_curves(curves, offsets, figs / "c_learning_curves.png", cfg.curve_episodes)
+    order = [c for c in ["BC, no DAgger", "BC", learned, "direct RL"] if c in controllers]
+    c3 = m.loc[:, "reward"].unstack(0).reindex(order)[list(HELDOUT)]
+    lines += ["## (c) BC vs BC + PPO vs direct RL at an equal budget", "", f"![(c)]({rel(fc)})", "",
+              "Budgets in simulator steps (every step the teacher labelled counts: the BC dataset and the "
+              "DAgger rollouts; RL steps are environment steps with the reward):", ""]
+    for who, key in (("BC", "BC"), (learned, "BC + PPO"), ("direct RL", "direct RL")):
+        lines.append(f"- {who}: {_budget_text(budget, key)}")
+    lines += ["", "Held-out returns:", "", _md(c3.rename_axis("controller"), {f: "{:.1f}" for f in HELDOUT}), ""]
+    for fam in HELDOUT:
+        rows = _suite(main, fam)
+        parts = [claim(rows, learned, "BC", "reward", True, ("higher", "lower"))]
+        if "direct RL" in controllers:
+            parts.append(claim(rows, "direct RL", learned, "reward", True, ("higher", "lower")))
+        lines.append(f"- {fam}: " + "; ".join(parts) + ".")
+    lines.append("")
+
+    # (d) low-pass ablation
+    twin = twin_label(cfg)
+    d4 = m.reindex(["BC", twin], level=1)[["reward", "attitude_rmse_deg", "high_friction_pitch_deg",
+                                           "contact_loss_s", "gain_smoothness", "unstable"]]
+    fd = figures.grouped_bars(m["reward"].unstack(0).reindex(["BC", twin])[list(HELDOUT)], figs / "d_lowpass.png",
+                              "(d) low-pass ablation: return", "return")
+    lines += ["## (d) Low-pass ablation", "",
+              f"Both students clone the same teacher data the same way; 'BC' reads `{cfg.features}`, "
+              f"'{twin}' reads `{lowpass_twin(cfg.features)}`. Gain smoothness is the mean |change of the "
+              "applied gains| per second.", "", f"![(d)]({rel(fd)})", "",
+              _md(d4.reset_index(level=1).rename_axis("suite"), FMT), ""]
+    lines += [f"- {fam}: " + claim(_suite(main, fam), twin, "BC", "reward", True, ("higher", "lower")) + "."
+              for fam in HELDOUT] + [""]
+
+    # (e) flight-like
+    fl = _means(flight, KEYS)
+    e5 = fl[["reward", "attitude_rmse_deg", "high_friction_pitch_deg", "contact_loss_s", "unstable"]]
+    fe = figures.grouped_bars(fl["reward"].unstack(0).reindex(list(dict.fromkeys(flight["controller"])))[list(HELDOUT)],
+                              figs / "e_flight_like.png", "(e) evaluated on the flight-like model: return", "return")
+    lines += ["## (e) Noise-free vs noisy training, evaluated on the flight-like model", "",
+              f"Evaluation sim: `{json.dumps(FLIGHT_LIKE)}` — the lag + rate-limited actuator, rotor vibration "
+              "and F/T bias drift of `vicdata synth-flights`. The noise-free student trained on the default sim "
+              f"(`{cfg.all_dataset}`), the noisy one on `{cfg.noisy_dataset}`.", "",
+              f"![(e)]({rel(fe)})", "", _md(e5.reset_index(level=1).rename_axis("suite"), FMT), ""]
+    lines += [f"- {fam}: " + claim(_suite(flight, fam), "BC, noisy training", "BC", "reward", True,
+                                   ("higher", "lower")) + "." for fam in HELDOUT] + [""]
+
+    # (f) one student vs one per family
+    fam_rows = []
+    for f in FAMILIES:
+        suite = f"heldout-{f}"
+        for who in ("BC", f"BC, {f} only"):
+            r = m.loc[(suite, who)]
+            fam_rows.append({"suite": suite, "student": who, **{k: r[k] for k in ("reward", "attitude_rmse_deg",
+                                                                                  "contact_loss_s", "unstable")}})
+    ff = figures.grouped_bars(m["reward"].unstack(0).reindex(["BC"] + [f"BC, {f} only" for f in FAMILIES])[list(HELDOUT)],
+                              figs / "f_families.png", "(f) one student for all families vs one per family: return",
+                              "return")
+    lines += ["## (f) One student on all surface families vs one per family", "", f"![(f)]({rel(ff)})", "",
+              _md(pd.DataFrame(fam_rows).set_index("suite"), FMT), ""]
+    lines += [f"- heldout-{f}: " + claim(_suite(main, f"heldout-{f}"), f"BC, {f} only", "BC", "reward", True,
+                                         ("higher", "lower")) + "." for f in FAMILIES]
+    lines += ["", "## Log", ""] + [f"- {t}" for t in log] + [""]
+    return "\n".join(lines)

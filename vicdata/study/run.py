@@ -1,0 +1,191 @@
+"""The study's claims as one command: ``vicdata study`` (``vicdata eval --study`` is an alias).
+
+Every step writes into ``out/work`` and is skipped when its result is already there, so an
+interrupted study resumes; ``out/STUDY.md`` and the figures in ``out/study/`` are rewritten from
+the results at the end (:mod:`vicdata.study.report`). The comparisons:
+
+(a) tilt on high-friction patches, learned vs constant (held-out flat walls);
+(b) the learned policy vs all nine constant-gain controllers on rock-like walls;
+(c) BC vs BC + PPO vs direct RL at an equal budget of simulator steps (every teacher-labelled
+    step counts): learning curves;
+(d) the low-pass ablation: the student trained with and without filtered inputs;
+(e) noise-free vs noisy training, evaluated on the flight-like model (lag actuator, rotor
+    vibration, F/T bias drift: the model of ``vicdata synth-flights``);
+(f) one student trained on all surface families vs one per family.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+from pathlib import Path
+
+import pandas as pd
+
+from vicdata.errors import VicdataError
+from vicdata.study.config import FLIGHT_LIKE, HELDOUT, StudyConfig, lowpass_twin, twin_label
+from vicdata.study.report import write_study
+
+
+def model_budget(model: Path) -> dict:
+    """Simulator steps behind a model: teacher-labelled (its BC data and DAgger rollouts, the
+    parent's for a fine-tuned model) and RL environment steps."""
+    config = json.loads((Path(model) / "config.json").read_text())
+    labelled = config.get("metrics", {}).get("teacher_labelled_steps")
+    if labelled is None and config.get("parent"):
+        parent = Path(config["parent"])
+        labelled = model_budget(parent)["labelled"] if (parent / "config.json").is_file() else None
+    rl = int(config["finetune"]["steps"]) if "finetune" in config else 0
+    if config.get("finetune", {}).get("from_scratch"):
+        labelled = 0
+    return {"labelled": labelled, "rl_steps": rl}
+
+
+def equal_budget(cfg: StudyConfig, bc_all: Path) -> dict:
+    """The budgets of (c) in simulator steps: BC is its teacher-labelled steps; BC + PPO adds
+    ``ppo_steps``; direct RL gets the same total as RL steps."""
+    labelled = model_budget(bc_all)["labelled"] or 0
+    return {"BC": {"labelled": labelled, "rl_steps": 0},
+            "BC + PPO": {"labelled": labelled, "rl_steps": cfg.ppo_steps},
+            "direct RL": {"labelled": 0, "rl_steps": labelled + cfg.ppo_steps}}
+
+
+def finetuned_label(model: Path) -> str:
+    """'BC + PPO', or what it is when PPO kept its start (the weights are the BC parent's)."""
+    try:
+        config = json.loads((Path(model) / "config.json").read_text())
+    except (OSError, ValueError):
+        return "BC + PPO"
+    return "BC + PPO (kept its start: = its BC parent)" if config.get("same_weights_as_parent") else "BC + PPO"
+
+
+class Study:
+    def __init__(self, cfg: StudyConfig, out: str | Path, progress: bool = True):
+        self.cfg, self.out, self.progress = cfg, Path(out), progress
+        self.work = self.out / "work"
+        self.figs = self.out / "study"
+        self.log: list[str] = []
+
+    # -- steps ---------------------------------------------------------------------------
+    def say(self, text: str) -> None:
+        self.log.append(text)
+        print(f"[study] {text}", flush=True)
+
+    def dataset(self, recipe: str) -> str:
+        """A catalogue dataset, generated from its recipe unless it already is."""
+        from vicdata.data.generate import GenerateConfig, generate
+        from vicdata.data.load import read_recipe, vicdata_home
+
+        path = vicdata_home() / "datasets" / recipe
+        spec = dict(read_recipe(recipe)["generate"])
+        t0 = time.perf_counter()
+        generate(GenerateConfig(**spec, workers=self.cfg.workers), path, progress=self.progress)
+        self.say(f"dataset {recipe}: {path} ({time.perf_counter() - t0:.0f} s)")
+        return str(path)
+
+    def train(self, jobs: dict[str, tuple]) -> dict[str, Path]:
+        """Train the models named in ``jobs`` that are not cached yet, ``workers`` at a time
+        (one process and one torch thread each); ``jobs[name] = (kind, *args)`` with kind
+        ``bc`` (dataset, features, dagger rounds) or ``rl`` (parent model, from scratch)."""
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        paths = {name: self.work / "models" / name for name in jobs}
+        todo = [n for n in jobs if not (paths[n] / "model.safetensors").is_file()]
+        if todo:
+            ctx = multiprocessing.get_context("spawn")
+            with ProcessPoolExecutor(max_workers=max(1, min(self.cfg.workers, len(todo))), mp_context=ctx) as pool:
+                futures = {n: pool.submit(_train_job, self.cfg, jobs[n], str(paths[n])) for n in todo}
+                for n, fut in futures.items():
+                    self.say(f"{_describe(jobs[n])} {n}: {fut.result():.0f} s")
+        return paths
+
+    def evaluate(self, name: str, policies: list[str], sim: dict | None = None) -> pd.DataFrame:
+        from vicdata.evaluation.run import EvalConfig, evaluate
+
+        out = self.work / "eval" / name
+        if not (out / "metrics.csv").is_file():
+            cfg = EvalConfig(policies=tuple(policies), surfaces=HELDOUT, episodes=self.cfg.episodes,
+                             seed=self.cfg.seed, workers=self.cfg.workers, sim=sim or {}, rollouts=False)
+            evaluate(cfg, out, progress=self.progress)
+            self.say(f"evaluation {name}: {out}")
+        return pd.read_csv(out / "metrics.csv", keep_default_na=False, na_values=[""])
+
+    # -- the whole study -----------------------------------------------------------------
+    def run(self) -> Path:
+        cfg = self.cfg
+        t0 = time.perf_counter()
+        self.work.mkdir(parents=True, exist_ok=True)
+        self.figs.mkdir(parents=True, exist_ok=True)
+        (self.out / "study.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=1))
+        data_all = self.dataset(cfg.all_dataset)
+        fams = {f: self.dataset(d) for f, d in cfg.family_datasets.items()}
+        data_noisy = self.dataset(cfg.noisy_dataset)
+        # every student is trained the same way (BC + cfg.dagger DAgger rounds) except the
+        # plain-BC row; the models train workers-at-a-time, then the two RL runs
+        bc = self.train({"bc-all": ("bc", data_all, cfg.features, cfg.dagger),
+                         "bc-all-nodagger": ("bc", data_all, cfg.features, 0),
+                         "bc-all-twin": ("bc", data_all, lowpass_twin(cfg.features), cfg.dagger),
+                         "bc-all-noisy": ("bc", data_noisy, cfg.features, cfg.dagger),
+                         **{f"bc-{f}": ("bc", d, cfg.features, cfg.dagger) for f, d in fams.items()}})
+        budget = equal_budget(cfg, bc["bc-all"])
+        rl = self.train({**({} if cfg.shipped else {"ppo-all": ("rl", str(bc["bc-all"]), False, cfg.ppo_steps)}),
+                         "rl-scratch": ("rl", str(bc["bc-all"]), True, budget["direct RL"]["rl_steps"])})
+        bc_all, twin, noisy, plain = bc["bc-all"], bc["bc-all-twin"], bc["bc-all-noisy"], bc["bc-all-nodagger"]
+        fam = {f: bc[f"bc-{f}"] for f in fams}
+        ppo_all = Path(cfg.shipped) if cfg.shipped else rl["ppo-all"]
+        scratch = rl["rl-scratch"]
+        names = {str(ppo_all): finetuned_label(ppo_all), str(bc_all): "BC", str(scratch): "direct RL",
+                 str(plain): "BC, no DAgger", str(twin): twin_label(cfg), str(noisy): "BC, noisy training",
+                 **{str(p): f"BC, {f} only" for f, p in fam.items()}}
+        main = self.evaluate("heldout", ["grid", "teacher", str(ppo_all), str(bc_all), str(plain), str(scratch),
+                                         str(twin)]
+                             + [str(p) for p in fam.values()])
+        flight = self.evaluate("heldout-flight-like", [str(bc_all), str(noisy), str(twin), "constant:0,0.5"],
+                               sim=FLIGHT_LIKE)
+        for t in (main, flight):
+            t["controller"] = [names.get(s, p) for s, p in zip(t["policy_spec"], t["policy"])]
+        curves = {label: pd.read_csv(d / "learning_curve.csv") for label, d in
+                  ((finetuned_label(ppo_all), ppo_all), ("direct RL", scratch)) if (d / "learning_curve.csv").is_file()}
+        if cfg.shipped:
+            budget["BC + PPO"] = model_budget(ppo_all)
+        text = write_study(main, flight, curves, cfg, self.figs, self.out, budget=budget,
+                           minutes=(time.perf_counter() - t0) / 60, log=self.log)
+        (self.out / "STUDY.md").write_text(text)
+        self.say(f"wrote {self.out / 'STUDY.md'} and {self.figs}/ in {(time.perf_counter() - t0) / 60:.1f} min")
+        return self.out / "STUDY.md"
+
+
+def _describe(job: tuple) -> str:
+    if job[0] == "bc":
+        return f"BC{f' + DAgger {job[3]}' if job[3] else ''} ({job[2]}) on {Path(job[1]).name}:"
+    return f"{'direct RL' if job[2] else 'BC + PPO'} ({job[3]} RL steps) from {Path(job[1]).name}:"
+
+
+def _train_job(cfg: StudyConfig, job: tuple, out: str) -> float:
+    """One study model (runs in a worker process): returns its wall time [s]."""
+    import torch
+
+    torch.set_num_threads(1)
+    t0 = time.perf_counter()
+    if job[0] == "bc":
+        from vicdata.learn.bc import BCConfig, train_bc
+        _, dataset, features, rounds = job
+        train_bc(BCConfig(dataset=dataset, features=features, seed=cfg.seed, epochs=cfg.bc_epochs,
+                          batch_size=cfg.bc_batch_size, patience=cfg.bc_patience, loss=cfg.bc_loss, dagger=rounds,
+                          dagger_episodes=cfg.dagger_episodes), out, progress=False)
+    else:
+        from vicdata.learn.finetune import FinetuneConfig, finetune
+        _, parent, scratch, steps = job
+        # about the same number of learning-curve points for every budget
+        every = max(cfg.eval_every, steps // max(1, cfg.ppo_steps // cfg.eval_every))
+        finetune(FinetuneConfig(policy=parent, surfaces=cfg.ppo_surfaces, steps=steps, seed=cfg.seed,
+                                from_scratch=scratch), out, eval_every=every,
+                 eval_episodes=cfg.curve_episodes, progress=False)
+    return time.perf_counter() - t0
+
+
+def run_study(cfg: StudyConfig, out: str | Path, progress: bool = True) -> Path:
+    if cfg.episodes < 1:
+        raise VicdataError(f"--episodes {cfg.episodes}: must be >= 1")
+    return Study(cfg, out, progress).run()
