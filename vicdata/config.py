@@ -231,23 +231,26 @@ class TerminationConfig:
 
 @dataclass(frozen=True)
 class RewardConfig:
-    """Weights of r = -l_R|e_R|^2 - l_p|e_p|^2 - l_d d^2 - l_w|w|^2 - l_a|a/|a| - a_/|a_||^2.
+    """Weights of r = -l_R|e_R|^2 - l_p|e_p|^2 - l_d d^2 - l_w|w|^2 - l_a|a/|a| - a_/|a_||^2
+    - l_c (max(0, F_min - F)/F_min)^2.
 
-    Set by equal cost per step: 1 mm of gap between the tip and the wall costs as much as
-    5.7 deg of attitude error (l_d / l_R = 1e4: a tool off the wall does no work), 1 cm of
-    tangential tracking error as much as 1.3 deg (l_p / l_R = 5), and 1 rad/s of body rate as
-    much as 4 deg (l_w / l_R = 1/200: sustained chatter is priced, but tilt is the study's
-    quantity). With the first weights (l_d 2000, l_w 2) losing contact was free and the rate
-    term outweighed tilt, so the minimum normal stiffness won on every family and no adaptation
-    could pay (issue 6 notes); at l_w 0.5 the returns on flat walls were ranked by random
-    contact chatter more than by tilt."""
+    The terms are put on the same order of magnitude (DESIGN §2): measured with the compliant
+    tip (issue 11) as the mean |term| per control period over the teacher and the nine grid
+    constants on the three training families (``benchmarks/contact_convergence.py``), the
+    largest mean term is within 10x of the smallest. With the earlier weights (l_p 100, l_a 1,
+    l_c 1) the action term was 1100x below the attitude term (smooth controllers barely turn
+    their gains) and the contact and position terms 12x and 10x below. Per step: 1 mm of gap
+    costs as much as 5.7 deg of attitude error (l_d / l_R = 1e4), 1 cm of tangential tracking
+    error as much as 1.6 deg, 1 rad/s of body rate as much as 4 deg, a period with the tool
+    off the wall (F = 0) as much as 18 deg. With the first weights of issue 6 (l_d 2000, l_w 2)
+    losing contact was free and the minimum normal stiffness won on every family."""
 
     attitude: float = 20.0
-    position: float = 100.0
+    position: float = 150.0
     distance: float = 200_000.0
     rate: float = 0.1
-    action: float = 1.0
-    contact: float = 1.0
+    action: float = 150.0
+    contact: float = 2.0
     """l_c: cost of one control period with the tool off the wall (contact force 0)."""
     contact_floor_n: float = 1.0
     """F_min [N]: contact forces below it are penalised, quadratically in the shortfall."""
