@@ -11,6 +11,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from vicdata.control.reward import TERMS  # noqa: E402
+from vicdata.evaluation.metrics import CONTACT_FLOOR_N  # noqa: E402
 from vicdata.surfaces import Surface  # noqa: E402
 
 
@@ -53,7 +54,7 @@ def plot_rollout(table: pd.DataFrame, surface: Surface, title: str, path: Path) 
     axes[2].plot(t, table["force_friction"], color="C4", label="friction")
     if "contact_force_n" in table:
         axes[2].plot(t, table["contact_force_n"], color="k", lw=0.7, ls=":", label="true contact force")
-        axes[2].axhline(0.2, color="0.6", lw=0.6)
+        axes[2].axhline(CONTACT_FLOOR_N, color="0.6", lw=0.6)
     axes[2].set_ylabel("contact force [N]")
     axes[2].legend(loc="upper left", fontsize=8)
     axes[2].set_xlabel("time [s]")
@@ -120,8 +121,13 @@ def plot_finetune(episodes, curve: list[dict], path: Path, title: str = "") -> P
     return _save(fig, path, title)
 
 
+LOST_MARK_S = 0.05
+"""Scatter points of controllers that lose contact for longer than this per slide get a red edge."""
+
+
 def plot_eval_scatter(table: pd.DataFrame, path: Path) -> Path:
-    """Position vs attitude tracking error (log-log), one point per controller and surface set."""
+    """Position vs attitude tracking error (log-log), one point per controller and surface set;
+    the study's contact criterion is marked (red edge and the time lost)."""
     fig, ax = plt.subplots(figsize=(7.5, 5.5))
     markers = "osD^v<>px*h"
     fams = list(dict.fromkeys(table["surface_family"]))
@@ -133,13 +139,20 @@ def plot_eval_scatter(table: pd.DataFrame, path: Path) -> Path:
             if not (np.isfinite(x) and np.isfinite(y)):
                 continue
             const = pol.startswith("const")
+            lost = rows["contact_loss_s"].mean() if "contact_loss_s" in rows else 0.0
+            chatters = bool(np.isfinite(lost) and lost > LOST_MARK_S)
             ax.scatter(x, y, marker=markers[i % len(markers)], s=30 if const else 90,
-                       color="0.55" if const else f"C{j % 10}", edgecolor="k", lw=0.5, zorder=3 if not const else 2,
-                       label=(pol if i == 0 else None))
+                       color="0.55" if const else f"C{j % 10}", edgecolor="red" if chatters else "k",
+                       lw=1.6 if chatters else 0.5, zorder=3 if not const else 2, label=(pol if i == 0 else None))
+            if chatters:
+                ax.annotate(f"{lost:.2f} s lost", (x, y), xytext=(4, -8), textcoords="offset points",
+                            fontsize=5, color="red")
             if const:
                 ax.annotate(pol.replace("const ", ""), (x, y), fontsize=5, color="0.4")
     for i, fam in enumerate(fams):
         ax.scatter([], [], marker=markers[i % len(markers)], color="w", edgecolor="k", label=fam)
+    ax.scatter([], [], marker="o", color="w", edgecolor="red", lw=1.6,
+               label=f"red edge: contact lost > {LOST_MARK_S:g} s per slide")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("position RMSE [mm] (sliding phase)")
@@ -150,7 +163,7 @@ def plot_eval_scatter(table: pd.DataFrame, path: Path) -> Path:
 
 
 def plot_eval_histories(histories: dict, cfg, path: Path, title: str = "") -> Path:
-    """Pitch, gains and normal force of one episode for every controller."""
+    """Pitch, gains and the true contact force of one episode for every controller."""
     from vicdata.rollout import step_table
 
     fig, axes = plt.subplots(4, 1, figsize=(9, 9), sharex=True)
@@ -162,8 +175,9 @@ def plot_eval_histories(histories: dict, cfg, path: Path, title: str = "") -> Pa
         axes[0].plot(t["time"], t["pitch_deg"], **style)
         axes[1].plot(t["time"], t["k_l"], **style)
         axes[2].plot(t["time"], t["k_a"], **style)
-        axes[3].plot(t["time"], t["force_normal"], **style)
-    for ax, lab in zip(axes, ("pitch [deg]", "k_l [N/m]", "k_a [N m/rad]", "normal force [N]")):
+        axes[3].plot(t["time"], t["contact_force_n"], **style)
+    axes[3].axhline(CONTACT_FLOOR_N, color="k", lw=0.6, ls=":")          # the contact-loss floor
+    for ax, lab in zip(axes, ("pitch [deg]", "k_l [N/m]", "k_a [N m/rad]", "true contact force [N]")):
         ax.set_ylabel(lab)
         ax.grid(alpha=0.3)
     axes[0].plot([], [], color="0.6", label="constant grid")
