@@ -24,7 +24,7 @@ demo: demo-clock install
 	    --dagger 2 --dagger-episodes 12 --out $(OUT)/models/bc-demo
 	$(BIN)/vicdata finetune --policy $(OUT)/models/bc-demo --surfaces train-flat+train-step+train-rock \
 	    --steps $(DEMO_PPO_STEPS) --eval-every 3000 --eval-episodes 6 --out $(OUT)/models/ppo-demo
-	$(BIN)/vicdata eval --policies $(OUT)/models/ppo-demo --policies models/ppo-paper6-all --policies teacher \
+	$(BIN)/vicdata eval --policies $(OUT)/models/ppo-demo --policies models/bc-paper6-all --policies teacher \
 	    --policies grid --surfaces heldout-rock --episodes 4 --workers 2 --out $(OUT)/eval
 	$(BIN)/vicdata ingest datasets/flights-synthetic/*.mcap --out $(OUT)/datasets/flights-synthetic --overwrite
 	$(BIN)/vicdata generate --recipe sim-eval-3patch --out $(OUT)/datasets/sim-eval-3patch

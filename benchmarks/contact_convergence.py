@@ -38,7 +38,7 @@ def contact_numbers(policy: str, suite: str, n: int, cfg: SimConfig) -> dict:
     res = run_batch([surfaces[e % len(surfaces)] for e in range(n)], episodes(n), parse_policy(policy), cfg)
     ms = [episode_metrics(step_table(r.steps, cfg), r.steps, r.terminated, cfg.task.slide_start_s,
                           cfg.task.contact_start_s, cfg.task.control_dt) for r in res]
-    return {k: float(np.mean([m[k] for m in ms])) for k in KEYS + ("high_friction_pitch_deg",)}
+    return {k: float(np.nanmean([m[k] for m in ms])) for k in KEYS + ("high_friction_pitch_deg",)}
 
 
 def term_magnitudes(policy: str, suites: list[str], n: int, cfg: SimConfig) -> dict:

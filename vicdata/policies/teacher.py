@@ -27,9 +27,11 @@ class HandcraftedTeacher:
       pitch gain is beyond the free-flight delay bound and only the friction of a high-mu
       contact damps it (on a low-friction wall k_a 0.8 already limit-cycles).
     * contact floor: ``k_l`` never drops below the stiffness whose steady normal force is
-      ``hold_force_n`` (F = k_l delta in series with the tip's compliance); below it the tool
-      chatters off the wall in a stick-slip limit cycle (measured on single-friction probe
-      walls: k_l 0 loses contact ~0.55 s per slide, 0.1 ~0.1 s, 0.2 none).
+      ``hold_force_n`` (F = k_l delta in series with the tip's compliance). Chosen from
+      single-friction probe walls while the press still carried its rate (k_l 0 lost contact
+      ~0.55 s per slide, 0.1 ~0.1 s, 0.2 none); with the quasi-static press the same probe
+      (``benchmarks/teacher_probe.log``) holds contact at k_l 0 wherever k_a is below its limit
+      cycle, so on flat walls the floor now costs tilt for nothing — to be re-tuned (issue 11).
     * uneven surface: ``k_l`` is raised by ``k_l_rough * clip(r / rough_scale, 0, 1)``, r the
       height range of the surface within the look-ahead.
     * free flight (tip gap > ``contact_gap``, i.e. during the approach or after losing contact):
