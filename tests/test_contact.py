@@ -81,3 +81,24 @@ def test_contact_metrics_on_a_hand_built_table():
     assert CONTACT_FLOOR_N == 0.2
     assert count_intervals(np.array([1, 1, 0, 1, 0, 0, 1], bool)) == 3 and count_intervals(np.zeros(4, bool)) == 0
     np.testing.assert_array_equal(lost_contact([0.1, 0.1, 5], [False, True, True]), [False, True, False])
+
+
+def test_constant_gains_pay_no_smoothness_cost_not_even_at_the_first_step(nominal):
+    """The action term prices a change between consecutive actions; the first action has no
+    predecessor, so a constant controller's r_action is exactly 0 (it used to pay up to l_a once
+    for differing from the 0.5/0.5 initial value, a wall-independent offset in every return)."""
+    cfg = nominal.replace(task=dict(duration_s=2.0))
+    for gains in [(0.0, 0.5), (0.0, 0.0), (1.0, 0.2)]:
+        (r,) = run_batch([flat_wall(0.3)], [0], ConstantPolicy(*gains), cfg)
+        assert np.abs(r.steps["r_action"]).max() == 0.0, gains
+    # a switch is still priced: (0, 1) -> (1, 0) turns the unit direction by sqrt(2)
+    class Switch:
+        name = "switch"
+        k = 0
+
+        def act(self, obs):
+            self.k += 1
+            return np.array([[0.0, 1.0] if self.k < 10 else [1.0, 0.0]])
+    (r,) = run_batch([flat_wall(0.3)], [0], Switch(), cfg)
+    assert r.steps["r_action"][9] == pytest.approx(-cfg.reward.action * 2.0, rel=1e-5)
+    assert np.abs(np.delete(r.steps["r_action"], 9)).max() == 0.0

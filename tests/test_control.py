@@ -86,7 +86,8 @@ def test_rotation_helpers_agree():
 def test_teacher_rule():
     t = HandcraftedTeacher(mu_knots=(0.1, 0.4, 0.7), k_l_knots=(0.3, 0.1, 0.0), k_a_knots=(0.4, 0.5, 0.8),
                            k_l_rough=0.2, rough_scale=0.004, k_l_free=0.6, k_a_free=0.45, contact_gap=0.002,
-                           k_l_recede=0.5, recede=0.005, step_rise=0.006, k_a_step=0.7, hold_force_n=0.0)
+                           k_l_recede=0.5, recede=0.005, step_rise=0.006, k_a_step=0.7, hold_force_n=0.0,
+                           hold_force_rough_n=0.0, hold_force_step_n=0.0, slew=0.0)
     flat = [0.0, 0.0, 0.0, 0.0]
     obs = {"privileged_friction": np.array([[0.05], [0.25], [0.55], [0.9], [0.25], [0.25], [0.25], [0.25]]),
            "privileged_heights": np.array([flat, flat, flat, flat, [0, 0.001, -0.001, 0.0],
@@ -104,7 +105,7 @@ def test_teacher_rule():
     np.testing.assert_allclose(a[7], [0.6, 0.45])                  # off the wall: free-flight gains
     # the contact floor: k_l whose steady force, in series with the tip's 1000 N/m, is 3 N:
     # k = 3 * 1000 / (0.07 * 1000 - 3) = 44.78 N/m -> (44.78 - 20) / 130 = 0.1906
-    held = dataclasses.replace(t, hold_force_n=3.0)
+    held = dataclasses.replace(t, hold_force_n=3.0, hold_force_rough_n=3.0, hold_force_step_n=3.0)
     assert held.contact_floor() == pytest.approx((3000 / 67 - 20) / 130, rel=1e-9)
     b = held.act(obs)
     f = held.contact_floor()
@@ -113,6 +114,37 @@ def test_teacher_rule():
     assert b[3, 1] == pytest.approx(0.8) and b[6, 1] == pytest.approx(0.7)   # k_a unchanged by the floor
     k_l_phys = 20 + 130 * held.contact_floor()
     assert k_l_phys * 1000 / (k_l_phys + 1000) * 0.07 == pytest.approx(3.0, rel=1e-9)
+    # three floors: flat ground ahead, uneven ground ahead, a step being passed
+    three = dataclasses.replace(t, k_l_knots=(0.0, 0.0, 0.0), hold_force_n=2.0, hold_force_rough_n=3.0,
+                                hold_force_step_n=2.5)
+    c = three.act(obs)
+    f2, f3, f25 = (three.contact_floor(x) for x in (2.0, 3.0, 2.5))
+    assert f2 == pytest.approx((2000 / 68 - 20) / 130, rel=1e-9)
+    np.testing.assert_allclose(c[:7, 0], [f2, f2, f2, f2, f3 + 0.1, 0.5, f25], atol=1e-12)
+    # a steady 5 deg slope is no step (8.7 mm over 10 cm, spread over the look-ahead), a 9 mm jump is
+    slope = {**obs, "privileged_heights": np.array([[0, 0.00175, 0.0044, 0.0087], [0, 0.0, 0.0, 0.009]]),
+             "privileged_friction": np.full((2, 1), 0.25), "privileged_gap": np.zeros((2, 1)),
+             "time": np.zeros((2, 1))}
+    d = three.act(slope)
+    assert d[0, 1] == pytest.approx(0.45) and d[1, 1] == pytest.approx(0.7)
+
+
+def test_teacher_slew_spreads_a_switch_and_restarts_with_each_episode():
+    t = HandcraftedTeacher(slew=0.02)
+    def obs(time, gap):
+        return {"privileged_friction": np.full((1, 1), 0.7), "privileged_heights": np.zeros((1, 4)),
+                "privileged_gap": np.full((1, 1), gap), "time": np.full((1, 1), time)}
+    free = t.rule(obs(0.0, 0.05))
+    contact = t.rule(obs(0.0, 0.0))
+    np.testing.assert_allclose(t.act(obs(0.0, 0.05)), free)          # first period: the rule itself
+    out = [t.act(obs(0.01 * k, 0.0)) for k in range(1, 40)]           # contact from the second on
+    steps = np.abs(np.diff(np.concatenate([free, *out]), axis=0))
+    assert steps.max() <= 0.02 + 1e-12
+    np.testing.assert_allclose(out[0], free + np.clip(contact - free, -0.02, 0.02))
+    np.testing.assert_allclose(out[-1], contact)                      # arrived (|change| < 0.02 * 39)
+    np.testing.assert_allclose(t.act(obs(0.39, 0.0)), out[-1])          # same period twice: same answer
+    np.testing.assert_allclose(t.act(obs(0.0, 0.05)), free)           # time went back: a new episode
+    np.testing.assert_allclose(HandcraftedTeacher(slew=0.0).act(obs(0.5, 0.0)), contact)
 
 
 @pytest.mark.parametrize("text", ["constant:0.5", "constant:a,b", "constant:1.5,0.5", "constant:0.5,-1",

@@ -62,6 +62,10 @@ class GenerateConfig:
         """The fields that define the dataset's content (not how fast it was made)."""
         d = dataclasses.asdict(self)
         d.pop("workers"), d.pop("batch_size")
+        if self.teacher == "handcrafted":
+            # the rule's parameters too: a re-tuned teacher is a different dataset, never reused
+            from vicdata.policies.teacher import HandcraftedTeacher
+            d["teacher_params"] = json.loads(json.dumps(HandcraftedTeacher().params()))
         return d
 
 

@@ -1,7 +1,7 @@
 """The handcrafted privileged teacher (DESIGN §2)."""
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -21,46 +21,60 @@ class HandcraftedTeacher:
     the second first and spends what is left on the lowest tilt (issue 11).
 
     * friction schedule (in contact): piecewise linear in mu, the true friction at the contact
-      point, through ``k_l_knots`` / ``k_a_knots`` at ``mu_knots`` (constant outside). High
-      friction lowers the normal stiffness (less normal force, hence less friction torque
-      l mu F_perp) and raises the pitch stiffness as far as stability allows: the stiffest
-      pitch gain is beyond the free-flight delay bound and only the friction of a high-mu
-      contact damps it (on a low-friction wall k_a 0.8 already limit-cycles).
+      point, through ``k_l_knots`` / ``k_a_knots`` at ``mu_knots`` (constant outside). The
+      normal stiffness is as low as the contact floor allows (less normal force, less friction
+      torque l mu F_perp); the pitch stiffness rises with friction as far as stability allows
+      (the stiffest pitch gain is beyond the free-flight delay bound, only the friction of a
+      high-mu contact damps it).
     * contact floor: ``k_l`` never drops below the stiffness whose steady normal force is
-      ``hold_force_n`` (F = k_l delta in series with the tip's compliance). Chosen from
-      single-friction probe walls while the press still carried its rate (k_l 0 lost contact
-      ~0.55 s per slide, 0.1 ~0.1 s, 0.2 none); with the quasi-static press the same probe
-      (``benchmarks/teacher_probe.log``) holds contact at k_l 0 wherever k_a is below its limit
-      cycle, so on flat walls the floor now costs tilt for nothing — to be re-tuned (issue 11).
+      ``hold_force_n`` on flat ground ahead, ``hold_force_rough_n`` where the ground within the
+      look-ahead is uneven (height range > ``flat_tol``) and ``hold_force_step_n`` while a step
+      is passed (F = k_l delta in series with the tip's compliance).
     * uneven surface: ``k_l`` is raised by ``k_l_rough * clip(r / rough_scale, 0, 1)``, r the
       height range of the surface within the look-ahead.
-    * free flight (tip gap > ``contact_gap``, i.e. during the approach or after losing contact):
-      ``k_a = k_a_free`` (inside the delay bound) and ``k_l = k_l_free``.
+    * free flight (tip gap > ``contact_gap``: the approach, or a real loss of contact):
+      ``k_a = k_a_free`` (inside the delay bound) and ``k_l = k_l_free``. Sub-centimetre hops
+      keep the contact gains: switching to free-flight gains for them only added gain changes.
     * receding surface: if the surface ahead falls away by more than ``recede`` the tip would
       lose contact; ``k_l`` is raised to at least ``k_l_recede`` to follow it.
-    * steps: if the surface ahead rises by more than ``step_rise`` towards the vehicle, ``k_l``
-      drops to the contact floor (compliant, but still pressing) and the pitch stiffness to
-      ``k_a_step`` until the step is passed, so that the tip is not rammed into the edge.
+    * steps: where the surface rises by more than ``step_rise`` between two neighbouring
+      look-ahead points (a discontinuity; a rock-like slope of 5 deg rises 4.4 mm over the
+      widest 5 cm gap), ``k_l`` drops to the step floor (compliant, still pressing) and
+      ``k_a`` goes to ``k_a_step`` until the step is passed.
+    * slew: each output moves by at most ``slew`` per control period towards the rule's value
+      (the teacher's only state), so a switch of mode is spread over a few periods instead of
+      one jump: the gains reach the controller through its 2 Hz filter anyway, and the reward's
+      action term (and a student imitating the labels) sees a smooth command.
 
-    The friction schedule and the floor come from a grid of constant gains on single-friction
-    probe walls (mu 0.1 / 0.3 / 0.5 / 0.7, fresh seeds; none of them a held-out wall): at each
-    friction the lowest tilt among the gains that kept contact through the slide and whose
-    pitch-rate RMS stayed under 3 deg/s. The terrain parameters are those of the session-3
-    search on the training suites (``benchmarks/teacher_search.py``), except ``k_l_recede``
-    (0.31 -> 0.5), ``k_a_step`` (0.26 -> 0.4) and ``step_rise`` (3.8 -> 8 mm: rock-like ground
-    rises by more than 3.8 mm within 10 cm everywhere), re-chosen on train-rock (fresh seeds) for
-    contact first, then tilt. A feedback term on the true contact force (raise k_l when it
-    drops) was tried and changed nothing measurable: the 2 Hz gain filter is slower than a
-    stick-slip hop, so the floor has to be there before the hop.
+    Tuned on validation walls only (``benchmarks/teacher_validation.py``: fresh procedural walls
+    drawn with the training families' frictions and step heights, terrain seeds 300-307, episode
+    seeds 7000+; no held-out wall, friction or step height), with the reward of issue 11, against
+    the nine constants, for contact first, then tilt, then return. Measured there (8 walls per
+    family, ``benchmarks/teacher_validation.log``): the flat floor 2 N (k_l 0.07) instead of
+    3 N (0.19) cuts the high-friction tilt 2.1 -> 1.7 deg at 0.016 s of lost contact per slide (1 N:
+    0.10-0.15 s, the k_a-vs-k_l limit cycle); the step floor 2 N and k_a_step 1.0 instead of 3 N
+    and 0.4 cut the contact lost on stepped walls 0.22 -> 0.10 s; detecting steps as a
+    neighbouring-point rise stopped the step mode from firing on rock slopes; ``contact_gap``
+    2 mm -> 1 cm and the slew took the action term from -25 / -113 / -46 to -4 / -10 / -4 per
+    episode (flat / rock / step). Earlier sessions' choices kept: the rough and recede terms
+    (``benchmarks/teacher_search.py`` on the training suites), ``step_rise`` 8 mm. A feedback
+    term on the true contact force (raise k_l when it drops) was tried in session 4 and changed
+    nothing measurable: the 2 Hz gain filter is slower than a stick-slip hop.
     """
 
     mu_knots: tuple[float, float, float] = (0.1, 0.4, 0.7)
-    k_l_knots: tuple[float, float, float] = (0.2, 0.2, 0.2)
+    k_l_knots: tuple[float, float, float] = (0.0, 0.0, 0.0)
     """Normal stiffness at the friction knots (the contact floor lifts it where lower)."""
-    k_a_knots: tuple[float, float, float] = (0.6, 0.7, 1.0)
+    k_a_knots: tuple[float, float, float] = (0.5, 0.7, 1.0)
     """Pitch stiffness at the friction knots."""
-    hold_force_n: float = 3.0
-    """Steady normal force [N] that the contact floor guarantees on a flat wall."""
+    hold_force_n: float = 2.0
+    """Steady normal force [N] that the contact floor guarantees on flat ground ahead."""
+    hold_force_rough_n: float = 3.0
+    """Steady normal force [N] of the floor where the ground ahead is uneven."""
+    hold_force_step_n: float = 2.0
+    """Steady normal force [N] of the floor while a step ahead is passed."""
+    flat_tol: float = 0.0005
+    """Height range [m] of the surface ahead below which the ground counts as flat."""
     k_l_range: tuple[float, float] = ControllerConfig.k_l_range
     """The controller's k_l range [N/m], to turn forces into gains (the config's default)."""
     penetration: float = TaskConfig.penetration
@@ -72,39 +86,69 @@ class HandcraftedTeacher:
     """Height range [m] of the surface ahead at which ``k_l_rough`` is fully added."""
     k_l_free: float = 0.24
     k_a_free: float = 0.37
-    contact_gap: float = 0.002
+    contact_gap: float = 0.01
     """Gap [m] above which the tip counts as off the wall for this rule."""
     k_l_recede: float = 0.5
     recede: float = 0.0053
     """Fall-away [m] of the surface within the look-ahead that triggers ``k_l_recede``."""
     step_rise: float = 0.008
-    k_a_step: float = 0.4
+    """Rise [m] between neighbouring look-ahead points that counts as a step."""
+    k_a_step: float = 1.0
+    slew: float = 0.02
+    """Largest change of each normalised gain per control period (0: none)."""
     name: str = "teacher"
+    _state: dict = field(default_factory=dict, compare=False, repr=False)
 
-    def contact_floor(self) -> float:
-        """The normalised k_l whose steady normal force on a flat wall is ``hold_force_n``:
-        k delta k_c / (k + k_c) = F  ->  k = F k_c / (delta k_c - F)."""
-        f, kc = self.hold_force_n, self.contact_stiffness
+    def params(self) -> dict:
+        """The rule's parameters (what a dataset's provenance records)."""
+        return {f.name: getattr(self, f.name) for f in fields(self) if not f.name.startswith("_")}
+
+    def contact_floor(self, force_n: float | None = None) -> float:
+        """The normalised k_l whose steady normal force on a flat wall is ``force_n`` (default
+        ``hold_force_n``): k delta k_c / (k + k_c) = F  ->  k = F k_c / (delta k_c - F)."""
+        f = self.hold_force_n if force_n is None else force_n
+        kc = self.contact_stiffness
         k = f * kc / (self.penetration * kc - f)
         lo, hi = self.k_l_range
         return float(np.clip((k - lo) / (hi - lo), 0.0, 1.0))
 
     def act(self, observation: dict[str, np.ndarray]) -> np.ndarray:
+        """The rule's gains, each moved towards its target by at most ``slew`` per control
+        period (the teacher's state: its last output; restarted when the episode time goes back
+        or the batch changes size, i.e. at every new episode; the same period asked twice gets
+        the same answer)."""
+        target = self.rule(observation)
+        if self.slew <= 0.0:
+            return target
+        t = float(np.asarray(observation["time"]).reshape(-1)[0])
+        last = self._state.get("last")
+        if last is not None and last.shape == target.shape and t == self._state["time"]:
+            return last.copy()                      # asked twice for the same period
+        if last is None or last.shape != target.shape or t < self._state["time"]:
+            out = target
+        else:
+            out = last + np.clip(target - last, -self.slew, self.slew)
+        self._state.update(last=out.copy(), time=t)
+        return out
+
+    def rule(self, observation: dict[str, np.ndarray]) -> np.ndarray:
+        """The gains the rule asks for at this observation (no state)."""
         mu = np.asarray(observation["privileged_friction"])[:, 0]
         m, kl, ka = self.mu_knots, self.k_l_knots, self.k_a_knots
         s1, s2 = _ramp(mu, m[0], m[1]), _ramp(mu, m[1], m[2])
         k_l = kl[0] + (kl[1] - kl[0]) * s1 + (kl[2] - kl[1]) * s2
         k_a = ka[0] + (ka[1] - ka[0]) * s1 + (ka[2] - ka[1]) * s2
-        floor = self.contact_floor()
-        k_l = np.maximum(k_l, floor)
         heights = np.asarray(observation["privileged_heights"])
-        rough = _ramp(heights.max(axis=1) - heights.min(axis=1), 0.0, self.rough_scale)
-        k_l = np.minimum(k_l + self.k_l_rough * rough, 1.0)
+        span = heights.max(axis=1) - heights.min(axis=1)
+        uneven = span > self.flat_tol
+        floor = np.where(uneven, self.contact_floor(self.hold_force_rough_n), self.contact_floor())
+        k_l = np.maximum(k_l, floor)
+        k_l = np.minimum(k_l + self.k_l_rough * _ramp(span, 0.0, self.rough_scale), 1.0)
         free = np.asarray(observation["privileged_gap"])[:, 0] > self.contact_gap
         k_l = np.where(free, self.k_l_free, k_l)
         k_a = np.where(free, self.k_a_free, k_a)
         k_l = np.where(heights.min(axis=1) < -self.recede, np.maximum(k_l, self.k_l_recede), k_l)
-        step = heights.max(axis=1) > self.step_rise
-        k_l = np.where(step, floor, k_l)
+        step = np.diff(heights, axis=1).max(axis=1) > self.step_rise
+        k_l = np.where(step, self.contact_floor(self.hold_force_step_n), k_l)
         k_a = np.where(step, self.k_a_step, k_a)
         return np.stack([k_l, k_a], -1)

@@ -282,6 +282,10 @@ class EpisodeBatch:
             applied = self._lag + self.hover
         self.last_wrench = applied
         self.last_action = np.minimum(np.maximum(action, 0.0), 1.0)
+        if self.step_index == 0:
+            # the first action has no predecessor: the smoothness term starts at the second
+            # (otherwise every controller pays once for differing from an arbitrary start)
+            self.prev_action = self.last_action.copy()
         self.step_index += 1
         return applied
 
