@@ -80,7 +80,11 @@ def main(n: int = 4) -> None:
         print("  " + p.ljust(18) + "".join(f"{r[k]:<12.4g}" for k in TERMS))
     mean = {k: float(np.mean([r[k] for r in rows.values()])) for k in TERMS}
     print("  " + "mean".ljust(18) + "".join(f"{mean[k]:<12.4g}" for k in TERMS))
-    print(f"  largest / smallest mean term: {max(mean.values()) / min(mean.values()):.1f} (target <= 10)")
+    state = {k: v for k, v in mean.items() if k != "r_action"}
+    print(f"  all ten, the five state terms: largest / smallest mean {max(state.values()) / min(state.values()):.1f}"
+          " (target <= 10; r_action is 0 for a constant by construction)")
+    t = rows["teacher"]
+    print(f"  teacher, all six terms: largest / smallest {max(t.values()) / min(t.values()):.1f} (target <= 10)")
 
 
 if __name__ == "__main__":

@@ -234,22 +234,29 @@ class RewardConfig:
     """Weights of r = -l_R|e_R|^2 - l_p|e_p|^2 - l_d d^2 - l_w|w|^2 - l_a|a/|a| - a_/|a_||^2
     - l_c (max(0, F_min - F)/F_min)^2.
 
-    The terms are put on the same order of magnitude (DESIGN §2): measured with the compliant
-    tip (issue 11) as the mean |term| per control period over the teacher and the nine grid
-    constants on the three training families (``benchmarks/contact_convergence.py``), the
-    largest mean term is within 10x of the smallest. With the earlier weights (l_p 100, l_a 1,
-    l_c 1) the action term was 1100x below the attitude term (smooth controllers barely turn
-    their gains) and the contact and position terms 12x and 10x below. Per step: 1 mm of gap
-    costs as much as 5.7 deg of attitude error (l_d / l_R = 1e4), 1 cm of tangential tracking
-    error as much as 1.6 deg, 1 rad/s of body rate as much as 4 deg, a period with the tool
-    off the wall (F = 0) as much as 18 deg. With the first weights of issue 6 (l_d 2000, l_w 2)
-    losing contact was free and the minimum normal stiffness won on every family."""
+    The terms are put on the same order of magnitude (DESIGN §2), measured with the compliant
+    tip as the mean |term| per control period on the three training families
+    (``benchmarks/contact_convergence.py``): over the teacher and the nine grid constants the
+    five state terms are within 10x of each other (attitude 0.27 ... position 0.028 on the
+    validation walls of ``benchmarks/teacher_validation.py``), and for the teacher all six are
+    (attitude 0.046 ... rate and action 0.0048). The action term is exactly 0 for a constant (it
+    never turns its gains), so it cannot be put on the order of the others over the constants;
+    until issue 11's fix of the first step, every constant paid it once for differing from the
+    0.5/0.5 start, which is what made it look comparable before (spread 7.6x, session 4). l_a
+    and l_w were then raised 150 -> 200 and 0.1 -> 0.13 to bring the teacher's smallest terms
+    within 10x of its largest. With the earlier weights (l_p 100, l_a 1, l_c 1) the action term
+    was 1100x below the attitude term and the contact and position terms 12x and 10x below.
+    Per step: 1 mm of gap costs as much as 5.7 deg of attitude error (l_d / l_R = 1e4), 1 cm of
+    tangential tracking error as much as 1.6 deg, 1 rad/s of body rate as much as 4.6 deg, a
+    period with the tool off the wall (F = 0) as much as 18 deg. With the first weights of
+    issue 6 (l_d 2000, l_w 2) losing contact was free and the minimum normal stiffness won on
+    every family."""
 
     attitude: float = 20.0
     position: float = 150.0
     distance: float = 200_000.0
-    rate: float = 0.1
-    action: float = 150.0
+    rate: float = 0.13
+    action: float = 200.0
     contact: float = 2.0
     """l_c: cost of one control period with the tool off the wall (contact force 0)."""
     contact_floor_n: float = 1.0
