@@ -23,7 +23,7 @@ import time
 import numpy as np
 
 from vicdata.config import SimConfig
-from vicdata.policies import ConstantPolicy, HandcraftedTeacher
+from vicdata.policies import HandcraftedTeacher
 from vicdata.sim.batched import run_batch
 from vicdata.surfaces import load_surfaces
 

@@ -49,10 +49,12 @@ class BCConfig:
     dagger_episodes: int = 8
 
 
-def r2(y: np.ndarray, pred: np.ndarray) -> list[float]:
+def r2(y: np.ndarray, pred: np.ndarray) -> list[float | None]:
+    """Coefficient of determination per output; None where the target does not vary (R2 is
+    undefined there)."""
     ss_res = ((y - pred) ** 2).sum(0)
     ss_tot = ((y - y.mean(0)) ** 2).sum(0)
-    return (1.0 - ss_res / np.maximum(ss_tot, 1e-12)).tolist()
+    return [None if t < 1e-12 * len(y) else float(1.0 - r / t) for r, t in zip(ss_res, ss_tot)]
 
 
 LOSSES = ("mse", "l1")
@@ -148,10 +150,18 @@ def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
         student, train, rounds = dagger(student, train, val, cfg, ds, progress)
         module = student.module
     pred_v, pred_t = student.predict(val.x), student.predict(train.x)
+    # the decisions that matter in the task, and that the F/T can explain: in contact, sliding
+    # (on a flat wall the teacher's k_l is its constant floor there, so its R2 is undefined and
+    # the mean absolute error says more)
+    slide = load_frames(cfg.dataset, pipe, "validation", "sliding")
+    pred_s = student.predict(slide.x) if len(slide.y) else slide.y
     metrics = {"train_loss": float(((pred_t - train.y) ** 2).sum(-1).mean()),
                "val_loss": float(((pred_v - val.y) ** 2).sum(-1).mean()),
                "val_r2": dict(zip(["k_l", "k_a"], r2(val.y, pred_v))),
                "train_r2": dict(zip(["k_l", "k_a"], r2(train.y, pred_t))),
+               "val_sliding_r2": dict(zip(["k_l", "k_a"], r2(slide.y, pred_s))) if len(slide.y) else {},
+               "val_sliding_mae": dict(zip(["k_l", "k_a"], np.abs(pred_s - slide.y).mean(0).tolist()))
+               if len(slide.y) else {},
                "train_frames": len(train.y), "val_frames": len(val.y),
                "epochs_run": len(curve), "dagger": rounds,
                # every step the teacher labelled: the whole dataset, then each DAgger round's
