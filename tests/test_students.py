@@ -244,3 +244,38 @@ def test_l1_loss_clones_the_median_where_inputs_are_ambiguous():
         np.testing.assert_allclose(out[loss][:, 1], y[3000:, 1], atol=0.05)
     with pytest.raises(VicdataError, match="--loss 'huber'"):
         train_bc(BCConfig(dataset="-", loss="huber"), "unused")
+
+
+def test_output_filter_is_a_first_order_low_pass_restarted_per_episode(bc_student):
+    """``output_filter`` (2 Hz by default, in config.json) smooths the commanded gains:
+    y_k = y_{k-1} + alpha (net_k - y_{k-1}), alpha = 1 - exp(-2 pi f / fps), started at the first
+    command of each episode; without the key the network's output goes straight out."""
+    student, out = bc_student
+    cfg = json.loads((out / "config.json").read_text())
+    assert cfg["output_filter"] == {"cutoff_hz": 2.0} and cfg["training"]["output_filter_hz"] == 2.0
+    s = Student.from_pretrained(out)
+    raw = Student(s.module, s.pipeline, {k: v for k, v in s.config.items() if k != "output_filter"})
+    assert raw.output_alpha == 1.0 and s.output_alpha == pytest.approx(1 - np.exp(-2 * np.pi * 2.0 / 100))
+    nets, filt = [], []
+
+    class Both:                                    # closed loop on the filtered student
+        name = "both"
+
+        def act(self, o):
+            nets.append(raw.act(o))
+            filt.append(s.act(o))
+            return filt[-1]
+    cfg_sim = SimConfig().replace(task=dict(duration_s=1.0))
+    run_batch([load_surfaces("train-flat")[0]] * 2, [0, 1], Both(), cfg_sim)
+    a = s.output_alpha
+    y = nets[0]
+    np.testing.assert_allclose(filt[0], y)
+    for k in range(1, len(nets)):
+        y = y + a * (nets[k] - y)
+        np.testing.assert_allclose(filt[k], y, rtol=1e-12)
+    lag = np.abs(np.array(filt) - np.array(nets)).max()
+    print(f"largest filtered - raw command in 1 s: {lag:.4f}")
+    assert len(nets) == 100 and lag > 1e-4            # it does filter (the recurrence above is exact)
+    first = len(nets)
+    run_batch([load_surfaces("train-flat")[0]] * 2, [0, 1], Both(), cfg_sim)   # a new episode: restarts
+    np.testing.assert_allclose(filt[first], nets[first])

@@ -245,15 +245,20 @@ def train_bc(
     seed: int = typer.Option(0, help="seed (same seed => identical weights)"),
     dagger: int = typer.Option(0, help="DAgger rounds after the first fit"),
     dagger_episodes: int = typer.Option(8, help="student rollouts per DAgger round"),
+    output_filter_hz: float = typer.Option(2.0, help="low-pass on the student's commanded gains [Hz], 0: none"),
 ):
     """Behaviour cloning of the teacher: the study's MLP student, or a ridge baseline."""
     from vicdata.learn.bc import BCConfig, train_bc as run
 
     cfg = BCConfig(dataset=dataset, features=features, model=model, epochs=epochs, lr=lr, loss=loss,
-                   batch_size=batch_size, patience=patience, seed=seed, dagger=dagger, dagger_episodes=dagger_episodes)
+                   batch_size=batch_size, patience=patience, seed=seed, dagger=dagger, dagger_episodes=dagger_episodes,
+                   output_filter_hz=output_filter_hz)
     student = run(cfg, out)
     m = student.config["metrics"]
-    typer.echo(f"{model} student: validation R2 k_l {m['val_r2']['k_l']:.3f}, k_a {m['val_r2']['k_a']:.3f}; "
+    def fmt(v):
+        return "undefined (constant target)" if v is None else f"{v:.3f}"
+    typer.echo(f"{model} student: validation R2 k_l {fmt(m['val_r2']['k_l'])}, k_a {fmt(m['val_r2']['k_a'])} "
+               f"(sliding: {fmt(m['val_sliding_r2'].get('k_l'))}, {fmt(m['val_sliding_r2'].get('k_a'))}); "
                f"val loss {m['val_loss']:.5f} on {m['val_frames']} frames")
     for r in m["dagger"]:
         typer.echo(f"  DAgger round {r['round']}: student-teacher action gap on its own states "

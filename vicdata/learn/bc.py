@@ -47,6 +47,12 @@ class BCConfig:
     dagger: int = 0
     """DAgger rounds after the first fit (see :mod:`vicdata.learn.dagger`)."""
     dagger_episodes: int = 8
+    output_filter_hz: float = 2.0
+    """First-order low-pass on the student's commanded gains [Hz] (0: none), part of the model
+    (``config.json`` ``output_filter``), in the loop from the first DAgger round on. The reward's
+    action term prices every turn of the command: unfiltered, a cloned student's jitter cost
+    74 / 350 / 160 per episode on the validation walls (flat / rock / step; the teacher 5 / 13 /
+    5); through 2 Hz 7 / 23 / 9 at the same contact and tilt (4 Hz: 14 / 54 / 20)."""
 
 
 def r2(y: np.ndarray, pred: np.ndarray) -> list[float | None]:
@@ -143,7 +149,8 @@ def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
     train = load_frames(cfg.dataset, pipe, "train", cfg.frames)
     val = load_frames(cfg.dataset, pipe, "validation", cfg.frames)
     module, curve = fit(train, val, cfg, progress)
-    student = Student(module, pipe, {})
+    out_filter = {"cutoff_hz": cfg.output_filter_hz} if cfg.output_filter_hz > 0 else None
+    student = Student(module, pipe, {"output_filter": out_filter} if out_filter else {})
     rounds = []
     if cfg.dagger:
         from vicdata.learn.dagger import dagger
@@ -173,6 +180,8 @@ def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
               "training": dataclasses.asdict(cfg),
               "dataset": {"path": str(ds.root), "provenance": _dataset_summary(ds.provenance)},
               "metrics": metrics}
+    if out_filter:
+        config["output_filter"] = out_filter
     student = Student(module, pipe, config)
     out = Path(out)
     student.save_pretrained(out)

@@ -18,6 +18,7 @@ import torch
 from safetensors.torch import load_file, save_file
 
 from vicdata.errors import VicdataError
+from vicdata.features import lowpass
 from vicdata.features.pipeline import FeaturePipeline
 
 CONFIG = "config.json"
@@ -80,13 +81,17 @@ class Student:
         self.name = config.get("name", "student")
         self._state = None
         self._batch = None
+        self._out = None
+        cutoff = float(config.get("output_filter", {}).get("cutoff_hz", 0.0))
+        self.output_alpha = lowpass.alpha(cutoff, pipeline.fps)
+        """First-order low-pass on the commanded gains (1: none); ``config["output_filter"]``."""
 
     # -- policy ----------------------------------------------------------------------------
     def features(self, observation: dict) -> np.ndarray:
         t = np.asarray(observation["time"])
         b = t.shape[0]
         if self._state is None or self._batch != b or float(t[0, 0]) == 0.0:
-            self._state, self._batch = self.pipeline.start(), b
+            self._state, self._batch, self._out = self.pipeline.start(), b, None
         return self.pipeline.step(observation, self._state)
 
     def predict(self, features: np.ndarray) -> np.ndarray:
@@ -94,7 +99,13 @@ class Student:
             return self.module(torch.as_tensor(np.asarray(features, dtype=np.float32))).numpy().astype(np.float64)
 
     def act(self, observation: dict) -> np.ndarray:
-        return self.predict(self.features(observation))
+        """The network's gains, through the model's output low-pass (state per episode, started
+        at the first command; none when ``output_filter`` is absent)."""
+        y = self.predict(self.features(observation))
+        if self.output_alpha >= 1.0:
+            return y
+        self._out = y if self._out is None else self._out + self.output_alpha * (y - self._out)
+        return self._out.copy()
 
     # -- checkpoints -------------------------------------------------------------------------
     def save_pretrained(self, directory: str | Path) -> Path:
