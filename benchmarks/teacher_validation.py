@@ -10,10 +10,13 @@ the held-out suites).
 
 A variant is ``teacher`` (the defaults), parameters of HandcraftedTeacher written
 ``key=value/key=v1,v2,v3``, or a model directory. VICDATA_VAL_CACHE=FILE.parquet keeps finished
-episodes across runs (the constants are run once); VICDATA_VAL_FAMILIES=val-step limits families.
+episodes across runs (the constants are run once; rows scored with other reward weights are
+dropped; a changed model needs a new path); VICDATA_VAL_FAMILIES=val-step limits families.
 """
 from __future__ import annotations
 
+import dataclasses
+import json
 import os
 import sys
 from pathlib import Path
@@ -22,7 +25,7 @@ from multiprocessing import Pool
 import numpy as np
 import pandas as pd
 
-from vicdata.config import SimConfig
+from vicdata.config import RewardConfig, SimConfig
 from vicdata.control.reward import TERMS
 from vicdata.evaluation.metrics import episode_metrics
 from vicdata.evaluation.paired import paired, verdict, dominated_by
@@ -45,6 +48,7 @@ VARIANTS = {
 }
 """Named variants (``teacher``: today's defaults); any other name is read as parameters."""
 LEVELS = {"low": 0.0, "mid": 0.5, "high": 1.0}
+REWARD_KEY = json.dumps(dataclasses.asdict(RewardConfig()), sort_keys=True)
 
 
 def walls(family: str, n: int):
@@ -64,7 +68,7 @@ def variant(name: str) -> dict:
             out[key] = value == "True"
             continue
         vals = tuple(float(v) for v in value.split(","))
-        out[key] = vals if len(vals) > 1 else vals[0]
+        out[key] = vals if len(vals) > 1 else (int(vals[0]) if key.endswith("_points") else vals[0])
     return out
 
 
@@ -88,7 +92,7 @@ def job(args):
         m = episode_metrics(tab, r.steps, r.terminated, cfg.task.slide_start_s, cfg.task.contact_start_s,
                             cfg.task.control_dt)
         m.update({t: float(np.sum(r.steps[t])) for t in TERMS})
-        m.update(policy=name, surface_family=family, surface=ws[i].name, episode=i)
+        m.update(policy=name, surface_family=family, surface=ws[i].name, episode=i, reward_cfg=REWARD_KEY)
         rows.append(m)
     return rows
 
@@ -97,6 +101,8 @@ def main(n: int, variants: list[str]) -> pd.DataFrame:
     consts = [f"const {a} {b}" for a in LEVELS for b in LEVELS]
     cache = Path(os.environ.get("VICDATA_VAL_CACHE", "")) if os.environ.get("VICDATA_VAL_CACHE") else None
     done = pd.read_parquet(cache) if cache is not None and cache.exists() else pd.DataFrame()
+    if len(done):                                  # episodes scored with other reward weights are stale
+        done = done[done.get("reward_cfg", pd.Series("", index=done.index)) == REWARD_KEY]
     have = set(zip(done.policy, done.surface_family)) if len(done) else set()
     fams = os.environ.get("VICDATA_VAL_FAMILIES", ",".join(FAMILIES)).split(",")
     jobs = [(p, f, n) for f in fams for p in variants + consts if (p, f) not in have]

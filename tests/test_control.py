@@ -86,7 +86,7 @@ def test_rotation_helpers_agree():
 def test_teacher_rule():
     t = HandcraftedTeacher(mu_knots=(0.1, 0.4, 0.7), k_l_knots=(0.3, 0.1, 0.0), k_a_knots=(0.4, 0.5, 0.8),
                            k_l_rough=0.2, rough_scale=0.004, k_l_free=0.6, k_a_free=0.45, contact_gap=0.002,
-                           k_l_recede=0.5, recede=0.005, step_rise=0.006, k_a_step=0.7, hold_force_n=0.0,
+                           k_l_recede=0.5, recede=0.005, recede_points=4, step_rise=0.006, k_a_step=0.7, hold_force_n=0.0,
                            hold_force_rough_n=0.0, hold_force_step_n=0.0, slew=0.0)
     flat = [0.0, 0.0, 0.0, 0.0]
     obs = {"privileged_friction": np.array([[0.05], [0.25], [0.55], [0.9], [0.25], [0.25], [0.25], [0.25]]),
@@ -127,6 +127,13 @@ def test_teacher_rule():
              "time": np.zeros((2, 1))}
     d = three.act(slope)
     assert d[0, 1] == pytest.approx(0.45) and d[1, 1] == pytest.approx(0.7)
+    # recede_points limits how far ahead a fall counts: a 4 mm fall at 5 cm stiffens the
+    # normal with 3 points, the same fall only at 10 cm does not
+    fall = {"privileged_friction": np.full((2, 1), 0.25), "privileged_gap": np.zeros((2, 1)),
+            "privileged_heights": np.array([[0, -0.001, -0.004, -0.004], [0, 0, 0, -0.004]]),
+            "time": np.zeros((2, 1))}
+    e = HandcraftedTeacher(slew=0.0, k_l_recede=0.8, recede=0.003, recede_points=3).act(fall)
+    assert e[0, 0] == pytest.approx(0.8) and e[1, 0] < 0.5
 
 
 def test_teacher_slew_spreads_a_switch_and_restarts_with_each_episode():

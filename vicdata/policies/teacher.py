@@ -35,8 +35,8 @@ class HandcraftedTeacher:
     * free flight (tip gap > ``contact_gap``: the approach, or a real loss of contact):
       ``k_a = k_a_free`` (inside the delay bound) and ``k_l = k_l_free``. Sub-centimetre hops
       keep the contact gains: switching to free-flight gains for them only added gain changes.
-    * receding surface: if the surface ahead falls away by more than ``recede`` the tip would
-      lose contact; ``k_l`` is raised to at least ``k_l_recede`` to follow it.
+    * receding surface: if the surface within 10 cm ahead falls away by more than ``recede`` the
+      tip would lose contact; ``k_l`` is raised to at least ``k_l_recede`` to follow it.
     * steps: where the surface rises by more than ``step_rise`` between two neighbouring
       look-ahead points (a discontinuity; a rock-like slope of 5 deg rises 4.4 mm over the
       widest 5 cm gap), ``k_l`` drops to the step floor (compliant, still pressing) and
@@ -56,7 +56,10 @@ class HandcraftedTeacher:
     and 0.4 cut the contact lost on stepped walls 0.22 -> 0.10 s; detecting steps as a
     neighbouring-point rise stopped the step mode from firing on rock slopes; ``contact_gap``
     2 mm -> 1 cm and the slew took the action term from -25 / -113 / -46 to -4 / -10 / -4 per
-    episode (flat / rock / step). Earlier sessions' choices kept: the rough and recede terms
+    episode (flat / rock / step). Measured there, not yet adopted: the recede rule k_l 0.5 at a
+    5.3 mm fall within 10 cm -> k_l 0.8 at 3 mm within 5 cm cut the contact lost on rock
+    0.28 -> 0.18 s (mid/mid 0.18 s) at 4.6 -> 4.9 deg high-friction tilt and a higher return
+    (-413 -> -378; k_l 0.8 over the whole 10 cm: 0.12 s but 5.7 deg). Earlier sessions' choices kept: the rough term
     (``benchmarks/teacher_search.py`` on the training suites), ``step_rise`` 8 mm. A feedback
     term on the true contact force (raise k_l when it drops) was tried in session 4 and changed
     nothing measurable: the 2 Hz gain filter is slower than a stick-slip hop.
@@ -84,13 +87,18 @@ class HandcraftedTeacher:
     k_l_rough: float = 0.11
     rough_scale: float = 0.0047
     """Height range [m] of the surface ahead at which ``k_l_rough`` is fully added."""
+    k_a_rough: float = 1.0
+    """Upper bound on k_a where the ground ahead is uneven (1: none)."""
     k_l_free: float = 0.24
     k_a_free: float = 0.37
     contact_gap: float = 0.01
     """Gap [m] above which the tip counts as off the wall for this rule."""
     k_l_recede: float = 0.5
     recede: float = 0.0053
-    """Fall-away [m] of the surface within the look-ahead that triggers ``k_l_recede``."""
+    """Fall-away [m] of the surface within the first ``recede_points`` look-ahead points that
+    triggers ``k_l_recede``."""
+    recede_points: int = 4
+    """Look-ahead points (from the tip: 0, 2, 5, 10 cm) over which the fall-away is taken."""
     step_rise: float = 0.008
     """Rise [m] between neighbouring look-ahead points that counts as a step."""
     k_a_step: float = 1.0
@@ -144,10 +152,12 @@ class HandcraftedTeacher:
         floor = np.where(uneven, self.contact_floor(self.hold_force_rough_n), self.contact_floor())
         k_l = np.maximum(k_l, floor)
         k_l = np.minimum(k_l + self.k_l_rough * _ramp(span, 0.0, self.rough_scale), 1.0)
+        k_a = np.where(uneven, np.minimum(k_a, self.k_a_rough), k_a)
         free = np.asarray(observation["privileged_gap"])[:, 0] > self.contact_gap
         k_l = np.where(free, self.k_l_free, k_l)
         k_a = np.where(free, self.k_a_free, k_a)
-        k_l = np.where(heights.min(axis=1) < -self.recede, np.maximum(k_l, self.k_l_recede), k_l)
+        recede = heights[:, :self.recede_points].min(axis=1) < -self.recede
+        k_l = np.where(recede, np.maximum(k_l, self.k_l_recede), k_l)
         step = np.diff(heights, axis=1).max(axis=1) > self.step_rise
         k_l = np.where(step, self.contact_floor(self.hold_force_step_n), k_l)
         k_a = np.where(step, self.k_a_step, k_a)
