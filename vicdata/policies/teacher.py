@@ -55,11 +55,12 @@ class HandcraftedTeacher:
     0.10-0.15 s, the k_a-vs-k_l limit cycle); the step floor 2 N and k_a_step 1.0 instead of 3 N
     and 0.4 cut the contact lost on stepped walls 0.22 -> 0.10 s; detecting steps as a
     neighbouring-point rise stopped the step mode from firing on rock slopes; ``contact_gap``
-    2 mm -> 1 cm and the slew took the action term from -25 / -113 / -46 to -4 / -10 / -4 per
-    episode (flat / rock / step). Measured there, not yet adopted: the recede rule k_l 0.5 at a
-    5.3 mm fall within 10 cm -> k_l 0.8 at 3 mm within 5 cm cut the contact lost on rock
-    0.28 -> 0.18 s (mid/mid 0.18 s) at 4.6 -> 4.9 deg high-friction tilt and a higher return
-    (-413 -> -378; k_l 0.8 over the whole 10 cm: 0.12 s but 5.7 deg). Earlier sessions' choices kept: the rough term
+    2 mm -> 1 cm and the slew took the action term (at l_a 150) from -25 / -113 / -46 to
+    -4 / -10 / -4 per episode (flat / rock / step). Measured there, not yet adopted: the recede
+    rule k_l 0.5 at a 5.3 mm fall within 10 cm -> k_l 0.8 at 3 mm within 5 cm cut the contact
+    lost on rock 0.28 -> 0.18 s (mid/mid 0.18 s) at 4.6 -> 4.9 deg high-friction tilt and a
+    higher return (-413 -> -378; k_l 0.8 over the whole 10 cm: 0.12 s but 5.7 deg). Earlier
+    sessions' choices kept: the rough term
     (``benchmarks/teacher_search.py`` on the training suites), ``step_rise`` 8 mm. A feedback
     term on the true contact force (raise k_l when it drops) was tried in session 4 and changed
     nothing measurable: the 2 Hz gain filter is slower than a stick-slip hop.
