@@ -18,7 +18,7 @@ install:
 
 demo: demo-clock install
 	$(BIN)/vicdata rollout --policy teacher --surfaces eval-3patch --seed 0 --out $(OUT)/teacher
-	$(BIN)/vicdata generate --recipe demo-all --out $(OUT)/datasets/demo-all --workers 2
+	$(BIN)/vicdata generate --recipe demo-all --out $(OUT)/datasets/demo-all --workers 2 --overwrite
 	$(BIN)/vicdata validate $(OUT)/datasets/demo-all
 	$(BIN)/vicdata train-bc --dataset $(OUT)/datasets/demo-all --features paper6-nolowpass --loss l1 \
 	    --dagger 2 --dagger-episodes 12 --out $(OUT)/models/bc-demo
@@ -27,7 +27,7 @@ demo: demo-clock install
 	$(BIN)/vicdata eval --policies $(OUT)/models/ppo-demo --policies models/bc-paper6-all --policies teacher \
 	    --policies grid --surfaces heldout-rock --episodes 4 --workers 2 --out $(OUT)/eval
 	$(BIN)/vicdata ingest datasets/flights-synthetic/*.mcap --out $(OUT)/datasets/flights-synthetic --overwrite
-	$(BIN)/vicdata generate --recipe sim-eval-3patch --out $(OUT)/datasets/sim-eval-3patch
+	$(BIN)/vicdata generate --recipe sim-eval-3patch --out $(OUT)/datasets/sim-eval-3patch --overwrite
 	$(BIN)/vicdata compare $(OUT)/datasets/sim-eval-3patch $(OUT)/datasets/flights-synthetic --out $(OUT)/compare
 	@echo "demo results:"
 	@echo "  evaluation on heldout-rock: $(OUT)/eval/summary.md, $(OUT)/eval/scatter.png, $(OUT)/eval/histories.png,"
