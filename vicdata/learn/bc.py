@@ -149,8 +149,8 @@ def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
     train = load_frames(cfg.dataset, pipe, "train", cfg.frames)
     val = load_frames(cfg.dataset, pipe, "validation", cfg.frames)
     module, curve = fit(train, val, cfg, progress)
-    out_filter = {"cutoff_hz": cfg.output_filter_hz} if cfg.output_filter_hz > 0 else None
-    student = Student(module, pipe, {"output_filter": out_filter} if out_filter else {})
+    out_filter = {"output_filter": {"cutoff_hz": cfg.output_filter_hz}} if cfg.output_filter_hz > 0 else {}
+    student = Student(module, pipe, out_filter)
     rounds = []
     if cfg.dagger:
         from vicdata.learn.dagger import dagger
@@ -179,9 +179,7 @@ def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
               "normalization": {"mean": module.mean.tolist(), "std": module.std.tolist()},
               "training": dataclasses.asdict(cfg),
               "dataset": {"path": str(ds.root), "provenance": _dataset_summary(ds.provenance)},
-              "metrics": metrics}
-    if out_filter:
-        config["output_filter"] = out_filter
+              "metrics": metrics, **out_filter}
     student = Student(module, pipe, config)
     out = Path(out)
     student.save_pretrained(out)

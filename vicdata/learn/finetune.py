@@ -203,7 +203,7 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
     def checkpoint(label):
         if eval_every:
             # scored as it will be saved and deployed: with the parent's output filter
-            s = to_student(model.policy, student, {k: v for k, v in student.config.items() if k == "output_filter"})
+            s = to_student(model.policy, student, {"output_filter": student.config.get("output_filter", {})})
             curve.append({"timesteps": int(model.num_timesteps), "phase": label,
                           **evaluate(s, eval_surfaces, eval_seeds, sim)})
             if cfg.keep_best and curve[-1]["return"] > kept.get("return", -np.inf):

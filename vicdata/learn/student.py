@@ -104,7 +104,7 @@ class Student:
         y = self.predict(self.features(observation))
         if self.output_alpha >= 1.0:
             return y
-        self._out = y if self._out is None else self._out + self.output_alpha * (y - self._out)
+        self._out = lowpass.step(self._out, y, self.output_alpha)
         return self._out.copy()
 
     # -- checkpoints -------------------------------------------------------------------------

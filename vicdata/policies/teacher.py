@@ -88,8 +88,6 @@ class HandcraftedTeacher:
     k_l_rough: float = 0.11
     rough_scale: float = 0.0047
     """Height range [m] of the surface ahead at which ``k_l_rough`` is fully added."""
-    k_a_rough: float = 1.0
-    """Upper bound on k_a where the ground ahead is uneven (1: none)."""
     k_l_free: float = 0.24
     k_a_free: float = 0.37
     contact_gap: float = 0.01
@@ -153,7 +151,6 @@ class HandcraftedTeacher:
         floor = np.where(uneven, self.contact_floor(self.hold_force_rough_n), self.contact_floor())
         k_l = np.maximum(k_l, floor)
         k_l = np.minimum(k_l + self.k_l_rough * _ramp(span, 0.0, self.rough_scale), 1.0)
-        k_a = np.where(uneven, np.minimum(k_a, self.k_a_rough), k_a)
         free = np.asarray(observation["privileged_gap"])[:, 0] > self.contact_gap
         k_l = np.where(free, self.k_l_free, k_l)
         k_a = np.where(free, self.k_a_free, k_a)
