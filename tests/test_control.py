@@ -84,7 +84,7 @@ def test_rotation_helpers_agree():
 
 
 def test_teacher_rule():
-    t = HandcraftedTeacher(mu_knots=(0.1, 0.4, 0.7), k_l_knots=(0.3, 0.1, 0.0), k_a_knots=(0.4, 0.5, 0.8),
+    t = HandcraftedTeacher(mu_knots=(0.1, 0.4, 0.7), k_l_knots=(0.3, 0.1, 0.0), k_a_knots=(0.4, 0.5, 0.8), k_a_flat_knots=(0.4, 0.5, 0.8),
                            k_l_rough=0.2, rough_scale=0.004, k_l_free=0.6, k_a_free=0.45, contact_gap=0.002,
                            k_l_recede=0.5, recede=0.005, recede_points=4, step_rise=0.006, k_a_step=0.7, hold_force_n=0.0,
                            hold_force_rough_n=0.0, hold_force_step_n=0.0, slew=0.0)
@@ -135,6 +135,29 @@ def test_teacher_rule():
     e = HandcraftedTeacher(slew=0.0, k_l_recede=0.8, recede=0.003, recede_points=3).act(fall)
     assert e[0, 0] == pytest.approx(0.8) and e[1, 0] < 0.5
 
+
+
+def test_teacher_flat_floor_per_friction_and_flat_vs_uneven_pitch_knots():
+    # the defaults: on flat ground the floor is 2.0 / 2.0 / 1.6 N at mu 0.1 / 0.4 / 0.7 and k_a
+    # follows k_a_flat_knots (0.5, 0.8, 1.0); on uneven ground the 2.7 N floor and k_a_knots
+    t = HandcraftedTeacher(slew=0.0)
+    mu = np.array([[0.05], [0.4], [0.55], [0.7], [0.9], [0.55]])
+    rough = [0.0, 0.001, 0.0, 0.001]                      # 1 mm range: uneven, no step, no fall
+    obs = {"privileged_friction": mu, "privileged_gap": np.zeros((6, 1)), "time": np.zeros((6, 1)),
+           "privileged_heights": np.array([[0.0] * 4] * 5 + [rough])}
+    a = t.act(obs)
+    def floor(f):                                         # k = F k_c / (delta k_c - F), normalised
+        return (f * 1000 / (0.07 * 1000 - f) - 20) / 130
+    np.testing.assert_allclose(a[:5, 0], [floor(2.0), floor(2.0), floor(1.8), floor(1.6), floor(1.6)], atol=1e-12)
+    np.testing.assert_allclose(a[:5, 1], [0.5, 0.8, 0.9, 1.0, 1.0], atol=1e-12)
+    assert a[5, 0] == pytest.approx(min(floor(2.7) + 0.11 * 0.001 / 0.0047, 1.0))
+    assert a[5, 1] == pytest.approx(0.85)                 # halfway between k_a_knots 0.7 and 1.0
+    # the floor force decides the steady normal force: k_l (in series with the tip) * delta
+    k = 20 + 130 * a[3, 0]
+    assert k * 1000 / (k + 1000) * 0.07 == pytest.approx(1.6, rel=1e-9)
+    # one number is one floor at every friction
+    one = dataclasses.replace(t, hold_force_n=2.0).act(obs)
+    np.testing.assert_allclose(one[:5, 0], floor(2.0), atol=1e-12)
 
 def test_teacher_slew_spreads_a_switch_and_restarts_with_each_episode():
     t = HandcraftedTeacher(slew=0.02)

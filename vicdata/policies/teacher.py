@@ -21,22 +21,25 @@ class HandcraftedTeacher:
     the second first and spends what is left on the lowest tilt (issue 11).
 
     * friction schedule (in contact): piecewise linear in mu, the true friction at the contact
-      point, through ``k_l_knots`` / ``k_a_knots`` at ``mu_knots`` (constant outside). The
-      normal stiffness is as low as the contact floor allows (less normal force, less friction
-      torque l mu F_perp); the pitch stiffness rises with friction as far as stability allows
-      (the stiffest pitch gain is beyond the free-flight delay bound, only the friction of a
-      high-mu contact damps it).
+      point, through ``k_l_knots`` and ``k_a_flat_knots`` (flat ground ahead) or ``k_a_knots``
+      (uneven ground ahead) at ``mu_knots`` (constant outside). The normal stiffness is as low
+      as the contact floor allows (less normal force, less friction torque l mu F_perp); the
+      pitch stiffness rises with friction as far as stability allows (the stiffest pitch gain
+      is beyond the free-flight delay bound, only the friction of a high-mu contact damps it).
     * contact floor: ``k_l`` never drops below the stiffness whose steady normal force is
-      ``hold_force_n`` on flat ground ahead, ``hold_force_rough_n`` where the ground within the
-      look-ahead is uneven (height range > ``flat_tol``) and ``hold_force_step_n`` while a step
-      is passed (F = k_l delta in series with the tip's compliance).
+      ``hold_force_n`` on flat ground ahead (one value per friction knot: high friction damps
+      the pitch loop, and every newton there costs l mu of torque, so the floor is lowest
+      there), ``hold_force_rough_n`` where the ground within the look-ahead is uneven (height
+      range > ``flat_tol``) and ``hold_force_step_n`` while a step is passed (F = k_l delta in
+      series with the tip's compliance).
     * uneven surface: ``k_l`` is raised by ``k_l_rough * clip(r / rough_scale, 0, 1)``, r the
       height range of the surface within the look-ahead.
     * free flight (tip gap > ``contact_gap``: the approach, or a real loss of contact):
       ``k_a = k_a_free`` (inside the delay bound) and ``k_l = k_l_free``. Sub-centimetre hops
       keep the contact gains: switching to free-flight gains for them only added gain changes.
-    * receding surface: if the surface within 10 cm ahead falls away by more than ``recede`` the
-      tip would lose contact; ``k_l`` is raised to at least ``k_l_recede`` to follow it.
+    * receding surface: if the surface within the first ``recede_points`` look-ahead points (0, 2,
+      5 cm ahead by default) falls away by more than ``recede`` the tip would lose contact;
+      ``k_l`` is raised to at least ``k_l_recede`` to follow it.
     * steps: where the surface rises by more than ``step_rise`` between two neighbouring
       look-ahead points (a discontinuity; a rock-like slope of 5 deg rises 4.4 mm over the
       widest 5 cm gap), ``k_l`` drops to the step floor (compliant, still pressing) and
@@ -49,18 +52,27 @@ class HandcraftedTeacher:
     Tuned on validation walls only (``benchmarks/teacher_validation.py``: fresh procedural walls
     drawn with the training families' frictions and step heights, terrain seeds 300-307, episode
     seeds 7000+; no held-out wall, friction or step height), with the reward of issue 11, against
-    the nine constants, for contact first, then tilt, then return. Measured there (8 walls per
-    family, ``benchmarks/teacher_validation.log``): the flat floor 2 N (k_l 0.07) instead of
-    3 N (0.19) cuts the high-friction tilt 2.1 -> 1.7 deg at 0.016 s of lost contact per slide (1 N:
-    0.10-0.15 s, the k_a-vs-k_l limit cycle); the step floor 2 N and k_a_step 1.0 instead of 3 N
-    and 0.4 cut the contact lost on stepped walls 0.22 -> 0.10 s; detecting steps as a
-    neighbouring-point rise stopped the step mode from firing on rock slopes; ``contact_gap``
-    2 mm -> 1 cm and the slew took the action term (at l_a 150) from -25 / -113 / -46 to
-    -4 / -10 / -4 per episode (flat / rock / step). Measured there, not yet adopted: the recede
-    rule k_l 0.5 at a 5.3 mm fall within 10 cm -> k_l 0.8 at 3 mm within 5 cm cut the contact
-    lost on rock 0.28 -> 0.18 s (mid/mid 0.18 s) at 4.6 -> 4.9 deg high-friction tilt and a
-    higher return (-413 -> -378; k_l 0.8 over the whole 10 cm: 0.12 s but 5.7 deg). Earlier
-    sessions' choices kept: the rough term
+    the nine constants, for contact first, then tilt, then return, and so that no constant
+    dominates it in (position RMSE, attitude RMSE, contact lost). Measured there (8 walls per
+    family, ``benchmarks/teacher_validation.log``, flat / step / rock):
+
+    * session 5: flat floor 2 N instead of 3 N: high-friction tilt 2.1 -> 1.7 deg at 0.016 s of
+      lost contact (1 N: 0.10-0.15 s, the k_a-vs-k_l limit cycle); step floor 2 N and k_a_step
+      1.0 instead of 3 N and 0.4: contact lost on stepped walls 0.22 -> 0.10 s; steps as a
+      neighbouring-point rise: the step mode stopped firing on rock slopes; ``contact_gap`` 2 mm
+      -> 1 cm and the slew: action term (at l_a 150) -25 / -46 / -113 -> -4 / -4 / -10.
+    * session 6: the session-5 teacher was dominated on flat walls by constant low k_l / mid
+      k_a (attitude RMSE 1.54 vs 1.39 deg, contact lost 0.016 vs 0.094 s, that difference not
+      significant): it paid for 2 N everywhere. The flat floor per friction knot (2.0, 2.0,
+      1.6 N) with ``k_a_flat_knots`` (0.5, 0.8, 1.0): flat tilt 1.69 -> 1.47 deg (const low/mid
+      1.48), attitude RMSE 1.41, contact lost 0.032 s, dominated by none; step 0.104 -> 0.114 s
+      (1.8 N everywhere: 0.156 s; 1.4 N: 0.098 s lost on flat). The recede rule k_l 0.5 at a
+      5.3 mm fall within 10 cm -> k_l 0.8 at 3 mm within 5 cm and the rough floor 3 -> 2.7 N:
+      rock contact lost 0.279 -> 0.215 s (const mid/mid 0.184 s) at 4.59 -> 4.62 deg
+      high-friction tilt (0.57x mid/mid) and a higher return (-413 -> -377; the recede rule
+      alone: 0.175 s but 0.61x).
+
+    Earlier sessions' choices kept: the rough term
     (``benchmarks/teacher_search.py`` on the training suites), ``step_rise`` 8 mm. A feedback
     term on the true contact force (raise k_l when it drops) was tried in session 4 and changed
     nothing measurable: the 2 Hz gain filter is slower than a stick-slip hop.
@@ -70,10 +82,13 @@ class HandcraftedTeacher:
     k_l_knots: tuple[float, float, float] = (0.0, 0.0, 0.0)
     """Normal stiffness at the friction knots (the contact floor lifts it where lower)."""
     k_a_knots: tuple[float, float, float] = (0.5, 0.7, 1.0)
-    """Pitch stiffness at the friction knots."""
-    hold_force_n: float = 2.0
-    """Steady normal force [N] that the contact floor guarantees on flat ground ahead."""
-    hold_force_rough_n: float = 3.0
+    """Pitch stiffness at the friction knots where the ground ahead is uneven."""
+    k_a_flat_knots: tuple[float, float, float] = (0.5, 0.8, 1.0)
+    """Pitch stiffness at the friction knots on flat ground ahead (where the floor is lowest)."""
+    hold_force_n: float | tuple[float, float, float] = (2.0, 2.0, 1.6)
+    """Steady normal force [N] that the contact floor guarantees on flat ground ahead (one value,
+    or one per friction knot, piecewise linear in mu between them)."""
+    hold_force_rough_n: float = 2.7
     """Steady normal force [N] of the floor where the ground ahead is uneven."""
     hold_force_step_n: float = 2.0
     """Steady normal force [N] of the floor while a step ahead is passed."""
@@ -92,11 +107,11 @@ class HandcraftedTeacher:
     k_a_free: float = 0.37
     contact_gap: float = 0.01
     """Gap [m] above which the tip counts as off the wall for this rule."""
-    k_l_recede: float = 0.5
-    recede: float = 0.0053
+    k_l_recede: float = 0.8
+    recede: float = 0.003
     """Fall-away [m] of the surface within the first ``recede_points`` look-ahead points that
     triggers ``k_l_recede``."""
-    recede_points: int = 4
+    recede_points: int = 3
     """Look-ahead points (from the tip: 0, 2, 5, 10 cm) over which the fall-away is taken."""
     step_rise: float = 0.008
     """Rise [m] between neighbouring look-ahead points that counts as a step."""
@@ -110,14 +125,16 @@ class HandcraftedTeacher:
         """The rule's parameters (what a dataset's provenance records)."""
         return {f.name: getattr(self, f.name) for f in fields(self) if not f.name.startswith("_")}
 
-    def contact_floor(self, force_n: float | None = None) -> float:
+    def contact_floor(self, force_n=None):
         """The normalised k_l whose steady normal force on a flat wall is ``force_n`` (default
-        ``hold_force_n``): k delta k_c / (k + k_c) = F  ->  k = F k_c / (delta k_c - F)."""
-        f = self.hold_force_n if force_n is None else force_n
+        ``hold_force_n``; an array gives an array): k delta k_c / (k + k_c) = F  ->
+        k = F k_c / (delta k_c - F)."""
+        f = np.asarray(self.hold_force_n if force_n is None else force_n, dtype=float)
         kc = self.contact_stiffness
         k = f * kc / (self.penetration * kc - f)
         lo, hi = self.k_l_range
-        return float(np.clip((k - lo) / (hi - lo), 0.0, 1.0))
+        out = np.clip((k - lo) / (hi - lo), 0.0, 1.0)
+        return float(out) if out.ndim == 0 else out
 
     def act(self, observation: dict[str, np.ndarray]) -> np.ndarray:
         """The rule's gains, each moved towards its target by at most ``slew`` per control
@@ -144,11 +161,14 @@ class HandcraftedTeacher:
         m, kl, ka = self.mu_knots, self.k_l_knots, self.k_a_knots
         s1, s2 = _ramp(mu, m[0], m[1]), _ramp(mu, m[1], m[2])
         k_l = kl[0] + (kl[1] - kl[0]) * s1 + (kl[2] - kl[1]) * s2
-        k_a = ka[0] + (ka[1] - ka[0]) * s1 + (ka[2] - ka[1]) * s2
         heights = np.asarray(observation["privileged_heights"])
         span = heights.max(axis=1) - heights.min(axis=1)
         uneven = span > self.flat_tol
-        floor = np.where(uneven, self.contact_floor(self.hold_force_rough_n), self.contact_floor())
+        ka = np.where(uneven[:, None], np.asarray(ka), np.asarray(self.k_a_flat_knots))
+        k_a = ka[:, 0] + (ka[:, 1] - ka[:, 0]) * s1 + (ka[:, 2] - ka[:, 1]) * s2
+        hf = np.broadcast_to(np.asarray(self.hold_force_n, dtype=float), (3,))
+        flat_force = hf[0] + (hf[1] - hf[0]) * s1 + (hf[2] - hf[1]) * s2
+        floor = np.where(uneven, self.contact_floor(self.hold_force_rough_n), self.contact_floor(flat_force))
         k_l = np.maximum(k_l, floor)
         k_l = np.minimum(k_l + self.k_l_rough * _ramp(span, 0.0, self.rough_scale), 1.0)
         free = np.asarray(observation["privileged_gap"])[:, 0] > self.contact_gap
