@@ -22,11 +22,14 @@ class DelayLine:
     ``push(w)`` stores this period's command and returns the one issued ``delays``
     periods ago (the initial history is ``fill``: zero feedback, i.e. hover)."""
 
-    def __init__(self, delays: np.ndarray, dim: int = 6, fill: np.ndarray | None = None):
-        self.delays = np.asarray(delays, dtype=int)
+    def __init__(self, delays: np.ndarray, dim: int = 6, fill: np.ndarray | None = None,
+                 size: int | None = None):
+        self.delays = np.array(delays, dtype=int)
         if np.any(self.delays < 0):
             raise ValueError(f"delays must be >= 0, got {self.delays}")
-        self.size = int(self.delays.max()) + 1
+        self.size = int(self.delays.max()) + 1 if size is None else int(size)
+        if self.size < int(self.delays.max()) + 1:
+            raise ValueError(f"DelayLine: size {self.size} holds no delay of {int(self.delays.max())} periods")
         b = len(self.delays)
         self.buffer = np.zeros((b, self.size, dim)) if fill is None else np.repeat(
             np.asarray(fill)[:, None, :], self.size, 1).copy()
@@ -38,3 +41,11 @@ class DelayLine:
         out = self.buffer[self._rows, (self.t - self.delays) % self.size].copy()
         self.t += 1
         return out
+
+    def replace_rows(self, rows: np.ndarray, other: "DelayLine") -> None:
+        """Restart rows ``rows`` as ``other``'s (a fresh line, nothing pushed yet: all history is
+        its fill), whatever this line's phase."""
+        if other.t != 0 or other.size != self.size:
+            raise ValueError("DelayLine.replace_rows: needs a fresh line of the same size")
+        self.delays[rows] = other.delays
+        self.buffer[rows] = other.buffer

@@ -9,11 +9,13 @@ drive an :class:`EpisodeBatch`:
     ctrl = batch.control(action)                   # before the next one
 
 Each episode draws its randomisation from its own seed, so an episode's
-trajectory does not depend on which other episodes share its batch.
+trajectory does not depend on which other episodes share its batch. Each episode has its own
+clock (``steps``), so a vector environment can restart one while the others run on
+(:meth:`EpisodeBatch.replace_rows`).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -89,13 +91,27 @@ def sample_params(seeds: np.ndarray, cfg: SimConfig) -> EpisodeParams:
                          contact_stiffness=np.array(cols[8]), contact_damping=np.array(cols[9]))
 
 
+@dataclass(frozen=True)
+class Layout:
+    """Array sizes shared by every batch of a vector environment, so that rows of one batch can
+    replace rows of another: patches per wall, sampled path length [m], delay-line length."""
+
+    patches: int
+    length: float
+    delay_capacity: int
+
+    @classmethod
+    def for_surfaces(cls, surfaces: list[Surface], cfg: SimConfig) -> "Layout":
+        rz, dt = cfg.randomisation, cfg.task.control_dt
+        longest = max(rz.delay_s[1], cfg.actuator.delay_s) if rz.enabled else cfg.actuator.delay_s
+        return cls(patches=max(len(s.patches) for s in surfaces), length=max(s.length for s in surfaces),
+                   delay_capacity=int(round(longest / dt)) + 1)
+
+
 class EpisodeBatch:
-    """State and math of B episodes around the physics (see module docstring).
+    """State and math of B episodes around the physics (see module docstring)."""
 
-    All episodes of a batch share the clock, so time-only quantities (the reference's
-    phase) are Python floats and only per-episode ones are arrays."""
-
-    def __init__(self, surfaces: list[Surface], seeds, cfg: SimConfig):
+    def __init__(self, surfaces: list[Surface], seeds, cfg: SimConfig, layout: Layout | None = None):
         seeds = np.atleast_1d(np.asarray(seeds, dtype=np.int64))
         if len(surfaces) != len(seeds):
             raise ValueError(f"{len(surfaces)} surfaces for {len(seeds)} seeds")
@@ -107,7 +123,10 @@ class EpisodeBatch:
         # the episode's true surfaces (frictions scaled by its randomisation): physics, the
         # privileged signals and the teacher all see these
         self.surfaces = [s.with_friction_scale(f) for s, f in zip(surfaces, self.params.friction_scale)]
-        self.walls = Walls.from_surfaces(self.surfaces, task.start_height)
+        self.layout = layout
+        self.walls = Walls.from_surfaces(self.surfaces, task.start_height,
+                                         patches=layout.patches if layout else None,
+                                         length=layout.length if layout else None)
         m = smoothed(self.walls.profile, task.map_blend)
         values = m.values + self.params.map_error[:, None]
         self.map = Grid(values, m.s0, m.ds)
@@ -126,14 +145,17 @@ class EpisodeBatch:
         self.applied = np.full((b, 2), 0.5)     # applied normalised gains (k_l, k_a)
         self.prev_action = np.full((b, 2), 0.5)
         self.last_action = self.prev_action.copy()
-        self.delay = actuator.DelayLine(self.params.delay_steps)
+        self.delay = actuator.DelayLine(self.params.delay_steps,
+                                        size=layout.delay_capacity if layout else None)
         act = cfg.actuator
         if act.model not in ("delay", "lag"):
             raise ValueError(f"actuator.model {act.model!r}: expected 'delay' or 'lag'")
         self._lag = np.zeros((b, 6)) if act.model == "lag" else None
         self._lag_alpha = 1.0 - float(np.exp(-task.control_dt / act.lag_s)) if act.model == "lag" else 1.0
         self._lag_max = np.array([act.force_rate] * 3 + [act.torque_rate] * 3) * task.control_dt
-        self.step_index = 0
+        self.steps = np.zeros(b, dtype=np.int64)
+        """Control steps taken by each episode (its clock: time = steps * control_dt)."""
+        self._rows = np.arange(b)
         self.obs: dict[str, np.ndarray] | None = None
         self.last_wrench = self.hover.copy()
         sl = sensor_slices()
@@ -191,11 +213,18 @@ class EpisodeBatch:
         vel[..., 2], acc[..., 2] = sd, sdd
         return ref
 
-    def reference(self, step: int) -> dict[str, np.ndarray]:
-        """The reference (B, 3) at control step ``step`` (views into the precomputed one)."""
-        k = min(step, self._ref.shape[2] - 1)
-        return {"position": self._ref[0, :, k], "velocity": self._ref[1, :, k],
-                "acceleration": self._ref[2, :, k]}
+    @property
+    def step_index(self) -> int:
+        """The control step of a batch whose episodes share the clock (all started together)."""
+        if np.any(self.steps != self.steps[0]):
+            raise RuntimeError("the episodes of this batch are at different steps; use .steps")
+        return int(self.steps[0])
+
+    def reference(self, step) -> dict[str, np.ndarray]:
+        """The reference (B, 3) at control step ``step`` (one for all, or one per episode)."""
+        k = np.minimum(np.broadcast_to(np.asarray(step, dtype=np.int64), (self.size,)), self._ref.shape[2] - 1)
+        r = self._ref[:, self._rows, k]
+        return {"position": r[0], "velocity": r[1], "acceleration": r[2]}
 
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
         """Initial qpos (B, 7) and qvel (B, 6): the reference plus the configured offsets."""
@@ -212,10 +241,10 @@ class EpisodeBatch:
         """The observation (B, ...) at the current control step from the physics state and the
         sensors averaged over the control period just finished."""
         task = self.cfg.task
-        t = self.step_index * task.control_dt
+        t = self.steps * task.control_dt                                  # (B,) each episode's clock
         quat = qpos[:, 3:7] / np.sqrt((qpos[:, 3:7] ** 2).sum(-1, keepdims=True))
         R = rotations.quat_to_mat(quat)
-        ref = self.reference(self.step_index)
+        ref = self.reference(self.steps)
         wrench = sensor_mean[:, self._ft]
         accel, gyro = sensor_mean[:, self._accel].copy(), sensor_mean[:, self._gyro].copy()
         if self._noisy:
@@ -236,7 +265,7 @@ class EpisodeBatch:
         contact = self.walls.tip_contact(ball, self.cfg.vehicle.tip_radius)
         gap = contact["gap"][:, None]
         obs = {
-            "time": np.full((self.size, 1), t),
+            "time": t[:, None],
             "position": position,
             "quaternion": quat,
             "tip_position": ball,
@@ -282,22 +311,23 @@ class EpisodeBatch:
             applied = self._lag + self.hover
         self.last_wrench = applied
         self.last_action = np.minimum(np.maximum(action, 0.0), 1.0)
-        if self.step_index == 0:
+        first = self.steps == 0
+        if first.any():
             # the first action has no predecessor: the smoothness term starts at the second
             # (otherwise every controller pays once for differing from an arbitrary start)
-            self.prev_action = self.last_action.copy()
-        self.step_index += 1
+            self.prev_action = np.where(first[:, None], self.last_action, self.prev_action)
+        self.steps += 1
         return applied
 
     # -- outcome ---------------------------------------------------------------------------
     def reward(self, obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         """Reward terms (B,) for reaching ``obs``; the gap term counts once contact is commanded."""
         task = self.cfg.task
-        t = obs["time"][0, 0]
+        sliding = obs["time"][:, 0] >= task.slide_start_s
         # contact is priced through the slide (as the contact metrics count it): before it, the
         # map error alone decides how far the tip is from the wall while the set point presses in
-        gap = obs["privileged_gap"][:, 0] if t >= task.slide_start_s else np.zeros(self.size)
-        force = obs["privileged_contact_force"][:, 0] if t >= task.slide_start_s else np.full(self.size, np.nan)
+        gap = np.where(sliding, obs["privileged_gap"][:, 0], 0.0)
+        force = np.where(sliding, obs["privileged_contact_force"][:, 0], np.nan)
         # e_p: the tangential tracking error (lateral, sliding); along the normal the reference is
         # penetration behind the wall by design, and d (the gap) is the normal term
         terms = reward.reward_terms(obs["attitude_error"], obs["position_error"][:, 1:], gap,
@@ -315,3 +345,37 @@ class EpisodeBatch:
         bad = ~np.isfinite(obs["position"].sum(-1) + obs["wrench"].sum(-1))
         return bad | (tilt > np.deg2rad(term.max_tilt_deg)) | (rate2 > term.max_rate ** 2) | \
             (dist2 > term.max_position_error ** 2)
+
+    # -- restarting episodes -----------------------------------------------------------------
+    _ROW_ARRAYS = ("map_at_start", "nominal_mass", "nominal_inertia", "_ref", "pole", "limits", "hover",
+                   "applied", "prev_action", "last_action", "_lag", "steps", "last_wrench", "_vib_phase",
+                   "_ft_bias", "_ref_acc")
+    _ROW_LISTS = ("surfaces", "noise", "_shake")
+
+    def replace_rows(self, rows, fresh: "EpisodeBatch") -> None:
+        """Restart the episodes ``rows`` (R,) as the R episodes of ``fresh``, a new batch built with
+        the same ``layout`` and already observed once (its initial observation): every per-episode
+        array, generator and the observation rows are copied, the other episodes run on untouched."""
+        rows = np.asarray(rows, dtype=np.intp)
+        if self.layout is None or fresh.layout != self.layout:
+            raise ValueError("replace_rows needs two batches built with the same Layout")
+        if fresh.obs is None or len(rows) != fresh.size:
+            raise ValueError(f"replace_rows: {len(rows)} rows for a fresh batch of {fresh.size} observed episodes")
+        for name in self._ROW_ARRAYS:
+            mine = getattr(self, name)
+            if name == "_ref":
+                mine[:, rows] = fresh._ref
+            elif mine is not None:
+                mine[rows] = getattr(fresh, name)
+        for name in self._ROW_LISTS:
+            mine, theirs = getattr(self, name), getattr(fresh, name)
+            for r, item in zip(rows, theirs):
+                mine[r] = item
+        for f in fields(self.params):
+            getattr(self.params, f.name)[rows] = getattr(fresh.params, f.name)
+        self.walls.replace_rows(rows, fresh.walls)
+        for grid in ("map", "map_curv"):
+            getattr(self, grid).values[rows] = getattr(fresh, grid).values
+        self.delay.replace_rows(rows, fresh.delay)
+        for key, value in self.obs.items():
+            value[rows] = fresh.obs[key]

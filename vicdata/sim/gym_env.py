@@ -33,7 +33,9 @@ class WallSlideEnv(gymnasium.Env):
                              f"{list(DEPLOYABLE_KEYS + PRIVILEGED_KEYS)})")
         self.keys = tuple(observation_keys)
         self.env = load(surfaces, seed=seed, cfg=self.cfg)
-        ts = self.env.reset()
+        drawn = self.env.task.random.get_state()
+        ts = self.env.reset()                     # to size the observation; the first reset()
+        self.env.task.random.set_state(drawn)     # then draws the first episode of the seed
         size = sum(np.asarray(ts.observation[k]).size for k in self.keys)
         self.observation_space = gymnasium.spaces.Box(-np.inf, np.inf, (size,), np.float32)
         self.action_space = gymnasium.spaces.Box(0.0, 1.0, (2,), np.float32)

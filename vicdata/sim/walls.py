@@ -80,11 +80,21 @@ class Walls:
         self._rows3 = self._rows[:, None]
 
     @classmethod
-    def from_surfaces(cls, surfaces: list[Surface], start_height: float) -> "Walls":
+    def from_surfaces(cls, surfaces: list[Surface], start_height: float, patches: int | None = None,
+                      length: float | None = None) -> "Walls":
+        """``patches`` / ``length``: pad to this many patches and sample this path length (at
+        least the batch's own), so batches of different walls have the same array sizes."""
         b, p = len(surfaces), max(len(s.patches) for s in surfaces)
+        if patches is not None:
+            if patches < p:
+                raise ValueError(f"Walls: patches={patches} but a surface has {p}")
+            p = patches
         friction, tilt = np.zeros((b, p)), np.zeros((b, p))
         centre, half = np.zeros((b, p, 3)), np.zeros((b, p, 3))
-        length = max(s.length for s in surfaces)
+        longest = max(s.length for s in surfaces)
+        if length is not None and length < longest:
+            raise ValueError(f"Walls: length={length} but a surface is {longest} m long")
+        length = longest if length is None else length
         s_grid = np.arange(-LEAD_IN, length + LEAD_IN + GRID_DS, GRID_DS)
         prof = np.zeros((b, len(s_grid)))
         idx = np.zeros((b, len(s_grid)), dtype=np.intp)
@@ -102,6 +112,14 @@ class Walls:
                    count=np.array([len(s.patches) for s in surfaces]),
                    profile=Grid(prof, -LEAD_IN, GRID_DS), patch=Grid(idx, -LEAD_IN, GRID_DS),
                    start_height=start_height)
+
+    def replace_rows(self, rows: np.ndarray, other: "Walls") -> None:
+        """Rows ``rows`` become the walls of ``other`` (same patch count and grid)."""
+        for name in ("friction", "tilt", "box_centre", "box_half", "box_cos", "box_sin", "count"):
+            getattr(self, name)[rows] = getattr(other, name)
+        self.profile.values[rows] = other.profile.values
+        self.patch.values[rows] = other.patch.values
+        self.__post_init__()
 
     def tip_contact(self, ball_centre: np.ndarray, radius: float) -> dict[str, np.ndarray]:
         """Geometric gap between the ball (B, 3) and the wall, with the friction and inward

@@ -1,0 +1,180 @@
+"""A stable-baselines3 ``VecEnv`` over the batched stepper: N wall-sliding episodes in lock-step.
+
+Each control period is one call of MuJoCo's threaded rollout for all N episodes and one call of
+each :class:`~vicdata.sim.episode.EpisodeBatch` method for the batch, so the per-step Python
+cost is shared by the N episodes. An episode that ends (instability, or the time limit) is
+restarted on its own at once (SB3's auto-reset: its last observation is in
+``infos[i]["terminal_observation"]``), the others run on: every episode has its own clock.
+
+Slot i draws its episodes exactly as ``gymnasium.make("vicdata/WallSlide-v0", seed=seed + i)``
+does (a ``RandomState(seed + i)`` picks each episode's seed and wall from the surface list), so
+the observation, reward and termination of slot i equal that single environment's, step for
+step (tests/test_vec_env.py). With a joined surface list (``train-flat+train-step+train-rock``)
+every update holds episodes of every family.
+"""
+from __future__ import annotations
+
+import copy
+
+import gymnasium
+import mujoco
+import numpy as np
+from stable_baselines3.common.vec_env import VecEnv
+
+from vicdata.config import SimConfig
+from vicdata.sim.episode import DEPLOYABLE_KEYS, PRIVILEGED_KEYS, EpisodeBatch, Layout
+from vicdata.sim.gym_env import DEFAULT_KEYS
+from vicdata.sim.model import apply_contact, apply_surface, apply_vehicle, compile_model
+from vicdata.sim.physics import STATE_SPEC, BatchPhysics, initial_sensors
+from vicdata.surfaces import Surface, load_surfaces
+
+
+class WallSlideVecEnv(VecEnv):
+    """``n_envs`` episodes of ``vicdata/WallSlide-v0`` stepped together (threads: ``nthread``).
+
+    :param observation_keys: the observation keys flattened in order (as the gym env), or None
+        to hand out the observation dicts themselves (``obs_dicts``, used by wrappers that build
+        their own observation, e.g. fine-tuning's feature pipeline).
+    """
+
+    def __init__(self, surfaces: str | list[Surface] = "train-flat", n_envs: int = 8,
+                 cfg: SimConfig | dict | None = None, observation_keys=DEFAULT_KEYS, seed: int = 0,
+                 nthread: int = 2):
+        if isinstance(cfg, dict):
+            cfg = SimConfig.from_dict(cfg)
+        self.cfg = cfg or SimConfig()
+        if n_envs < 1:
+            raise ValueError(f"n_envs {n_envs}: must be >= 1")
+        self.surfaces = load_surfaces(surfaces) if not isinstance(surfaces, list) else surfaces
+        if not self.surfaces:
+            raise ValueError("WallSlideVecEnv needs at least one surface")
+        for s in self.surfaces:
+            s.check_travel(self.cfg.task.travel)
+        if observation_keys is not None:
+            unknown = [k for k in observation_keys if k not in DEPLOYABLE_KEYS + PRIVILEGED_KEYS]
+            if unknown:
+                raise ValueError(f"observation_keys: unknown {unknown} (available: "
+                                 f"{list(DEPLOYABLE_KEYS + PRIVILEGED_KEYS)})")
+        self.keys = None if observation_keys is None else tuple(observation_keys)
+        self.layout = Layout.for_surfaces(self.surfaces, self.cfg)
+        self.randoms = [np.random.RandomState(seed + i) for i in range(n_envs)]
+        self.nthread = nthread
+        self._base = compile_model(self.cfg)
+        self._scratch = mujoco.MjData(self._base)
+        self.batch: EpisodeBatch | None = None
+        self.physics: BatchPhysics | None = None
+        self.episode_seeds = np.zeros(n_envs, dtype=np.int64)
+        self.surface_index = np.zeros(n_envs, dtype=np.intp)
+        self.terms: dict[str, np.ndarray] | None = None
+        self._actions = None
+        probe = EpisodeBatch(self.surfaces[:1], [0], self.cfg)
+        q, v = probe.initial_state()
+        size = self._vector(probe.observe(q, v, np.zeros((1, self._base.nsensordata)))).shape[1]
+        obs_space = gymnasium.spaces.Box(-np.inf, np.inf, (size,), np.float32)
+        super().__init__(n_envs, obs_space, gymnasium.spaces.Box(0.0, 1.0, (2,), np.float32))
+
+    # -- episodes ----------------------------------------------------------------------------
+    def _draw(self, rows) -> tuple[list[Surface], list[int]]:
+        """The next episode of each slot in ``rows``: as the dm_control task draws it."""
+        surfaces, seeds = [], []
+        for i in rows:
+            r = self.randoms[i]
+            seed = int(r.randint(2**31 - 1))
+            index = int(r.randint(len(self.surfaces)))
+            self.episode_seeds[i], self.surface_index[i] = seed, index
+            surfaces.append(self.surfaces[index])
+            seeds.append(seed)
+        return surfaces, seeds
+
+    def _fresh(self, rows) -> tuple[EpisodeBatch, list, np.ndarray]:
+        """New episodes for ``rows``: their batch (observed once), models and physics states."""
+        surfaces, seeds = self._draw(rows)
+        fresh = EpisodeBatch(surfaces, seeds, self.cfg, layout=self.layout)
+        qpos, qvel = fresh.initial_state()
+        p = fresh.params
+        models, sens, states = [], [], []
+        nstate = mujoco.mj_stateSize(self._base, STATE_SPEC)
+        for j, surface in enumerate(fresh.surfaces):
+            m = copy.copy(self._base) if self.physics is None else self.physics.models[rows[j]]
+            apply_surface(m, surface, self.cfg.task.start_height)
+            apply_vehicle(m, self.cfg, p.mass[j], p.inertia[j], p.com_offset[j])
+            apply_contact(m, p.contact_stiffness[j], p.contact_damping[j])
+            sens.append(initial_sensors(m, self._scratch, qpos[j], qvel[j], fresh.hover[j]))
+            d = self._scratch
+            mujoco.mj_resetData(m, d)
+            d.qpos[:], d.qvel[:] = qpos[j], qvel[j]
+            state = np.zeros(nstate)
+            mujoco.mj_getState(m, d, state, STATE_SPEC)
+            models.append(m)
+            states.append(state)
+        fresh.observe(qpos, qvel, np.stack(sens))
+        return fresh, models, np.stack(states)
+
+    def _vector(self, obs: dict[str, np.ndarray]) -> np.ndarray:
+        if self.keys is None:
+            return np.zeros((len(obs["time"]), 1), np.float32)
+        return np.concatenate([np.asarray(obs[k], dtype=np.float32).reshape(len(obs["time"]), -1)
+                               for k in self.keys], axis=1)
+
+    @property
+    def obs_dicts(self) -> dict[str, np.ndarray]:
+        """The current observation of every slot as the task's dict (N, ...)."""
+        return self.batch.obs
+
+    # -- VecEnv ------------------------------------------------------------------------------
+    def reset(self) -> np.ndarray:
+        rows = np.arange(self.num_envs)
+        self.close()
+        fresh, models, states = self._fresh(rows)
+        self.batch = fresh
+        qpos, qvel = fresh.initial_state()
+        self.physics = BatchPhysics(models, qpos, qvel, self.cfg.task.n_substeps, nthread=self.nthread)
+        self.physics.state[:] = states
+        self.terms = None
+        self.reset_infos = [{} for _ in rows]
+        return self._vector(self.batch.obs)
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 2)
+
+    def step_wait(self):
+        batch, physics = self.batch, self.physics
+        ctrl = batch.control(self._actions)
+        sens = physics.step(ctrl)
+        obs = batch.observe(physics.qpos.copy(), physics.qvel.copy(), sens)
+        self.terms = terms = batch.reward(obs)
+        terminated = batch.unstable(obs)
+        truncated = (batch.steps >= self.cfg.task.n_steps) & ~terminated
+        done = terminated | truncated
+        vec = self._vector(obs)
+        infos = [{"episode_seed": int(self.episode_seeds[i]), "surface": self.surfaces[self.surface_index[i]].name,
+                  "reward_terms": {k: float(v[i]) for k, v in terms.items()}} for i in range(self.num_envs)]
+        rows = np.flatnonzero(done)
+        if len(rows):
+            for i in rows:
+                infos[i]["terminal_observation"] = vec[i].copy()
+                infos[i]["TimeLimit.truncated"] = bool(truncated[i])
+                infos[i]["terminal_obs_dict"] = {k: v[i].copy() for k, v in obs.items()}
+            fresh, _, states = self._fresh(rows)
+            batch.replace_rows(rows, fresh)
+            physics.state[rows] = states
+            vec[rows] = self._vector(fresh.obs)
+        return vec, terms["reward"].astype(np.float32), done, infos
+
+    def close(self) -> None:
+        if self.physics is not None:
+            self.physics.close()
+            self.physics = None
+
+    # the attribute interface of a VecEnv (there are no sub-environment objects here)
+    def get_attr(self, attr_name, indices=None):
+        return [getattr(self, attr_name) for _ in self._get_indices(indices)]
+
+    def set_attr(self, attr_name, value, indices=None) -> None:
+        setattr(self, attr_name, value)
+
+    def env_method(self, method_name, *method_args, indices=None, **method_kwargs):
+        return [getattr(self, method_name)(*method_args, **method_kwargs) for _ in self._get_indices(indices)]
+
+    def env_is_wrapped(self, wrapper_class, indices=None):
+        return [False for _ in self._get_indices(indices)]
