@@ -97,3 +97,49 @@ def test_vector_env_rejects_bad_arguments():
         WallSlideVecEnv(SURFACES, 0, cfg=CFG)
     with pytest.raises(ValueError, match="observation_keys: unknown"):
         WallSlideVecEnv(SURFACES, 2, cfg=CFG, observation_keys=("wrench", "nope"))
+
+
+def test_feature_vector_env_equals_the_offline_pipeline_and_the_output_filter():
+    """Features online in the vector env (slots restarting on their own) equal the pipeline run
+    offline over each recorded episode; the commanded gains are sigmoid + the output low-pass."""
+    from vicdata.features import lowpass
+    from vicdata.features.pipeline import FeaturePipeline
+    from vicdata.learn.feature_vec_env import FeatureVecEnv, sigmoid
+
+    pipe = FeaturePipeline.named("paper6")                   # low-pass features: state matters
+    a_out = lowpass.alpha(2.0, 100.0)
+    n, steps = 3, 1200
+    raw_env = WallSlideVecEnv(SURFACES, n, cfg=CFG, seed=5, observation_keys=None)
+    env = FeatureVecEnv(raw_env, pipe, output_alpha=a_out)
+    logits = 4.0 * (actions(n, steps, seed=9) - 0.5)
+    feats = [env.reset()]
+    episodes = [[{k: v[i].copy() for k, v in raw_env.obs_dicts.items()}] for i in range(n)]
+    done_eps = [[] for _ in range(n)]
+    cmd_prev = np.full((n, 2), np.nan)
+    for k in range(steps):
+        obs, _, done, infos = env.step(logits[k])
+        y = sigmoid(logits[k])
+        expect = np.where(np.isnan(cmd_prev), y, cmd_prev + a_out * (y - cmd_prev))
+        # the output filter's state: this period's command, restarted (NaN) where an episode ended
+        np.testing.assert_allclose(env._cmd, np.where(done[:, None], np.nan, expect), rtol=0, atol=1e-12)
+        cmd_prev = np.where(done[:, None], np.nan, expect)
+        for i in range(n):
+            if done[i]:
+                episodes[i].append(infos[i]["terminal_obs_dict"])
+                feats_i = np.stack([f[i] for f in feats[-len(episodes[i]) + 1:]] + [infos[i]["terminal_observation"]])
+                done_eps[i].append((episodes[i], feats_i))
+                episodes[i] = [{kk: v[i].copy() for kk, v in raw_env.obs_dicts.items()}]
+            else:
+                episodes[i].append({kk: v[i].copy() for kk, v in raw_env.obs_dicts.items()})
+        feats.append(obs)
+    checked = 0
+    for i in range(n):
+        for ep, online in done_eps[i]:
+            signals = {key: np.stack([o[key] for o in ep]) for key in ep[0]}
+            offline = pipe.transform(signals)
+            assert offline.shape == online.shape
+            np.testing.assert_allclose(online, offline.astype(np.float32), rtol=1e-5, atol=1e-6)
+            checked += 1
+    assert checked >= 2 * n
+    assert len(env.episodes) == checked and all(e["length"] > 0 for e in env.episodes)
+    env.close()

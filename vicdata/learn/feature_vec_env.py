@@ -1,0 +1,104 @@
+"""The vector environment as a student sees it: feature-pipeline observations, logit actions.
+
+What PPO trains is the student as deployed: its actions are the logits of the student's
+network; the sigmoid and the student's output low-pass (``config["output_filter"]``, per-episode
+state) turn them into the commanded gains, which the controller's own gain filter then applies.
+The observation is the student's features (a pipeline that reads ``gains``, the gains the
+controller applies, makes the problem PPO sees Markov in them: fine-tuning's ``observe_gains``).
+Every slot restarts on its own (the pipeline's and the output filter's state of a restarted slot
+start again at its first sample, as a fresh :class:`~vicdata.learn.student.Student` does).
+"""
+from __future__ import annotations
+
+import gymnasium
+import numpy as np
+from stable_baselines3.common.vec_env import VecEnvWrapper
+
+from vicdata.features import lowpass
+from vicdata.features.pipeline import FeaturePipeline
+from vicdata.sim.vec_env import WallSlideVecEnv
+
+LOGIT_LIMIT = 8.0
+
+
+def sigmoid(x: np.ndarray) -> np.ndarray:
+    return 1.0 / (1.0 + np.exp(-np.asarray(x, dtype=np.float64)))
+
+
+class FeatureVecEnv(VecEnvWrapper):
+    def __init__(self, venv: WallSlideVecEnv, pipeline: FeaturePipeline, output_alpha: float = 1.0):
+        if venv.keys is not None:
+            raise ValueError("FeatureVecEnv needs a WallSlideVecEnv built with observation_keys=None")
+        self.pipeline, self.output_alpha = pipeline, float(output_alpha)
+        n = len(pipeline.names)
+        super().__init__(venv, observation_space=gymnasium.spaces.Box(-np.inf, np.inf, (n,), np.float32),
+                         action_space=gymnasium.spaces.Box(-LOGIT_LIMIT, LOGIT_LIMIT, (2,), np.float32))
+        self._feat: np.ndarray | None = None     # the pipeline's filter state (N, F)
+        self._cmd: np.ndarray | None = None      # the output filter's state (N, 2); NaN: not started
+        self.episodes: list[dict] = []
+        self._acc: dict[str, np.ndarray] = {}
+
+    # -- observation -------------------------------------------------------------------------
+    @staticmethod
+    def _observe(feat: np.ndarray) -> np.ndarray:
+        return feat.astype(np.float32)
+
+    def _start_rows(self, rows, obs: dict) -> None:
+        raw = self.pipeline.raw({k: v[rows] for k, v in obs.items()})
+        self._feat[rows] = raw                      # lowpass.step(None, x) = x
+        self._cmd[rows] = np.nan
+
+    def reset(self) -> np.ndarray:
+        self.venv.reset()
+        obs = self.venv.obs_dicts
+        n = self.num_envs
+        self._feat = np.zeros((n, len(self.pipeline.names)))
+        self._cmd = np.full((n, 2), np.nan)
+        self._start_rows(np.arange(n), obs)
+        self._acc = {"reward": np.zeros(n), "length": np.zeros(n, dtype=int)}
+        return self._observe(self._feat)
+
+    # -- step --------------------------------------------------------------------------------
+    def commanded(self, logits: np.ndarray) -> np.ndarray:
+        """Logits (N, 2) -> the gains sent to the controller (sigmoid, then the output filter)."""
+        y = sigmoid(np.clip(logits, -LOGIT_LIMIT, LOGIT_LIMIT))
+        if self.output_alpha < 1.0:
+            fresh = np.isnan(self._cmd)
+            y = np.where(fresh, y, self._cmd + self.output_alpha * (y - self._cmd))
+        self._cmd = y
+        return y
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self.venv.step_async(self.commanded(np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 2)))
+
+    def step_wait(self):
+        _, reward, done, infos = self.venv.step_wait()
+        obs = self.venv.obs_dicts                   # restarted slots: their first observation
+        rows = np.flatnonzero(done)
+        self._acc["reward"] += reward
+        self._acc["length"] += 1
+        for k, v in infos[0].get("reward_terms", {}).items():
+            self._acc.setdefault(k, np.zeros(self.num_envs))
+        for i, info in enumerate(infos):
+            for k, v in info["reward_terms"].items():
+                if k != "reward":
+                    self._acc[k][i] += v
+        if len(rows):
+            # the terminal observation, through the state the episode ended with
+            term = {k: np.stack([infos[i]["terminal_obs_dict"][k] for i in rows]) for k in obs}
+            feat_t = lowpass.step(self._feat[rows], self.pipeline.raw(term), self.pipeline.alphas)
+            term_vec = self._observe(feat_t)
+            for j, i in enumerate(rows):
+                infos[i]["terminal_observation"] = term_vec[j]
+                self.episodes.append({**{k: float(v[i]) for k, v in self._acc.items()},
+                                      "unstable": not infos[i]["TimeLimit.truncated"],
+                                      "surface": infos[i]["surface"], "episode_seed": infos[i]["episode_seed"]})
+                for v in self._acc.values():
+                    v[i] = 0
+        keep = np.setdiff1d(np.arange(self.num_envs), rows)
+        if len(keep):
+            self._feat[keep] = lowpass.step(self._feat[keep], self.pipeline.raw({k: v[keep] for k, v in obs.items()}),
+                                            self.pipeline.alphas)
+        if len(rows):
+            self._start_rows(rows, obs)
+        return self._observe(self._feat), reward, done, infos
