@@ -1,9 +1,14 @@
-"""Training throughput (issue 5): BC training frames/s, and PPO environment steps/s as a ratio
-to the bare environment's rate in the same run. Prints one JSON object as its last line."""
+"""Training throughput (issues 5, 12): BC training frames/s, and PPO environment steps/s with one
+environment and with the vector environment over the batched stepper (``--envs 32``), as a
+ratio in the same run. Prints one JSON object as its last line.
+
+    python benchmarks/train_throughput.py [PPO_STEPS]
+"""
 from __future__ import annotations
 
 import json
 import os
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -11,16 +16,31 @@ from pathlib import Path
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
 
 import numpy as np  # noqa: E402
+import torch  # noqa: E402
 
 from vicdata.config import SimConfig  # noqa: E402
 from vicdata.data.generate import GenerateConfig, generate  # noqa: E402
 from vicdata.learn.bc import BCConfig, train_bc  # noqa: E402
-from vicdata.learn.finetune import FeatureEnv, FinetuneConfig, make_ppo  # noqa: E402
+from vicdata.learn.finetune import FinetuneConfig, make_env, make_ppo, with_gains  # noqa: E402
 from vicdata.learn.student import Student  # noqa: E402
 from vicdata.surfaces import load_surfaces  # noqa: E402
 
 
-def main(steps: int = 6000) -> dict:
+def ppo_rate(student: Student, envs: int, steps: int) -> float:
+    cfg = FinetuneConfig(policy="-", steps=steps, envs=envs, rollout_steps=max(1536, 48 * envs))
+    pipeline = with_gains(student.pipeline)
+    env = make_env(student, pipeline, load_surfaces("train-flat+train-step+train-rock"), SimConfig(), cfg)
+    model = make_ppo(student, env, cfg, pipeline)
+    model.learn(cfg.rollout_steps, progress_bar=False)          # warm-up: first rollout, compile
+    t0 = time.perf_counter()
+    model.learn(steps, reset_num_timesteps=False, progress_bar=False)
+    rate = (model.num_timesteps - cfg.rollout_steps) / (time.perf_counter() - t0)
+    env.close()
+    return rate
+
+
+def main(steps: int = 12_000) -> dict:
+    torch.set_num_threads(1)
     tmp = Path(tempfile.mkdtemp(prefix="vicdata-tt-"))
     generate(GenerateConfig(surfaces="train-flat", episodes=12, seed=0), tmp / "ds", progress=False)
     epochs = 10
@@ -28,31 +48,16 @@ def main(steps: int = 6000) -> dict:
     student = train_bc(BCConfig(dataset=str(tmp / "ds"), epochs=epochs, patience=10**6), tmp / "bc", progress=False)
     bc_time = time.perf_counter() - t0
     frames = student.config["metrics"]["train_frames"] * student.config["metrics"]["epochs_run"]
-
-    sim = SimConfig()
-    surfaces = load_surfaces("train-flat")
-    env = FeatureEnv(student.pipeline, surfaces, sim, 0)
-    env.reset()
-    t0 = time.perf_counter()
-    n, action = 0, np.zeros(2, dtype=np.float32)
-    while n < steps:
-        _, _, term, trunc, _ = env.step(action)
-        n += 1
-        if term or trunc:
-            env.reset()
-    bare = n / (time.perf_counter() - t0)
-    cfg = FinetuneConfig(policy=str(tmp / "bc"), steps=steps)
-    model = make_ppo(Student.from_pretrained(tmp / "bc"), env, cfg)
-    t0 = time.perf_counter()
-    model.learn(steps, progress_bar=False)
-    ppo = steps / (time.perf_counter() - t0)
+    student = Student.from_pretrained(tmp / "bc")
+    one = ppo_rate(student, 1, steps // 4)
+    vec = ppo_rate(student, 32, steps * 4)
     return {"bc_frames_per_s": round(frames / bc_time), "bc_epochs": epochs,
-            "bare_env_steps_per_s": round(bare), "ppo_env_steps_per_s": round(ppo),
-            "ppo_env_steps_per_s_vs_env": round(ppo / bare, 3)}
+            "ppo_steps_per_s": round(one), "ppo_vec_steps_per_s": round(vec), "vec_envs": 32,
+            "vec_speedup": round(vec / one, 2), "nthread": 2}
 
 
 if __name__ == "__main__":
-    r = main()
-    print(f"BC {r['bc_frames_per_s']} frames/s | PPO {r['ppo_env_steps_per_s']} env steps/s = "
-          f"{r['ppo_env_steps_per_s_vs_env']} x the bare env ({r['bare_env_steps_per_s']}/s)")
+    r = main(int(sys.argv[1]) if len(sys.argv) > 1 else 12_000)
+    print(f"BC {r['bc_frames_per_s']} frames/s | PPO {r['ppo_steps_per_s']} env steps/s with 1 env, "
+          f"{r['ppo_vec_steps_per_s']} with {r['vec_envs']} = {r['vec_speedup']}x")
     print(json.dumps(r))

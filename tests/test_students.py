@@ -173,20 +173,23 @@ def test_short_finetune_changes_the_actor_and_logs_every_reward_term(bc_student,
     from vicdata.learn.finetune import TERMS, FinetuneConfig, finetune
 
     student, out = bc_student
-    cfg = FinetuneConfig(policy=str(out), steps=3000, critic_warmup_steps=1500, duration_s=8.0,
-                         n_steps=500, batch_size=100, keep_best=False)
+    cfg = FinetuneConfig(policy=str(out), steps=3200, critic_warmup_steps=1500, duration_s=8.0,
+                         envs=2, rollout_steps=500, batch_size=100, keep_best=False)
     tuned = finetune(cfg, tmp_path / "ft", eval_every=1500, eval_episodes=2, progress=False)
     before, after = student.module.state_dict(), tuned.module.state_dict()
     changed = [k for k in before if not torch.equal(before[k], after[k])]
     assert any(k.startswith("body.") for k in changed) and "head.weight" in changed
-    assert torch.equal(before["mean"], after["mean"]) and torch.equal(before["std"], after["std"])
+    # the BC input normalisation is kept; the applied gains are two more inputs (mean 0.5, std 0.29)
+    assert torch.equal(before["mean"], after["mean"][:6]) and torch.equal(before["std"], after["std"][:6])
+    np.testing.assert_allclose(after["mean"][6:], [0.5, 0.5]) and np.testing.assert_allclose(after["std"][6:], 0.29)
+    assert tuned.pipeline.names[-2:] == ["applied_k_l", "applied_k_a"] and tuned.config["architecture"]["inputs"] == 8
     episodes = pd.read_csv(tmp_path / "ft" / "episodes.csv")
     assert len(episodes) >= 3 and set(TERMS) | {"reward", "length"} <= set(episodes.columns)
     np.testing.assert_allclose(episodes[list(TERMS)].sum(axis=1), episodes["reward"], rtol=1e-9, atol=1e-9)
     evals = json.loads((tmp_path / "ft" / "metrics.json").read_text())["evaluations"]
     assert [e["phase"] for e in evals][:2] == ["start", "after critic warm-up"]
     assert evals[0]["return"] == evals[1]["return"]          # the warm-up leaves the actor alone
-    assert Student.from_pretrained(tmp_path / "ft").config["finetune"]["steps"] == 3000
+    assert Student.from_pretrained(tmp_path / "ft").config["finetune"]["steps"] == 3200
 
 
 def test_finetune_keeps_the_best_evaluated_checkpoint(bc_student, tmp_path):
@@ -194,7 +197,7 @@ def test_finetune_keeps_the_best_evaluated_checkpoint(bc_student, tmp_path):
 
     student, out = bc_student
     cfg = FinetuneConfig(policy=str(out), steps=3000, critic_warmup_steps=1000, duration_s=8.0,
-                         n_steps=500, batch_size=100, learning_rate=1e-3)
+                         envs=2, rollout_steps=500, batch_size=100, learning_rate=1e-3)
     tuned = finetune(cfg, tmp_path / "ft", eval_every=500, eval_episodes=2, progress=False)
     m = json.loads((tmp_path / "ft" / "metrics.json").read_text())
     best = max(m["evaluations"], key=lambda e: e["return"])

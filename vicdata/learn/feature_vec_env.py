@@ -75,14 +75,12 @@ class FeatureVecEnv(VecEnvWrapper):
         _, reward, done, infos = self.venv.step_wait()
         obs = self.venv.obs_dicts                   # restarted slots: their first observation
         rows = np.flatnonzero(done)
-        self._acc["reward"] += reward
         self._acc["length"] += 1
-        for k, v in infos[0].get("reward_terms", {}).items():
+        for k in infos[0]["reward_terms"]:               # every term, and the return, in float64
             self._acc.setdefault(k, np.zeros(self.num_envs))
         for i, info in enumerate(infos):
             for k, v in info["reward_terms"].items():
-                if k != "reward":
-                    self._acc[k][i] += v
+                self._acc[k][i] += v
         if len(rows):
             # the terminal observation, through the state the episode ended with
             term = {k: np.stack([infos[i]["terminal_obs_dict"][k] for i in rows]) for k in obs}

@@ -10,12 +10,12 @@ kept fixed, the learning rate is small and ``target_kl`` stops runaway updates.
 """
 from __future__ import annotations
 
+import copy
 import dataclasses
 import json
 from dataclasses import dataclass
 from pathlib import Path
 
-import gymnasium
 import numpy as np
 import torch
 
@@ -23,8 +23,10 @@ from vicdata import __version__
 from vicdata.config import SimConfig
 from vicdata.control.reward import TERMS
 from vicdata.errors import VicdataError
+from vicdata.features.pipeline import FeaturePipeline
+from vicdata.learn.feature_vec_env import FeatureVecEnv
 from vicdata.learn.student import MLP, Student
-from vicdata.sim.wallslide import load
+from vicdata.sim.vec_env import WallSlideVecEnv
 from vicdata.surfaces import load_surfaces
 
 
@@ -39,11 +41,18 @@ class FinetuneConfig:
     steps: int = 30_000
     seed: int = 0
     from_scratch: bool = False
+    envs: int = 8
+    """Episodes stepped together (the vector environment over the batched stepper); each update
+    holds ``rollout_steps`` environment steps, ``rollout_steps / envs`` from each."""
+    observe_gains: bool = True
+    """Add the applied gains (the controller's gain-filter state) to the actor's inputs, so the
+    problem PPO sees is Markov in them; their input weights start at zero (the BC policy is
+    unchanged at the start)."""
     critic_warmup_steps: int = 6_000
     """PPO steps with the actor frozen (only the critic learns) before fine-tuning the actor."""
     learning_rate: float = 1e-4
-    n_steps: int = 1500
-    batch_size: int = 250
+    rollout_steps: int = 1536
+    batch_size: int = 256
     n_epochs: int = 5
     gamma: float = 0.99
     gae_lambda: float = 0.95
@@ -59,44 +68,35 @@ class FinetuneConfig:
     ``eval_every``), not the last one: PPO's last update is not always its best."""
 
 
-class FeatureEnv(gymnasium.Env):
-    """The wall-sliding env seen through a student's feature pipeline; actions are logits."""
+GAIN_FEATURES = [{"name": "applied_k_l", "source": "gains", "index": 0},
+                 {"name": "applied_k_a", "source": "gains", "index": 1}]
+GAIN_NORMALIZATION = ([0.5, 0.5], [0.29, 0.29])
+"""Input normalisation of the applied gains (uniform on [0, 1]: mean 0.5, std 0.29)."""
 
-    metadata = {"render_modes": []}
 
-    def __init__(self, pipeline, surfaces, sim: SimConfig, seed: int):
-        self.pipeline = pipeline
-        self.env = load(surfaces, seed=seed, cfg=sim)
-        n = len(pipeline.names)
-        self.observation_space = gymnasium.spaces.Box(-np.inf, np.inf, (n,), np.float32)
-        self.action_space = gymnasium.spaces.Box(-8.0, 8.0, (2,), np.float32)
-        self.episodes: list[dict] = []
-        self._acc = None
+def with_gains(pipeline: FeaturePipeline) -> FeaturePipeline:
+    """The pipeline plus the two applied gains (unless it reads them already)."""
+    if any(f["source"] == "gains" for f in pipeline.spec["features"]):
+        return pipeline
+    spec = copy.deepcopy(pipeline.spec)
+    spec["name"] = f"{spec['name']}+gains"
+    spec["features"] = spec["features"] + copy.deepcopy(GAIN_FEATURES)
+    return FeaturePipeline(spec)
 
-    def _features(self, observation) -> np.ndarray:
-        obs = {k: np.asarray(v)[None] for k, v in observation.items()}
-        return self.pipeline.step(obs, self._state)[0].astype(np.float32)
 
-    def reset(self, *, seed=None, options=None):
-        super().reset(seed=seed)
-        ts = self.env.reset()
-        self._state = self.pipeline.start()
-        self._acc = {k: 0.0 for k in TERMS + ("reward",)}
-        self._acc["length"] = 0
-        return self._features(ts.observation), {}
+def actor_inputs(student: Student, pipeline: FeaturePipeline) -> tuple[np.ndarray, np.ndarray]:
+    """The normalisation (mean, std) of the actor's inputs: the student's, then the gains'."""
+    norm = student.config["normalization"]
+    extra = len(pipeline.names) - len(norm["mean"])
+    mean = np.r_[norm["mean"], GAIN_NORMALIZATION[0][:extra]]
+    std = np.r_[norm["std"], GAIN_NORMALIZATION[1][:extra]]
+    return mean, std
 
-    def step(self, action):
-        gains = 1.0 / (1.0 + np.exp(-np.asarray(action, dtype=np.float64)))
-        ts = self.env.step(gains)
-        terms = self.env.task.terms
-        for k in TERMS + ("reward",):
-            self._acc[k] += float(terms[k][0])
-        self._acc["length"] += 1
-        terminated = bool(ts.last() and ts.discount == 0.0)
-        truncated = bool(ts.last() and not terminated)
-        if ts.last():
-            self.episodes.append({**self._acc, "unstable": terminated})
-        return self._features(ts.observation), float(ts.reward), terminated, truncated, {}
+
+def make_env(student: Student, pipeline: FeaturePipeline, surfaces, sim: SimConfig, cfg: "FinetuneConfig",
+             nthread: int = 2) -> FeatureVecEnv:
+    venv = WallSlideVecEnv(surfaces, cfg.envs, cfg=sim, observation_keys=None, seed=cfg.seed, nthread=nthread)
+    return FeatureVecEnv(venv, pipeline, output_alpha=student.output_alpha)
 
 
 def _normaliser(mean, std):
@@ -115,17 +115,19 @@ def _normaliser(mean, std):
     return Normalize
 
 
-def make_ppo(student: Student, env, cfg: FinetuneConfig):
+def make_ppo(student: Student, env, cfg: FinetuneConfig, pipeline: FeaturePipeline | None = None):
     from stable_baselines3 import PPO
 
     arch = student.config["architecture"]
     if arch["type"] != "mlp":
         raise VicdataError(f"finetune needs an MLP student, got {arch['type']!r}")
-    norm = student.config["normalization"]
+    pipeline = pipeline or student.pipeline
+    mean, std = actor_inputs(student, pipeline)
+    n_steps = max(1, cfg.rollout_steps // cfg.envs)
     policy_kwargs = {"net_arch": {"pi": list(arch["hidden"]), "vf": [64, 64]},
-                     "activation_fn": torch.nn.LeakyReLU, "features_extractor_class": _normaliser(norm["mean"], norm["std"]),
+                     "activation_fn": torch.nn.LeakyReLU, "features_extractor_class": _normaliser(mean, std),
                      "log_std_init": 0.0 if cfg.from_scratch else cfg.log_std_init, "ortho_init": True}
-    model = PPO("MlpPolicy", env, learning_rate=cfg.learning_rate, n_steps=cfg.n_steps, batch_size=cfg.batch_size,
+    model = PPO("MlpPolicy", env, learning_rate=cfg.learning_rate, n_steps=n_steps, batch_size=cfg.batch_size,
                 n_epochs=cfg.n_epochs, gamma=cfg.gamma, gae_lambda=cfg.gae_lambda, clip_range=cfg.clip_range,
                 target_kl=cfg.target_kl, ent_coef=0.0, policy_kwargs=policy_kwargs, seed=cfg.seed, device="cpu",
                 verbose=0)
@@ -135,19 +137,28 @@ def make_ppo(student: Student, env, cfg: FinetuneConfig):
 
 
 def load_bc(policy, mlp: MLP) -> None:
-    """Copy the student's hidden layers into ``policy_net`` and its head into ``action_net``."""
+    """Copy the student's hidden layers into ``policy_net`` and its head into ``action_net``;
+    input columns the student does not have (the applied gains) get zero weights."""
     sd = mlp.state_dict()
     with torch.no_grad():
         for i in (0, 2, 4):
-            policy.mlp_extractor.policy_net[i].weight.copy_(sd[f"body.{i}.weight"])
+            w = sd[f"body.{i}.weight"]
+            target = policy.mlp_extractor.policy_net[i].weight
+            target.zero_()
+            target[:, :w.shape[1]] = w
             policy.mlp_extractor.policy_net[i].bias.copy_(sd[f"body.{i}.bias"])
         policy.action_net.weight.copy_(sd["head.weight"])
         policy.action_net.bias.copy_(sd["head.bias"])
 
 
-def to_student(policy, template: Student, config: dict) -> Student:
-    mlp = MLP(template.config["architecture"]["inputs"], tuple(template.config["architecture"]["hidden"]))
-    sd = template.module.state_dict()
+def to_student(policy, template: Student, config: dict, pipeline: FeaturePipeline | None = None) -> Student:
+    """The PPO actor as a student: ``pipeline`` (default the template's) and its normalisation."""
+    pipeline = pipeline or template.pipeline
+    mean, std = actor_inputs(template, pipeline)
+    mlp = MLP(len(pipeline.names), tuple(template.config["architecture"]["hidden"]))
+    sd = {k: v.clone() for k, v in mlp.state_dict().items()}
+    sd["mean"] = torch.as_tensor(mean, dtype=torch.float32)
+    sd["std"] = torch.as_tensor(std, dtype=torch.float32)
     with torch.no_grad():
         for i in (0, 2, 4):
             sd[f"body.{i}.weight"] = policy.mlp_extractor.policy_net[i].weight.detach().clone()
@@ -155,7 +166,34 @@ def to_student(policy, template: Student, config: dict) -> Student:
         sd["head.weight"] = policy.action_net.weight.detach().clone()
         sd["head.bias"] = policy.action_net.bias.detach().clone()
     mlp.load_state_dict(sd)
-    return Student(mlp, template.pipeline, config)
+    config = {**config, "architecture": {**template.config["architecture"], "inputs": len(pipeline.names)},
+              "pipeline": pipeline.to_dict(), "normalization": {"mean": mean.tolist(), "std": std.tolist()}}
+    return Student(mlp, pipeline, config)
+
+
+def same_policy(a: Student, b: Student) -> bool:
+    """True when two students compute the same gains: equal weights, where the wider one's extra
+    input columns are all zero (a fine-tuning that kept its start is its parent)."""
+    sa, sb = a.module.state_dict(), b.module.state_dict()
+    if set(sa) != set(sb):
+        return False
+    for k in sa:
+        x, y = sa[k], sb[k]
+        if x.shape != y.shape:
+            if k == "body.0.weight" and x.shape[0] == y.shape[0]:
+                wide, narrow = (x, y) if x.shape[1] > y.shape[1] else (y, x)
+                if not (torch.equal(wide[:, :narrow.shape[1]], narrow) and not wide[:, narrow.shape[1]:].any()):
+                    return False
+                continue
+            if k in ("mean", "std"):
+                n = min(len(x), len(y))
+                if not torch.equal(x[:n], y[:n]):
+                    return False
+                continue
+            return False
+        if not torch.equal(x, y):
+            return False
+    return True
 
 
 def _set_actor_trainable(policy, flag: bool) -> None:
@@ -189,13 +227,16 @@ def training_sim(student: Student, cfg: FinetuneConfig) -> SimConfig:
 
 def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_episodes: int = 4,
              progress: bool = True) -> Student:
-    if cfg.steps < cfg.n_steps:
-        raise VicdataError(f"--steps {cfg.steps}: must be at least one rollout ({cfg.n_steps} steps)")
+    if cfg.envs < 1:
+        raise VicdataError(f"--envs {cfg.envs}: must be >= 1")
+    if cfg.steps < cfg.rollout_steps:
+        raise VicdataError(f"--steps {cfg.steps}: must be at least one rollout ({cfg.rollout_steps} steps)")
     student = Student.from_pretrained(cfg.policy)
     sim = training_sim(student, cfg)
     surfaces = load_surfaces(cfg.surfaces)
-    env = FeatureEnv(student.pipeline, surfaces, sim, cfg.seed)
-    model = make_ppo(student, env, cfg)
+    pipeline = with_gains(student.pipeline) if cfg.observe_gains else student.pipeline
+    env = make_env(student, pipeline, surfaces, sim, cfg)
+    model = make_ppo(student, env, cfg, pipeline)
     eval_surfaces, eval_seeds = evaluation_episodes(surfaces, eval_episodes)
     curve = []
     kept = {}
@@ -203,7 +244,7 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
     def checkpoint(label):
         if eval_every:
             # scored as it will be saved and deployed: with the parent's output filter
-            s = to_student(model.policy, student, {"output_filter": student.config.get("output_filter", {})})
+            s = to_student(model.policy, student, {"output_filter": student.config.get("output_filter", {})}, pipeline)
             curve.append({"timesteps": int(model.num_timesteps), "phase": label,
                           **evaluate(s, eval_surfaces, eval_seeds, sim)})
             if cfg.keep_best and curve[-1]["return"] > kept.get("return", -np.inf):
@@ -217,7 +258,7 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
         _set_actor_trainable(model.policy, True)
         checkpoint("after critic warm-up")
     done = warm
-    chunk = max(eval_every, cfg.n_steps) if eval_every else cfg.steps - warm
+    chunk = max(eval_every, cfg.rollout_steps) if eval_every else cfg.steps - warm
     while done < cfg.steps:
         n = min(chunk, cfg.steps - done)
         model.learn(n, reset_num_timesteps=False, progress_bar=False)
@@ -233,14 +274,14 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
     config.update({"name": Path(out).name, "kept_checkpoint": chosen, "vicdata_version": __version__,
                    "finetune": dataclasses.asdict(cfg), "finetune_sim": sim.to_dict(),
                    "parent": str(Path(cfg.policy).resolve())})
-    result = to_student(model.policy, student, config)
+    result = to_student(model.policy, student, config, pipeline)
     # a fine-tuning that kept its start is its parent, and is labelled so (issue 11)
-    same = all(torch.equal(a, b) for a, b in zip(result.module.state_dict().values(),
-                                                   student.module.state_dict().values()))
+    same = same_policy(result, student)
     result.config["same_weights_as_parent"] = bool(same and not cfg.from_scratch)
     out = Path(out)
     result.save_pretrained(out)
     import pandas as pd
+    env.close()
     episodes = pd.DataFrame(env.episodes)
     episodes.insert(0, "episode", np.arange(len(episodes)))
     episodes.to_csv(out / "episodes.csv", index=False)
