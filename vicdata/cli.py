@@ -279,11 +279,12 @@ def finetune(
     eval_every: int = typer.Option(6_000, help="evaluate on fixed episodes every N steps (0: never)"),
     keep_best: bool = typer.Option(True, help="save the best evaluated checkpoint, not the last"),
     eval_episodes: int = typer.Option(4, help="fixed episodes per evaluation, spread over the surfaces"),
+    envs: int = typer.Option(8, help="episodes stepped together (vector environment, 2 threads)"),
 ):
     """PPO fine-tuning in simulation, initialised from the BC student."""
     from vicdata.learn.finetune import FinetuneConfig, finetune as run
 
-    res = run(FinetuneConfig(policy=str(policy), surfaces=surfaces, steps=steps, seed=seed,
+    res = run(FinetuneConfig(policy=str(policy), surfaces=surfaces, steps=steps, seed=seed, envs=envs,
                              from_scratch=from_scratch, critic_warmup_steps=warmup, keep_best=keep_best), out,
               eval_every=eval_every, eval_episodes=eval_episodes)
     metrics = __import__("json").loads((out / "metrics.json").read_text())
