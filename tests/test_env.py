@@ -109,6 +109,7 @@ def test_analytic_tip_kinematics_and_gap_match_mujoco_geometry():
     import mujoco
 
     from vicdata.control.rotations import euler_to_quat
+    from vicdata.sim.model import patch_slots
 
     surfaces = load_surfaces("train-rock")
     env = load(surfaces, cfg=SHORT)
@@ -125,12 +126,13 @@ def test_analytic_tip_kinematics_and_gap_match_mujoco_geometry():
         qpos[3:] = euler_to_quat(np.deg2rad(rng.uniform(-10, 10, size=(1, 3))))[0]
         qpos[:3] = [-0.62 - rng.uniform(-0.04, 0.03), rng.uniform(-0.05, 0.05), 1.0 + s]
         data.qpos[:] = qpos
-        mujoco.mj_forward(model, data)
         obs = batch.observe(qpos[None], np.zeros((1, 6)), np.zeros((1, 12)))
+        env.task.slots.update([model], batch.walls, batch.tip_path())     # the patches near the tip
+        mujoco.mj_forward(model, data)
         np.testing.assert_allclose(obs["tip_position"][0], physics.tip_position(), atol=1e-9)
-        # MuJoCo's own distance between the ball and every wall patch
+        # MuJoCo's own distance between the ball and the wall patches in the model
         dist = min(mujoco.mj_geomDistance(model, data, tip, model.geom(f"patch{i}").id, 0.5, None)
-                   for i in range(len(batch.surfaces[0].patches)))
+                   for i in range(patch_slots(model)))
         gaps.append((obs["privileged_gap"][0, 0], dist))
     gaps = np.array(gaps)
     outside = gaps[:, 1] > 0                  # compare where the ball is clear of the wall
@@ -199,3 +201,29 @@ def test_friction_randomisation_scales_physics_privileged_signal_and_nothing_els
         ts = env.step(np.array([0.0, 0.5]))
         single.append(ts.observation["position"])
     np.testing.assert_array_equal(r.steps["position"][1:], np.array(single)[:-1])
+
+
+def test_the_near_tip_wall_equals_the_whole_wall(monkeypatch):
+    """Three patch bodies moved along with the tip give the contacts, forces and trajectory of
+    the whole wall in the model (one body per patch), on a rock wall of 23 patches."""
+    from vicdata.policies import HandcraftedTeacher
+    from vicdata.sim import batched, model as sim_model
+
+    cfg = SimConfig().replace(task=dict(duration_s=12.0))
+    wall = max(load_surfaces("train-rock"), key=lambda s: len(s.patches))
+    assert len(wall.patches) > 20
+    near = batched.run_batch([wall], [3], HandcraftedTeacher(), cfg, nthread=1)[0]
+    monkeypatch.setattr(sim_model, "NEAR_PATCHES", sim_model.MAX_PATCHES)
+    whole = batched.run_batch([wall], [3], HandcraftedTeacher(), cfg, nthread=1)[0]
+    assert sim_model.patch_slots(sim_model.compile_model(cfg)) == sim_model.MAX_PATCHES
+    assert near.length == whole.length == cfg.task.n_steps
+    force = whole.steps["privileged_contact_force"][:, 0]
+    assert (force > 0.5).sum() > 600                              # a long slide in contact
+    from vicdata.sim.walls import Walls
+    s = near.steps["tip_position"][:, 2] - cfg.task.start_height
+    under = Walls.from_surfaces([wall], cfg.task.start_height).patch.nearest(s[None, :])[0]
+    assert np.unique(under).size >= 8                             # the tip crossed many patches
+    # the same to rounding (measured: 3e-15 m, 5e-12 N over 1200 periods)
+    np.testing.assert_allclose(near.steps["privileged_contact_force"][:, 0], force, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(near.steps["position"], whole.steps["position"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(near.steps["wrench"], whole.steps["wrench"], rtol=0, atol=1e-9)

@@ -18,7 +18,7 @@ import numpy as np
 from vicdata.config import SimConfig
 from vicdata.policies.base import Policy
 from vicdata.sim.episode import EpisodeBatch
-from vicdata.sim.model import apply_contact, apply_surface, apply_vehicle, compile_model
+from vicdata.sim.model import PatchSlots, apply_contact, apply_vehicle, check_patches, compile_model, patch_slots
 from vicdata.sim.physics import BatchPhysics, initial_sensors
 from vicdata.surfaces import Surface
 
@@ -39,8 +39,8 @@ def _models_for(batch: EpisodeBatch, base, cfg: SimConfig) -> list:
     models = []
     p = batch.params
     for i, surface in enumerate(batch.surfaces):
+        check_patches(surface)
         m = copy.copy(base)
-        apply_surface(m, surface, cfg.task.start_height)
         apply_vehicle(m, cfg, p.mass[i], p.inertia[i], p.com_offset[i])
         apply_contact(m, p.contact_stiffness[i], p.contact_damping[i])
         models.append(m)
@@ -64,6 +64,8 @@ def run_batch(surfaces: list[Surface], seeds, policy: Policy, cfg: SimConfig | N
     base = compile_model(cfg)
     models = _models_for(batch, base, cfg)
     qpos, qvel = batch.initial_state()
+    slots = PatchSlots(patch_slots(base), batch.size)
+    slots.update(models, batch.walls, batch.tip_path(qpos))
     physics = BatchPhysics(models, qpos, qvel, cfg.task.n_substeps, nthread=nthread)
     record = record or default_record
     try:
@@ -79,6 +81,7 @@ def run_batch(surfaces: list[Surface], seeds, policy: Policy, cfg: SimConfig | N
         for k in range(n_steps):
             action = np.asarray(policy.act(obs), dtype=np.float64)
             ctrl = batch.control(action)
+            slots.update(models, batch.walls, batch.tip_path())
             sens = physics.step(ctrl)
             if on_physics is not None:
                 on_physics(batch, physics)

@@ -291,6 +291,13 @@ class EpisodeBatch:
         self.obs = obs
         return obs
 
+    def tip_path(self, qpos: np.ndarray | None = None) -> np.ndarray:
+        """Path coordinate s (B,) of the tip: from the last observation, or (before the first)
+        the vehicle's height in ``qpos`` — where the wall's patches around the tip are placed."""
+        if self.obs is None:
+            return np.asarray(qpos)[:, 2] - self.cfg.task.start_height
+        return self.obs["tip_position"][:, 2] - self.cfg.task.start_height
+
     # -- control ---------------------------------------------------------------------------
     def control(self, action: np.ndarray) -> np.ndarray:
         """Policy action (B, 2) in [0, 1] -> the wrench (B, 6) applied during the next period."""

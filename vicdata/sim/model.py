@@ -62,9 +62,23 @@ def patch_boxes(surface: Surface, start_height: float) -> list[dict]:
 
 
 MAX_PATCHES = 48
-"""Every compiled model has this many patch boxes (unused ones are parked far away), so all models share one size signature: surfaces are swapped by editing the model
-(no recompile) and MuJoCo's batched rollout can step episodes on different walls together."""
+"""The most patches a surface may have."""
+NEAR_PATCHES = 3
+"""Patch bodies in a compiled model. Before every control period :class:`PatchSlots` puts the
+wall's patch under the tip and its two neighbours into them (patch k in body k mod 3); the tip,
+a 2 cm ball moving at most a few millimetres per period, cannot reach any other patch (the
+shortest patch of any suite is 8 cm). Each body costs a physics step as much as its box: with
+one body per patch the step's cost grew with the patch count (issue 12). ``NEAR_PATCHES =
+MAX_PATCHES`` builds the whole wall, every patch in its own body (the reference the near-tip
+model is tested against)."""
 _PARK = (50.0, 0.0, -50.0)
+_PARK_STRIDE = 3.0
+"""Unused patch bodies are parked far from the vehicle and from each other (distinct places, so
+their bounding boxes never overlap: overlapping ones cost the broad phase a pair each)."""
+
+
+def _park(slot: int) -> tuple[float, float, float]:
+    return (_PARK[0] + _PARK_STRIDE * slot, _PARK[1], _PARK[2])
 
 
 def _fmt(v) -> str:
@@ -88,7 +102,7 @@ def tool_geometry(cfg: SimConfig) -> dict[str, np.ndarray]:
 
 
 def build_mjcf(cfg: SimConfig) -> str:
-    """The model with MAX_PATCHES parked patch boxes; see :func:`apply_surface`."""
+    """The model with ``NEAR_PATCHES`` parked patch bodies; see :class:`PatchSlots`."""
     veh, task = cfg.vehicle, cfg.task
     l, r, s_off = veh.pole_length, veh.tip_radius, veh.sensor_offset
     tg = tool_geometry(cfg)
@@ -97,10 +111,10 @@ def build_mjcf(cfg: SimConfig) -> str:
     # (their solref, the tip's physical stiffness and damping, is set by apply_contact)
     solver = 'solimp="{0} {0} 0.001 0.5 2"'.format(f"{cfg.contact.impedance:.9g}")
     geoms = "\n".join(
-        f'    <body name="patch{i}" pos="{_fmt(_PARK)}"><geom name="patch{i}" type="box" '
+        f'    <body name="patch{i}" pos="{_fmt(_park(i))}"><geom name="patch{i}" type="box" '
         f'size="0.025 0.4 0.5" friction="0.5 0.005 0.0001" priority="1" condim="3" {solver} '
         f'contype="1" conaffinity="1"/></body>'
-        for i in range(MAX_PATCHES))
+        for i in range(NEAR_PATCHES))
     gear = "\n".join(
         f'    <motor name="w{i}" joint="root" gear="{_fmt(np.eye(6)[i])}"/>' for i in range(6))
     return f"""<mujoco model="wallslide">
@@ -147,34 +161,83 @@ def compile_model(cfg: SimConfig) -> mujoco.MjModel:
     return model
 
 
-def apply_surface(model: mujoco.MjModel, surface: Surface, start_height: float) -> None:
-    """Place the patch boxes of ``surface`` in ``model`` (in place; takes effect at once)."""
-    boxes = patch_boxes(surface, start_height)
-    if len(boxes) > MAX_PATCHES:
-        raise ValueError(f"surface {surface.name!r}: {len(boxes)} patches, at most {MAX_PATCHES} "
+def patch_slots(model: mujoco.MjModel) -> int:
+    """The number of patch bodies of a compiled model."""
+    n = 0
+    while mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"patch{n}") >= 0:
+        n += 1
+    return n
+
+
+def check_patches(surface: Surface) -> None:
+    if len(surface.patches) > MAX_PATCHES:
+        raise ValueError(f"surface {surface.name!r}: {len(surface.patches)} patches, at most {MAX_PATCHES} "
                          "are supported; use longer patches")
-    for i in range(MAX_PATCHES):
-        gid = model.geom(f"patch{i}").id
-        bid = model.body(f"patch{i}").id
-        if i < len(boxes):
-            b = boxes[i]
-            half = np.array(b["half"])
-            model.body_pos[bid] = b["centre"]
-            t = -b["tilt"]
-            model.body_quat[bid] = (math.cos(t / 2), 0.0, math.sin(t / 2), 0.0)
-            model.geom_size[gid] = half
-            model.geom_friction[gid] = (b["friction"], 0.005, 0.0001)
-            shade = min(b["friction"], 1.0)
-            model.geom_rgba[gid] = (0.35 + 0.6 * shade, 0.55 - 0.3 * shade, 0.35, 1.0)
-        else:
-            half = np.array([0.025, 0.4, 0.5])
-            model.body_pos[bid] = _PARK
-            model.body_quat[bid] = (1.0, 0.0, 0.0, 0.0)
-            model.geom_size[gid] = half
-            model.geom_rgba[gid] = (0, 0, 0, 0)
-        model.geom_aabb[gid] = np.concatenate([np.zeros(3), half])
-        model.geom_rbound[gid] = float(np.linalg.norm(half))
-        model.bvh_aabb[model.body_bvhadr[bid]] = np.concatenate([np.zeros(3), half])
+
+
+def _set_slot(model: mujoco.MjModel, slot: int, centre, half, tilt: float, friction: float) -> None:
+    gid, bid = model.geom(f"patch{slot}").id, model.body(f"patch{slot}").id
+    model.body_pos[bid] = centre
+    t = -tilt
+    model.body_quat[bid] = (math.cos(t / 2), 0.0, math.sin(t / 2), 0.0)
+    model.geom_size[gid] = half
+    model.geom_friction[gid] = (friction, 0.005, 0.0001)
+    shade = min(friction, 1.0)
+    model.geom_rgba[gid] = (0.35 + 0.6 * shade, 0.55 - 0.3 * shade, 0.35, 1.0)
+    model.geom_aabb[gid] = np.concatenate([np.zeros(3), half])
+    model.geom_rbound[gid] = float(np.linalg.norm(half))
+    model.bvh_aabb[model.body_bvhadr[bid]] = np.concatenate([np.zeros(3), half])
+
+
+def _park_slot(model: mujoco.MjModel, slot: int) -> None:
+    _set_slot(model, slot, _park(slot), np.array([0.025, 0.4, 0.5]), 0.0, 0.5)
+    model.geom_rgba[model.geom(f"patch{slot}").id] = (0, 0, 0, 0)
+
+
+class PatchSlots:
+    """Which wall patch sits in each patch body of B models, moved along with the tip.
+
+    ``update(models, walls, s)`` before every control period (``s`` (B,): the tip's path
+    coordinate) puts patch k of row b's wall into body ``k % n`` of model b for every k within
+    one patch of the one under the tip (all patches when the model has a body for each) and
+    parks the bodies left over. Only bodies whose patch changed are written, so a period
+    without a patch crossing costs one vectorised comparison."""
+
+    def __init__(self, n_slots: int, batch: int):
+        self.n = n_slots
+        self.assigned = np.full((batch, n_slots), -2, dtype=np.intp)   # -2: not set, -1: parked
+
+    def forget(self, rows) -> None:
+        """Rows that start a new episode (their models get placed afresh)."""
+        self.assigned[rows] = -2
+
+    def wanted(self, walls, s: np.ndarray) -> np.ndarray:
+        b = len(s)
+        count = walls.count
+        want = np.full((b, self.n), -1, dtype=np.intp)
+        if self.n >= walls.friction.shape[1]:
+            k = np.arange(self.n)
+            want[:] = np.where(k[None, :] < count[:, None], k[None, :], -1)
+            return want
+        centre = walls.patch.nearest(np.asarray(s, dtype=np.float64))
+        span = (self.n - 1) // 2
+        for off in range(-span, self.n - span):
+            k = centre + off
+            ok = (k >= 0) & (k < count)
+            rows = np.flatnonzero(ok)
+            want[rows, k[rows] % self.n] = k[rows]
+        return want
+
+    def update(self, models: list, walls, s: np.ndarray) -> None:
+        want = self.wanted(walls, s)
+        for b, j in zip(*np.nonzero(want != self.assigned)):
+            k = want[b, j]
+            if k < 0:
+                _park_slot(models[b], j)
+            else:
+                _set_slot(models[b], j, walls.box_centre[b, k], walls.box_half[b, k], float(walls.tilt[b, k]),
+                          float(walls.friction[b, k]))
+        self.assigned = want
 
 
 def apply_vehicle(model: mujoco.MjModel, cfg: SimConfig, mass: float, inertia: np.ndarray,
@@ -207,5 +270,5 @@ def contact_solref(model: mujoco.MjModel, stiffness: float, damping: float) -> t
 def apply_contact(model: mujoco.MjModel, stiffness: float, damping: float) -> None:
     """Set the tip's physical contact stiffness [N/m] and damping [N s/m] (per episode)."""
     s0, s1 = contact_solref(model, stiffness, damping)
-    for i in range(MAX_PATCHES):
+    for i in range(patch_slots(model)):
         model.geom_solref[model.geom(f"patch{i}").id] = (-s0, -s1)

@@ -24,7 +24,7 @@ from stable_baselines3.common.vec_env import VecEnv
 from vicdata.config import SimConfig
 from vicdata.sim.episode import DEPLOYABLE_KEYS, PRIVILEGED_KEYS, EpisodeBatch, Layout
 from vicdata.sim.gym_env import DEFAULT_KEYS
-from vicdata.sim.model import apply_contact, apply_surface, apply_vehicle, compile_model
+from vicdata.sim.model import PatchSlots, apply_contact, apply_vehicle, check_patches, compile_model, patch_slots
 from vicdata.sim.physics import STATE_SPEC, BatchPhysics, initial_sensors
 from vicdata.surfaces import Surface, load_surfaces
 
@@ -86,29 +86,34 @@ class WallSlideVecEnv(VecEnv):
             seeds.append(seed)
         return surfaces, seeds
 
-    def _fresh(self, rows) -> tuple[EpisodeBatch, list, np.ndarray]:
-        """New episodes for ``rows``: their batch (observed once), models and physics states."""
+    def _fresh(self, rows) -> tuple[EpisodeBatch, list, np.ndarray, PatchSlots]:
+        """New episodes for ``rows``: their batch (observed once), models, physics states and
+        the placement of their walls' patches."""
         surfaces, seeds = self._draw(rows)
         fresh = EpisodeBatch(surfaces, seeds, self.cfg, layout=self.layout)
         qpos, qvel = fresh.initial_state()
         p = fresh.params
-        models, sens, states = [], [], []
-        nstate = mujoco.mj_stateSize(self._base, STATE_SPEC)
+        models = []
         for j, surface in enumerate(fresh.surfaces):
+            check_patches(surface)
             m = copy.copy(self._base) if self.physics is None else self.physics.models[rows[j]]
-            apply_surface(m, surface, self.cfg.task.start_height)
             apply_vehicle(m, self.cfg, p.mass[j], p.inertia[j], p.com_offset[j])
             apply_contact(m, p.contact_stiffness[j], p.contact_damping[j])
+            models.append(m)
+        slots = PatchSlots(patch_slots(self._base), len(rows))
+        slots.update(models, fresh.walls, fresh.tip_path(qpos))
+        sens, states = [], []
+        nstate = mujoco.mj_stateSize(self._base, STATE_SPEC)
+        for j, m in enumerate(models):
             sens.append(initial_sensors(m, self._scratch, qpos[j], qvel[j], fresh.hover[j]))
             d = self._scratch
             mujoco.mj_resetData(m, d)
             d.qpos[:], d.qvel[:] = qpos[j], qvel[j]
             state = np.zeros(nstate)
             mujoco.mj_getState(m, d, state, STATE_SPEC)
-            models.append(m)
             states.append(state)
         fresh.observe(qpos, qvel, np.stack(sens))
-        return fresh, models, np.stack(states)
+        return fresh, models, np.stack(states), slots
 
     def _vector(self, obs: dict[str, np.ndarray]) -> np.ndarray:
         if self.keys is None:
@@ -125,7 +130,7 @@ class WallSlideVecEnv(VecEnv):
     def reset(self) -> np.ndarray:
         rows = np.arange(self.num_envs)
         self.close()
-        fresh, models, states = self._fresh(rows)
+        fresh, models, states, self.slots = self._fresh(rows)
         self.batch = fresh
         qpos, qvel = fresh.initial_state()
         self.physics = BatchPhysics(models, qpos, qvel, self.cfg.task.n_substeps, nthread=self.nthread)
@@ -140,6 +145,7 @@ class WallSlideVecEnv(VecEnv):
     def step_wait(self):
         batch, physics = self.batch, self.physics
         ctrl = batch.control(self._actions)
+        self.slots.update(physics.models, batch.walls, batch.tip_path())
         sens = physics.step(ctrl)
         obs = batch.observe(physics.qpos.copy(), physics.qvel.copy(), sens)
         self.terms = terms = batch.reward(obs)
@@ -155,7 +161,8 @@ class WallSlideVecEnv(VecEnv):
                 infos[i]["terminal_observation"] = vec[i].copy()
                 infos[i]["TimeLimit.truncated"] = bool(truncated[i])
                 infos[i]["terminal_obs_dict"] = {k: v[i].copy() for k, v in obs.items()}
-            fresh, _, states = self._fresh(rows)
+            fresh, _, states, slots = self._fresh(rows)
+            self.slots.assigned[rows] = slots.assigned
             batch.replace_rows(rows, fresh)
             physics.state[rows] = states
             vec[rows] = self._vector(fresh.obs)

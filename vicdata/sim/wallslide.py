@@ -17,7 +17,7 @@ from dm_env import specs
 
 from vicdata.config import SimConfig
 from vicdata.sim.episode import EpisodeBatch
-from vicdata.sim.model import apply_contact, apply_surface, apply_vehicle, build_mjcf
+from vicdata.sim.model import PatchSlots, apply_contact, apply_vehicle, build_mjcf, check_patches, patch_slots
 from vicdata.sim.physics import initial_sensors, step_period
 from vicdata.surfaces import Surface, load_surfaces
 
@@ -67,10 +67,12 @@ class WallSlide(base.Task):
         self.episode_seed, self.surface = seed, self.surfaces[index]
         self.batch = EpisodeBatch([self.surface], [seed], self.cfg)
         p = self.batch.params
-        apply_surface(physics.model.ptr, self.batch.surfaces[0], self.cfg.task.start_height)
+        check_patches(self.batch.surfaces[0])
         apply_vehicle(physics.model.ptr, self.cfg, p.mass[0], p.inertia[0], p.com_offset[0])
         apply_contact(physics.model.ptr, p.contact_stiffness[0], p.contact_damping[0])
         qpos, qvel = self.batch.initial_state()
+        self.slots = PatchSlots(patch_slots(physics.model.ptr), 1)
+        self.slots.update([physics.model.ptr], self.batch.walls, self.batch.tip_path(qpos))
         physics.sensor_mean = initial_sensors(physics.model.ptr, physics.data.ptr, qpos[0], qvel[0],
                                               self.batch.hover[0])
         self.batch.observe(qpos, qvel, physics.sensor_mean[None])
@@ -81,6 +83,7 @@ class WallSlide(base.Task):
 
     def before_step(self, action, physics: Physics) -> None:
         physics.data.ctrl[:] = self.batch.control(np.asarray(action)[None])[0]
+        self.slots.update([physics.model.ptr], self.batch.walls, self.batch.tip_path())
 
     def after_step(self, physics: Physics) -> None:
         self.batch.observe(physics.data.qpos[None].copy(), physics.data.qvel[None].copy(),
