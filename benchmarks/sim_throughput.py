@@ -5,7 +5,10 @@
   environment; it retraces the episode exactly (same contacts), with no Python around it;
 * env: the dm_control environment with the teacher in the loop (controller, actuator,
   sensors, reward, teacher all included);
-* batched: the batched stepper, 64 episodes on 2 threads, same teacher.
+* batched: the batched stepper, 64 episodes on 2 threads, same teacher;
+* raw_vs_one_patch (issue 12): raw, against each period replayed from the same start state on
+  the same vehicle with a single patch body (the one under the tip), and on the whole wall
+  with one body per patch (the model before issue 12), timed in the same loop.
 
 Each is the best of three interleaved rounds.
 
@@ -21,12 +24,24 @@ import numpy as np
 
 from vicdata.config import SimConfig
 from vicdata.policies import HandcraftedTeacher
+from vicdata.sim import model as sim_model
 from vicdata.sim.batched import run_batch
 from vicdata.sim.wallslide import load
 from vicdata.surfaces import load_surfaces
 
 
-def env_and_raw(env, teacher, nsub: int) -> tuple[float, float]:
+def twin_model(cfg: SimConfig, slots: int):
+    """The same vehicle with ``slots`` patch bodies (1: a single patch, the one under the tip;
+    MAX_PATCHES: the whole wall, one body per patch)."""
+    saved = sim_model.NEAR_PATCHES
+    sim_model.NEAR_PATCHES = slots
+    try:
+        return sim_model.compile_model(cfg)
+    finally:
+        sim_model.NEAR_PATCHES = saved
+
+
+def env_and_raw(env, teacher, nsub: int, twins: dict) -> tuple[float, float, dict]:
     """One episode of the dm_control env with the teacher, and the raw replay of each of its
     control periods timed right after it on a second MjData of the same model.
 
@@ -38,10 +53,21 @@ def env_and_raw(env, teacher, nsub: int) -> tuple[float, float]:
     model, data = env.physics.model.ptr, env.physics.data.ptr
     twin = mujoco.MjData(model)
     twin.qpos[:], twin.qvel[:] = data.qpos, data.qvel
+    batch = env.task.batch
+    others = {}
+    for name, m in twins.items():
+        sim_model.apply_vehicle(m, env.task.cfg, batch.params.mass[0], batch.params.inertia[0],
+                                batch.params.com_offset[0])
+        sim_model.apply_contact(m, batch.params.contact_stiffness[0], batch.params.contact_damping[0])
+        d = mujoco.MjData(m)
+        d.qpos[:], d.qvel[:] = data.qpos, data.qvel
+        slots = sim_model.PatchSlots(sim_model.patch_slots(m), 1)
+        others[name] = (m, d, slots, [0.0])
     t_env = t_raw = 0.0
     steps = 0
     clock = time.perf_counter
     while not ts.last():
+        start_q, start_v, start_t = data.qpos.copy(), data.qvel.copy(), data.time
         t0 = clock()
         obs = {k: v[None] for k, v in ts.observation.items()}
         ts = env.step(teacher.act(obs)[0])
@@ -49,12 +75,22 @@ def env_and_raw(env, teacher, nsub: int) -> tuple[float, float]:
         twin.ctrl[:] = data.ctrl
         twin.qacc_warmstart[:] = 0.0
         mujoco.mj_step(model, twin, nsub)
-        t_raw += clock() - t1
+        t2 = clock()
+        t_raw += t2 - t1
         t_env += t1 - t0
         steps += 1
+        s = batch.tip_path()
+        for m, d, slots, acc in others.values():        # the same period on the twin models,
+            slots.update([m], batch.walls, s)           # from the state the env started it in
+            d.qpos[:], d.qvel[:], d.time = start_q, start_v, start_t
+            d.ctrl[:] = data.ctrl
+            d.qacc_warmstart[:] = 0.0
+            t3 = clock()
+            mujoco.mj_step(m, d, nsub)
+            acc[0] += clock() - t3
     if not np.array_equal(twin.qpos, data.qpos):
         raise RuntimeError("the raw replay did not retrace the environment's episode")
-    return steps / t_env, steps / t_raw
+    return steps / t_env, steps / t_raw, {name: steps / v[3][0] for name, v in others.items()}
 
 
 def main(batch: int = 64, nthread: int = 2, rounds: int = 3) -> dict:
@@ -65,9 +101,12 @@ def main(batch: int = 64, nthread: int = 2, rounds: int = 3) -> dict:
     env = load(surfaces, cfg=cfg)
     picks = [surfaces[i % len(surfaces)] for i in range(batch)]
     env_rate = raw_rate = batched_rate = 0.0
+    twins = {"one_patch": twin_model(cfg, 1), "whole_wall": twin_model(cfg, sim_model.MAX_PATCHES)}
+    twin_rate = {k: 0.0 for k in twins}
     for _ in range(rounds):
-        env_r, raw_r = env_and_raw(env, teacher, cfg.task.n_substeps)
+        env_r, raw_r, tw = env_and_raw(env, teacher, cfg.task.n_substeps, twins)
         env_rate, raw_rate = max(env_rate, env_r), max(raw_rate, raw_r)
+        twin_rate = {k: max(v, tw[k]) for k, v in twin_rate.items()}
         t0 = time.perf_counter()
         results = run_batch(picks, list(range(batch)), teacher, cfg, nthread=nthread)
         batched_rate = max(batched_rate, sum(r.length for r in results) / (time.perf_counter() - t0))
@@ -78,6 +117,11 @@ def main(batch: int = 64, nthread: int = 2, rounds: int = 3) -> dict:
         "batched_steps_per_s": round(batched_rate, 1),
         "env_vs_raw": round(env_rate / raw_rate, 3),
         "batched_vs_raw": round(batched_rate / raw_rate, 3),
+        "raw_one_patch_steps_per_s": round(twin_rate["one_patch"], 1),
+        "raw_vs_one_patch": round(raw_rate / twin_rate["one_patch"], 3),
+        "raw_whole_wall_steps_per_s": round(twin_rate["whole_wall"], 1),
+        "raw_vs_whole_wall": round(raw_rate / twin_rate["whole_wall"], 3),
+        "patch_bodies": sim_model.NEAR_PATCHES,
         "batch": batch, "threads": nthread, "rounds": rounds, "physics_dt": cfg.task.physics_dt,
         "control_hz": cfg.task.control_hz,
     }
@@ -88,5 +132,6 @@ if __name__ == "__main__":
     result = main()
     print(f"raw mj_step: {result['raw_steps_per_s']:.0f} control periods/s | dm_control env: "
           f"{result['env_steps_per_s']:.0f} steps/s ({result['env_vs_raw']:.2f}x raw) | batched: "
-          f"{result['batched_steps_per_s']:.0f} steps/s ({result['batched_vs_raw']:.2f}x raw)")
+          f"{result['batched_steps_per_s']:.0f} steps/s ({result['batched_vs_raw']:.2f}x raw) | raw vs one "
+          f"patch: {result['raw_vs_one_patch']:.2f}x, vs the whole wall in bodies: {result['raw_vs_whole_wall']:.2f}x")
     print(json.dumps(result))
