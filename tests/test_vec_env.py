@@ -78,7 +78,6 @@ def test_vector_env_equals_single_envs_step_for_step(n_envs):
 
 
 def test_vector_env_is_an_sb3_vecenv_and_spreads_episodes_over_the_walls():
-    from stable_baselines3.common.env_checker import check_env  # noqa: F401
     from stable_baselines3.common.vec_env import VecEnv
 
     env = WallSlideVecEnv(SURFACES, 16, cfg=CFG, seed=0)
