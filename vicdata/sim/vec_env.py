@@ -71,6 +71,7 @@ class WallSlideVecEnv(VecEnv):
         q, v = probe.initial_state()
         size = self._vector(probe.observe(q, v, np.zeros((1, self._base.nsensordata)))).shape[1]
         obs_space = gymnasium.spaces.Box(-np.inf, np.inf, (size,), np.float32)
+        self.render_mode = None                   # no rendering (SB3 asks for the attribute)
         super().__init__(n_envs, obs_space, gymnasium.spaces.Box(0.0, 1.0, (2,), np.float32))
 
     # -- episodes ----------------------------------------------------------------------------
