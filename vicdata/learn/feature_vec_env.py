@@ -38,25 +38,14 @@ class FeatureVecEnv(VecEnvWrapper):
         self.episodes: list[dict] = []
         self._acc: dict[str, np.ndarray] = {}
 
-    # -- observation -------------------------------------------------------------------------
-    @staticmethod
-    def _observe(feat: np.ndarray) -> np.ndarray:
-        return feat.astype(np.float32)
-
-    def _start_rows(self, rows, obs: dict) -> None:
-        raw = self.pipeline.raw({k: v[rows] for k, v in obs.items()})
-        self._feat[rows] = raw                      # lowpass.step(None, x) = x
-        self._cmd[rows] = np.nan
-
     def reset(self) -> np.ndarray:
         self.venv.reset()
         obs = self.venv.obs_dicts
         n = self.num_envs
-        self._feat = np.zeros((n, len(self.pipeline.names)))
+        self._feat = self.pipeline.raw(obs)         # lowpass.step(None, x) = x
         self._cmd = np.full((n, 2), np.nan)
-        self._start_rows(np.arange(n), obs)
-        self._acc = {"reward": np.zeros(n), "length": np.zeros(n, dtype=int)}
-        return self._observe(self._feat)
+        self._acc = {"length": np.zeros(n, dtype=int)}
+        return self._feat.astype(np.float32)
 
     # -- step --------------------------------------------------------------------------------
     def commanded(self, logits: np.ndarray) -> np.ndarray:
@@ -76,27 +65,22 @@ class FeatureVecEnv(VecEnvWrapper):
         obs = self.venv.obs_dicts                   # restarted slots: their first observation
         rows = np.flatnonzero(done)
         self._acc["length"] += 1
-        for k in infos[0]["reward_terms"]:               # every term, and the return, in float64
+        for k, v in self.venv.terms.items():        # every term, and the return, in float64
             self._acc.setdefault(k, np.zeros(self.num_envs))
-        for i, info in enumerate(infos):
-            for k, v in info["reward_terms"].items():
-                self._acc[k][i] += v
+            self._acc[k] += v
         if len(rows):
             # the terminal observation, through the state the episode ended with
             term = {k: np.stack([infos[i]["terminal_obs_dict"][k] for i in rows]) for k in obs}
-            feat_t = lowpass.step(self._feat[rows], self.pipeline.raw(term), self.pipeline.alphas)
-            term_vec = self._observe(feat_t)
+            term_vec = lowpass.step(self._feat[rows], self.pipeline.raw(term), self.pipeline.alphas)
             for j, i in enumerate(rows):
-                infos[i]["terminal_observation"] = term_vec[j]
+                infos[i]["terminal_observation"] = term_vec[j].astype(np.float32)
                 self.episodes.append({**{k: float(v[i]) for k, v in self._acc.items()},
                                       "unstable": not infos[i]["TimeLimit.truncated"],
                                       "surface": infos[i]["surface"], "episode_seed": infos[i]["episode_seed"]})
                 for v in self._acc.values():
                     v[i] = 0
-        keep = np.setdiff1d(np.arange(self.num_envs), rows)
-        if len(keep):
-            self._feat[keep] = lowpass.step(self._feat[keep], self.pipeline.raw({k: v[keep] for k, v in obs.items()}),
-                                            self.pipeline.alphas)
-        if len(rows):
-            self._start_rows(rows, obs)
-        return self._observe(self._feat), reward, done, infos
+        raw = self.pipeline.raw(obs)
+        self._feat = lowpass.step(self._feat, raw, self.pipeline.alphas)
+        self._feat[rows] = raw[rows]                # restarted: lowpass.step(None, x) = x
+        self._cmd[rows] = np.nan
+        return self._feat.astype(np.float32), reward, done, infos
