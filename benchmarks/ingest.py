@@ -1,5 +1,8 @@
 """MCAP ingestion throughput (issue 4): ``ingest`` messages/s vs merely iterating the decoded
-messages with the mcap reader, same file, same run. Prints one JSON object as its last line."""
+messages with the mcap reader, same file, same run; and (issue 13) the cost of a camera in the
+bag: the same log with an added 30 Hz 640x480 rgb8 ``sensor_msgs/Image`` topic (incompressible
+pixels, 0.9 MB a frame), ingest time with it over without (``ingest_with_images_vs_without``,
+target <= 2: only the mapped channels are decoded). Prints one JSON object as its last line."""
 from __future__ import annotations
 
 import json
@@ -26,6 +29,42 @@ def iterate(path: Path) -> int:
     return n
 
 
+def with_images(src: Path, dst: Path, hz: float = 30.0, width: int = 640, height: int = 480) -> int:
+    """Copy ``src`` to ``dst`` (raw records, same chunking) with a camera topic interleaved."""
+    import numpy as np
+    from mcap.reader import NonSeekingReader
+    from mcap_ros2.writer import Writer as Ros2Writer
+
+    from vicdata.flight import ros_messages as ros
+
+    rng = np.random.default_rng(0)
+    with open(src, "rb") as f:
+        records = [(sch, ch, m) for sch, ch, m in NonSeekingReader(f).iter_messages(log_time_order=True)]
+    t0, t1 = records[0][2].log_time, records[-1][2].log_time
+    frames = np.arange(t0, t1, int(1e9 / hz))
+    pixels = rng.integers(0, 256, width * height * 3, dtype=np.uint8).tobytes()
+    with open(dst, "wb") as f:
+        w = Ros2Writer(f, chunk_size=ros.CHUNK_SIZE)
+        cam = w.register_msgdef("sensor_msgs/Image", ros.msgdef("sensor_msgs/Image"))
+        raw = w._writer                                   # the underlying mcap writer: copy records as they are
+        schemas, channels = {}, {}
+        for sch, ch, _ in records:
+            if ch.id not in channels:
+                if sch.id not in schemas:
+                    schemas[sch.id] = raw.register_schema(sch.name, sch.encoding, sch.data)
+                channels[ch.id] = raw.register_channel(ch.topic, ch.message_encoding, schemas[sch.id])
+        k = 0
+        for sch, ch, m in records:
+            while k < len(frames) and frames[k] <= m.log_time:
+                msg = {"header": ros.header(int(frames[k]), "camera"), "height": height, "width": width,
+                       "encoding": "rgb8", "is_bigendian": 0, "step": width * 3, "data": pixels}
+                w.write_message("/camera/image_raw", cam, msg, log_time=int(frames[k]), publish_time=int(frames[k]))
+                k += 1
+            raw.add_message(channels[ch.id], m.log_time, m.data, m.publish_time, m.sequence)
+        w.finish()
+    return len(frames)
+
+
 def main(rounds: int = 5) -> dict:
     tmp = Path(tempfile.mkdtemp(prefix="vicdata-ingest-"))
     log = synth_flights(tmp / "logs", count=1, seed=0, duration=10.0)[0]["file"]
@@ -37,13 +76,29 @@ def main(rounds: int = 5) -> dict:
         t0 = time.perf_counter()
         prov = ingest([log], tmp / f"ds{r}")
         best_ingest = max(best_ingest, prov["logs"][0]["messages"] / (time.perf_counter() - t0))
+    big = tmp / "with-camera.mcap"
+    images = with_images(Path(log), big)
+    plain_s = camera_s = float("inf")
+    for r in range(rounds):
+        t0 = time.perf_counter()
+        ingest([log], tmp / f"plain{r}")
+        plain_s = min(plain_s, time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        ingest([big], tmp / f"camera{r}")
+        camera_s = min(camera_s, time.perf_counter() - t0)
+    sizes = (Path(log).stat().st_size, big.stat().st_size)
     shutil.rmtree(tmp, ignore_errors=True)
     return {"messages": n, "iterate_msgs_per_s": round(best_iter), "ingest_msgs_per_s": round(best_ingest),
-            "ingest_vs_iterate": round(best_ingest / best_iter, 3), "rounds": rounds}
+            "ingest_vs_iterate": round(best_ingest / best_iter, 3), "rounds": rounds,
+            "images": images, "log_mb": round(sizes[0] / 1e6, 1), "log_with_images_mb": round(sizes[1] / 1e6, 1),
+            "ingest_s": round(plain_s, 3), "ingest_with_images_s": round(camera_s, 3),
+            "ingest_with_images_vs_without": round(camera_s / plain_s, 3)}
 
 
 if __name__ == "__main__":
     r = main()
     print(f"ingest {r['ingest_msgs_per_s']} msgs/s vs iterate {r['iterate_msgs_per_s']} msgs/s "
           f"({r['ingest_vs_iterate']}x), {r['messages']} messages")
+    print(f"with a 30 Hz 640x480 camera ({r['images']} images, {r['log_mb']} -> {r['log_with_images_mb']} MB): "
+          f"{r['ingest_with_images_s']} s vs {r['ingest_s']} s = {r['ingest_with_images_vs_without']}x (target <= 2)")
     print(json.dumps(r))

@@ -4,6 +4,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from mcap_ros2.writer import Writer
 from typer.testing import CliRunner
 
@@ -29,7 +30,13 @@ def flights(tmp_path_factory):
 def test_export_then_ingest_round_trip(tiny_dataset, tmp_path):
     res = export_mcap(tiny_dataset, [0, 3], tmp_path / "rt.mcap")
     assert res["messages"] > 5000
-    prov = ingest([tmp_path / "rt.mcap"], tmp_path / "rt")
+    # a simulated sensor has no bias: auto tare finds almost none (the approach's inertia), and
+    # the exact round trip is checked untared
+    auto = ingest([tmp_path / "rt.mcap"], tmp_path / "rt-auto")
+    assert np.abs(auto["logs"][0]["ft_tare"]["bias"][:3]).max() < 1e-3
+    assert auto["logs"][0]["ft_tare"]["threshold_n"] == pytest.approx(0.5)
+    (tmp_path / "untared.yaml").write_text("ft_tare: none\n")
+    prov = ingest([tmp_path / "rt.mcap"], tmp_path / "rt", tmp_path / "untared.yaml")
     assert validate(tmp_path / "rt") == []
     src, back = load_dataset(tiny_dataset, "all"), load_dataset(tmp_path / "rt", "all")
     assert len(prov["episodes"]) == 2
@@ -160,6 +167,11 @@ def test_missing_topics_list_found_and_expected(tmp_path):
     ("ft_mount: {rpy_deg: [0, 0]}\n", "key 'ft_mount.rpy_deg': expected a list of 3 numbers"),
     ("twist_frame: sideways\n", "key 'twist_frame': expected one of ('body', 'world')"),
     ("colour: red\n", "unknown key 'colour'"),
+    ("surface_mount: {rpy_deg: [0, 90]}\n", "key 'surface_mount.rpy_deg': expected a list of 3 numbers"),
+    ("gains_units: kN\n", "key 'gains_units': expected one of ('normalised', 'physical'), got 'kN'"),
+    ("ft_tare: sometimes\n", "key 'ft_tare': expected auto, none or {window_s: [t0, t1]}"),
+    ("ft_tare: {window_s: [3, 1]}\n", "key 'ft_tare': expected auto, none or {window_s: [t0, t1]}"),
+    ("gain_ranges: {k_l: [150, 20]}\n", "key 'gain_ranges.k_l': expected [low, high]"),
 ])
 def test_mapping_errors_name_the_key(tmp_path, text, fragment):
     (tmp_path / "m.yaml").write_text(text)
@@ -240,3 +252,166 @@ def _merge_logs(paths, out):
                     w.add_message(channels[channel.id], log_time=message.log_time, data=message.data,
                                   publish_time=message.publish_time)
         w.finish()
+
+
+# -- logs from another rig's conventions (issue 13) -------------------------------------------
+
+@pytest.fixture(scope="module")
+def rig_b(tmp_path_factory):
+    """One log in convention rig-b (wall mocap frame x up / z out, rotated and offset F/T with a
+    bias and its own clock, physical gains, a 0.25 s odometry dropout) and its mapping."""
+    from vicdata.flight.synth import CONVENTIONS, synth_flights
+
+    out = tmp_path_factory.mktemp("rigb")
+    truth = synth_flights(out, count=1, seed=5, duration=8.0, convention="rig-b")[0]
+    return out, truth, CONVENTIONS["rig-b"]
+
+
+def _truth_at(truth, t, key):
+    k = np.clip(np.searchsorted(truth["time"], t), 0, len(truth["time"]) - 1)
+    return truth[key][k]
+
+
+def test_rig_b_log_with_its_mapping_recovers_onset_friction_force_and_pitch(rig_b, tmp_path):
+    from vicdata.control.rotations import mat_to_euler, quat_to_mat
+    from vicdata.features.contact import contact_frame_wrench
+
+    out, truth, conv = rig_b
+    mapping = out / "mapping-rig-b.yaml"
+    assert "rpy_deg:\n  - 0.0\n  - 90.0" in mapping.read_text().replace("-0.0", "0.0")
+    prov = ingest([truth["file"]], tmp_path / "b", mapping)
+    log = prov["logs"][0]
+    assert log["plausibility"]["failed"] == []
+    # the F/T clock (-0.85 s) is undone; the bias is found in the sensor's own axes (a random
+    # walk of 0.03 N/sqrt(s) rides on the constant 0.8 / -0.5 / 1.2 N)
+    assert log["time"]["wrench"]["clock_offset_s"] == pytest.approx(0.85, abs=0.004)
+    np.testing.assert_allclose(log["ft_tare"]["bias_sensor"][:3], conv.ft_bias[:3], atol=0.1)
+    np.testing.assert_allclose(log["ft_tare"]["bias_sensor"][3:], conv.ft_bias[3:], atol=0.005)
+    ds = load_dataset(tmp_path / "b", "all")
+    ep = prov["episodes"][0]
+    t = ep["start_time"] - truth["t0"] + np.arange(ep["length"]) / 100.0
+    true_onset = truth["time"][np.argmax(truth["contact_force"] > 0.5)]
+    assert abs(ep["contact_onset_time"] - truth["t0"] - true_onset) <= 0.01
+    cw = contact_frame_wrench(ds.numpy("observation.wrench"), ds.numpy("observation.quaternion"), 0.005, 0.45)
+    mu = _truth_at(truth, t, "friction")
+    steady = np.convolve(np.r_[0, np.diff(mu) != 0].astype(float), np.ones(41), "same") == 0
+    vref = ds.numpy("observation.reference_velocity")[:, 2]
+    sliding = (_truth_at(truth, t, "contact_force") > 0.5) & (vref > 0.5 * vref.max()) & steady
+    assert sliding.sum() > 200
+    for m in np.unique(mu[sliding]):
+        ratio = cw["ratio"][sliding & (mu == m)].mean()
+        assert ratio == pytest.approx(m, rel=0.10), (m, ratio)
+    f_true = _truth_at(truth, t, "contact_force")[sliding].mean()
+    assert cw["normal"][sliding].mean() == pytest.approx(f_true, rel=0.05)
+    pitch_true = np.rad2deg(mat_to_euler(quat_to_mat(_truth_at(truth, t, "quaternion")))[:, 1])
+    pitch = np.rad2deg(ds.numpy("observation.attitude_rpy")[:, 1])
+    assert abs(pitch[sliding].mean() - pitch_true[sliding].mean()) < 0.3
+    # physical gains (N/m, N m/rad) are stored normalised, as the sim stores them
+    gains = ds.numpy("observation.gains")
+    assert gains.min() > -1e-6 and gains.max() < 1 + 1e-6 and gains[:, 1].max() > 0.3
+    # the 0.25 s odometry dropout is flagged
+    odo = ds.features["flight.dropout"]["names"].index("odometry")
+    assert 20 <= ep["dropout_frames"]["odometry"] <= 30
+    assert int(ds.numpy("flight.dropout")[:, odo].sum()) == ep["dropout_frames"]["odometry"]
+
+
+def test_rig_b_log_with_a_wrong_mount_is_refused_in_one_line_or_forced(rig_b, tmp_path):
+    out, truth, conv = rig_b
+    text = (out / "mapping-rig-b.yaml").read_text()
+    wrong = yaml.safe_load(text)
+    wrong["surface_mount"] = {"rpy_deg": [0.0, 0.0, 0.0]}
+    (tmp_path / "wrong.yaml").write_text(yaml.safe_dump(wrong))
+    res = CliRunner().invoke(app, ["ingest", truth["file"], "--mapping", str(tmp_path / "wrong.yaml"),
+                                   "--out", str(tmp_path / "no")])
+    assert res.exit_code == 2 and "Traceback" not in res.output, res.output
+    lines = res.output.strip().splitlines()
+    assert len(lines) == 1 and truth["file"] in lines[0] and "surface_mount" in lines[0] and "--force" in lines[0]
+    assert not (tmp_path / "no").exists()
+    res = CliRunner().invoke(app, ["ingest", truth["file"], "--mapping", str(tmp_path / "wrong.yaml"),
+                                   "--out", str(tmp_path / "forced"), "--force"])
+    assert res.exit_code == 0, res.output
+    stored = json.loads((tmp_path / "forced" / "meta" / "vicdata.json").read_text())["logs"][0]
+    assert stored["plausibility"]["forced"] and stored["plausibility"]["failed"]
+    assert "written with --force" in stored["warning"]
+    # a sign error: the tool's force on the body read as the body's on the tool
+    wrong = yaml.safe_load(text)
+    wrong["ft_sign"] = -1
+    (tmp_path / "sign.yaml").write_text(yaml.safe_dump(wrong))
+    with pytest.raises(LogError) as err:
+        ingest([truth["file"]], tmp_path / "s", tmp_path / "sign.yaml")
+    assert "normal force is negative" in str(err.value) and "ft_sign" in str(err.value)
+
+
+def test_ft_bias_is_tared_before_contact_detection(tmp_path):
+    """The issue's second failure: an untared bias crosses the contact threshold in free flight."""
+    import dataclasses
+
+    from vicdata.flight import synth
+
+    biased = dataclasses.replace(synth.CONVENTIONS["vicdata"], name="biased", ft_bias=(0.9, 0.4, -0.6, 0, 0, 0))
+    synth.CONVENTIONS["biased"] = biased
+    try:
+        truth = synth.synth_flights(tmp_path, count=1, seed=5, duration=6.0, convention="biased")[0]
+    finally:
+        del synth.CONVENTIONS["biased"]
+    true_onset = truth["time"][np.argmax(truth["contact_force"] > 0.5)]
+    (tmp_path / "none.yaml").write_text("ft_tare: none\n")
+    raw = ingest([truth["file"]], tmp_path / "raw", tmp_path / "none.yaml", force=True)
+    assert raw["episodes"][0]["contact_onset_time"] - truth["t0"] < 0.5        # "contact" in free flight
+    prov = ingest([truth["file"]], tmp_path / "tared")
+    assert abs(prov["episodes"][0]["contact_onset_time"] - truth["t0"] - true_onset) <= 0.01
+    tare = prov["logs"][0]["ft_tare"]
+    np.testing.assert_allclose(tare["bias_sensor"][:3], [0.9, 0.4, -0.6], atol=0.1)
+    assert tare["window_s"][1] < true_onset and 0.05 < tare["noise_n"] < 0.2
+    assert tare["threshold_n"] == pytest.approx(max(0.5, 4 * tare["noise_n"]))
+    # an explicit free-flight window gives the same bias
+    (tmp_path / "win.yaml").write_text("ft_tare: {window_s: [0.5, 2.0]}\n")
+    win = ingest([truth["file"]], tmp_path / "win", tmp_path / "win.yaml")["logs"][0]["ft_tare"]
+    assert win["method"] == "window" and win["window_s"][0] >= 0.5 and win["window_s"][1] <= 2.0
+    np.testing.assert_allclose(win["bias_sensor"][:3], tare["bias_sensor"][:3], atol=0.05)
+
+
+@pytest.mark.parametrize("log", sorted(str(p) for p in Path("datasets").rglob("*.mcap")))
+def test_inspect_every_committed_log(log, tmp_path):
+    res = CliRunner().invoke(app, ["inspect", log, "--plot", str(tmp_path / "p.png"),
+                                   "--suggest", str(tmp_path / "m.yaml")])
+    assert res.exit_code == 0, res.output
+    assert "/vicdata/wrench" in res.output and "geometry_msgs/WrenchStamped" in res.output
+    assert (tmp_path / "p.png").stat().st_size > 10_000
+    # the suggestion is a valid mapping that ingests the log as the default layout does
+    assert load_mapping(tmp_path / "m.yaml")["topics"] == DEFAULT["topics"]
+
+
+def test_inspect_reports_rates_offsets_gaps_and_suggests_a_rig_b_mapping(rig_b, tmp_path):
+    from vicdata.flight.inspect_log import inspect_log
+
+    out, truth, conv = rig_b
+    rep = inspect_log(truth["file"])
+    ft = rep["topics"]["/rig/ft_sensor/wrench"]
+    assert ft["rate_hz"] == pytest.approx(500, rel=0.02) and ft["frame_ids"] == ["ft_sensor"]
+    assert ft["clock_offset_s"] == pytest.approx(0.85, abs=0.004)
+    odo = rep["topics"]["/rig/odom"]
+    assert odo["gaps"] == 1 and 0.24 <= odo["longest_gap_s"] <= 0.28 and odo["child_frame_ids"] == ["body"]
+    assert rep["topics"]["/rig/impedance/gains"]["clock_offset_s"] is None      # no header
+    s = rep["suggested"]
+    assert s["topics"] == conv.topics and s["gains_units"] == "physical"
+
+
+def test_camera_topic_is_counted_not_decoded_and_ingest_ignores_it(flights, tmp_path):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("bench_ingest", "benchmarks/ingest.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    out, truths = flights
+    big = tmp_path / "camera.mcap"
+    n = bench.with_images(Path(truths[0]["file"]), big, hz=30.0, width=64, height=48)
+    from vicdata.flight.inspect_log import inspect_log
+
+    cam = inspect_log(big)["topics"]["/camera/image_raw"]
+    assert cam["type"] == "sensor_msgs/Image" and cam["count"] == n and "frame_ids" not in cam
+    plain = ingest([truths[0]["file"]], tmp_path / "plain")
+    with_cam = ingest([big], tmp_path / "cam")
+    assert [{**e, "log": ""} for e in with_cam["episodes"]] == [{**e, "log": ""} for e in plain["episodes"]]
+    a, b = load_dataset(tmp_path / "plain", "all"), load_dataset(tmp_path / "cam", "all")
+    np.testing.assert_array_equal(a.numpy("observation.wrench"), b.numpy("observation.wrench"))

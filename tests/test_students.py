@@ -238,15 +238,30 @@ def test_l1_loss_clones_the_median_where_inputs_are_ambiguous():
     train, val = Frames(x[:3000], y[:3000], np.zeros(3000)), Frames(x[3000:], y[3000:], np.zeros(1000))
     probe = torch.as_tensor(x[3000:], dtype=torch.float32)
     out = {}
-    for loss in ("mse", "l1"):
-        model, _ = fit_mlp(train, val, BCConfig(dataset="-", loss=loss, epochs=60, patience=60), progress=False)
+    for loss in ("mse", "l1", "expectile"):
+        model, _ = fit_mlp(train, val, BCConfig(dataset="-", loss=loss, expectile=(0.8, 0.5), epochs=60,
+                                                patience=60), progress=False)
         with torch.no_grad():
             out[loss] = model(probe).numpy()
     assert abs(out["mse"][:, 0].mean() - 0.3) < 0.05 and out["l1"][:, 0].mean() < 0.05
+    # the 0.8-expectile of Bernoulli(0.3): 0.8 p (1 - e) = 0.2 (1 - p) e  ->  e = 0.24 / 0.38
+    assert abs(out["expectile"][:, 0].mean() - 0.24 / 0.38) < 0.05
     for loss in out:                          # the unambiguous gain is learnt either way
-        np.testing.assert_allclose(out[loss][:, 1], y[3000:, 1], atol=0.05)
+        np.testing.assert_allclose(out[loss][:, 1], y[3000:, 1], atol=0.05 if loss != "expectile" else 0.08)
     with pytest.raises(VicdataError, match="--loss 'huber'"):
         train_bc(BCConfig(dataset="-", loss="huber"), "unused")
+    with pytest.raises(VicdataError, match="--expectile 1.2,0.5: expected two values in"):
+        train_bc(BCConfig(dataset="-", loss="expectile", expectile=(1.2, 0.5)), "unused")
+
+
+def test_expectile_loss_weights_under_and_over_predictions_by_hand():
+    from vicdata.learn.bc import _loss
+
+    err = torch.tensor([[-0.5, 0.2], [0.3, -0.1]])         # prediction - label
+    # rows: k_l under (w 1.6), k_a over (w 1.0); k_l over (w 0.4), k_a under (w 1.0)
+    want = ((1.6 * 0.25 + 1.0 * 0.04) + (0.4 * 0.09 + 1.0 * 0.01)) / 2
+    assert float(_loss(err, "expectile", (0.8, 0.5))) == pytest.approx(want, rel=1e-6)
+    assert float(_loss(err, "expectile", (0.5, 0.5))) == pytest.approx(float(_loss(err, "mse")), rel=1e-6)
 
 
 def test_output_filter_is_a_first_order_low_pass_restarted_per_episode(bc_student):

@@ -159,12 +159,13 @@ def ingest(
     out: Path = typer.Option(..., help="output dataset directory"),
     salvage: bool = typer.Option(False, help="ingest the messages before damage in a truncated log"),
     overwrite: bool = typer.Option(False, help="replace what is at --out"),
+    force: bool = typer.Option(False, help="write logs that fail the plausibility checks (recorded in the provenance)"),
 ):
     """Convert flight logs into a LeRobot v3.0 dataset with the sim dataset's field names."""
     from vicdata.data.info import describe
     from vicdata.flight.ingest import ingest as run
 
-    prov = run(logs, out, mapping, pipeline, salvage, overwrite)
+    prov = run(logs, out, mapping, pipeline, salvage, overwrite, force)
     for log in prov["logs"]:
         notes = [f"{r}: {n} non-finite sample(s) dropped, frames flagged" for r, n in log.get("nonfinite", {}).items()]
         if "salvaged" in log:
@@ -174,6 +175,29 @@ def ingest(
         for n in notes:
             typer.echo(f"warning: {log['file']}: {n}", err=True)
     typer.echo(describe(out))
+
+
+@app.command()
+@user_errors
+def inspect(
+    log: Path = typer.Argument(..., help="an MCAP log"),
+    plot: Path = typer.Option(None, help="write a PNG of the raw F/T, attitude and position over time"),
+    suggest: Path = typer.Option(None, help="write the suggested mapping YAML here (it is printed too)"),
+):
+    """Topics, types, counts, rates, clock offsets, frame ids and gaps of a log; a suggested mapping."""
+    from vicdata.flight.inspect_log import format_report, inspect_log, plot_log, suggested_yaml
+
+    if not log.is_file():
+        raise VicdataError(f"{log}: no such file")
+    report = inspect_log(log)
+    typer.echo(format_report(report))
+    text = suggested_yaml(report)
+    typer.echo("\n" + text.rstrip())
+    if suggest is not None:
+        suggest.write_text(text)
+        typer.echo(f"wrote {suggest}")
+    if plot is not None:
+        typer.echo(f"wrote {plot_log(log, report, plot)}")
 
 
 @app.command("export-mcap")
@@ -204,14 +228,17 @@ def synth_flights(
     surfaces: str = typer.Option("eval-3patch", help="suite name or surface spec file"),
     policy: str = typer.Option("teacher", help="the controller flown: teacher | constant:KL,KA"),
     duration: float = typer.Option(10.0, help="seconds per log"),
+    convention: str = typer.Option("vicdata", help="the rig's conventions: vicdata (the default mapping) | rig-b"),
 ):
     """Synthesise flight-like MCAP logs with a higher-fidelity model than the training sim."""
     from vicdata.flight.synth import synth_flights as run
 
     if count < 1:
         raise ConfigError(f"--count {count}: must be >= 1")
-    for truth in run(out, count, seed, surfaces, policy, duration):
+    for truth in run(out, count, seed, surfaces, policy, duration, convention=convention):
         typer.echo(f"wrote {truth['file']} ({truth['surface']})")
+    if convention != "vicdata":
+        typer.echo(f"wrote {Path(out) / f'mapping-{convention}.yaml'}: vicdata ingest LOGS --mapping it")
 
 
 @app.command()
@@ -239,7 +266,8 @@ def train_bc(
     model: str = typer.Option("mlp", help="mlp | sklearn-ridge"),
     epochs: int = typer.Option(200, help="maximum epochs (early stopping on validation loss)"),
     lr: float = typer.Option(3e-3, help="Adam learning rate"),
-    loss: str = typer.Option("mse", help="mse (conditional mean of the teacher's gains) | l1 (median)"),
+    loss: str = typer.Option("mse", help="mse (conditional mean of the teacher's gains) | l1 (median) | expectile"),
+    expectile: str = typer.Option("0.5,0.5", help="--loss expectile: tau for k_l,k_a (0.5: MSE; > 0.5 leans up)"),
     batch_size: int = typer.Option(256, help="minibatch size"),
     patience: int = typer.Option(20, help="stop after this many epochs without a better validation loss"),
     seed: int = typer.Option(0, help="seed (same seed => identical weights)"),
@@ -250,7 +278,11 @@ def train_bc(
     """Behaviour cloning of the teacher: the study's MLP student, or a ridge baseline."""
     from vicdata.learn.bc import BCConfig, train_bc as run
 
-    cfg = BCConfig(dataset=dataset, features=features, model=model, epochs=epochs, lr=lr, loss=loss,
+    try:
+        taus = tuple(float(v) for v in expectile.split(","))
+    except ValueError:
+        raise VicdataError(f"--expectile {expectile!r}: expected two numbers, e.g. 0.8,0.5") from None
+    cfg = BCConfig(dataset=dataset, features=features, model=model, epochs=epochs, lr=lr, loss=loss, expectile=taus,
                    batch_size=batch_size, patience=patience, seed=seed, dagger=dagger, dagger_episodes=dagger_episodes,
                    output_filter_hz=output_filter_hz)
     student = run(cfg, out)

@@ -66,3 +66,17 @@ _ZXY = np.array([2, 0, 1])
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Row-wise cross product of (B, 3) arrays (cheaper than np.cross for small batches)."""
     return a[:, _YZX] * b[:, _ZXY] - a[:, _ZXY] * b[:, _YZX]
+
+
+def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton product of (B, 4) w-x-y-z quaternions (rows broadcast): R(a b) = R(a) R(b)."""
+    a, b = np.broadcast_arrays(np.atleast_2d(a), np.atleast_2d(b))
+    w1, x1, y1, z1 = a.T
+    w2, x2, y2, z2 = b.T
+    return np.stack([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2], -1)
+
+
+def quat_conj(q: np.ndarray) -> np.ndarray:
+    """The inverse rotation of unit quaternions (B, 4)."""
+    return q * np.array([1.0, -1.0, -1.0, -1.0])

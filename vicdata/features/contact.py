@@ -35,6 +35,17 @@ RATIO_LIMIT = 1.5
 """|F_par / F_perp| is clipped here (Coulomb bounds it by mu; impacts do not)."""
 
 
+def free_flight_load(quat: np.ndarray, tool_mass: float, tool_arm: float) -> np.ndarray:
+    """(B, 6) what the sensor reads with nothing touching the tool (quasi-static): the force and
+    moment that hold the tool's weight, in body axes, for body attitudes ``quat`` (B, 4) in a
+    frame whose z is up."""
+    R = quat_to_mat(quat)
+    tool_weight = tool_mass * np.einsum("bji,j->bi", R, np.array([0.0, 0.0, -GRAVITY]))   # body axes
+    arm = np.zeros_like(tool_weight)
+    arm[:, 0] = tool_arm
+    return -np.concatenate([tool_weight, np.cross(arm, tool_weight)], 1)
+
+
 def contact_frame_wrench(wrench: np.ndarray, quat: np.ndarray, tool_mass: float,
                          tool_arm: float, frame: np.ndarray = WORLD_T) -> dict[str, np.ndarray]:
     """Sensor-frame F/T readings (B, 6) and body attitude (B, 4) -> contact-frame quantities.
@@ -45,12 +56,8 @@ def contact_frame_wrench(wrench: np.ndarray, quat: np.ndarray, tool_mass: float,
         ``moment`` (B, 3): the wall's force on the tool and its moment about the sensor, in T.
     """
     R = quat_to_mat(quat)
-    g_body = np.einsum("bji,j->bi", R, np.array([0.0, 0.0, -GRAVITY]))   # gravity in body axes
-    tool_weight = tool_mass * g_body
-    arm = np.zeros_like(tool_weight)
-    arm[:, 0] = tool_arm
-    force_body = -wrench[:, :3] - tool_weight
-    moment_body = -wrench[:, 3:6] - np.cross(arm, tool_weight)
+    contact_body = -(wrench[:, :6] - free_flight_load(quat, tool_mass, tool_arm))
+    force_body, moment_body = contact_body[:, :3], contact_body[:, 3:]
     force = rotate(R, force_body) @ frame.T
     moment = rotate(R, moment_body) @ frame.T
     normal, friction = -force[:, 0], -force[:, 2]

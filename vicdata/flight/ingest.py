@@ -11,6 +11,7 @@ absent from the dataset and listed as missing — never zero-filled.
 from __future__ import annotations
 
 import hashlib
+from concurrent.futures import ThreadPoolExecutor
 import json
 import shutil
 from dataclasses import dataclass, field
@@ -19,7 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from vicdata import __version__
-from vicdata.control.rotations import euler_to_quat, mat_to_euler, quat_to_mat, quat_to_rotvec
+from vicdata.control.rotations import (euler_to_quat, mat_to_euler, quat_conj, quat_mul, quat_to_mat,
+                                       quat_to_rotvec)
 from vicdata.data.lerobot_v3 import DatasetFiles
 from vicdata.data.publish import publish, staging_dir
 from vicdata.data.schema import sim_features
@@ -27,9 +29,11 @@ from vicdata.data.splits import make_splits
 from vicdata.errors import VicdataError
 from vicdata.features.contact import contact_frame_wrench
 from vicdata.features.pipeline import FeaturePipeline
+from vicdata.flight import plausibility
 from vicdata.flight import ros_messages as ros
 from vicdata.flight.mapping import REQUIRED_ROLES, ROLES, load_mapping
 from vicdata.flight.mcap_io import LogError, read_log
+from vicdata.flight.tare import FREE_GAP_M, estimate_tare
 from vicdata.flight.timeseries import (Series, clock_offset, nonfinite_frames, resample_linear,
                                        resample_quat)
 
@@ -47,17 +51,6 @@ class IngestConfig:
     pipeline: str = "paper6"
     salvage: bool = False
     warnings: list[str] = field(default_factory=list)
-
-
-def _q_mul(a, b):
-    w1, x1, y1, z1 = a.T
-    w2, x2, y2, z2 = b.T
-    return np.stack([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2], -1)
-
-
-def _q_conj(q):
-    return q * np.array([1.0, -1.0, -1.0, -1.0])
 
 
 def _extract(role: str, msgs) -> tuple[np.ndarray, np.ndarray | None]:
@@ -153,11 +146,13 @@ def resample(series: dict[str, Series], mapping: dict) -> tuple[np.ndarray, dict
         origin, q_ws = s[:, :3].mean(0), s[-1, 3:7] / np.linalg.norm(s[-1, 3:7])
     else:
         origin, q_ws = np.zeros(3), np.array([1.0, 0.0, 0.0, 0.0])
+    q_mount = euler_to_quat(np.deg2rad(np.array(mapping["surface_mount"]["rpy_deg"]))[None])[0]
+    q_ws = quat_mul(q_ws, q_mount)[0]            # R_world_wall = R_world_surface R_mount
     R_ws = quat_to_mat(q_ws[None])[0]
     to_wall = lambda p: (p - origin) @ R_ws            # noqa: E731 - R^T (p - o), row-wise
     R = quat_to_mat(quat)
     v_world = np.einsum("bij,bj->bi", R, vel) if mapping["twist_frame"] == "body" else vel
-    q_wall = _q_mul(np.tile(_q_conj(q_ws), (len(quat), 1)), quat)
+    q_wall = quat_mul(quat_conj(q_ws), quat)
     sig["position"], sig["quaternion"] = to_wall(pos), q_wall
     sig["linear_velocity"] = v_world @ R_ws
     sig["angular_velocity"], sig["imu_gyro"], sig["imu_accel"] = omega, imu[:, :3], imu[:, 3:]
@@ -176,11 +171,15 @@ def resample(series: dict[str, Series], mapping: dict) -> tuple[np.ndarray, dict
         sig["reference_position"] = to_wall(ref)
         sig["reference_velocity"] = np.gradient(sig["reference_position"], 1.0 / fps, axis=0)
         sig["position_error"] = sig["position"] - sig["reference_position"]
-        q_ref_wall = _q_mul(np.tile(_q_conj(q_ws), (len(q_ref), 1)), q_ref)
-        sig["attitude_error"] = quat_to_rotvec(_q_mul(_q_conj(q_ref_wall), q_wall))
+        q_ref_wall = quat_mul(quat_conj(q_ws), q_ref)
+        sig["attitude_error"] = quat_to_rotvec(quat_mul(quat_conj(q_ref_wall), q_wall))
         flags["dropout"]["reference"] = d_ref
     if "gains" in series:
         sig["gains"], flags["dropout"]["gains"] = resample_linear(series["gains"], grid, factor)
+        if mapping["gains_units"] == "physical":          # N/m, N m/rad -> [0, 1] as sim datasets store them
+            lo = np.array([mapping["gain_ranges"]["k_l"][0], mapping["gain_ranges"]["k_a"][0]])
+            hi = np.array([mapping["gain_ranges"]["k_l"][1], mapping["gain_ranges"]["k_a"][1]])
+            sig["gains"] = (sig["gains"] - lo) / (hi - lo)
     for role, s in series.items():
         if role != "surface":
             flags["nonfinite"][role] = nonfinite_frames(s, grid, fps)
@@ -200,14 +199,18 @@ def contact_runs(on: np.ndarray, fps: float) -> list[list[int]]:
     return [r for r in merged if r[1] - r[0] >= MIN_CONTACT_S * fps]
 
 
-def segment(grid: np.ndarray, sig: dict, flags: dict, mapping: dict) -> list[tuple[int, int, int]]:
+def segment(grid: np.ndarray, sig: dict, flags: dict, mapping: dict,
+            threshold: float | None = None) -> list[tuple[int, int, int]]:
     """(start, onset, end) frame indices of each contact episode: approach before onset, the
-    contact run (short breaks merged), detach at its end. Contact = the projected normal force
-    above the threshold where the F/T topic has no dropout."""
+    contact run (short breaks merged), detach at its end. Contact = the magnitude of the wall's
+    force on the tool (tared, tool weight removed) above ``threshold`` (default the mapping's
+    ``contact_threshold``) where the F/T topic has no dropout. The magnitude does not depend on
+    the frames, so a wrong mount still finds the contact the plausibility checks then judge."""
     fps = mapping["fps"]
     tool = mapping["tool"]
-    normal = contact_frame_wrench(sig["wrench"], sig["quaternion"], tool["tool_mass"], tool["tool_arm"])["normal"]
-    on = (normal > mapping["contact_threshold"]) & ~flags["dropout"]["wrench"]
+    force = contact_frame_wrench(sig["wrench"], sig["quaternion"], tool["tool_mass"], tool["tool_arm"])["force"]
+    limit = mapping["contact_threshold"] if threshold is None else threshold
+    on = (np.linalg.norm(force, axis=1) > limit) & ~flags["dropout"]["wrench"]
     merged = contact_runs(on, fps)
     gap = np.zeros(len(grid), dtype=bool)
     for role in REQUIRED_ROLES:
@@ -230,9 +233,59 @@ def _sha256(path: Path) -> str:
     return h.hexdigest()
 
 
+def tare_wrench(grid: np.ndarray, sig: dict, flags: dict, mapping: dict, log: str, has_surface: bool) -> dict:
+    """Remove the F/T bias from ``sig["wrench"]`` in place (``ft_tare``); the tare record (bias in
+    body axes as stored, and in the sensor's own axes as it reads) with the contact threshold."""
+    spec = mapping["ft_tare"]
+    if spec == "none":
+        return {"method": "none", "threshold_n": mapping["contact_threshold"]}
+    valid = ~(flags["dropout"]["wrench"] | flags["dropout"]["odometry"])
+    free = None
+    if has_surface:                      # the tip's distance from the wall plane says what is free flight
+        free = -sig["tip_position"][:, 0] - mapping["tool"]["tip_radius"] > FREE_GAP_M
+    tare = estimate_tare(grid, sig["wrench"], sig["quaternion"], mapping["tool"], spec,
+                         mapping["contact_threshold"], mapping["fps"], log, valid, free)
+    bias = np.array(tare["bias"])
+    sig["wrench"] = sig["wrench"] - bias
+    mount = mapping["ft_mount"]
+    R_m = quat_to_mat(euler_to_quat(np.deg2rad(np.array(mount["rpy_deg"]))[None]))[0]
+    f_b, tau_b = mapping["ft_sign"] * bias[:3], mapping["ft_sign"] * bias[3:]
+    tare["bias_sensor"] = [float(v) for v in np.r_[R_m.T @ f_b, R_m.T @ (tau_b - np.cross(mount["translation"], f_b))]]
+    return tare
+
+
+def read_and_check(path: Path, mapping: dict, salvage: bool, force: bool, hasher: ThreadPoolExecutor):
+    """One log read, aligned, tared, segmented and checked: (report, grid, signals, flags, episodes)."""
+    digest = hasher.submit(_sha256, path) if path.is_file() else None
+    report = {"file": str(path)}
+    series = read_series(path, mapping, salvage, report)
+    grid, sig, flags = resample(series, mapping)
+    report["ft_tare"] = tare_wrench(grid, sig, flags, mapping, str(path), "surface" in series)
+    eps = segment(grid, sig, flags, mapping, report["ft_tare"]["threshold_n"])
+    result = plausibility.check(sig, plausibility.contact_frames(len(grid), eps), mapping["tool"], "surface" in series)
+    report["plausibility"] = result
+    warnings = []
+    if result["failed"]:
+        if not force:
+            raise LogError(plausibility.message(str(path), result))
+        result["forced"] = True
+        warnings.append("written with --force: " + plausibility.message(str(path), result))
+    if not eps:
+        warnings.append("no contact found; the whole log is one episode")
+        eps = [(0, 0, len(grid))]
+    if warnings:
+        report["warning"] = "; ".join(warnings)
+    report["sha256"] = digest.result() if digest is not None else None
+    return report, grid, sig, flags, eps
+
+
 def ingest(logs: list[str | Path], out: str | Path, mapping_path: str | Path | None = None,
-           pipeline: str = "paper6", salvage: bool = False, overwrite: bool = False) -> dict:
-    """Ingest ``logs`` into a dataset at ``out``; returns the provenance written."""
+           pipeline: str = "paper6", salvage: bool = False, overwrite: bool = False,
+           force: bool = False) -> dict:
+    """Ingest ``logs`` into a dataset at ``out``; returns the provenance written.
+
+    :param force: write a log that fails the plausibility checks (the failure is recorded in the
+        provenance as ``logs[i].plausibility`` and ``warning``) instead of refusing it."""
     out = Path(out)
     mapping = load_mapping(mapping_path)
     pipe = FeaturePipeline.from_arg(pipeline, fps=mapping["fps"])
@@ -243,16 +296,11 @@ def ingest(logs: list[str | Path], out: str | Path, mapping_path: str | Path | N
     if not logs:
         raise VicdataError("no logs given")
     reports, per_log = [], []
-    for path in map(Path, logs):          # read and check everything before writing anything
-        report = {"file": str(path), "sha256": _sha256(path) if path.exists() else None}
-        series = read_series(path, mapping, salvage, report)
-        grid, sig, flags = resample(series, mapping)
-        eps = segment(grid, sig, flags, mapping)
-        if not eps:
-            report["warning"] = "no contact found; the whole log is one episode"
-            eps = [(0, 0, len(grid))]
-        reports.append(report)
-        per_log.append((path, grid, sig, flags, eps))
+    with ThreadPoolExecutor(1) as hasher:     # hashing a big bag overlaps with reading it (hashlib frees the GIL)
+        for path in map(Path, logs):           # read and check everything before writing anything
+            report, grid, sig, flags, eps = read_and_check(path, mapping, salvage, force, hasher)
+            reports.append(report)
+            per_log.append((path, grid, sig, flags, eps))
     present = [k for k in per_log[0][2] if all(k in p[2] for p in per_log)]
     features = {k: v for k, v in sim_features(pipe.names).items()
                 if (k.startswith("observation.") and k[len("observation."):] in present)

@@ -13,6 +13,15 @@ topics:                      # role -> topic; roles: odometry, imu, wrench, refe
                                    #   wall, z up the sliding path) from motion capture
 ft_mount: {rpy_deg: [0, 0, 0], translation: [0, 0, 0]}   # sensor frame -> body axes at the pole root
 ft_sign: 1                   # +1: the reading is the force the body exerts on the tool (vicdata's)
+ft_tare: auto                # auto | none | {window_s: [t0, t1]}: the F/T bias, estimated in free
+                             #   flight (auto: the quiet stretch before the first approach; t0, t1
+                             #   in seconds from the log's first message) and removed before
+                             #   projection; the contact threshold rises above the noise it shows
+surface_mount: {rpy_deg: [0, 0, 0]}   # rotation from the surface-pose topic's frame to the wall
+                             #   frame (R_world_wall = R_world_surface @ R(rpy), R = Rz Ry Rx);
+                             #   without a surface topic it turns the odometry frame
+gains_units: normalised      # normalised ([0, 1]) | physical (k_l in N/m, k_a in N m/rad)
+gain_ranges: {k_l: [20, 150], k_a: [10, 24]}   # physical -> normalised (the sim controller's ranges)
 twist_frame: body            # body (ROS convention) or world
 time: header                 # header stamps, or log (recorder time)
 fps: 100
@@ -29,6 +38,7 @@ from pathlib import Path
 
 import yaml
 
+from vicdata.config import ControllerConfig
 from vicdata.errors import VicdataError
 
 ROLES = ("odometry", "imu", "wrench", "reference", "gains", "surface")
@@ -40,6 +50,11 @@ DEFAULT = {
     "topics": {r: f"/vicdata/{r}" for r in ROLES},
     "ft_mount": {"rpy_deg": [0.0, 0.0, 0.0], "translation": [0.0, 0.0, 0.0]},
     "ft_sign": 1,
+    "ft_tare": "auto",
+    "surface_mount": {"rpy_deg": [0.0, 0.0, 0.0]},
+    "gains_units": "normalised",
+    "gain_ranges": {"k_l": list(map(float, ControllerConfig.k_l_range)),
+                    "k_a": list(map(float, ControllerConfig.k_a_range))},
     "twist_frame": "body",
     "time": "header",
     "fps": 100,
@@ -48,7 +63,21 @@ DEFAULT = {
     "approach_s": 2.0,
     "tool": {"tool_mass": 0.005, "tool_arm": 0.45, "pole_length": 0.6, "tip_radius": 0.02},
 }
-_CHOICES = {"twist_frame": ("body", "world"), "time": ("header", "log"), "ft_sign": (1, -1)}
+_CHOICES = {"twist_frame": ("body", "world"), "time": ("header", "log"), "ft_sign": (1, -1),
+            "gains_units": ("normalised", "physical")}
+
+
+def _tare(value, source: str):
+    """``ft_tare``: ``auto``, ``none`` or ``{window_s: [t0, t1]}`` with 0 <= t0 < t1."""
+    if value in ("auto", "none"):
+        return value
+    if isinstance(value, dict) and set(value) == {"window_s"}:
+        w = value["window_s"]
+        if (isinstance(w, list) and len(w) == 2 and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                        for v in w) and 0 <= w[0] < w[1]):
+            return {"window_s": [float(w[0]), float(w[1])]}
+    raise MappingError(f"{source}: key 'ft_tare': expected auto, none or {{window_s: [t0, t1]}} with "
+                       f"0 <= t0 < t1 [s], got {value!r}")
 
 
 class MappingError(VicdataError):
@@ -64,6 +93,9 @@ def _merge(default, given, where: str, source: str):
         if key not in default:
             raise MappingError(f"{source}: unknown key {path!r} (expected one of {sorted(default)})")
         d = default[key]
+        if key == "ft_tare" and not where:
+            out[key] = _tare(value, source)
+            continue
         if isinstance(d, dict):
             out[key] = _merge(d, value, path, source)
         elif isinstance(d, list):
@@ -95,4 +127,9 @@ def load_mapping(path: str | Path | None = None) -> dict:
         raise MappingError(f"{path}: cannot read mapping ({exc.strerror})") from None
     except yaml.YAMLError as exc:
         raise MappingError(f"{path}: not valid YAML: {str(exc).splitlines()[0]}") from None
-    return _merge(DEFAULT, raw or {}, "", str(path))
+    out = _merge(DEFAULT, raw or {}, "", str(path))
+    for gain, (lo, hi) in out["gain_ranges"].items():
+        if not 0 <= lo < hi:
+            raise MappingError(f"{path}: key 'gain_ranges.{gain}': expected [low, high] with 0 <= low < high, "
+                               f"got {[lo, hi]}")
+    return out

@@ -31,6 +31,8 @@ _TOP = {
                         "float64[9] linear_acceleration_covariance"),
     "geometry_msgs/PoseStamped": "std_msgs/Header header\ngeometry_msgs/Pose pose",
     "std_msgs/Float64MultiArray": "std_msgs/MultiArrayLayout layout\nfloat64[] data",
+    "sensor_msgs/Image": ("std_msgs/Header header\nuint32 height\nuint32 width\nstring encoding\n"
+                          "uint8 is_bigendian\nuint32 step\nuint8[] data"),
 }
 
 

@@ -17,11 +17,12 @@ import numpy as np
 from mcap_ros2.writer import Writer
 
 from vicdata.config import SimConfig
-from vicdata.control.rotations import quat_to_mat
+from vicdata.control.rotations import euler_to_quat, mat_to_euler, quat_mul, quat_to_mat
 from vicdata.flight import ros_messages as ros
 from vicdata.flight.mapping import DATATYPES, DEFAULT
 from vicdata.policies import parse_policy
 from vicdata.sim.batched import run_batch
+from vicdata.sim.model import sensor_slices
 from vicdata.surfaces import load_surfaces
 
 BASE_TIME = 1_750_000_000.0
@@ -50,14 +51,91 @@ class FlightModel:
                                                     "torque_rate": 60.0})
 
 
+@dataclass(frozen=True)
+class Convention:
+    """How a rig names, frames, dates and scales what it records (``vicdata``: the default
+    mapping's layout). A log written in a convention is ingested with :meth:`mapping`."""
+
+    name: str = "vicdata"
+    topics: dict = field(default_factory=lambda: dict(DEFAULT["topics"]))
+    world_yaw_deg: float = 0.0
+    """The motion-capture world frame is the wall frame turned by this yaw and shifted by
+    ``world_offset`` (odometry, reference and surface poses are published in it)."""
+    world_offset: tuple = (0.0, 0.0, 0.0)
+    surface_rpy_deg: tuple = (0.0, 0.0, 0.0)
+    """Orientation of the surface pose's frame in the wall frame (the mapping's surface_mount is
+    its inverse)."""
+    ft_rpy_deg: tuple = (0.0, 0.0, 0.0)
+    """The F/T sensor's axes in body axes, and its origin from the pole root (body axes) [m]."""
+    ft_translation: tuple = (0.0, 0.0, 0.0)
+    ft_bias: tuple = (0.0,) * 6
+    """Constant bias in the sensor's axes [N, N m] (on top of the model's random walk)."""
+    ft_bias_walk: float | None = None
+    """The bias's random walk [N/sqrt(s)] (None: the model's 0.03, a harsh drift of ~0.1 N in
+    10 s that no single free-flight tare can follow)."""
+    ft_clock_offset_s: float | None = None
+    """The F/T header clock's offset from motion capture (None: the model's)."""
+    gains_physical: bool = False
+    """Gains published in N/m and N m/rad instead of normalised."""
+    mocap_dropouts: int | None = None
+    dropout_s: tuple | None = None
+
+    def mapping(self) -> dict:
+        """The ingest mapping that reads this convention (the default mapping's other keys)."""
+        return {"topics": dict(self.topics),
+                "surface_mount": {"rpy_deg": [round(float(v), 9) for v in _inverse_rpy(self.surface_rpy_deg)]},
+                "ft_mount": {"rpy_deg": list(self.ft_rpy_deg), "translation": list(self.ft_translation)},
+                "ft_tare": "auto",
+                "gains_units": "physical" if self.gains_physical else "normalised"}
+
+
+def _inverse_rpy(rpy_deg) -> np.ndarray:
+    R = quat_to_mat(euler_to_quat(np.deg2rad(np.array(rpy_deg, dtype=float))[None]))[0]
+    return np.rad2deg(mat_to_euler(R.T[None])[0])
+
+
+CONVENTIONS = {
+    "vicdata": Convention(),
+    "rig-b": Convention(
+        name="rig-b",
+        topics={"odometry": "/rig/odom", "imu": "/rig/imu/data", "wrench": "/rig/ft_sensor/wrench",
+                "reference": "/rig/setpoint_pose", "gains": "/rig/impedance/gains", "surface": "/mocap/wall/pose"},
+        world_yaw_deg=30.0, world_offset=(1.2, -0.4, 0.1),
+        surface_rpy_deg=(0.0, -90.0, 0.0),         # the wall's mocap body: x up, z out of the wall
+        ft_rpy_deg=(180.0, 0.0, 90.0), ft_translation=(0.0, 0.0, 0.03),
+        ft_bias=(0.8, -0.5, 1.2, 0.02, -0.01, 0.03), ft_bias_walk=0.002, ft_clock_offset_s=-0.85,
+        gains_physical=True, mocap_dropouts=1, dropout_s=(0.25, 0.25)),
+}
+"""Named conventions for ``vicdata synth-flights --convention``. ``rig-b``: a ROS 2 rig whose
+wall frame in motion capture has x up and z out of the wall, an F/T sensor mounted rotated and
+offset with a constant bias (drifting 0.002 N/sqrt(s)) and its own clock, gains in physical
+units, one 0.25 s odometry dropout."""
+
+
 def _flight_config(duration: float, model: FlightModel) -> SimConfig:
     return SimConfig().replace(actuator=dict(model.actuator), task=dict(duration_s=duration))
 
 
 def synth_flights(out_dir: str | Path, count: int = 3, seed: int = 0, surfaces: str = "eval-3patch",
-                  policy: str = "teacher", duration: float = 12.0, model: FlightModel | None = None) -> list[dict]:
-    """Write ``count`` logs ``flight-XX.mcap`` to ``out_dir``; returns their ground truth."""
+                  policy: str = "teacher", duration: float = 12.0, model: FlightModel | None = None,
+                  convention: str = "vicdata") -> list[dict]:
+    """Write ``count`` logs ``flight-XX.mcap`` to ``out_dir`` (and, for a convention other than
+    ``vicdata``, the mapping that reads them, ``mapping-NAME.yaml``); returns their ground truth."""
+    import dataclasses
+
+    import yaml
+
+    if convention not in CONVENTIONS:
+        from vicdata.errors import VicdataError
+        raise VicdataError(f"--convention {convention!r}: expected one of {', '.join(CONVENTIONS)}")
+    conv = CONVENTIONS[convention]
     model = model or FlightModel()
+    if conv.ft_clock_offset_s is not None:
+        model = dataclasses.replace(model, clock_offsets_s={**model.clock_offsets_s, "wrench": conv.ft_clock_offset_s})
+    if conv.ft_bias_walk is not None:
+        model = dataclasses.replace(model, ft_bias_walk=conv.ft_bias_walk)
+    if conv.mocap_dropouts is not None:
+        model = dataclasses.replace(model, mocap_dropouts=conv.mocap_dropouts, dropout_s=conv.dropout_s)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     cfg = _flight_config(duration, model)
@@ -75,11 +153,16 @@ def synth_flights(out_dir: str | Path, count: int = 3, seed: int = 0, surfaces: 
     truths = []
     for b in range(count):
         path = out_dir / f"flight-{b:02d}.mcap"
-        truths.append(_write_log(path, b, captured, results[b], cfg, model, seeds[b]))
+        truths.append(_write_log(path, b, captured, results[b], cfg, model, seeds[b], conv))
+    if conv.name != "vicdata":
+        (out_dir / f"mapping-{conv.name}.yaml").write_text(
+            f"# reads the logs synthesised in convention {conv.name} (vicdata synth-flights)\n"
+            + yaml.safe_dump(conv.mapping(), sort_keys=False))
     return truths
 
 
-def _write_log(path: Path, b: int, captured, result, cfg: SimConfig, model: FlightModel, seed: int) -> dict:
+def _write_log(path: Path, b: int, captured, result, cfg: SimConfig, model: FlightModel, seed: int,
+               conv: Convention) -> dict:
     rng = np.random.default_rng([seed, 0xF1])
     dt = cfg.task.physics_dt
     nsub = cfg.task.n_substeps
@@ -110,9 +193,24 @@ def _write_log(path: Path, b: int, captured, result, cfg: SimConfig, model: Flig
         lost[int(a):int(a + rng.uniform(*model.dropout_s) / dt)] = True
     R = quat_to_mat(qpos[:, 3:7])
     v_body = np.einsum("bji,bj->bi", R, qvel[:, :3])
+    # the rig's convention: poses in its motion-capture world, F/T in the sensor's own axes
+    q_world = euler_to_quat(np.deg2rad([[0.0, 0.0, conv.world_yaw_deg]]))[0]
+    R_world = quat_to_mat(q_world[None])[0]
+    to_world = lambda p: p @ R_world.T + np.array(conv.world_offset)           # noqa: E731
+    turn = lambda q: quat_mul(q_world, q)                                     # noqa: E731
+    q_surface = turn(euler_to_quat(np.deg2rad(np.array(conv.surface_rpy_deg, dtype=float))[None]))[0]
+    R_m = quat_to_mat(euler_to_quat(np.deg2rad(np.array(conv.ft_rpy_deg, dtype=float))[None]))[0]
+    f_sensor = ft[:, :3] @ R_m                                                # R_m^T f, row-wise
+    tau_sensor = (ft[:, 3:] - np.cross(np.array(conv.ft_translation), ft[:, :3])) @ R_m
+    ft = np.concatenate([f_sensor, tau_sensor], 1) + np.array(conv.ft_bias)
+    position, orientation = to_world(qpos[:, :3]), turn(qpos[:, 3:7])
+    if conv.gains_physical:
+        lo = np.array([cfg.controller.k_l_range[0], cfg.controller.k_a_range[0]])
+        hi = np.array([cfg.controller.k_l_range[1], cfg.controller.k_a_range[1]])
+        gains = lo + gains * (hi - lo)
     with open(path, "wb") as f:
         w = Writer(f, chunk_size=ros.CHUNK_SIZE)
-        topics = DEFAULT["topics"]
+        topics = conv.topics
         schemas = {r: w.register_msgdef(DATATYPES[r], ros.msgdef(DATATYPES[r])) for r in topics}
         events = []
         for role, hz in rates.items():
@@ -126,20 +224,23 @@ def _write_log(path: Path, b: int, captured, result, cfg: SimConfig, model: Flig
             stamp = BASE_TIME + t + model.clock_offsets_s.get(role, 0.0)
             if role == "odometry":
                 stamp += model.mocap_jitter_s * rng.standard_normal()
-                msg = ros.odometry(stamp, qpos[k, :3] + model.mocap_noise_m * rng.standard_normal(3),
-                                   qpos[k, 3:7], v_body[k], qvel[k, 3:6])
+                msg = ros.odometry(stamp, position[k] + model.mocap_noise_m * rng.standard_normal(3),
+                                   orientation[k], v_body[k], qvel[k, 3:6])
             elif role == "imu":
                 msg = ros.imu(stamp, gyro[k], accel[k])
             elif role == "wrench":
                 msg = ros.wrench(stamp, ft[k])
             elif role == "reference":
-                msg = ros.pose_stamped(stamp, ref[k], [1, 0, 0, 0])
+                msg = ros.pose_stamped(stamp, to_world(ref[k][None])[0], q_world)
             elif role == "gains":
                 msg = ros.float_array(gains[k], ["k_l", "k_a"])
             else:
-                msg = ros.pose_stamped(stamp, [0, 0, 0], [1, 0, 0, 0])
+                msg = ros.pose_stamped(stamp, to_world(np.zeros((1, 3)))[0], q_surface)
             log_ns = int(round((BASE_TIME + t + rng.uniform(*model.latency_s)) * 1e9))
             w.write_message(topics[role], schemas[role], msg, log_time=log_ns, publish_time=log_ns)
         w.finish()
+    st = result.steps          # friction under the tip at each period's start, held over its substeps
     return {"file": str(path), "seed": seed, "surface": result.surface.name, "t0": BASE_TIME,
-            "time": t_true, "position": qpos[:, :3], "quaternion": qpos[:, 3:7], "lost": lost}
+            "time": t_true, "position": qpos[:, :3], "quaternion": qpos[:, 3:7], "lost": lost,
+            "contact_force": sens[:, sensor_slices()["tip_touch"]][:, 0],
+            "friction": np.repeat(st["privileged_friction"][:steps].reshape(steps, -1)[:, 0], nsub)}

@@ -35,7 +35,12 @@ class BCConfig:
     """``mse`` (the study's: the conditional mean of the teacher's gains) or ``l1`` (their
     conditional median: where the inputs cannot tell two situations apart, e.g. a flat wall
     from uneven ground, the median keeps the gain the majority of them wants instead of
-    averaging them)."""
+    averaging them); ``expectile``: the asymmetric square (weight 2 tau on an under-prediction,
+    2 (1 - tau) on an over-prediction, per gain; tau 0.5 is MSE) with ``expectile`` giving tau
+    for (k_l, k_a). tau > 0.5 on k_l leans the student to the upper side of what the teacher
+    does where the inputs cannot tell it when (e.g. stiffening before ground it cannot see
+    falls away), and not where the teacher's label is predictable."""
+    expectile: tuple = (0.5, 0.5)
     batch_size: int = 256
     seed: int = 0
     patience: int = 20
@@ -63,11 +68,18 @@ def r2(y: np.ndarray, pred: np.ndarray) -> list[float | None]:
     return [None if t < 1e-12 * len(y) else float(1.0 - r / t) for r, t in zip(ss_res, ss_tot)]
 
 
-LOSSES = ("mse", "l1")
+LOSSES = ("mse", "l1", "expectile")
 
 
-def _loss(err: torch.Tensor, kind: str) -> torch.Tensor:
-    return (err ** 2).sum(-1).mean() if kind == "mse" else err.abs().sum(-1).mean()
+def _loss(err: torch.Tensor, kind: str, tau=(0.5, 0.5)) -> torch.Tensor:
+    """Batch loss of ``err`` = prediction - label (N, 2)."""
+    if kind == "l1":
+        return err.abs().sum(-1).mean()
+    if kind == "expectile":
+        t = torch.as_tensor(tau, dtype=err.dtype)
+        weight = torch.where(err < 0, 2.0 * t, 2.0 * (1.0 - t))
+        return (weight * err ** 2).sum(-1).mean()
+    return (err ** 2).sum(-1).mean()
 
 
 def fit_mlp(train: Frames, val: Frames, cfg: BCConfig, progress: bool = True) -> tuple[MLP, list[dict]]:
@@ -88,14 +100,14 @@ def fit_mlp(train: Frames, val: Frames, cfg: BCConfig, progress: bool = True) ->
         total = 0.0
         for k in range(0, len(xt), cfg.batch_size):
             idx = perm[k:k + cfg.batch_size]
-            loss = _loss(model(xt[idx]) - yt[idx], cfg.loss)
+            loss = _loss(model(xt[idx]) - yt[idx], cfg.loss, cfg.expectile)
             opt.zero_grad()
             loss.backward()
             opt.step()
             total += float(loss.detach()) * len(idx)
         model.eval()
         with torch.no_grad():
-            val_loss = float(_loss(model(xv) - yv, cfg.loss))
+            val_loss = float(_loss(model(xv) - yv, cfg.loss, cfg.expectile))
         curve.append({"epoch": epoch + 1, "train_loss": total / len(xt), "val_loss": val_loss})
         bar.set_postfix(train=f"{total / len(xt):.4f}", val=f"{val_loss:.4f}")
         if val_loss < best - 1e-7:
@@ -140,6 +152,9 @@ def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
         raise VicdataError(f"--model {cfg.model!r}: expected 'mlp' or 'sklearn-ridge'")
     if cfg.loss not in LOSSES:
         raise VicdataError(f"--loss {cfg.loss!r}: expected one of {', '.join(LOSSES)}")
+    if len(cfg.expectile) != 2 or not all(0.0 < float(t) < 1.0 for t in cfg.expectile):
+        raise VicdataError(f"--expectile {','.join(map(str, cfg.expectile))}: expected two values in (0, 1) "
+                           "(tau for k_l, k_a)")
     for name in ("epochs", "batch_size", "patience"):
         if getattr(cfg, name) < 1:
             raise VicdataError(f"--{name.replace('_', '-')} {getattr(cfg, name)}: must be >= 1")

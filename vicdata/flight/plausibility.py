@@ -1,0 +1,73 @@
+"""Checks that stop silent garbage: an ingested wall slide must look like one.
+
+During the detected contact (every frame of every contact run), vicdata expects the tool to
+press on the wall (normal force > 0), the vehicle to face the wall (attitude within 30 deg of
+the wall frame), the tip to be at the wall plane (within 5 cm; only with a surface pose), and
+the friction ratio to be a friction coefficient (in [-0.1, 1.5]). A check fails when most
+(more than half) of the contact frames break it; the message names the mapping keys that
+usually cause it.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from vicdata.features.contact import RATIO_MIN_NORMAL, contact_frame_wrench
+
+MOST = 0.5
+MAX_ATTITUDE_DEG = 30.0
+MAX_TIP_DISTANCE_M = 0.05
+RATIO_RANGE = (-0.1, 1.5)
+FIXES = {
+    "normal_force": "the projected normal force is negative in {share:.0%} of them (check ft_sign and "
+                    "ft_mount.rpy_deg)",
+    "attitude": "the attitude is more than 30 deg from the wall frame in {share:.0%} of them (median "
+                "{value:.0f} deg; check surface_mount.rpy_deg: the rotation from the surface topic's frame to "
+                "the wall frame, x into the wall, z up the slide)",
+    "tip_distance": "the tip is more than 5 cm from the wall plane in {share:.0%} of them (median {value:.3f} m; "
+                    "check surface_mount.rpy_deg, the surface topic and tool.pole_length)",
+    "friction_ratio": "the friction ratio is outside [-0.1, 1.5] in {share:.0%} of them (median {value}; "
+                      "check ft_mount.rpy_deg and surface_mount.rpy_deg)",
+}
+
+
+def contact_frames(n: int, episodes) -> np.ndarray:
+    on = np.zeros(n, dtype=bool)
+    for _, onset, end in episodes:
+        on[onset:end] = True
+    return on
+
+
+def check(sig: dict, on: np.ndarray, tool: dict, has_surface: bool) -> dict:
+    """``{"frames", "checks": {name: {"share", "value", "ok"}}, "failed": [name, ...]}`` over the
+    contact frames ``on``; ``tip_distance`` is skipped without a surface pose."""
+    out = {"frames": int(on.sum()), "checks": {}, "failed": []}
+    if not on.any():
+        return out
+    cw = contact_frame_wrench(sig["wrench"][on], sig["quaternion"][on], tool["tool_mass"], tool["tool_arm"])
+    normal, friction = cw["normal"], cw["friction"]
+    q = sig["quaternion"][on]
+    angle = np.rad2deg(2.0 * np.arccos(np.clip(np.abs(q[:, 0]) / np.linalg.norm(q, axis=1), 0.0, 1.0)))
+    pressing = normal > RATIO_MIN_NORMAL
+    ratio = np.where(pressing, friction / np.where(pressing, normal, 1.0), np.nan)
+    outside = ~pressing | (ratio < RATIO_RANGE[0]) | (ratio > RATIO_RANGE[1])
+    tests = {"normal_force": (normal < 0.0, normal),
+             "attitude": (angle > MAX_ATTITUDE_DEG, angle),
+             "friction_ratio": (outside, ratio[pressing] if pressing.any() else np.array([np.nan]))}
+    if has_surface:
+        gap = -sig["tip_position"][on, 0] - tool["tip_radius"]        # tip surface to the wall plane
+        tests["tip_distance"] = (np.abs(gap) > MAX_TIP_DISTANCE_M, np.abs(gap))
+    for name, (bad, value) in tests.items():
+        share = float(bad.mean())
+        ok = share <= MOST
+        finite = value[np.isfinite(value)]
+        out["checks"][name] = {"share": share, "value": float(np.median(finite)) if len(finite) else None, "ok": ok}
+        if not ok:
+            out["failed"].append(name)
+    return out
+
+
+def message(log: str, result: dict) -> str:
+    """One line: what failed during contact and which mapping keys to check."""
+    what = "; ".join(FIXES[name].format(**result["checks"][name]) for name in result["failed"])
+    return (f"{log}: does not look like a wall slide: during the detected contact ({result['frames']} frames) "
+            f"{what}; fix the mapping or pass --force to write it anyway")
