@@ -333,6 +333,14 @@ def test_rig_b_log_with_a_wrong_mount_is_refused_in_one_line_or_forced(rig_b, tm
     stored = json.loads((tmp_path / "forced" / "meta" / "vicdata.json").read_text())["logs"][0]
     assert stored["plausibility"]["forced"] and stored["plausibility"]["failed"]
     assert "written with --force" in stored["warning"]
+    # physical gains read as normalised
+    wrong = yaml.safe_load(text)
+    del wrong["gains_units"]
+    (tmp_path / "units.yaml").write_text(yaml.safe_dump(wrong))
+    with pytest.raises(LogError) as err:
+        ingest([truth["file"]], tmp_path / "u", tmp_path / "units.yaml")
+    assert "gains are outside [0, 1]" in str(err.value) and "gains_units: physical" in str(err.value)
+    assert len(str(err.value).splitlines()) == 1
     # a sign error: the tool's force on the body read as the body's on the tool
     wrong = yaml.safe_load(text)
     wrong["ft_sign"] = -1

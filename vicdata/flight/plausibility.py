@@ -5,7 +5,8 @@ press on the wall (normal force > 0), the vehicle to face the wall (attitude wit
 the wall frame), the tip to be at the wall plane (within 5 cm; only with a surface pose), and
 the friction ratio to be a friction coefficient (in [-0.1, 1.5]). A check fails when most
 (more than half) of the contact frames break it; the message names the mapping keys that
-usually cause it.
+usually cause it. Over the whole log the stored gains must be normalised (within [-0.05, 1.05]
+in 99 % of the frames): physical gains read as normalised are caught here.
 """
 from __future__ import annotations
 
@@ -17,6 +18,9 @@ MOST = 0.5
 MAX_ATTITUDE_DEG = 30.0
 MAX_TIP_DISTANCE_M = 0.05
 RATIO_RANGE = (-0.1, 1.5)
+GAIN_SLACK = 0.05
+GAINS_OUTSIDE = 0.01
+"""The gains check fails when more than this share of frames is outside [-0.05, 1.05]."""
 FIXES = {
     "normal_force": "the projected normal force is negative in {share:.0%} of them (check ft_sign and "
                     "ft_mount.rpy_deg)",
@@ -25,6 +29,8 @@ FIXES = {
                 "the wall frame, x into the wall, z up the slide)",
     "tip_distance": "the tip is more than 5 cm from the wall plane in {share:.0%} of them (median {value:.3f} m; "
                     "check surface_mount.rpy_deg, the surface topic and tool.pole_length)",
+    "gains": "the gains are outside [0, 1] in {share:.0%} of all frames (largest {value:.3g}; check "
+             "gains_units: physical for N/m and N m/rad, and gain_ranges)",
     "friction_ratio": "the friction ratio is outside [-0.1, 1.5] in {share:.0%} of them (median {value}; "
                       "check ft_mount.rpy_deg and surface_mount.rpy_deg)",
 }
@@ -41,6 +47,13 @@ def check(sig: dict, on: np.ndarray, tool: dict, has_surface: bool) -> dict:
     """``{"frames", "checks": {name: {"share", "value", "ok"}}, "failed": [name, ...]}`` over the
     contact frames ``on``; ``tip_distance`` is skipped without a surface pose."""
     out = {"frames": int(on.sum()), "checks": {}, "failed": []}
+    if "gains" in sig:                     # every frame: gains stored normalised, as the sim stores them
+        g = sig["gains"][np.all(np.isfinite(sig["gains"]), 1)]
+        share = float(((g < -GAIN_SLACK) | (g > 1 + GAIN_SLACK)).any(1).mean()) if len(g) else 0.0
+        out["checks"]["gains"] = {"share": share, "value": float(np.abs(g).max()) if len(g) else None,
+                                  "ok": share <= GAINS_OUTSIDE}
+        if share > GAINS_OUTSIDE:
+            out["failed"].append("gains")
     if not on.any():
         return out
     cw = contact_frame_wrench(sig["wrench"][on], sig["quaternion"][on], tool["tool_mass"], tool["tool_arm"])
@@ -69,5 +82,7 @@ def check(sig: dict, on: np.ndarray, tool: dict, has_surface: bool) -> dict:
 def message(log: str, result: dict) -> str:
     """One line: what failed during contact and which mapping keys to check."""
     what = "; ".join(FIXES[name].format(**result["checks"][name]) for name in result["failed"])
+    if result["failed"] == ["gains"]:
+        return f"{log}: {what}; fix the mapping or pass --force to write it anyway"
     return (f"{log}: does not look like a wall slide: during the detected contact ({result['frames']} frames) "
             f"{what}; fix the mapping or pass --force to write it anyway")
