@@ -20,7 +20,7 @@ demo: demo-clock install
 	$(BIN)/vicdata rollout --policy teacher --surfaces eval-3patch --seed 0 --out $(OUT)/teacher
 	$(BIN)/vicdata generate --recipe demo-all --out $(OUT)/datasets/demo-all --workers 2 --overwrite
 	$(BIN)/vicdata validate $(OUT)/datasets/demo-all
-	$(BIN)/vicdata train-bc --dataset $(OUT)/datasets/demo-all --features paper6-nolowpass --loss mse \
+	$(BIN)/vicdata train-bc --dataset $(OUT)/datasets/demo-all --features paper6-nolowpass --loss expectile --expectile 0.8,0.5 \
 	    --dagger 2 --dagger-episodes 12 --out $(OUT)/models/bc-demo
 	$(BIN)/vicdata finetune --policy $(OUT)/models/bc-demo --surfaces train-flat+train-step+train-rock \
 	    --steps $(DEMO_PPO_STEPS) --eval-every 3000 --eval-episodes 6 --out $(OUT)/models/ppo-demo

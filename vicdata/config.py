@@ -246,7 +246,9 @@ class RewardConfig:
     and l_w were then raised 150 -> 200 and 0.1 -> 0.13 to bring the teacher's smallest terms
     within 10x of its largest. With the earlier weights (l_p 100, l_a 1, l_c 1) the action term
     was 1100x below the attitude term and the contact and position terms 12x and 10x below.
-    Per step: 1 mm of gap costs as much as 5.7 deg of attitude error (l_d / l_R = 1e4), 1 cm of
+    Session 7: l_d 200 000 -> 250 000 because the session-6 teacher's distance term had fallen
+    to 1/12 of its attitude term (it presses harder and hops less); at 250 000 it is ~1/10.
+    Per step: 1 mm of gap costs as much as 6.4 deg of attitude error (l_d / l_R = 1.25e4), 1 cm of
     tangential tracking error as much as 1.6 deg, 1 rad/s of body rate as much as 4.6 deg, a
     period with the tool off the wall (F = 0) as much as 18 deg. With the first weights of
     issue 6 (l_d 2000, l_w 2) losing contact was free and the minimum normal stiffness won on
@@ -254,7 +256,7 @@ class RewardConfig:
 
     attitude: float = 20.0
     position: float = 150.0
-    distance: float = 200_000.0
+    distance: float = 250_000.0
     rate: float = 0.13
     action: float = 200.0
     contact: float = 2.0

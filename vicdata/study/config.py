@@ -34,11 +34,13 @@ class StudyConfig:
     family_datasets: dict = field(default_factory=lambda: {f: f"train-{f}" for f in FAMILIES})
     features: str = "paper6-nolowpass"
     """The shipped student's recipe (chosen on training walls, eval/README.md): the study's six
-    signals unfiltered, MSE loss (L1 until session 6), 8 DAgger rounds; the ablation (d) is its low-pass twin."""
+    signals unfiltered, the 0.8-expectile on k_l (MSE in session 6, L1 before; chosen on validation
+    walls, eval/README.md), 8 DAgger rounds; the ablation (d) is its low-pass twin."""
     bc_epochs: int = 80
     bc_batch_size: int = 1024
     bc_patience: int = 10
-    bc_loss: str = "mse"
+    bc_loss: str = "expectile"
+    bc_expectile: tuple = (0.8, 0.5)
     dagger: int = 8
     """DAgger rounds after each student's first fit (the recipe of the shipped student); 0: plain BC."""
     dagger_episodes: int = 19
