@@ -257,6 +257,44 @@ def compare(
     typer.echo("\n".join(f"wrote {p}" for p in res["paths"].values()))
 
 
+@app.command("export-policy")
+@user_errors
+def export_policy_cmd(
+    model: str = typer.Argument(..., help="a student's model directory"),
+    format: str = typer.Option("onnx,c", "--format", help="onnx | c | onnx,c"),
+    out: Path = typer.Option(..., help="export directory (policy.json + policy.onnx and/or vicdata_policy.{h,c})"),
+):
+    """The whole onboard step of one control tick as ONNX and/or dependency-free C."""
+    from vicdata.deploy.export import export_policy
+
+    doc = export_policy(model, [f.strip() for f in format.split(",") if f.strip()], out)
+    typer.echo(f"{doc['name']}: {doc['n_inputs']} inputs ({', '.join(i['signal'] for i in doc['inputs'])}), "
+               f"{doc['n_state']} state floats, {doc['fps']:g} Hz")
+    typer.echo("\n".join(f"wrote {Path(out) / f}" for f in doc["files"] + ["policy.json"]))
+
+
+@app.command()
+@user_errors
+def replay(
+    policy: str = typer.Argument(..., help="a model directory or an export directory"),
+    dataset: str = typer.Option(..., help="recorded dataset (sim or ingested flight; directory or catalogue name)"),
+    out: Path = typer.Option(..., help="output directory (replay.csv, replay.md, replay.png)"),
+    episodes: str = typer.Option(None, help="episode indices, e.g. 0,3 (default: all)"),
+):
+    """Run a policy open loop over a recorded dataset; its gains against the applied ones."""
+    from vicdata.deploy.replay import replay as run
+
+    chosen = None
+    if episodes:
+        try:
+            chosen = [int(e) for e in episodes.split(",")]
+        except ValueError:
+            raise VicdataError(f"--episodes {episodes!r}: expected comma-separated integers") from None
+    res = run(policy, dataset, out, chosen)
+    typer.echo(res["paths"][1].read_text())
+    typer.echo("\n".join(f"wrote {p}" for p in res["paths"]))
+
+
 @app.command("train-bc")
 @user_errors
 def train_bc(
