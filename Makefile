@@ -48,6 +48,7 @@ bench: install
 	$(BIN)/python benchmarks/dataset_io.py
 	$(BIN)/python benchmarks/ingest.py
 	$(BIN)/python benchmarks/eval_throughput.py
+	$(BIN)/python benchmarks/policy_latency.py
 
 clean:
 	rm -rf $(OUT) .pytest_cache

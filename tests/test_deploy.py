@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 from vicdata.cli import app
 from vicdata.data.load import load_dataset
 from vicdata.deploy.export import CRunner, OnnxRunner, export_policy, load_student, run_episode
-from vicdata.deploy.onboard import ExportError, from_student, pack_inputs, python_gains
+from vicdata.deploy.onboard import from_student, pack_inputs, python_gains
 from vicdata.features.pipeline import FeaturePipeline
 from vicdata.learn.student import MLP, Student
 
@@ -174,3 +174,15 @@ def test_replay_tabulates_and_plots_policy_against_applied_gains(tiny_dataset, t
         assert sorted(table.episode.unique()) == [0, 2] and {"k_l_applied", "k_a_applied"} <= set(table.columns)
     a, b = pd.read_csv(tmp_path / "python" / "replay.csv"), pd.read_csv(tmp_path / "C" / "replay.csv")
     np.testing.assert_allclose(a.k_l_policy, b.k_l_policy, rtol=1e-4)
+
+
+def test_committed_export_of_the_shipped_student_is_current(tmp_path):
+    export_policy("models/bc-paper6-all", ["onnx", "c"], tmp_path / "now")
+    shipped = Path("models/bc-paper6-all/export")
+    for name in ("vicdata_policy.c", "vicdata_policy.h"):
+        assert (tmp_path / "now" / name).read_text() == (shipped / name).read_text(), name
+    a = onnx.load(str(tmp_path / "now" / "policy.onnx"))
+    b = onnx.load(str(shipped / "policy.onnx"))
+    assert [n.op_type for n in a.graph.node] == [n.op_type for n in b.graph.node]
+    for x, y in zip(a.graph.initializer, b.graph.initializer):
+        np.testing.assert_array_equal(onnx.numpy_helper.to_array(x), onnx.numpy_helper.to_array(y))

@@ -13,6 +13,7 @@ import numpy as np
 import onnx
 from onnx import TensorProto, helper, numpy_helper
 
+from vicdata.control import rotations as rot
 from vicdata.control.impedance import GRAVITY
 from vicdata.deploy.onboard import OnboardStep
 from vicdata.features.contact import RATIO_LIMIT, RATIO_MIN_NORMAL
@@ -46,74 +47,95 @@ class _Graph:
         return self.op("Clip", x, self.const(lo), self.const(hi))
 
 
-def _contact(g: _Graph, step: OnboardStep, inputs: str) -> dict[str, str]:
+def _contact(g: _Graph, step: OnboardStep, inputs: str, order: list[str]) -> tuple[str, dict[str, int], int]:
+    """The contact-frame quantities the features use (``order``: their components in feature
+    order), as one vector, and where each sits: the forces first (in feature order; normal and
+    friction always, the ratio needs them), then the ratio and the moment (3) if used."""
+    needed = set(order)
     w = next(i["offset"] for i in step.inputs if i["signal"] == "wrench")
     q = next(i["offset"] for i in step.inputs if i["signal"] == "quaternion")
-    f, t = g.take(inputs, [w, w + 1, w + 2]), g.take(inputs, [w + 3, w + 4, w + 5])
-    qw, qx, qy, qz = (g.take(inputs, [q + k]) for k in range(4))
-    mul, add, sub = (lambda a, b: g.op("Mul", a, b)), (lambda a, b: g.op("Add", a, b)), (lambda a, b: g.op("Sub", a, b))
-    two = g.const([2.0])
-    ww, xx, yy, zz = mul(qw, qw), mul(qx, qx), mul(qy, qy), mul(qz, qz)
-    xy, xz, yz, wx, wy, wz = mul(qx, qy), mul(qx, qz), mul(qy, qz), mul(qw, qx), mul(qw, qy), mul(qw, qz)
-    entries = [sub(sub(add(ww, xx), yy), zz), mul(two, sub(xy, wz)), mul(two, add(xz, wy)),
-               mul(two, add(xy, wz)), sub(sub(add(ww, yy), xx), zz), mul(two, sub(yz, wx)),
-               mul(two, sub(xz, wy)), mul(two, add(yz, wx)), sub(sub(add(ww, zz), xx), yy)]
-    R = g.op("Reshape", g.op("Concat", *entries, axis=0), g.const(np.array([3, 3], dtype=np.int64), np.int64))
+    # R = reshape(C^T (q_I q_J)): the quadratic form of control/rotations.py
+    qq = g.op("Mul", g.take(inputs, list(q + rot._I)), g.take(inputs, list(q + rot._J)))
+    R = g.op("Reshape", g.op("MatMul", qq, g.const(rot._C)), g.const(np.array([3, 3], dtype=np.int64), np.int64))
     row2 = g.op("Gather", R, g.const(np.array(2, dtype=np.int64), np.int64), axis=0)        # R[2, :]
-    weight = mul(row2, g.const([-GRAVITY * step.tool_mass] * 3))                               # R^T (0, 0, -g) m
-    fb = sub(g.op("Neg", f), weight)
-    arm_cross = mul(g.take(weight, [0, 2, 1]), g.const([0.0, step.tool_arm, -step.tool_arm]))  # -(arm x weight)
-    mb = add(g.op("Neg", t), arm_cross)
-    force, moment = g.op("MatMul", R, fb), g.op("MatMul", R, mb)
-    normal, friction = g.op("Neg", g.take(force, [0])), g.op("Neg", g.take(force, [2]))
-    pressing = g.op("Greater", normal, g.const([RATIO_MIN_NORMAL]))
-    safe = g.op("Where", pressing, normal, g.const([1.0]))
-    ratio = g.op("Where", pressing, g.clip(g.op("Div", friction, safe), -RATIO_LIMIT, RATIO_LIMIT), g.const([0.0]))
-    return {"normal": normal, "friction": friction, "lateral": g.take(force, [1]), "ratio": ratio,
-            "moment": moment}
+    weight = g.op("Mul", row2, g.const([-GRAVITY * step.tool_mass] * 3))                       # R^T (0, 0, -g) m
+    fb = g.op("Sub", g.op("Neg", g.take(inputs, [w, w + 1, w + 2])), weight)
+    force = g.op("MatMul", R, fb)
+    # normal = -force_x, friction = -force_z, lateral = force_y, in the order the features list them
+    axes = {"normal": (0, -1.0), "friction": (2, -1.0), "lateral": (1, 1.0)}
+    first = [c for c in order if c in axes] + [c for c in ("normal", "friction") if c not in order]
+    parts = [g.op("Mul", g.take(force, [axes[c][0] for c in first]), g.const([axes[c][1] for c in first]))]
+    slots = {c: k for k, c in enumerate(first)}
+    if "ratio" in needed:
+        normal, friction = g.take(parts[0], [slots["normal"]]), g.take(parts[0], [slots["friction"]])
+        pressing = g.op("Greater", normal, g.const([RATIO_MIN_NORMAL]))
+        safe = g.op("Where", pressing, normal, g.const([1.0]))
+        parts.append(g.op("Where", pressing, g.clip(g.op("Div", friction, safe), -RATIO_LIMIT, RATIO_LIMIT),
+                          g.const([0.0])))
+        slots["ratio"] = len(first)
+    if "moment" in needed:
+        arm_cross = g.op("Mul", g.take(weight, [0, 2, 1]), g.const([0.0, step.tool_arm, -step.tool_arm]))  # -(arm x w)
+        mb = g.op("Sub", arm_cross, g.take(inputs, [w + 3, w + 4, w + 5]))
+        slots["moment"] = len(first) + len(parts) - 1
+        parts.append(g.op("MatMul", R, mb))
+    size = len(first) + (1 if "ratio" in needed else 0) + (3 if "moment" in needed else 0)
+    return (g.op("Concat", *parts, axis=0) if len(parts) > 1 else parts[0]), slots, size
 
 
 def build(step: OnboardStep) -> onnx.ModelProto:
     g = _Graph()
     nf = step.n_features
     inputs, state = "inputs", "state"
-    contact = _contact(g, step, inputs) if any(f["kind"] == "contact" for f in step.features) else {}
-    cols = []
-    for f in step.features:
+    direct = [f["input"] for f in step.features if f["kind"] == "input"]
+    needed = [f["component"] for f in step.features if f["kind"] == "contact"]
+    pieces, order = [], []
+    if direct:
+        pieces.append(g.take(inputs, direct))
+    slots, size = {}, len(direct)
+    if needed:
+        vec, slots, n = _contact(g, step, inputs, needed)
+        pieces.append(vec)
+        size += n
+    k = 0
+    for f in step.features:                   # where each feature sits in Concat(direct, contact)
         if f["kind"] == "input":
-            cols.append(g.take(inputs, [f["input"]]))
-        elif f["component"] == "moment":
-            cols.append(g.take(contact["moment"], [f["index"]]))
+            order.append(k)
+            k += 1
         else:
-            cols.append(contact[f["component"]])
-    raw = g.op("Concat", *cols, axis=0)
-    # the pipeline's low-pass, started at the first tick
-    fs, started = g.take(state, list(range(nf))), g.take(state, [nf])
-    alpha = g.const([f["alpha"] for f in step.features])
-    filtered = g.op("Add", fs, g.op("Mul", alpha, g.op("Sub", raw, fs)))
-    fs_new = g.op("Where", g.op("Greater", started, g.const([0.5])), filtered, raw)
-    # normalisation and the network
-    h = g.op("Div", g.op("Sub", fs_new, g.const(step.mean)), g.const(step.std))
+            order.append(len(direct) + slots[f["component"]] + (f["index"] if f["component"] == "moment" else 0))
+    joined = g.op("Concat", *pieces, axis=0) if len(pieces) > 1 else pieces[0]
+    raw = joined if order == list(range(size)) else g.take(joined, order)
+    # the state in one Split: feature filter, its flag, output filter, its flag, applied gains
+    fs, started, os_, ostarted, prev = (f"state_{k}" for k in range(5))
+    g.nodes.append(helper.make_node("Split", [state, g.const(np.array([nf, 1, 2, 1, 2], dtype=np.int64), np.int64)],
+                                    [fs, started, os_, ostarted, prev], axis=0))
+    # the pipeline's low-pass, started at the first tick: a = 1 - (1 - alpha) started (a = 1 at the start)
+    def lowpass(x_prev: str, x: str, alpha: np.ndarray, flag: str) -> str:
+        a = g.op("Sub", g.const(np.ones_like(alpha)), g.op("Mul", g.const(1.0 - alpha), flag))
+        return g.op("Add", x_prev, g.op("Mul", a, g.op("Sub", x, x_prev)))
+
+    fs_new = lowpass(fs, raw, np.array([f["alpha"] for f in step.features]), started)
+    # the network, the input normalisation folded into its first layer (W / std, b - W mean / std)
+    h = g.op("Unsqueeze", fs_new, g.const(np.array([0], dtype=np.int64), np.int64))
     for k, (W, b) in enumerate(step.layers):
-        h = g.op("Add", g.op("MatMul", h, g.const(W.T)), g.const(b))
+        if k == 0:
+            W, b = W / step.std, b - (W / step.std) @ step.mean
+        h = g.op("Gemm", h, g.const(W), g.const(b), transB=1)
         if k < len(step.layers) - 1:
             h = g.op("LeakyRelu", h, alpha=float(step.negative_slope))
+    h = g.op("Squeeze", h, g.const(np.array([0], dtype=np.int64), np.int64))
     y = g.op("Sigmoid", h) if step.model == "mlp" else g.clip(h, 0.0, 1.0)
     # the model's output low-pass, started at the first command
-    os_, ostarted = g.take(state, [nf + 1, nf + 2]), g.take(state, [nf + 3])
-    o_filtered = g.op("Add", os_, g.op("Mul", g.const([step.output_alpha] * 2), g.op("Sub", y, os_)))
-    cmd = g.op("Where", g.op("Greater", ostarted, g.const([0.5])), o_filtered, y)
-    # the safety layer (control/gains.py): hold on a non-finite command, bounds, low-pass, slew
-    prev = g.take(state, [nf + 4, nf + 5])
-    bad = g.op("Or", g.op("IsNaN", cmd), g.op("IsInf", cmd))
-    c = g.op("Where", bad, prev, g.clip(cmd, 0.0, 1.0))
+    cmd = lowpass(os_, y, np.full(2, step.output_alpha), ostarted)
+    # the safety layer (control/gains.py): hold on a NaN command (the only non-finite value a
+    # bounded output can take), bounds, low-pass, slew
+    c = g.op("Where", g.op("IsNaN", cmd), prev, g.clip(cmd, 0.0, 1.0))
     change = g.clip(g.op("Mul", g.const([step.gain_alpha] * 2), g.op("Sub", c, prev)), -step.slew_step, step.slew_step)
     applied = g.op("Add", prev, change)
-    gains = g.op("Add", g.const(step.gain_low), g.op("Mul", applied, g.const(step.gain_high - step.gain_low)))
+    g.nodes.append(helper.make_node("Add", [g.const(step.gain_low),
+                                            g.op("Mul", applied, g.const(step.gain_high - step.gain_low))], ["gains"]))
     one = g.const([1.0])
-    state_out = g.op("Concat", fs_new, one, cmd, one, applied, axis=0)
-    g.nodes.append(helper.make_node("Identity", [gains], ["gains"]))
-    g.nodes.append(helper.make_node("Identity", [state_out], ["state_out"]))
+    g.nodes.append(helper.make_node("Concat", [fs_new, one, cmd, one, applied], ["state_out"], axis=0))
     graph = helper.make_graph(
         g.nodes, f"vicdata_policy_{step.name}",
         [helper.make_tensor_value_info("inputs", TensorProto.FLOAT, [step.n_inputs]),
