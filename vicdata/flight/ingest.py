@@ -225,10 +225,16 @@ def segment(grid: np.ndarray, sig: dict, flags: dict, mapping: dict,
     return episodes
 
 
+HASH_BLOCK = 32 << 20
+"""Bytes per read while hashing: the hashing thread gives the GIL back during each read and
+each update, and waits up to the interpreter's switch interval (5 ms) to take it again, so
+large blocks keep it off the reader's path (1 MB blocks cost ~1.4 s of waiting on 278 MB)."""
+
+
 def _sha256(path: Path) -> str:
     h = hashlib.sha256()
     with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
+        for block in iter(lambda: f.read(HASH_BLOCK), b""):
             h.update(block)
     return h.hexdigest()
 
