@@ -423,3 +423,16 @@ def test_camera_topic_is_counted_not_decoded_and_ingest_ignores_it(flights, tmp_
     assert [{**e, "log": ""} for e in with_cam["episodes"]] == [{**e, "log": ""} for e in plain["episodes"]]
     a, b = load_dataset(tmp_path / "plain", "all"), load_dataset(tmp_path / "cam", "all")
     np.testing.assert_array_equal(a.numpy("observation.wrench"), b.numpy("observation.wrench"))
+
+
+def test_replay_the_shipped_export_over_an_ingested_flight(rig_b, tmp_path):
+    """The check before a flight test, on a log from another rig (physical gains converted)."""
+    from vicdata.deploy.replay import replay
+
+    out, truth, conv = rig_b
+    ingest([truth["file"]], tmp_path / "b", out / "mapping-rig-b.yaml")
+    res = replay("models/bc-paper6-all/export", tmp_path / "b", tmp_path / "r")
+    row = res["summary"].iloc[0]
+    assert res["engine"] == "onnxruntime" and row["frames"] > 500
+    # the flight was flown by the teacher: the student's pitch gain follows what was applied
+    assert row["k_a_corr"] > 0.5 and row["k_a_mae"] < 3.0
