@@ -57,14 +57,15 @@ def _contact(g: _Graph, step: OnboardStep, inputs: str, order: list[str]) -> tup
     # R = reshape(C^T (q_I q_J)): the quadratic form of control/rotations.py
     qq = g.op("Mul", g.take(inputs, list(q + rot._I)), g.take(inputs, list(q + rot._J)))
     R = g.op("Reshape", g.op("MatMul", qq, g.const(rot._C)), g.const(np.array([3, 3], dtype=np.int64), np.int64))
-    row2 = g.op("Gather", R, g.const(np.array(2, dtype=np.int64), np.int64), axis=0)        # R[2, :]
-    weight = g.op("Mul", row2, g.const([-GRAVITY * step.tool_mass] * 3))                       # R^T (0, 0, -g) m
-    fb = g.op("Sub", g.op("Neg", g.take(inputs, [w, w + 1, w + 2])), weight)
-    force = g.op("MatMul", R, fb)
-    # normal = -force_x, friction = -force_z, lateral = force_y, in the order the features list them
-    axes = {"normal": (0, -1.0), "friction": (2, -1.0), "lateral": (1, 1.0)}
+    # the tool's weight in body axes, R^T (0, 0, -g) m = m (-g) R[2, :], straight from qq
+    weight = g.op("MatMul", qq, g.const(rot._C[:, 6:9] * (-GRAVITY * step.tool_mass)))
+    # u = R (f + weight) = -(the wall's force on the tool): normal = u_x, friction = u_z, lateral = -u_y
+    u = g.op("MatMul", R, g.op("Add", g.take(inputs, [w, w + 1, w + 2]), weight))
+    axes = {"normal": (0, 1.0), "friction": (2, 1.0), "lateral": (1, -1.0)}
     first = [c for c in order if c in axes] + [c for c in ("normal", "friction") if c not in order]
-    parts = [g.op("Mul", g.take(force, [axes[c][0] for c in first]), g.const([axes[c][1] for c in first]))]
+    forces = g.take(u, [axes[c][0] for c in first])
+    signs = [axes[c][1] for c in first]
+    parts = [forces if all(v == 1.0 for v in signs) else g.op("Mul", forces, g.const(signs))]
     slots = {c: k for k, c in enumerate(first)}
     if "ratio" in needed:
         normal, friction = g.take(parts[0], [slots["normal"]]), g.take(parts[0], [slots["friction"]])
