@@ -185,11 +185,12 @@ def inspect(
     suggest: Path = typer.Option(None, help="write the suggested mapping YAML here (it is printed too)"),
 ):
     """Topics, types, counts, rates, clock offsets, frame ids and gaps of a log; a suggested mapping."""
-    from vicdata.flight.inspect_log import format_report, inspect_log, plot_log, suggested_yaml
+    from vicdata.flight.inspect_log import format_report, inspect_log, plot_log, scan, suggested_yaml
 
     if not log.is_file():
         raise VicdataError(f"{log}: no such file")
-    report = inspect_log(log)
+    scanned = scan(log)
+    report = inspect_log(log, log=scanned)
     typer.echo(format_report(report))
     text = suggested_yaml(report)
     typer.echo("\n" + text.rstrip())
@@ -197,7 +198,15 @@ def inspect(
         suggest.write_text(text)
         typer.echo(f"wrote {suggest}")
     if plot is not None:
-        typer.echo(f"wrote {plot_log(log, report, plot)}")
+        typer.echo(f"wrote {plot_log(scanned, report, plot)}")
+
+
+def _episode_list(text: str | None) -> list[int] | None:
+    """``--episodes 0,3`` -> [0, 3]; None: all."""
+    try:
+        return None if text is None else [int(e) for e in text.split(",") if e.strip()]
+    except ValueError:
+        raise ConfigError(f"--episodes {text!r}: expected comma-separated integers like 0,3") from None
 
 
 @app.command("export-mcap")
@@ -211,11 +220,7 @@ def export_mcap(
     from vicdata.data.load import resolve
     from vicdata.flight.export import export_mcap as run
 
-    try:
-        chosen = None if episodes is None else [int(e) for e in episodes.split(",") if e.strip()]
-    except ValueError:
-        raise ConfigError(f"--episodes {episodes!r}: expected comma-separated integers like 0,3") from None
-    res = run(resolve(dataset), chosen, out)
+    res = run(resolve(dataset), _episode_list(episodes), out)
     typer.echo(f"wrote {res['file']}: episodes {res['episodes']}, {res['messages']} messages")
 
 
@@ -284,13 +289,7 @@ def replay(
     """Run a policy open loop over a recorded dataset; its gains against the applied ones."""
     from vicdata.deploy.replay import replay as run
 
-    chosen = None
-    if episodes:
-        try:
-            chosen = [int(e) for e in episodes.split(",")]
-        except ValueError:
-            raise VicdataError(f"--episodes {episodes!r}: expected comma-separated integers") from None
-    res = run(policy, dataset, out, chosen)
+    res = run(policy, dataset, out, _episode_list(episodes))
     typer.echo(res["paths"][1].read_text())
     typer.echo("\n".join(f"wrote {p}" for p in res["paths"]))
 

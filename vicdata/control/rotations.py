@@ -80,3 +80,8 @@ def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def quat_conj(q: np.ndarray) -> np.ndarray:
     """The inverse rotation of unit quaternions (B, 4)."""
     return q * np.array([1.0, -1.0, -1.0, -1.0])
+
+
+def rpy_deg_to_mat(rpy_deg) -> np.ndarray:
+    """One (3, 3) rotation R = Rz(yaw) Ry(pitch) Rx(roll) from roll, pitch, yaw in degrees."""
+    return quat_to_mat(euler_to_quat(np.deg2rad(np.asarray(rpy_deg, dtype=float))[None]))[0]

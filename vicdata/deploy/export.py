@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from vicdata.deploy.export_c import write_c
-from vicdata.deploy.onboard import ExportError, OnboardStep, from_student
+from vicdata.deploy.onboard import ExportError, from_student
 
 FORMATS = ("onnx", "c")
 
@@ -21,7 +21,7 @@ def load_student(model: str | Path):
     from vicdata.learn.student import Student, is_model_dir
 
     text = str(model)
-    if text == "teacher" or text.startswith("teacher") or text == "grid" or text.startswith("constant:"):
+    if text in ("teacher", "grid") or text.startswith("constant:"):
         raise ExportError(f"{text}: not a trained model directory; the handcrafted teacher reads privileged "
                           "simulator state (friction, the surface ahead) and a constant needs no export")
     if not is_model_dir(text):
@@ -150,8 +150,3 @@ def run_episode(runner, rows: np.ndarray) -> np.ndarray:
         g, state = runner.step(row, state)
         out[k] = g
     return out
-
-
-def onboard_step(model: str | Path) -> tuple[object, OnboardStep]:
-    student = load_student(model)
-    return student, from_student(student)

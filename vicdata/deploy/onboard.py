@@ -18,13 +18,13 @@ the simulator's start (0.5, 0.5).
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from vicdata import __version__
 from vicdata.config import ControllerConfig, SimConfig
+from vicdata.control.gains import lowpass_alpha
 from vicdata.control.impedance import GRAVITY
 from vicdata.errors import VicdataError
 from vicdata.features.pipeline import CONTACT_SOURCES
@@ -168,7 +168,7 @@ def from_student(student, cfg: SimConfig | None = None) -> OnboardStep:
         mean=sd["mean"], std=sd["std"],
         model=arch["type"], layers=layers, negative_slope=slope,
         output_alpha=float(student.output_alpha),
-        gain_alpha=1.0 if ctrl.gain_cutoff_hz <= 0 else 1.0 - math.exp(-2.0 * math.pi * ctrl.gain_cutoff_hz * dt),
+        gain_alpha=lowpass_alpha(ctrl.gain_cutoff_hz, dt),
         slew_step=float(ctrl.gain_slew_per_s * dt),
         gain_low=np.array([ctrl.k_l_range[0], ctrl.k_a_range[0]], dtype=float),
         gain_high=np.array([ctrl.k_l_range[1], ctrl.k_a_range[1]], dtype=float),
@@ -188,8 +188,7 @@ def python_gains(student, step: OnboardStep, signals: dict[str, np.ndarray], cfg
     cfg = cfg or SimConfig()
     T = len(next(iter(signals.values())))
     applied = step.initial_gains[None].copy()
-    out = np.empty((T, 2))
-    student._state = None
+    out = np.empty((T, 2))                  # time 0 on the first tick restarts the student's filters
     for k in range(T):
         obs = {i["signal"]: np.asarray(signals[i["signal"]][k:k + 1], dtype=np.float64) for i in step.inputs}
         obs["time"] = np.array([[k / step.fps]])

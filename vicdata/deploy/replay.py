@@ -42,6 +42,9 @@ def replay(policy: str | Path, dataset: str | Path, out: str | Path, episodes: l
     hi = np.array([g["range"][1] for g in doc["outputs"]["gains"]])
     slices = ds.episode_slices()
     chosen = episodes if episodes is not None else list(range(len(slices)))
+    bad = [e for e in chosen if not 0 <= e < len(slices)]
+    if bad:
+        raise ExportError(f"{dataset}: --episodes {bad}: the dataset has episodes 0..{len(slices) - 1}")
     cols = {i["signal"]: ds.numpy(f"observation.{i['signal']}") for i in doc["inputs"]}
     applied_all = ds.numpy("observation.gains") if "observation.gains" in ds.features else None
     frames, rows = [], []

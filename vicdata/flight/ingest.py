@@ -21,7 +21,7 @@ import numpy as np
 
 from vicdata import __version__
 from vicdata.control.rotations import (euler_to_quat, mat_to_euler, quat_conj, quat_mul, quat_to_mat,
-                                       quat_to_rotvec)
+                                       quat_to_rotvec, rpy_deg_to_mat)
 from vicdata.data.lerobot_v3 import DatasetFiles
 from vicdata.data.publish import publish, staging_dir
 from vicdata.data.schema import sim_features
@@ -157,7 +157,7 @@ def resample(series: dict[str, Series], mapping: dict) -> tuple[np.ndarray, dict
     sig["linear_velocity"] = v_world @ R_ws
     sig["angular_velocity"], sig["imu_gyro"], sig["imu_accel"] = omega, imu[:, :3], imu[:, 3:]
     mount = mapping["ft_mount"]
-    R_m = quat_to_mat(euler_to_quat(np.deg2rad(np.array(mount["rpy_deg"]))[None]))[0]
+    R_m = rpy_deg_to_mat(mount["rpy_deg"])
     f = wr[:, :3] @ R_m.T
     tau = wr[:, 3:] @ R_m.T + np.cross(np.array(mount["translation"]), f)
     sig["wrench"] = mapping["ft_sign"] * np.concatenate([f, tau], 1)
@@ -248,13 +248,13 @@ def tare_wrench(grid: np.ndarray, sig: dict, flags: dict, mapping: dict, log: st
     valid = ~(flags["dropout"]["wrench"] | flags["dropout"]["odometry"])
     free = None
     if has_surface:                      # the tip's distance from the wall plane says what is free flight
-        free = -sig["tip_position"][:, 0] - mapping["tool"]["tip_radius"] > FREE_GAP_M
+        free = plausibility.tip_gap(sig, mapping["tool"]) > FREE_GAP_M
     tare = estimate_tare(grid, sig["wrench"], sig["quaternion"], mapping["tool"], spec,
                          mapping["contact_threshold"], mapping["fps"], log, valid, free)
     bias = np.array(tare["bias"])
     sig["wrench"] = sig["wrench"] - bias
     mount = mapping["ft_mount"]
-    R_m = quat_to_mat(euler_to_quat(np.deg2rad(np.array(mount["rpy_deg"]))[None]))[0]
+    R_m = rpy_deg_to_mat(mount["rpy_deg"])
     f_b, tau_b = mapping["ft_sign"] * bias[:3], mapping["ft_sign"] * bias[3:]
     tare["bias_sensor"] = [float(v) for v in np.r_[R_m.T @ f_b, R_m.T @ (tau_b - np.cross(mount["translation"], f_b))]]
     return tare

@@ -18,7 +18,7 @@ import yaml
 from vicdata.control.rotations import quat_to_mat, mat_to_euler
 from vicdata.flight import ros_messages as ros
 from vicdata.flight.mapping import DATATYPES, DEFAULT, ROLES
-from vicdata.flight.mcap_io import scan_log
+from vicdata.flight.mcap_io import LogRead, scan_log
 from vicdata.flight.timeseries import clock_offset
 
 NAME_HINTS = {"reference": r"ref|setpoint|target|goal|cmd|desired", "surface": r"surface|wall|plane",
@@ -30,10 +30,18 @@ def _stamp(msg):
     return None if h is None else ros.to_ns(h.stamp)
 
 
-def inspect_log(path: str | Path, dropout_factor: float = DEFAULT["dropout_factor"]) -> dict:
-    """The report: ``{"file", "messages", "duration_s", "damaged", "topics": {topic: {...}}, "suggested"}``."""
+def scan(path: str | Path) -> LogRead:
+    """One pass over the log: every channel's log times, messages decoded for the ROS types
+    vicdata reads (what both the report and the plot use)."""
+    return scan_log(path, set(DATATYPES.values()))
+
+
+def inspect_log(path: str | Path, dropout_factor: float = DEFAULT["dropout_factor"],
+                log: LogRead | None = None) -> dict:
+    """The report: ``{"file", "messages", "duration_s", "damaged", "topics": {topic: {...}}, "suggested"}``
+    (``log``: the result of :func:`scan`, if already read)."""
     path = Path(path)
-    log = scan_log(path, set(DATATYPES.values()))
+    log = log or scan(path)
     origin = min((t.log_time[0] for t in log.topics.values() if t.log_time), default=0)
     topics = {}
     for name, tm in sorted(log.topics.items()):
@@ -123,13 +131,14 @@ def format_report(report: dict) -> str:
     return "\n".join(lines)
 
 
-def plot_log(path: str | Path, report: dict, out: str | Path) -> Path:
-    """Raw F/T, attitude (roll, pitch, yaw of the odometry pose) and position over log time."""
+def plot_log(log: LogRead, report: dict, out: str | Path) -> Path:
+    """Raw F/T, attitude (roll, pitch, yaw of the odometry pose) and position over log time, from
+    the log's :func:`scan`."""
     from vicdata.plotting import plt
 
+    path = log.path
     s = report["suggested"]["topics"]
     wanted = {s[r] for r in ("wrench", "odometry") if r in s}
-    log = scan_log(path, {DATATYPES["wrench"], DATATYPES["odometry"]})
     origin = min(t.log_time[0] for t in log.topics.values() if t.log_time)
     fig, ax = plt.subplots(3, 1, figsize=(10, 8), sharex=True)
     for topic in wanted:

@@ -60,36 +60,64 @@ class LogRead:
     bytes_read: int = 0
 
 
-def _damaged(path: Path, topics: dict, stream, exc: Exception, count: int) -> LogRead:
-    """What was read before the reader failed, and where it failed."""
-    offset = stream.tell()
-    kind = f"{type(exc).__module__}.{type(exc).__name__}".replace("builtins.", "")
-    where = f"damaged at byte {offset} of {path.stat().st_size} after {count} messages ({kind})"
-    return LogRead(path, topics, where, count, offset)
+_UNDECODED = object()
 
 
-def _read_indexed(path: Path, topics: set[str] | None) -> LogRead | None:
-    """The messages of ``topics`` through the file's chunk indexes: chunks that hold only other
-    channels (camera frames, point clouds) are skipped unread. None where the file has no
-    usable summary or any record fails to read (the caller then streams the file)."""
+def _factories() -> list:
+    """Fresh decoder factories for one file (mcap_ros2's caches decoders by schema id, which
+    differ between files)."""
+    return [DecoderFactory(), JsonDecoderFactory()]
+
+
+def _collect(path: Path, records) -> LogRead:
+    """Messages of ``records(stream)`` — (schema, channel, message, decoded or ``_UNDECODED``) —
+    gathered per topic; a reader's failure is reported with where it happened, not raised."""
+    try:
+        stream = open(path, "rb")
+    except OSError as exc:
+        raise LogError(f"{path}: cannot open ({exc.strerror})") from None
     out: dict[str, TopicMessages] = {}
     count = 0
-    try:
-        with open(path, "rb") as stream:
-            reader = SeekingReader(stream, decoder_factories=[DecoderFactory(), JsonDecoderFactory()])
-            if reader.get_summary() is None or not reader.get_summary().chunk_indexes:
-                return None
-            for schema, channel, message, decoded in reader.iter_decoded_messages(
-                    topics=sorted(topics) if topics is not None else None, log_time_order=False):
+    with stream:
+        try:
+            for schema, channel, message, decoded in records(stream):
                 t = out.get(channel.topic)
                 if t is None:
                     t = out[channel.topic] = TopicMessages(schema.name if schema else "?", channel.message_encoding)
                 t.log_time.append(message.log_time)
-                t.messages.append(decoded)
+                if decoded is not _UNDECODED:
+                    t.messages.append(decoded)
                 count += 1
-            return LogRead(path, out, None, count, path.stat().st_size)
-    except Exception:  # noqa: BLE001 - any failure: fall back to the streaming reader, which locates it
-        return None
+            return LogRead(path, out, None, count, stream.tell())
+        except Exception as exc:  # noqa: BLE001 - the readers raise struct.error, EndOfFile, ZstdError...
+            offset = stream.tell()
+            kind = f"{type(exc).__module__}.{type(exc).__name__}".replace("builtins.", "")
+            where = f"damaged at byte {offset} of {path.stat().st_size} after {count} messages ({kind})"
+            return LogRead(path, out, where, count, offset)
+
+
+def _topic_list(topics: set[str] | None):
+    return sorted(topics) if topics is not None else None
+
+
+def _indexed(topics: set[str] | None):
+    """Records through the file's chunk indexes: chunks that hold only other channels (camera
+    frames, point clouds) are skipped unread; a file without a usable summary fails."""
+    def records(stream):
+        reader = SeekingReader(stream, decoder_factories=_factories())
+        summary = reader.get_summary()
+        if summary is None or not summary.chunk_indexes:
+            raise LogError("no chunk index")
+        return reader.iter_decoded_messages(topics=_topic_list(topics), log_time_order=False)
+    return records
+
+
+def _streamed(topics: set[str] | None):
+    """Records read one after another: every message before a damaged region (DESIGN §8)."""
+    def records(stream):
+        reader = NonSeekingReader(stream, decoder_factories=_factories())
+        return reader.iter_decoded_messages(topics=_topic_list(topics), log_time_order=False)
+    return records
 
 
 def read_log(path: str | Path, topics: set[str] | None = None) -> LogRead:
@@ -100,62 +128,24 @@ def read_log(path: str | Path, topics: set[str] | None = None) -> LogRead:
     path = Path(path)
     if not path.is_file():
         raise LogError(f"{path}: cannot open (No such file or directory)")
-    indexed = _read_indexed(path, topics)
-    if indexed is not None:
-        return indexed
-    out: dict[str, TopicMessages] = {}
-    count = 0
-    try:
-        stream = open(path, "rb")
-    except OSError as exc:
-        raise LogError(f"{path}: cannot open ({exc.strerror})") from None
-    with stream:
-        reader = NonSeekingReader(stream, decoder_factories=[DecoderFactory(), JsonDecoderFactory()])
-        try:
-            for schema, channel, message, decoded in reader.iter_decoded_messages(
-                    topics=sorted(topics) if topics is not None else None, log_time_order=False):
-                t = out.get(channel.topic)
-                if t is None:
-                    t = out[channel.topic] = TopicMessages(schema.name if schema else "?")
-                t.log_time.append(message.log_time)
-                t.messages.append(decoded)
-                count += 1
-            return LogRead(path, out, None, count, stream.tell())
-        except Exception as exc:  # noqa: BLE001 - the reader raises struct.error, EndOfFile, ZstdError...
-            return _damaged(path, out, stream, exc, count)
+    indexed = _collect(path, _indexed(topics))
+    return indexed if indexed.damaged is None else _collect(path, _streamed(topics))
 
 
 def scan_log(path: str | Path, decode_types: set[str]) -> LogRead:
     """Every channel's log times, and decoded messages only of channels whose schema is in
     ``decode_types`` (nothing else is decoded: images and point clouds cost only their bytes)."""
-    path = Path(path)
-    out: dict[str, TopicMessages] = {}
     decoders: dict[int, object] = {}
-    factories = [DecoderFactory(), JsonDecoderFactory()]
-    count = 0
-    try:
-        stream = open(path, "rb")
-    except OSError as exc:
-        raise LogError(f"{path}: cannot open ({exc.strerror})") from None
-    with stream:
-        reader = NonSeekingReader(stream)
-        try:
-            for schema, channel, message in reader.iter_messages(log_time_order=False):
-                t = out.get(channel.topic)
-                if t is None:
-                    t = out[channel.topic] = TopicMessages(schema.name if schema else "?")
-                    t.encoding = channel.message_encoding
-                    if t.datatype in decode_types:
-                        decoders[channel.id] = next((d for f in factories
-                                                     if (d := f.decoder_for(channel.message_encoding, schema))), None)
-                t.log_time.append(message.log_time)
-                decode = decoders.get(channel.id)
-                if decode is not None:
-                    t.messages.append(decode(message.data))
-                count += 1
-            return LogRead(path, out, None, count, stream.tell())
-        except Exception as exc:  # noqa: BLE001 - as in read_log
-            return _damaged(path, out, stream, exc, count)
+    factories = _factories()
+
+    def records(stream):
+        for schema, channel, message in NonSeekingReader(stream).iter_messages(log_time_order=False):
+            if channel.id not in decoders:
+                decoders[channel.id] = next((d for f in factories if schema and schema.name in decode_types
+                                             and (d := f.decoder_for(channel.message_encoding, schema))), None)
+            decode = decoders[channel.id]
+            yield schema, channel, message, decode(message.data) if decode is not None else _UNDECODED
+    return _collect(Path(path), records)
 
 
 def list_topics(path: str | Path) -> dict[str, str]:

@@ -43,6 +43,12 @@ def contact_frames(n: int, episodes) -> np.ndarray:
     return on
 
 
+def tip_gap(sig: dict, tool: dict) -> np.ndarray:
+    """Distance from the ball's surface to the wall plane x = 0 of the wall frame [m] (> 0: off
+    the wall)."""
+    return -sig["tip_position"][:, 0] - tool["tip_radius"]
+
+
 def check(sig: dict, on: np.ndarray, tool: dict, has_surface: bool) -> dict:
     """``{"frames", "checks": {name: {"share", "value", "ok"}}, "failed": [name, ...]}`` over the
     contact frames ``on``; ``tip_distance`` is skipped without a surface pose."""
@@ -67,8 +73,8 @@ def check(sig: dict, on: np.ndarray, tool: dict, has_surface: bool) -> dict:
              "attitude": (angle > MAX_ATTITUDE_DEG, angle),
              "friction_ratio": (outside, ratio[pressing] if pressing.any() else np.array([np.nan]))}
     if has_surface:
-        gap = -sig["tip_position"][on, 0] - tool["tip_radius"]        # tip surface to the wall plane
-        tests["tip_distance"] = (np.abs(gap) > MAX_TIP_DISTANCE_M, np.abs(gap))
+        gap = np.abs(tip_gap(sig, tool)[on])
+        tests["tip_distance"] = (gap > MAX_TIP_DISTANCE_M, gap)
     for name, (bad, value) in tests.items():
         share = float(bad.mean())
         ok = share <= MOST

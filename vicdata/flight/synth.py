@@ -17,7 +17,7 @@ import numpy as np
 from mcap_ros2.writer import Writer
 
 from vicdata.config import SimConfig
-from vicdata.control.rotations import euler_to_quat, mat_to_euler, quat_mul, quat_to_mat
+from vicdata.control.rotations import euler_to_quat, mat_to_euler, quat_mul, quat_to_mat, rpy_deg_to_mat
 from vicdata.flight import ros_messages as ros
 from vicdata.flight.mapping import DATATYPES, DEFAULT
 from vicdata.policies import parse_policy
@@ -90,8 +90,7 @@ class Convention:
 
 
 def _inverse_rpy(rpy_deg) -> np.ndarray:
-    R = quat_to_mat(euler_to_quat(np.deg2rad(np.array(rpy_deg, dtype=float))[None]))[0]
-    return np.rad2deg(mat_to_euler(R.T[None])[0])
+    return np.rad2deg(mat_to_euler(rpy_deg_to_mat(rpy_deg).T[None])[0])
 
 
 CONVENTIONS = {
@@ -199,7 +198,7 @@ def _write_log(path: Path, b: int, captured, result, cfg: SimConfig, model: Flig
     to_world = lambda p: p @ R_world.T + np.array(conv.world_offset)           # noqa: E731
     turn = lambda q: quat_mul(q_world, q)                                     # noqa: E731
     q_surface = turn(euler_to_quat(np.deg2rad(np.array(conv.surface_rpy_deg, dtype=float))[None]))[0]
-    R_m = quat_to_mat(euler_to_quat(np.deg2rad(np.array(conv.ft_rpy_deg, dtype=float))[None]))[0]
+    R_m = rpy_deg_to_mat(conv.ft_rpy_deg)
     f_sensor = ft[:, :3] @ R_m                                                # R_m^T f, row-wise
     tau_sensor = (ft[:, 3:] - np.cross(np.array(conv.ft_translation), ft[:, :3])) @ R_m
     ft = np.concatenate([f_sensor, tau_sensor], 1) + np.array(conv.ft_bias)
