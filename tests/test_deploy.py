@@ -29,6 +29,9 @@ EVERY_CONTACT = {
         {"name": "pitch_rate_lp", "source": "angular_velocity", "index": 1, "cutoff_hz": 5.0},
         {"name": "accel_x", "source": "imu_accel", "index": 0},
         {"name": "gain_k_l", "source": "gains", "index": 0},
+        {"name": "normal_sq_slow", "source": "contact.normal", "power": 2, "cutoff_hz": 0.5},
+        {"name": "ratio_sq", "source": "contact.ratio", "power": 2},
+        {"name": "pitch_rate_sq_slow", "source": "angular_velocity", "index": 1, "power": 2, "cutoff_hz": 0.5},
     ],
 }
 

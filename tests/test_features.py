@@ -80,6 +80,32 @@ def test_pipeline_spec_errors_and_missing_signals():
     assert FeaturePipeline.named("rich").names[:6] == pipe.names
 
 
+def test_squared_features_are_running_mean_squares():
+    """power 2 squares before the low-pass: a constant input c gives c^2 at once (the filter starts
+    at its first value); a +-a square wave gives a^2 exactly, whose plain low-pass decays to 0; and
+    lp(x^2) - lp(x)^2 is the running variance of a noisy signal."""
+    pipe = FeaturePipeline.named("paper6-rough")
+    assert pipe.names[-3:] == ["force_normal_slow", "force_normal_sq_slow", "pitch_rate_sq_slow"]
+    spec = {"name": "sq", "contact": {"tool_mass": 0.0, "tool_arm": 0.0}, "features": [
+        {"name": "w", "source": "angular_velocity", "index": 1, "cutoff_hz": 0.5},
+        {"name": "w2", "source": "angular_velocity", "index": 1, "power": 2, "cutoff_hz": 0.5}]}
+    p = FeaturePipeline(spec, 100.0)
+    T = 2000
+    wave = np.where(np.arange(T) % 2 == 0, 0.3, -0.3)
+    out = p.transform({"angular_velocity": np.stack([np.zeros(T), wave, np.zeros(T)], 1)})
+    np.testing.assert_allclose(out[:, 1], 0.09, rtol=1e-12)
+    assert abs(out[-1, 0]) < 0.01
+    rng = np.random.default_rng(0)
+    noisy = 2.0 + 0.5 * rng.standard_normal(20000)
+    out = p.transform({"angular_velocity": np.stack([np.zeros(20000), noisy, np.zeros(20000)], 1)})
+    var = out[5000:, 1] - out[5000:, 0] ** 2
+    assert abs(var.mean() - 0.25) < 0.02
+    for bad in (3, 0, True, "2"):
+        spec["features"][1]["power"] = bad
+        with pytest.raises(PipelineError, match=r"features\[1\]\.power: expected one of \[1, 2\]"):
+            FeaturePipeline(spec)
+
+
 def test_normalisation_from_dataset_stats(tiny_dataset):
     from vicdata.features import normalize
 

@@ -122,6 +122,8 @@ def source(step: OnboardStep) -> str:
                     "moment": f"moment[{f['index']}]",
                     "ratio": (f"(normal > {_f(RATIO_MIN_NORMAL)} ? fminf(fmaxf(friction / normal, "
                               f"{_f(-RATIO_LIMIT)}), {_f(RATIO_LIMIT)}) : 0.0f)")}[comp]
+        if f.get("power", 1) == 2:
+            expr = f"({expr}) * ({expr})"
         lines.append(f"    raw[{j}] = {expr};   /* {f['name']} */")
     lines += [
         "    /* the pipeline's low-pass, started at the first tick */",

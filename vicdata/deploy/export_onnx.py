@@ -106,6 +106,9 @@ def build(step: OnboardStep) -> onnx.ModelProto:
             order.append(len(direct) + slots[f["component"]] + (f["index"] if f["component"] == "moment" else 0))
     joined = g.op("Concat", *pieces, axis=0) if len(pieces) > 1 else pieces[0]
     raw = joined if order == list(range(size)) else g.take(joined, order)
+    square = np.array([f.get("power", 1) == 2 for f in step.features], dtype=float)
+    if square.any():                          # x^p as x * (m x + 1 - m), m = 1 where p = 2
+        raw = g.op("Mul", raw, g.op("Add", g.op("Mul", g.const(square), raw), g.const(1.0 - square)))
     # the state in one Split: feature filter, its flag, output filter, its flag, applied gains
     fs, started, os_, ostarted, prev = (f"state_{k}" for k in range(5))
     g.nodes.append(helper.make_node("Split", [state, g.const(np.array([nf, 1, 2, 1, 2], dtype=np.int64), np.int64)],

@@ -4,7 +4,8 @@ One tick, exactly as the simulator runs a student (``Student.act`` then the cont
 layer ``control.gains.filter_gains``):
 
 1. raw features from the raw signals (the pipeline's sources, before any filtering): components
-   of a signal, or the F/T wrench projected into the contact frame (tool weight removed);
+   of a signal, or the F/T wrench projected into the contact frame (tool weight removed), or
+   the square of either (``power`` 2);
 2. the pipeline's first-order low-pass per feature (started at the first tick);
 3. normalisation by the training data's mean and std, the MLP (or ridge), the sigmoid;
 4. the model's output low-pass on the commanded gains (started at the first command);
@@ -60,7 +61,7 @@ class OnboardStep:
 
     name: str
     inputs: list[dict]                    # [{"signal", "offset", "size", "names", "doc"}]
-    features: list[dict]                  # [{"name", "kind": "input"|"contact", "input" | "component", "alpha"}]
+    features: list[dict]                  # [{"name", "kind": "input"|"contact", "input" | "component", "power", "alpha"}]
     mean: np.ndarray
     std: np.ndarray
     model: str                            # "mlp" | "sklearn-ridge"
@@ -145,6 +146,7 @@ def from_student(student, cfg: SimConfig | None = None) -> OnboardStep:
             entry = {"name": f["name"], "kind": "contact", "component": comp, "index": int(f.get("index", 0))}
         else:
             entry = {"name": f["name"], "kind": "input", "input": where[f["source"]] + int(f.get("index", 0))}
+        entry["power"] = int(f.get("power", 1))
         entry["alpha"] = float(a)
         feats.append(entry)
     module = student.module

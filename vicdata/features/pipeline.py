@@ -76,6 +76,22 @@ CONTEXT = {
 }
 
 
+ROUGH = {
+    "name": "paper6-rough", "version": 1,
+    "doc": "paper6 unfiltered (the shipped student's inputs) plus three slow statistics that tell a "
+           "flat wall from uneven ground: the normal force, its square and the squared pitch rate, "
+           "each through a 0.5 Hz low-pass (their mean over the last ~0.3 s; the normal force's "
+           "variance is the second minus the first squared). On a flat wall the teacher's k_l while "
+           "sliding is predictable; on steps and rock it stiffens before ground that no input shows, "
+           "and a student that cannot tell the two apart leans the same way on both.",
+    "features": [{k: v for k, v in f.items() if k != "cutoff_hz"} for f in PAPER6["features"]] + [
+        {"name": "force_normal_slow", "source": "contact.normal", "cutoff_hz": 0.5},
+        {"name": "force_normal_sq_slow", "source": "contact.normal", "power": 2, "cutoff_hz": 0.5},
+        {"name": "pitch_rate_sq_slow", "source": "angular_velocity", "index": 1, "power": 2, "cutoff_hz": 0.5},
+    ],
+}
+
+
 def _no_lowpass(spec: dict) -> dict:
     return {"name": f"{spec['name']}-nolowpass", "version": spec["version"],
             "doc": f"{spec['name']} with every low-pass removed (cutoff 0): the filtering ablation.",
@@ -84,7 +100,11 @@ def _no_lowpass(spec: dict) -> dict:
 
 NAMED = {s["name"]: s for s in (PAPER6, RICH, PAPER6_MU, CONTEXT)}
 NAMED.update({f"{k}-nolowpass": _no_lowpass(v) for k, v in list(NAMED.items())})
-_FEATURE_KEYS = {"name", "source", "index", "cutoff_hz"}
+NAMED[ROUGH["name"]] = ROUGH
+_FEATURE_KEYS = {"name", "source", "index", "cutoff_hz", "power"}
+POWERS = (1, 2)
+"""``power``: the raw value (1, default) or its square (2) before the low-pass — a low-passed
+square is a running mean square, from which a model can form a running variance."""
 _SPEC_KEYS = {"name", "version", "doc", "contact", "features", "fps"}
 
 
@@ -169,6 +189,8 @@ class FeaturePipeline:
                 x = np.asarray(signals[src], dtype=np.float64)
             if x.ndim == 2:
                 x = x[:, f.get("index", 0)]
+            if f.get("power", 1) == 2:
+                x = x * x
             cols.append(x)
         return np.stack(cols, -1)
 
@@ -228,6 +250,9 @@ def validate_spec(spec) -> dict:
         c = f.get("cutoff_hz", 0.0)
         if isinstance(c, bool) or not isinstance(c, (int, float)) or c < 0:
             raise PipelineError(f"{where}.cutoff_hz: expected a number >= 0, got {c!r}")
+        pw = f.get("power", 1)
+        if isinstance(pw, bool) or pw not in POWERS:
+            raise PipelineError(f"{where}.power: expected one of {list(POWERS)}, got {pw!r}")
         idx = f.get("index", 0)
         if isinstance(idx, bool) or not isinstance(idx, int) or idx < 0:
             raise PipelineError(f"{where}.index: expected an integer >= 0, got {idx!r}")
