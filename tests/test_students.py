@@ -211,6 +211,37 @@ def test_finetune_keeps_the_best_evaluated_checkpoint(bc_student, tmp_path):
     assert tuned.config["kept_checkpoint"]["timesteps"] == best["timesteps"]
 
 
+def test_finetune_with_privileged_critic_and_annealed_noise(bc_student, tmp_path, monkeypatch):
+    """The asymmetric critic reads privileged inputs the saved actor does not have; the action noise
+    follows the schedule instead of being learnt."""
+    from vicdata.learn import finetune as ft
+
+    seen = []
+    real = ft._annealer
+
+    def spy(cfg, start, total):
+        cb = real(cfg, start, total)
+        orig = cb._on_rollout_start
+
+        def record():
+            orig()
+            seen.append((cb.model.num_timesteps, float(cb.model.policy.log_std[0])))
+        cb._on_rollout_start = record
+        return cb
+    monkeypatch.setattr(ft, "_annealer", spy)
+    student, out = bc_student
+    cfg = ft.FinetuneConfig(policy=str(out), steps=2500, critic_warmup_steps=500, duration_s=6.0, envs=2,
+                            rollout_steps=500, batch_size=100, keep_best=False, critic_privileged=True,
+                            log_std_init=-1.0, log_std_final=-3.0)
+    tuned = ft.finetune(cfg, tmp_path / "ft", progress=False)
+    # before the rollouts at 500, 1000, ..., 2000 steps: -1 + (t - 500) / 2000 * (-2)
+    assert [t for t, _ in seen] == [500, 1000, 1500, 2000]
+    np.testing.assert_allclose([v for _, v in seen], [-1.0 - 2.0 * (t - 500) / 2000 for t, _ in seen], rtol=1e-6)
+    assert tuned.pipeline.names == ft.with_gains(student.pipeline).names         # no privileged input
+    assert tuned.config["architecture"]["inputs"] == 8
+    assert Student.from_pretrained(tmp_path / "ft").config["finetune"]["critic_privileged"] is True
+
+
 def test_finetuning_runs_in_the_simulator_of_the_students_data():
     from types import SimpleNamespace
 

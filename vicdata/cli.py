@@ -67,7 +67,7 @@ def surfaces_cmd(spec: str = typer.Argument(None, help="suite name or spec file 
 @user_errors
 def generate(
     surfaces: str = typer.Option(None, help="suite name or surface spec file"),
-    teacher: str = typer.Option("handcrafted", help="handcrafted | constant:KL,KA"),
+    teacher: str = typer.Option("handcrafted", help="handcrafted | constant:KL,KA | a model directory (RL teacher)"),
     episodes: int = typer.Option(None, help="number of episodes"),
     seed: int = typer.Option(0, help="dataset seed (each episode's seed derives from it)"),
     workers: int = typer.Option(1, help="worker processes (the data does not depend on it)"),
@@ -362,6 +362,31 @@ def finetune(
     k = metrics["kept_checkpoint"]
     typer.echo(f"kept the checkpoint at {k['timesteps']} steps ({k['phase']})")
     typer.echo(f"wrote {out} ({res.name}): config.json, model.safetensors, episodes.csv, learning_curve.png")
+
+
+@app.command("train-teacher")
+@user_errors
+def train_teacher(
+    out: Path = typer.Option(..., help="model directory to write"),
+    surfaces: str = typer.Option("train-flat+train-step+train-rock", help="suites joined with + (every update holds each)"),
+    steps: int = typer.Option(1_000_000, help="environment steps"),
+    envs: int = typer.Option(32, help="episodes stepped together (vector environment, 2 threads)"),
+    seed: int = typer.Option(0, help="seed"),
+    curriculum: str = typer.Option(None, help="stages as surface lists separated by ';', e.g. the study's "
+                                               "'train-flat;train-flat+train-step' (equal shares of --steps)"),
+    eval_every: int = typer.Option(0, help="evaluate on fixed training episodes every N steps (0: never)"),
+):
+    """PPO on the privileged observation: the study's RL teacher (a model directory, not deployable)."""
+    from vicdata.learn.rl_teacher import TeacherConfig, train_teacher as run
+
+    stages = tuple(s.strip() for s in curriculum.split(";") if s.strip()) if curriculum else ()
+    res = run(TeacherConfig(surfaces=surfaces, steps=steps, envs=envs, seed=seed, stages=stages), out,
+              eval_every=eval_every)
+    metrics = __import__("json").loads((out / "metrics.json").read_text())
+    for e in metrics["evaluations"]:
+        typer.echo(f"  {e['timesteps']:>8d} steps: evaluation return {e['return']:.2f}")
+    typer.echo(f"wrote {out} ({res.name}, {metrics['env_steps']} env steps, {metrics['episodes']} episodes): "
+               "config.json, model.safetensors, episodes.csv, learning_curve.png")
 
 
 def _run_study(out: Path, episodes: int | None, seed: int, workers: int, shipped: Path | None) -> None:

@@ -66,6 +66,11 @@ class GenerateConfig:
             # the rule's parameters too: a re-tuned teacher is a different dataset, never reused
             from vicdata.policies.teacher import HandcraftedTeacher
             d["teacher_params"] = json.loads(json.dumps(HandcraftedTeacher().params()))
+        elif Path(self.teacher).is_dir():
+            # a model directory (an RL teacher): its weights, not its path, define the labels
+            import hashlib
+            files = sorted(p for p in Path(self.teacher).iterdir() if p.name in ("config.json", "model.safetensors"))
+            d["teacher_sha256"] = hashlib.sha256(b"".join(p.read_bytes() for p in files)).hexdigest()
         return d
 
 

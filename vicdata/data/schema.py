@@ -20,11 +20,13 @@ _NAMES = {
     "reference_velocity": ["x", "y", "z"], "position_error": ["x", "y", "z"],
     "attitude_error": ["x", "y", "z"], "gains": ["k_l", "k_a"], "normal": ["x", "y", "z"],
     "heights": ["ahead_0", "ahead_2cm", "ahead_5cm", "ahead_10cm"],
+    "friction_ahead": ["ahead_0", "ahead_2cm", "ahead_5cm", "ahead_10cm"],
 }
 _DIMS = {"position": 3, "tip_position": 3, "quaternion": 4, "attitude_rpy": 3, "linear_velocity": 3,
          "angular_velocity": 3, "imu_accel": 3, "imu_gyro": 3, "wrench": 6, "reference_position": 3,
          "reference_velocity": 3, "position_error": 3, "attitude_error": 3, "gains": 2,
-         "friction": 1, "normal": 3, "heights": 4, "gap": 1, "in_contact": 1, "contact_force": 1}
+         "friction": 1, "normal": 3, "heights": 4, "gap": 1, "in_contact": 1, "contact_force": 1,
+         "friction_ahead": 4}
 BOOL_SIGNALS = {"privileged.in_contact", "next.done"}
 
 

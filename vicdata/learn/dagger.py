@@ -4,21 +4,38 @@ states each round (before that round's refit)."""
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 
 from vicdata.config import SimConfig
+from vicdata.errors import VicdataError
 from vicdata.learn.data import Frames, frame_mask
 from vicdata.policies.teacher import HandcraftedTeacher
 from vicdata.sim.batched import default_record, run_batch
 from vicdata.surfaces import load_surfaces
 
 
-def student_rollouts(student, surfaces, seeds, sim: SimConfig, frames: str = "observable") -> tuple[Frames, int]:
-    """The student in the loop; each step records its features and the teacher's label.
-    Returns the kept frames and the number of control steps the teacher labelled (all of them,
-    kept or not: what a budget counts)."""
-    teacher = HandcraftedTeacher()
+def dataset_teacher(prov: dict, root) -> object:
+    """The teacher that labelled a dataset, from its provenance (``generate.teacher``): DAgger
+    must ask the same one."""
+    from vicdata.policies import parse_policy
+
+    name = (prov or {}).get("generate", {}).get("teacher")
+    if name is None:
+        raise VicdataError(f"{root}: meta/vicdata.json names no teacher (generate.teacher), so DAgger cannot "
+                           "label with the teacher of the data; regenerate it with vicdata generate")
+    if name != "handcrafted" and not name.startswith("constant:") and not Path(name).is_dir():
+        raise VicdataError(f"{root}: its teacher {name!r} is not here (a model directory); DAgger needs it")
+    return parse_policy("teacher" if name == "handcrafted" else name)
+
+
+def student_rollouts(student, surfaces, seeds, sim: SimConfig, frames: str = "observable",
+                     teacher=None) -> tuple[Frames, int]:
+    """The student in the loop; each step records its features and the teacher's label
+    (``teacher``: default the handcrafted one). Returns the kept frames and the number of control
+    steps the teacher labelled (all of them, kept or not: what a budget counts)."""
+    teacher = teacher or HandcraftedTeacher()
     last = {}
 
     class Recording:
@@ -50,15 +67,16 @@ def dagger(student, train: Frames, val: Frames, cfg, ds, progress: bool = True):
     from vicdata.learn.student import Student
 
     prov = ds.provenance or {}
+    teacher = dataset_teacher(prov, ds.root)
     gen = prov.get("generate", {})
     sim = SimConfig.from_dict(gen.get("sim", {}))
-    surfaces = load_surfaces(gen.get("surfaces", "train-flat"))
+    surfaces = load_surfaces(gen["surfaces"])
     rounds = []
     for k in range(1, cfg.dagger + 1):
         seeds = [int(np.random.SeedSequence([cfg.seed, 0xDA66E5, k, i]).generate_state(1)[0])
                  for i in range(cfg.dagger_episodes)]
         picks = [surfaces[(k * cfg.dagger_episodes + i) % len(surfaces)] for i in range(cfg.dagger_episodes)]
-        visited, labelled = student_rollouts(student, picks, seeds, sim, cfg.frames)
+        visited, labelled = student_rollouts(student, picks, seeds, sim, cfg.frames, teacher)
         gap = float(np.abs(student.predict(visited.x) - visited.y).mean())
         train = Frames(np.concatenate([train.x, visited.x]), np.concatenate([train.y, visited.y]),
                        np.concatenate([train.episode, visited.episode]))

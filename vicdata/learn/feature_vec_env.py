@@ -26,11 +26,17 @@ def sigmoid(x: np.ndarray) -> np.ndarray:
 
 
 class FeatureVecEnv(VecEnvWrapper):
-    def __init__(self, venv: WallSlideVecEnv, pipeline: FeaturePipeline, output_alpha: float = 1.0):
+    """:param critic_pipeline: extra inputs for an asymmetric critic (e.g. privileged signals),
+        appended after the actor's features (their raw values; the actor never reads them)."""
+
+    def __init__(self, venv: WallSlideVecEnv, pipeline: FeaturePipeline, output_alpha: float = 1.0,
+                 critic_pipeline: FeaturePipeline | None = None):
         if venv.keys is not None:
             raise ValueError("FeatureVecEnv needs a WallSlideVecEnv built with observation_keys=None")
         self.pipeline, self.output_alpha = pipeline, float(output_alpha)
-        n = len(pipeline.names)
+        self.critic_pipeline = critic_pipeline
+        self.n_actor = len(pipeline.names)
+        n = self.n_actor + (len(critic_pipeline.names) if critic_pipeline is not None else 0)
         super().__init__(venv, observation_space=gymnasium.spaces.Box(-np.inf, np.inf, (n,), np.float32),
                          action_space=gymnasium.spaces.Box(-LOGIT_LIMIT, LOGIT_LIMIT, (2,), np.float32))
         self._feat: np.ndarray | None = None     # the pipeline's filter state (N, F)
@@ -45,7 +51,12 @@ class FeatureVecEnv(VecEnvWrapper):
         self._feat = self.pipeline.raw(obs)         # lowpass.step(None, x) = x
         self._cmd = np.full((n, 2), np.nan)
         self._acc = {"length": np.zeros(n, dtype=int)}
-        return self._feat.astype(np.float32)
+        return self._vector(self._feat, obs)
+
+    def _vector(self, feat: np.ndarray, obs: dict) -> np.ndarray:
+        if self.critic_pipeline is None:
+            return feat.astype(np.float32)
+        return np.concatenate([feat, self.critic_pipeline.raw(obs)], 1).astype(np.float32)
 
     # -- step --------------------------------------------------------------------------------
     def commanded(self, logits: np.ndarray) -> np.ndarray:
@@ -72,8 +83,9 @@ class FeatureVecEnv(VecEnvWrapper):
             # the terminal observation, through the state the episode ended with
             term = {k: np.stack([infos[i]["terminal_obs_dict"][k] for i in rows]) for k in obs}
             term_vec = lowpass.step(self._feat[rows], self.pipeline.raw(term), self.pipeline.alphas)
+            term_vec = self._vector(term_vec, term)
             for j, i in enumerate(rows):
-                infos[i]["terminal_observation"] = term_vec[j].astype(np.float32)
+                infos[i]["terminal_observation"] = term_vec[j]
                 self.episodes.append({**{k: float(v[i]) for k, v in self._acc.items()},
                                       "unstable": not infos[i]["TimeLimit.truncated"],
                                       "surface": infos[i]["surface"], "episode_seed": infos[i]["episode_seed"]})
@@ -83,4 +95,4 @@ class FeatureVecEnv(VecEnvWrapper):
         self._feat = lowpass.step(self._feat, raw, self.pipeline.alphas)
         self._feat[rows] = raw[rows]                # restarted: lowpass.step(None, x) = x
         self._cmd[rows] = np.nan
-        return self._feat.astype(np.float32), reward, done, infos
+        return self._vector(self._feat, obs), reward, done, infos

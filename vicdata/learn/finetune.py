@@ -60,6 +60,13 @@ class FinetuneConfig:
     target_kl: float = 0.02
     log_std_init: float = -2.0
     """Initial action noise (on the logits) when starting from BC; 0.0 from scratch."""
+    log_std_final: float | None = None
+    """If set, the action noise is not learnt but annealed linearly from ``log_std_init`` to this
+    over the actor's training (exploration that stays large enough to matter early)."""
+    critic_privileged: bool = False
+    """Asymmetric critic: the value function also sees the simulator's privileged signals (friction
+    at and ahead of the tip, surface heights ahead, tip gap); the actor, which is deployed, never
+    does."""
     duration_s: float = 15.0
     reward: dict = dataclasses.field(default_factory=dict)
     """Overrides of the reward weights (``RewardConfig``)."""
@@ -93,44 +100,75 @@ def actor_inputs(student: Student, pipeline: FeaturePipeline) -> tuple[np.ndarra
     return mean, std
 
 
+CRITIC_FEATURES = [
+    {"name": f"mu_ahead_{i}", "source": "privileged_friction_ahead", "index": i} for i in range(4)] + [
+    {"name": f"height_ahead_{i}", "source": "privileged_heights", "index": i} for i in (1, 2, 3)] + [
+    {"name": "tip_gap", "source": "privileged_gap"}]
+
+
+def critic_pipeline() -> FeaturePipeline:
+    """The asymmetric critic's extra inputs (privileged: never an actor's)."""
+    return FeaturePipeline({"name": "critic-privileged", "version": 1, "contact": {"tool_mass": 0.0, "tool_arm": 0.0},
+                            "features": copy.deepcopy(CRITIC_FEATURES)})
+
+
 def make_env(student: Student, pipeline: FeaturePipeline, surfaces, sim: SimConfig, cfg: "FinetuneConfig",
-             nthread: int = 2) -> FeatureVecEnv:
+             nthread: int = 2, critic: FeaturePipeline | None = None) -> FeatureVecEnv:
     venv = WallSlideVecEnv(surfaces, cfg.envs, cfg=sim, observation_keys=None, seed=cfg.seed, nthread=nthread)
-    return FeatureVecEnv(venv, pipeline, output_alpha=student.output_alpha)
+    return FeatureVecEnv(venv, pipeline, output_alpha=student.output_alpha, critic_pipeline=critic)
 
 
-def _normaliser(mean, std):
+def _normaliser(mean, std, n_actor: int | None = None):
     from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
+    n = len(mean)
+    n_actor = n if n_actor is None else n_actor
+
     class Normalize(BaseFeaturesExtractor):
-        """Fixed BC input normalisation (kept frozen during fine-tuning)."""
+        """Fixed input normalisation (kept frozen during training). With an asymmetric critic the
+        observation is [actor inputs | critic-only inputs]: the actor's copy multiplies the
+        critic-only columns by 0 (``mask``), the critic's copy (``mask`` set to 1 by
+        :func:`make_ppo`) sees every column."""
 
         def __init__(self, observation_space):
             super().__init__(observation_space, features_dim=observation_space.shape[0])
             self.register_buffer("mean", torch.as_tensor(mean, dtype=torch.float32))
             self.register_buffer("std", torch.as_tensor(std, dtype=torch.float32))
+            self.register_buffer("mask", (torch.arange(n) < n_actor).to(torch.float32))
 
         def forward(self, x):
-            return (x - self.mean) / self.std
+            return (x - self.mean) / self.std * self.mask
     return Normalize
 
 
-def make_ppo(student: Student, env, cfg: FinetuneConfig, pipeline: FeaturePipeline | None = None):
+def make_ppo(student: Student, env, cfg, pipeline: FeaturePipeline | None = None,
+             critic_norm: tuple[np.ndarray, np.ndarray] | None = None, log_std_init: float | None = None):
+    """SB3 PPO whose actor is ``student``'s MLP (BC weights unless ``cfg.from_scratch``).
+    ``critic_norm``: (mean, std) of the critic-only inputs that ``env`` appends (asymmetric
+    critic); the actor never sees them."""
     from stable_baselines3 import PPO
 
     arch = student.config["architecture"]
     if arch["type"] != "mlp":
-        raise VicdataError(f"finetune needs an MLP student, got {arch['type']!r}")
+        raise VicdataError(f"PPO needs an MLP actor, got {arch['type']!r}")
     pipeline = pipeline or student.pipeline
     mean, std = actor_inputs(student, pipeline)
+    n_actor = len(mean)
+    if critic_norm is not None:
+        mean, std = np.r_[mean, critic_norm[0]], np.r_[std, critic_norm[1]]
     n_steps = max(1, cfg.rollout_steps // cfg.envs)
     policy_kwargs = {"net_arch": {"pi": list(arch["hidden"]), "vf": [64, 64]},
-                     "activation_fn": torch.nn.LeakyReLU, "features_extractor_class": _normaliser(mean, std),
-                     "log_std_init": 0.0 if cfg.from_scratch else cfg.log_std_init, "ortho_init": True}
+                     "activation_fn": torch.nn.LeakyReLU,
+                     "features_extractor_class": _normaliser(mean, std, n_actor),
+                     "share_features_extractor": critic_norm is None,
+                     "log_std_init": log_std_init if log_std_init is not None else
+                     (0.0 if cfg.from_scratch else cfg.log_std_init), "ortho_init": True}
     model = PPO("MlpPolicy", env, learning_rate=cfg.learning_rate, n_steps=n_steps, batch_size=cfg.batch_size,
                 n_epochs=cfg.n_epochs, gamma=cfg.gamma, gae_lambda=cfg.gae_lambda, clip_range=cfg.clip_range,
-                target_kl=cfg.target_kl, ent_coef=0.0, policy_kwargs=policy_kwargs, seed=cfg.seed, device="cpu",
-                verbose=0)
+                target_kl=cfg.target_kl, ent_coef=getattr(cfg, "ent_coef", 0.0), policy_kwargs=policy_kwargs,
+                seed=cfg.seed, device="cpu", verbose=0)
+    if critic_norm is not None:
+        model.policy.vf_features_extractor.mask.fill_(1.0)
     if not cfg.from_scratch:
         load_bc(model.policy, student.module)
     return model
@@ -155,13 +193,16 @@ def to_student(policy, template: Student, config: dict, pipeline: FeaturePipelin
     """The PPO actor as a student: ``pipeline`` (default the template's) and its normalisation."""
     pipeline = pipeline or template.pipeline
     mean, std = actor_inputs(template, pipeline)
-    mlp = MLP(len(pipeline.names), tuple(template.config["architecture"]["hidden"]))
+    n = len(pipeline.names)
+    hidden = tuple(template.config["architecture"]["hidden"])
+    mlp = MLP(n, hidden)
     sd = {k: v.clone() for k, v in mlp.state_dict().items()}
     sd["mean"] = torch.as_tensor(mean, dtype=torch.float32)
     sd["std"] = torch.as_tensor(std, dtype=torch.float32)
     with torch.no_grad():
-        for i in (0, 2, 4):
-            sd[f"body.{i}.weight"] = policy.mlp_extractor.policy_net[i].weight.detach().clone()
+        for i in range(0, 2 * len(hidden), 2):       # the actor's columns only (not a critic's extras)
+            w = policy.mlp_extractor.policy_net[i].weight.detach().clone()
+            sd[f"body.{i}.weight"] = w[:, :n] if i == 0 else w
             sd[f"body.{i}.bias"] = policy.mlp_extractor.policy_net[i].bias.detach().clone()
         sd["head.weight"] = policy.action_net.weight.detach().clone()
         sd["head.bias"] = policy.action_net.bias.detach().clone()
@@ -196,10 +237,27 @@ def same_policy(a: Student, b: Student) -> bool:
     return True
 
 
-def _set_actor_trainable(policy, flag: bool) -> None:
+def _set_actor_trainable(policy, flag: bool, learn_std: bool = True) -> None:
     for p in list(policy.mlp_extractor.policy_net.parameters()) + list(policy.action_net.parameters()):
         p.requires_grad_(flag)
-    policy.log_std.requires_grad_(flag)
+    policy.log_std.requires_grad_(flag and learn_std)
+
+
+def _annealer(cfg: FinetuneConfig, start: int, total: int):
+    """An SB3 callback setting log_std before each rollout: linear from ``log_std_init`` at
+    ``start`` steps to ``log_std_final`` at ``total``."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class Anneal(BaseCallback):
+        def _on_rollout_start(self) -> None:
+            frac = min(max((self.model.num_timesteps - start) / max(total - start, 1), 0.0), 1.0)
+            value = cfg.log_std_init + frac * (cfg.log_std_final - cfg.log_std_init)
+            with torch.no_grad():
+                self.model.policy.log_std.fill_(value)
+
+        def _on_step(self) -> bool:
+            return True
+    return Anneal()
 
 
 def evaluate(policy, surfaces, seeds, sim: SimConfig) -> dict:
@@ -235,8 +293,14 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
     sim = training_sim(student, cfg)
     surfaces = load_surfaces(cfg.surfaces)
     pipeline = with_gains(student.pipeline) if cfg.observe_gains else student.pipeline
-    env = make_env(student, pipeline, surfaces, sim, cfg)
-    model = make_ppo(student, env, cfg, pipeline)
+    critic, critic_norm = None, None
+    if cfg.critic_privileged:
+        from vicdata.learn.rl_teacher import feature_stats
+        critic = critic_pipeline()
+        critic_norm = feature_stats(critic, surfaces, sim)
+    env = make_env(student, pipeline, surfaces, sim, cfg, critic=critic)
+    model = make_ppo(student, env, cfg, pipeline, critic_norm)
+    anneal = cfg.log_std_final is not None
     eval_surfaces, eval_seeds = evaluation_episodes(surfaces, eval_episodes)
     curve = []
     kept = {}
@@ -255,13 +319,16 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
     if warm:
         _set_actor_trainable(model.policy, False)
         model.learn(warm, progress_bar=False)
-        _set_actor_trainable(model.policy, True)
+        _set_actor_trainable(model.policy, True, learn_std=not anneal)
         checkpoint("after critic warm-up")
+    elif anneal:
+        model.policy.log_std.requires_grad_(False)
+    callback = _annealer(cfg, warm, cfg.steps) if anneal else None
     done = warm
     chunk = max(eval_every, cfg.rollout_steps) if eval_every else cfg.steps - warm
     while done < cfg.steps:
         n = min(chunk, cfg.steps - done)
-        model.learn(n, reset_num_timesteps=False, progress_bar=False)
+        model.learn(n, reset_num_timesteps=False, progress_bar=False, callback=callback)
         done += n
         checkpoint("fine-tune")
     if kept:

@@ -34,11 +34,12 @@ DEPLOYABLE_KEYS = (
 ``tip_position`` is the ball centre from the pose and the known pole geometry)."""
 PRIVILEGED_KEYS = (
     "privileged_friction", "privileged_normal", "privileged_heights", "privileged_gap",
-    "privileged_in_contact", "privileged_contact_force",
+    "privileged_in_contact", "privileged_contact_force", "privileged_friction_ahead",
 )
 """Simulator ground truth for teachers only: friction at the contact point, local surface
-normal, surface heights ahead of the tip, geometric tip gap, in-contact flag (gap < 1 mm) and
-the true tip-wall normal contact force [N] (MuJoCo's touch sensor, mean over the period)."""
+normal, surface heights ahead of the tip, geometric tip gap, in-contact flag (gap < 1 mm), the
+true tip-wall normal contact force [N] (MuJoCo's touch sensor, mean over the period) and the
+friction of the patches at the look-ahead points (0, 2, 5, 10 cm ahead of the tip)."""
 CONTACT_GAP = 0.001
 """The tip is in contact when its geometric gap to the surface is below this [m]."""
 
@@ -283,6 +284,7 @@ class EpisodeBatch:
             "privileged_friction": contact["friction"][:, None],
             "privileged_normal": contact["normal"],
             "privileged_heights": self.walls.heights_ahead(ball[:, 2] - task.start_height),
+            "privileged_friction_ahead": self.walls.friction_ahead(ball[:, 2] - task.start_height),
             "privileged_gap": gap,
             "privileged_in_contact": (gap < CONTACT_GAP).astype(np.float64),
             "privileged_contact_force": sensor_mean[:, self._touch].copy(),

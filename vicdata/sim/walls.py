@@ -144,6 +144,11 @@ class Walls:
         prof = self.profile.nearest(s[:, None] + np.asarray(lookahead)[None, :])
         return prof - prof[:, :1]
 
+    def friction_ahead(self, s: np.ndarray, lookahead=LOOKAHEAD) -> np.ndarray:
+        """True friction coefficient of the patch at distances ahead of s (B,) -> (B, H)."""
+        idx = self.patch.nearest(s[:, None] + np.asarray(lookahead)[None, :])
+        return self.friction[self._rows3, np.minimum(idx, self._last)]
+
 
 def smoothed(grid: Grid, blend: float) -> Grid:
     """The profile averaged with a triangular kernel of total width ``blend`` (a box of half

@@ -1,0 +1,179 @@
+"""``vicdata train-teacher``: the study's second teacher, PPO on the privileged observation.
+
+The actor reads the student's six inputs (paper6, unfiltered), the applied gains (the
+controller's gain-filter state: the problem is Markov in them) and what only the simulator
+knows: the friction of the patches 0, 2, 5 and 10 cm ahead of the tip, the surface heights
+2, 5 and 10 cm ahead (relative to the tip's: the local slope and steps), the surface normal at
+the contact point and the geometric tip gap. It is trained from random weights with SB3's PPO
+on the vector environment (every update holds episodes of every surface family given), the
+commanded gains passing through the same sigmoid and 2 Hz output filter as a student's. The
+result is a model directory like a student's (``Student``): usable wherever a policy is
+(``--policy``, ``--policies``, ``--teacher`` of ``generate`` and of DAgger labels), though not
+exportable to a vehicle (its inputs are privileged).
+
+Input normalisation: fixed, the mean and standard deviation of the features over episodes of
+the handcrafted teacher on the training surfaces (so the scale of each input is that of the
+task, not of the random start). Curriculum (optional): ``stages`` surface lists, each for an
+equal share of the steps (the study's flat -> 1 cm -> 2 cm steps).
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from vicdata import __version__
+from vicdata.config import SimConfig
+from vicdata.errors import VicdataError
+from vicdata.features.pipeline import PAPER6, FeaturePipeline
+from vicdata.learn.feature_vec_env import FeatureVecEnv
+from vicdata.learn.student import MLP, Student
+from vicdata.sim.vec_env import WallSlideVecEnv
+from vicdata.surfaces import load_surfaces
+
+PRIVILEGED_FEATURES = (
+    [{k: v for k, v in f.items() if k != "cutoff_hz"} for f in PAPER6["features"]]
+    + [{"name": "applied_k_l", "source": "gains", "index": 0},
+       {"name": "applied_k_a", "source": "gains", "index": 1}]
+    + [{"name": f"mu_ahead_{d}", "source": "privileged_friction_ahead", "index": i}
+       for i, d in enumerate(("0", "2cm", "5cm", "10cm"))]
+    + [{"name": f"height_ahead_{d}", "source": "privileged_heights", "index": i}
+       for i, d in ((1, "2cm"), (2, "5cm"), (3, "10cm"))]
+    + [{"name": "normal_x", "source": "privileged_normal", "index": 0},
+       {"name": "normal_z", "source": "privileged_normal", "index": 2},
+       {"name": "tip_gap", "source": "privileged_gap"}])
+
+
+def privileged_pipeline(vehicle=None) -> FeaturePipeline:
+    """The RL teacher's inputs (student features, applied gains, privileged surface signals)."""
+    from vicdata.config import VehicleConfig
+    from vicdata.features.contact import tool_params
+
+    spec = {"name": "privileged", "version": 1,
+            "doc": "paper6 unfiltered, the applied gains, and the simulator's friction ahead, surface "
+                   "heights ahead, contact normal and tip gap (a teacher's inputs, not deployable).",
+            "features": [dict(f) for f in PRIVILEGED_FEATURES],
+            "contact": tool_params(vehicle or VehicleConfig())}
+    return FeaturePipeline(spec)
+
+
+@dataclass(frozen=True)
+class TeacherConfig:
+    """What ``vicdata train-teacher`` trains."""
+
+    surfaces: str = "train-flat+train-step+train-rock"
+    steps: int = 1_000_000
+    envs: int = 32
+    seed: int = 0
+    stages: tuple = ()
+    """Curriculum: surface lists trained in turn, each for ``steps / len(stages)`` (empty: all
+    of ``surfaces`` throughout)."""
+    hidden: tuple = (64, 64, 64)
+    learning_rate: float = 3e-4
+    rollout_steps: int = 8192
+    batch_size: int = 1024
+    n_epochs: int = 5
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    clip_range: float = 0.2
+    target_kl: float = 0.05
+    ent_coef: float = 0.0
+    log_std_init: float = -0.5
+    output_filter_hz: float = 2.0
+    duration_s: float = 15.0
+    reward: dict = dataclasses.field(default_factory=dict)
+    norm_episodes: int = 6
+    from_scratch: bool = True     # for make_ppo: the actor starts from random weights
+
+
+def feature_stats(pipeline: FeaturePipeline, surfaces, sim: SimConfig, episodes: int = 6,
+                  seed: int = 20_000) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and std (floored) of ``pipeline``'s features over episodes of the handcrafted teacher,
+    walls evenly spread over ``surfaces``."""
+    from vicdata.policies.teacher import HandcraftedTeacher
+    from vicdata.sim.batched import run_batch
+
+    picks = [surfaces[(i * len(surfaces)) // episodes] for i in range(episodes)]
+    res = run_batch(picks, [seed + i for i in range(episodes)], HandcraftedTeacher(), sim,
+                    record=lambda b, obs, a, t: {"x": pipeline.raw(obs)})
+    x = np.concatenate([r.steps["x"] for r in res])
+    return x.mean(0), np.maximum(x.std(0), 1e-3)
+
+
+def train_teacher(cfg: TeacherConfig, out: str | Path, eval_every: int = 0, eval_episodes: int = 6,
+                  progress: bool = True) -> Student:
+    from vicdata.learn.finetune import evaluate, evaluation_episodes, make_ppo, to_student
+
+    if cfg.envs < 1:
+        raise VicdataError(f"--envs {cfg.envs}: must be >= 1")
+    if cfg.steps < cfg.rollout_steps:
+        raise VicdataError(f"--steps {cfg.steps}: must be at least one rollout ({cfg.rollout_steps} steps)")
+    stages = [load_surfaces(s) for s in (cfg.stages or (cfg.surfaces,))]
+    every = load_surfaces(cfg.surfaces)
+    sim = SimConfig().replace(task=dict(duration_s=cfg.duration_s), reward=dict(cfg.reward))
+    pipe = privileged_pipeline()
+    torch.manual_seed(cfg.seed)
+    mean, std = feature_stats(pipe, every, sim, cfg.norm_episodes)
+    mlp = MLP(len(pipe.names), tuple(cfg.hidden))
+    mlp.mean.copy_(torch.as_tensor(mean, dtype=torch.float32))
+    mlp.std.copy_(torch.as_tensor(std, dtype=torch.float32))
+    arch = {"type": "mlp", "inputs": len(pipe.names), "hidden": list(cfg.hidden), "outputs": 2,
+            "activation": "leaky_relu", "negative_slope": 0.01, "output": "sigmoid"}
+    out_filter = {"output_filter": {"cutoff_hz": cfg.output_filter_hz}} if cfg.output_filter_hz > 0 else {}
+    template = Student(mlp, pipe, {"name": Path(out).name, "architecture": arch, "pipeline": pipe.to_dict(),
+                                   "normalization": {"mean": mean.tolist(), "std": std.tolist()}, **out_filter})
+
+    def env_for(surfaces):
+        venv = WallSlideVecEnv(surfaces, cfg.envs, cfg=sim, observation_keys=None, seed=cfg.seed)
+        return FeatureVecEnv(venv, pipe, output_alpha=template.output_alpha)
+
+    env = env_for(stages[0])
+    model = make_ppo(template, env, cfg, pipe, log_std_init=cfg.log_std_init)
+    eval_surfaces, eval_seeds = evaluation_episodes(every, eval_episodes)
+    curve, episodes = [], []
+    from tqdm import tqdm
+    bar = tqdm(total=cfg.steps, desc="train-teacher", unit="step", unit_scale=True, disable=not progress)
+    share = cfg.steps // len(stages)
+    for k, surfaces in enumerate(stages):
+        if k:
+            episodes += env.episodes
+            env.close()
+            env = env_for(surfaces)
+            model.set_env(env)
+        goal = cfg.steps if k == len(stages) - 1 else share * (k + 1)
+        while model.num_timesteps < goal:
+            before = model.num_timesteps
+            n = min(eval_every or goal, goal - before)
+            model.learn(n, reset_num_timesteps=False, progress_bar=False)
+            bar.update(model.num_timesteps - before)
+            if eval_every:
+                s = to_student(model.policy, template, dict(out_filter), pipe)
+                curve.append({"timesteps": int(model.num_timesteps), "stage": k, **evaluate(s, eval_surfaces, eval_seeds, sim)})
+                bar.set_postfix(ret=f"{curve[-1]['return']:.0f}")
+    bar.close()
+    episodes += env.episodes
+    env.close()
+    config = {"name": Path(out).name, "vicdata_version": __version__, "kind": "rl-teacher",
+              "privileged": True, **out_filter,
+              "teacher_training": {**dataclasses.asdict(cfg), "env_steps": int(model.num_timesteps),
+                                   "selection": "last update (no checkpoint selection)"},
+              "train_sim": sim.to_dict()}
+    result = to_student(model.policy, template, config, pipe)
+    out = Path(out)
+    result.save_pretrained(out)
+    import pandas as pd
+    eps = pd.DataFrame(episodes)
+    if len(eps):
+        eps.insert(0, "episode", np.arange(len(eps)))
+    eps.to_csv(out / "episodes.csv", index=False)
+    if curve:
+        pd.DataFrame(curve).to_csv(out / "learning_curve.csv", index=False)
+    from vicdata.plotting import plot_finetune
+    plot_finetune(eps, curve, out / "learning_curve.png", title=f"RL teacher (PPO, privileged) on {cfg.surfaces}")
+    (out / "metrics.json").write_text(json.dumps({"episodes": len(eps), "env_steps": int(model.num_timesteps),
+                                                  "evaluations": curve}, indent=1))
+    return result
