@@ -305,6 +305,8 @@ def train_bc(
     lr: float = typer.Option(3e-3, help="Adam learning rate"),
     loss: str = typer.Option("mse", help="mse (conditional mean of the teacher's gains) | l1 (median) | expectile"),
     expectile: str = typer.Option("0.5,0.5", help="--loss expectile: tau for k_l,k_a (0.5: MSE; > 0.5 leans up)"),
+    expectile_flat: str = typer.Option(None, help="--loss expectile: tau for k_l,k_a on frames of flat walls "
+                                                   "(default: --expectile everywhere)"),
     batch_size: int = typer.Option(256, help="minibatch size"),
     patience: int = typer.Option(20, help="stop after this many epochs without a better validation loss"),
     seed: int = typer.Option(0, help="seed (same seed => identical weights)"),
@@ -315,11 +317,15 @@ def train_bc(
     """Behaviour cloning of the teacher: the study's MLP student, or a ridge baseline."""
     from vicdata.learn.bc import BCConfig, train_bc as run
 
-    try:
-        taus = tuple(float(v) for v in expectile.split(","))
-    except ValueError:
-        raise VicdataError(f"--expectile {expectile!r}: expected two numbers, e.g. 0.8,0.5") from None
+    def taus_of(flag, text):
+        try:
+            return tuple(float(v) for v in text.split(","))
+        except ValueError:
+            raise VicdataError(f"{flag} {text!r}: expected two numbers, e.g. 0.8,0.5") from None
+    taus = taus_of("--expectile", expectile)
+    flat_taus = taus_of("--expectile-flat", expectile_flat) if expectile_flat else None
     cfg = BCConfig(dataset=dataset, features=features, model=model, epochs=epochs, lr=lr, loss=loss, expectile=taus,
+                   expectile_flat=flat_taus,
                    batch_size=batch_size, patience=patience, seed=seed, dagger=dagger, dagger_episodes=dagger_episodes,
                    output_filter_hz=output_filter_hz)
     student = run(cfg, out)

@@ -41,6 +41,11 @@ class BCConfig:
     does where the inputs cannot tell it when (e.g. stiffening before ground it cannot see
     falls away), and not where the teacher's label is predictable."""
     expectile: tuple = (0.5, 0.5)
+    expectile_flat: tuple | None = None
+    """tau (k_l, k_a) for frames recorded on flat walls (no patch offset or tilt; known when
+    training, never an input); None: ``expectile`` on every frame. The lean that keeps contact over
+    ground falling away is not wanted on a flat wall, where the label's spread comes from friction
+    changes the inputs see a moment late."""
     batch_size: int = 256
     seed: int = 0
     patience: int = 20
@@ -72,14 +77,22 @@ LOSSES = ("mse", "l1", "expectile")
 
 
 def _loss(err: torch.Tensor, kind: str, tau=(0.5, 0.5)) -> torch.Tensor:
-    """Batch loss of ``err`` = prediction - label (N, 2)."""
+    """Batch loss of ``err`` = prediction - label (N, 2); ``tau`` (2,) or one per frame (N, 2)."""
     if kind == "l1":
         return err.abs().sum(-1).mean()
     if kind == "expectile":
-        t = torch.as_tensor(tau, dtype=err.dtype)
+        t = torch.as_tensor(np.asarray(tau), dtype=err.dtype)
         weight = torch.where(err < 0, 2.0 * t, 2.0 * (1.0 - t))
         return (weight * err ** 2).sum(-1).mean()
     return (err ** 2).sum(-1).mean()
+
+
+def frame_tau(frames: Frames, cfg: BCConfig) -> torch.Tensor:
+    """The expectile tau (N, 2) of every frame: ``expectile_flat`` on flat walls, else ``expectile``."""
+    tau = np.tile(np.asarray(cfg.expectile, dtype=np.float32), (len(frames.y), 1))
+    if cfg.expectile_flat is not None:
+        tau[frames.flat] = np.asarray(cfg.expectile_flat, dtype=np.float32)
+    return torch.as_tensor(tau)
 
 
 def fit_mlp(train: Frames, val: Frames, cfg: BCConfig, progress: bool = True) -> tuple[MLP, list[dict]]:
@@ -91,6 +104,7 @@ def fit_mlp(train: Frames, val: Frames, cfg: BCConfig, progress: bool = True) ->
     opt = torch.optim.Adam(model.parameters(), lr=cfg.lr)
     xt, yt = torch.as_tensor(train.x, dtype=torch.float32), torch.as_tensor(train.y, dtype=torch.float32)
     xv, yv = torch.as_tensor(val.x, dtype=torch.float32), torch.as_tensor(val.y, dtype=torch.float32)
+    tt, tv = frame_tau(train, cfg), frame_tau(val, cfg)
     best, best_state, since, curve = np.inf, None, 0, []
     from tqdm import tqdm
     bar = tqdm(range(cfg.epochs), desc="train-bc", unit="epoch", disable=not progress)
@@ -100,14 +114,14 @@ def fit_mlp(train: Frames, val: Frames, cfg: BCConfig, progress: bool = True) ->
         total = 0.0
         for k in range(0, len(xt), cfg.batch_size):
             idx = perm[k:k + cfg.batch_size]
-            loss = _loss(model(xt[idx]) - yt[idx], cfg.loss, cfg.expectile)
+            loss = _loss(model(xt[idx]) - yt[idx], cfg.loss, tt[idx])
             opt.zero_grad()
             loss.backward()
             opt.step()
             total += float(loss.detach()) * len(idx)
         model.eval()
         with torch.no_grad():
-            val_loss = float(_loss(model(xv) - yv, cfg.loss, cfg.expectile))
+            val_loss = float(_loss(model(xv) - yv, cfg.loss, tv))
         curve.append({"epoch": epoch + 1, "train_loss": total / len(xt), "val_loss": val_loss})
         bar.set_postfix(train=f"{total / len(xt):.4f}", val=f"{val_loss:.4f}")
         if val_loss < best - 1e-7:
@@ -152,9 +166,10 @@ def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
         raise VicdataError(f"--model {cfg.model!r}: expected 'mlp' or 'sklearn-ridge'")
     if cfg.loss not in LOSSES:
         raise VicdataError(f"--loss {cfg.loss!r}: expected one of {', '.join(LOSSES)}")
-    if len(cfg.expectile) != 2 or not all(0.0 < float(t) < 1.0 for t in cfg.expectile):
-        raise VicdataError(f"--expectile {','.join(map(str, cfg.expectile))}: expected two values in (0, 1) "
-                           "(tau for k_l, k_a)")
+    for flag, taus in (("--expectile", cfg.expectile), ("--expectile-flat", cfg.expectile_flat)):
+        if taus is not None and (len(taus) != 2 or not all(0.0 < float(t) < 1.0 for t in taus)):
+            raise VicdataError(f"{flag} {','.join(map(str, taus))}: expected two values in (0, 1) "
+                               "(tau for k_l, k_a)")
     for name in ("epochs", "batch_size", "patience"):
         if getattr(cfg, name) < 1:
             raise VicdataError(f"--{name.replace('_', '-')} {getattr(cfg, name)}: must be >= 1")

@@ -53,13 +53,17 @@ def student_rollouts(student, surfaces, seeds, sim: SimConfig, frames: str = "ob
         return row
 
     results = run_batch(surfaces, seeds, Recording(), sim, record=record)
-    xs, ys, es = [], [], []
+    from vicdata.learn.data import is_flat
+
+    xs, ys, es, fs = [], [], [], []
     slide = sim.task.slide_start_s
     for i, r in enumerate(results):
         cols = {"action": r.steps["teacher"], "privileged.in_contact": r.steps["privileged_in_contact"]}
         m = frame_mask(cols, frames, slide, sim.task.control_hz)
         xs.append(r.steps["features"][m]), ys.append(r.steps["teacher"][m]), es.append(np.full(int(m.sum()), -1 - i))
-    return Frames(np.concatenate(xs), np.concatenate(ys), np.concatenate(es)), int(sum(r.length for r in results))
+        fs.append(np.full(int(m.sum()), is_flat(surfaces[i])))
+    return (Frames(np.concatenate(xs), np.concatenate(ys), np.concatenate(es), np.concatenate(fs)),
+            int(sum(r.length for r in results)))
 
 
 def dagger(student, train: Frames, val: Frames, cfg, ds, progress: bool = True):
@@ -78,8 +82,7 @@ def dagger(student, train: Frames, val: Frames, cfg, ds, progress: bool = True):
         picks = [surfaces[(k * cfg.dagger_episodes + i) % len(surfaces)] for i in range(cfg.dagger_episodes)]
         visited, labelled = student_rollouts(student, picks, seeds, sim, cfg.frames, teacher)
         gap = float(np.abs(student.predict(visited.x) - visited.y).mean())
-        train = Frames(np.concatenate([train.x, visited.x]), np.concatenate([train.y, visited.y]),
-                       np.concatenate([train.episode, visited.episode]))
+        train = train + visited
         module, _ = fit(train, val, dataclasses.replace(cfg, seed=cfg.seed + k), progress)
         student = Student(module, student.pipeline, student.config)
         rounds.append({"round": k, "action_gap": gap, "frames": len(visited.y), "labelled_steps": labelled,

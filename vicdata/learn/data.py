@@ -20,6 +20,34 @@ class Frames:
     x: np.ndarray          # (N, F) features
     y: np.ndarray          # (N, 2) teacher actions
     episode: np.ndarray    # (N,) episode index of each frame
+    flat: np.ndarray | None = None
+    """(N,) True where the frame's wall is flat (no patch offset or tilt): training-time knowledge
+    a loss may use to weight frames (``BCConfig.expectile_flat``), never a student input."""
+
+    def __post_init__(self):
+        if self.flat is None:
+            self.flat = np.zeros(len(self.y), dtype=bool)
+
+    def __add__(self, other: "Frames") -> "Frames":
+        return Frames(np.concatenate([self.x, other.x]), np.concatenate([self.y, other.y]),
+                      np.concatenate([self.episode, other.episode]), np.concatenate([self.flat, other.flat]))
+
+
+def is_flat(surface) -> bool:
+    """A wall with no patch offset or tilt (patches may differ in friction only)."""
+    return all(p.offset == 0.0 and p.tilt_deg == 0.0 for p in surface.patches)
+
+
+def _flat_walls(ds) -> dict[str, bool]:
+    """Surface name -> flat, for the walls a generated dataset's provenance names ({} if none)."""
+    gen = (ds.provenance or {}).get("generate", {})
+    if "surfaces" not in gen:
+        return {}
+    from vicdata.surfaces import load_surfaces
+    try:
+        return {s.name: is_flat(s) for s in load_surfaces(gen["surfaces"])}
+    except VicdataError:
+        return {}
 
 
 def _contact_and_time(cols: dict[str, np.ndarray], fps: int) -> tuple[np.ndarray, np.ndarray]:
@@ -69,7 +97,9 @@ def load_frames(dataset, pipeline: FeaturePipeline, split: str, frames: str = "o
     if ds.provenance and "sim" in ds.provenance:
         t = ds.provenance["sim"]["task"]
         slide_start = t["hover_s"] + t["approach_s"] + t["settle_s"]
-    xs, ys, es, bad = [], [], [], []
+    xs, ys, es, fs, bad = [], [], [], [], []
+    flat_walls = _flat_walls(ds)
+    surface_of = {int(ep["index"]): ep.get("surface") for ep in (ds.provenance or {}).get("episodes", [])}
     for e, sl in ds.episode_slices().items():
         cols = {c: ds.numpy(c)[sl] for c in ds.columns}
         try:
@@ -82,8 +112,9 @@ def load_frames(dataset, pipeline: FeaturePipeline, split: str, frames: str = "o
             continue
         m = frame_mask(cols, frames, slide_start, ds.fps)
         xs.append(x[m]), ys.append(y[m]), es.append(np.full(int(m.sum()), e))
+        fs.append(np.full(int(m.sum()), flat_walls.get(surface_of.get(int(e)), False)))
     if bad:
         raise TrainingDataError(f"{ds.root}: NaN or inf in the training data of episode(s) {bad}")
     if not xs or sum(len(x) for x in xs) == 0:
         raise TrainingDataError(f"{ds.root}: split {split!r} has no training frames")
-    return Frames(np.concatenate(xs), np.concatenate(ys), np.concatenate(es))
+    return Frames(np.concatenate(xs), np.concatenate(ys), np.concatenate(es), np.concatenate(fs))
