@@ -12,6 +12,7 @@ from typer.testing import CliRunner
 
 from vicdata.cli import app
 from vicdata.config import SimConfig
+from vicdata.errors import VicdataError
 from vicdata.learn.bc import BCConfig, train_bc
 from vicdata.learn.data import TrainingDataError
 from vicdata.learn.student import ModelError, Student
@@ -293,6 +294,27 @@ def test_expectile_loss_weights_under_and_over_predictions_by_hand():
     want = ((1.6 * 0.25 + 1.0 * 0.04) + (0.4 * 0.09 + 1.0 * 0.01)) / 2
     assert float(_loss(err, "expectile", (0.8, 0.5))) == pytest.approx(want, rel=1e-6)
     assert float(_loss(err, "expectile", (0.5, 0.5))) == pytest.approx(float(_loss(err, "mse")), rel=1e-6)
+
+
+def test_expectile_flat_sets_tau_per_frame_from_the_wall():
+    """--expectile-flat: frames of flat walls get their own tau; by hand on two frames; the flag
+    comes from the wall's geometry (friction changes only: flat)."""
+    from vicdata.learn.bc import _loss, frame_tau
+    from vicdata.learn.data import Frames, is_flat
+    from vicdata.surfaces import load_surfaces, parse_surfaces
+
+    frames = Frames(np.zeros((2, 1)), np.zeros((2, 2)), np.zeros(2), flat=np.array([True, False]))
+    cfg = BCConfig(dataset="-", loss="expectile", expectile=(0.9, 0.5), expectile_flat=(0.6, 0.5))
+    tau = frame_tau(frames, cfg)
+    np.testing.assert_allclose(tau.numpy(), [[0.6, 0.5], [0.9, 0.5]], rtol=1e-6)
+    err = torch.tensor([[-0.5, 0.0], [-0.5, 0.0]])
+    assert float(_loss(err, "expectile", tau)) == pytest.approx((1.2 * 0.25 + 1.8 * 0.25) / 2, rel=1e-6)
+    assert frame_tau(frames, BCConfig(dataset="-", expectile=(0.9, 0.5))).numpy()[0, 0] == pytest.approx(0.9)
+    assert all(is_flat(s) for s in load_surfaces("train-flat"))
+    assert not any(is_flat(s) for s in load_surfaces("train-step") + load_surfaces("train-rock"))
+    assert is_flat(parse_surfaces("name: f\npatches:\n- {length: 1, friction: 0.1}\n- {length: 2, friction: 0.6}\n")[0])
+    with pytest.raises(VicdataError, match="--expectile-flat 0.5: expected two values"):
+        train_bc(BCConfig(dataset="-", loss="expectile", expectile_flat=(0.5,)), "unused")
 
 
 def test_output_filter_is_a_first_order_low_pass_restarted_per_episode(bc_student):

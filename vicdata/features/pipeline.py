@@ -101,6 +101,13 @@ def _no_lowpass(spec: dict) -> dict:
 NAMED = {s["name"]: s for s in (PAPER6, RICH, PAPER6_MU, CONTEXT)}
 NAMED.update({f"{k}-nolowpass": _no_lowpass(v) for k, v in list(NAMED.items())})
 NAMED[ROUGH["name"]] = ROUGH
+ROUGH_LOWPASS = {
+    "name": "paper6-rough-lowpass", "version": 1,
+    "doc": "paper6-rough with paper6's 5 Hz low-pass on its six signals (the filtering ablation's "
+           "twin; the slow statistics are the same).",
+    "features": PAPER6["features"] + ROUGH["features"][len(PAPER6["features"]):],
+}
+NAMED[ROUGH_LOWPASS["name"]] = ROUGH_LOWPASS
 _FEATURE_KEYS = {"name", "source", "index", "cutoff_hz", "power"}
 POWERS = (1, 2)
 """``power``: the raw value (1, default) or its square (2) before the low-pass — a low-passed

@@ -41,6 +41,8 @@ class StudyConfig:
     bc_patience: int = 10
     bc_loss: str = "expectile"
     bc_expectile: tuple = (0.8, 0.5)
+    bc_expectile_flat: tuple | None = None
+    """tau (k_l, k_a) on frames of flat walls (``BCConfig.expectile_flat``); None: ``bc_expectile``."""
     dagger: int = 8
     """DAgger rounds after each student's first fit (the recipe of the shipped student); 0: plain BC."""
     dagger_episodes: int = 19
@@ -48,10 +50,21 @@ class StudyConfig:
     """A model directory to evaluate as the fine-tuned student instead of training one."""
 
 
+TWINS = {"paper6-rough": "paper6-rough-lowpass"}
+"""Named twins of the low-pass ablation that do not follow ``X`` <-> ``X-nolowpass``."""
+
+
 def lowpass_twin(features: str) -> str:
-    """The feature set of the low-pass ablation: ``X`` <-> ``X-nolowpass``."""
+    """The feature set of the low-pass ablation: ``X`` <-> ``X-nolowpass`` (or ``TWINS``)."""
+    back = {v: k for k, v in TWINS.items()}
+    if features in TWINS or features in back:
+        return TWINS.get(features) or back[features]
     return features.removesuffix("-nolowpass") if features.endswith("-nolowpass") else f"{features}-nolowpass"
 
 
+def _unfiltered(features: str) -> bool:
+    return features.endswith("-nolowpass") or features in TWINS
+
+
 def twin_label(cfg: StudyConfig) -> str:
-    return "BC, low-pass inputs" if cfg.features.endswith("-nolowpass") else "BC, no low-pass"
+    return "BC, low-pass inputs" if _unfiltered(cfg.features) else "BC, no low-pass"

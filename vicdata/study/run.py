@@ -173,7 +173,8 @@ def _train_job(cfg: StudyConfig, job: tuple, out: str) -> float:
         _, dataset, features, rounds = job
         train_bc(BCConfig(dataset=dataset, features=features, seed=cfg.seed, epochs=cfg.bc_epochs,
                           batch_size=cfg.bc_batch_size, patience=cfg.bc_patience, loss=cfg.bc_loss,
-                          expectile=tuple(cfg.bc_expectile), dagger=rounds,
+                          expectile=tuple(cfg.bc_expectile),
+                          expectile_flat=tuple(cfg.bc_expectile_flat) if cfg.bc_expectile_flat else None, dagger=rounds,
                           dagger_episodes=cfg.dagger_episodes), out, progress=False)
     else:
         from vicdata.learn.finetune import FinetuneConfig, finetune
