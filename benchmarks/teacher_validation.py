@@ -52,6 +52,10 @@ REWARD_KEY = json.dumps(dataclasses.asdict(RewardConfig()), sort_keys=True)
 
 
 def walls(family: str, n: int):
+    """The first n walls of the package's ``val-*`` suite (n <= 8), or n generated the same way."""
+    if n <= 8:
+        from vicdata.surfaces import load_surfaces
+        return load_surfaces(family)[:n]
     text = "\n---\n".join(f"name: {family}-{i}\nprocedural:\n  {FAMILIES[family]}\n  seed: {300 + i}\n  length: 3.0"
                           for i in range(n))
     return parse_surfaces(text, family)

@@ -72,6 +72,14 @@ def test_suites_exist_and_heldout_values_are_disjoint_from_training():
     seeds = lambda name: {s.spec["procedural"]["seed"] for s in load_surfaces(name)}  # noqa: E731
     assert not seeds("heldout-rock") & seeds("train-rock")
     assert not seeds("heldout-flat") & seeds("train-flat")
+    # validation walls: training values, fresh terrain, nothing held out
+    for fam in ("flat", "step", "rock"):
+        val = f"val-{fam}"
+        assert len(load_surfaces(val)) == 8 and seeds(val) == set(range(300, 308))
+        assert frictions(val) <= train and not frictions(val) & frictions(f"heldout-{fam}")
+        if fam != "step":                                   # train-step is written out, not drawn
+            assert not seeds(val) & (seeds(f"train-{fam}") | seeds(f"heldout-{fam}"))
+    assert steps("val-step") <= steps("train-step")
     mu = [p.friction for p in load_surfaces("eval-3patch")[0].patches]
     assert mu[0] < mu[1] > mu[2] and mu[0] == mu[2]
 

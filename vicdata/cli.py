@@ -355,12 +355,18 @@ def finetune(
     keep_best: bool = typer.Option(True, help="save the best evaluated checkpoint, not the last"),
     eval_episodes: int = typer.Option(4, help="fixed episodes per evaluation, spread over the surfaces"),
     envs: int = typer.Option(8, help="episodes stepped together (vector environment, 2 threads)"),
+    select_surfaces: str = typer.Option("", help="score checkpoints here (e.g. val-flat+val-step+val-rock; "
+                                                 "default: --surfaces)"),
+    critic_privileged: bool = typer.Option(False, help="asymmetric critic: the value function also sees privileged signals"),
+    log_std_final: float = typer.Option(None, help="anneal the action noise (log std) from -2 to this instead of learning it"),
 ):
     """PPO fine-tuning in simulation, initialised from the BC student."""
     from vicdata.learn.finetune import FinetuneConfig, finetune as run
 
     res = run(FinetuneConfig(policy=str(policy), surfaces=surfaces, steps=steps, seed=seed, envs=envs,
-                             from_scratch=from_scratch, critic_warmup_steps=warmup, keep_best=keep_best), out,
+                             from_scratch=from_scratch, critic_warmup_steps=warmup, keep_best=keep_best,
+                             select_surfaces=select_surfaces, critic_privileged=critic_privileged,
+                             log_std_final=log_std_final), out,
               eval_every=eval_every, eval_episodes=eval_episodes)
     metrics = __import__("json").loads((out / "metrics.json").read_text())
     for e in metrics["evaluations"]:

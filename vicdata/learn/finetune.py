@@ -70,6 +70,9 @@ class FinetuneConfig:
     duration_s: float = 15.0
     reward: dict = dataclasses.field(default_factory=dict)
     """Overrides of the reward weights (``RewardConfig``)."""
+    select_surfaces: str = ""
+    """Where checkpoints are scored (and the kept one chosen): a surface list disjoint from the
+    walls results are reported on, e.g. ``val-flat+val-step+val-rock``; empty: ``surfaces``."""
     keep_best: bool = True
     """Save the policy of the best fixed-episode evaluation on the training surfaces (needs
     ``eval_every``), not the last one: PPO's last update is not always its best."""
@@ -301,7 +304,8 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
     env = make_env(student, pipeline, surfaces, sim, cfg, critic=critic)
     model = make_ppo(student, env, cfg, pipeline, critic_norm)
     anneal = cfg.log_std_final is not None
-    eval_surfaces, eval_seeds = evaluation_episodes(surfaces, eval_episodes)
+    eval_surfaces, eval_seeds = evaluation_episodes(load_surfaces(cfg.select_surfaces) if cfg.select_surfaces
+                                                    else surfaces, eval_episodes)
     curve = []
     kept = {}
 
@@ -340,7 +344,13 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
     config = dict(student.config)
     config.update({"name": Path(out).name, "kept_checkpoint": chosen, "vicdata_version": __version__,
                    "finetune": dataclasses.asdict(cfg), "finetune_sim": sim.to_dict(),
-                   "parent": str(Path(cfg.policy).resolve())})
+                   "parent": str(cfg.policy), "parent_resolved": str(Path(cfg.policy).resolve()),
+                   "budget": {"env_steps": int(model.num_timesteps), "critic_warmup_steps": warm,
+                              "parent_teacher_labelled_steps":
+                              (student.config.get("metrics") or {}).get("teacher_labelled_steps")},
+                   "selection": (f"best mean return of {eval_episodes} fixed episodes on "
+                                 f"{cfg.select_surfaces or cfg.surfaces} every {eval_every} steps"
+                                 if kept else "the last update")})
     result = to_student(model.policy, student, config, pipeline)
     # a fine-tuning that kept its start is its parent, and is labelled so (issue 11)
     same = same_policy(result, student)

@@ -8,7 +8,9 @@ from vicdata.surfaces.spec import Surface, SurfaceError, load_surfaces_file, par
 
 _SUITE_DIR = resources.files("vicdata.surfaces") / "suites"
 SUITES = ("train-flat", "train-step", "train-rock", "eval-3patch",
-          "heldout-flat", "heldout-step", "heldout-rock")
+          "heldout-flat", "heldout-step", "heldout-rock", "val-flat", "val-step", "val-rock")
+"""``val-*``: 8 validation walls per training family (training frictions and step heights, new
+terrain seeds): where teachers, students and checkpoints are chosen; never reported as held-out."""
 
 
 def suite_names() -> list[str]:
