@@ -2,7 +2,7 @@
 
 Equal environment-step budgets, fixed seeds, the training surfaces; returns are means over the
 same fixed evaluation episodes. Starts from the shipped BC student
-(``models/bc-paper6-all``). Prints one JSON object as its last line.
+(``models/bc-rough-all``). Prints one JSON object as its last line.
 """
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def main(steps: int = 30_000, eval_every: int = 6_000, eval_episodes: int = 6, surfaces: str = "train-flat+train-step+train-rock") -> dict:
-    bc_dir = ROOT / "models" / "bc-paper6-all"
+    bc_dir = ROOT / "models" / "bc-rough-all"
     tmp = Path(tempfile.mkdtemp(prefix="vicdata-ft-"))
     student = Student.from_pretrained(bc_dir)
     sim = training_sim(student, FinetuneConfig(policy=str(bc_dir)))    # the simulator fine-tuning runs in

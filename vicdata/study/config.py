@@ -32,16 +32,17 @@ class StudyConfig:
     all_dataset: str = "train-all"
     noisy_dataset: str = "train-all-noisy"
     family_datasets: dict = field(default_factory=lambda: {f: f"train-{f}" for f in FAMILIES})
-    features: str = "paper6-nolowpass"
-    """The shipped student's recipe (chosen on training walls, eval/README.md): the study's six
-    signals unfiltered, the 0.8-expectile on k_l (MSE in session 6, L1 before; chosen on validation
-    walls, eval/README.md), 8 DAgger rounds; the ablation (d) is its low-pass twin."""
+    features: str = "paper6-rough"
+    """The shipped student's recipe (eval/README.md): the study's six signals unfiltered plus the
+    three slow flat-vs-uneven statistics (session 8), the 0.85-expectile on k_l and 0.7 on frames
+    of flat walls (session 8; 0.8 everywhere in session 7, MSE in session 6; chosen on validation
+    walls), 8 DAgger rounds; the ablation (d) is its low-pass twin."""
     bc_epochs: int = 80
     bc_batch_size: int = 1024
     bc_patience: int = 10
     bc_loss: str = "expectile"
-    bc_expectile: tuple = (0.8, 0.5)
-    bc_expectile_flat: tuple | None = None
+    bc_expectile: tuple = (0.85, 0.5)
+    bc_expectile_flat: tuple | None = (0.7, 0.5)
     """tau (k_l, k_a) on frames of flat walls (``BCConfig.expectile_flat``); None: ``bc_expectile``."""
     dagger: int = 8
     """DAgger rounds after each student's first fit (the recipe of the shipped student); 0: plain BC."""
