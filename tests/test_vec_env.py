@@ -88,7 +88,16 @@ def test_vector_env_is_an_sb3_vecenv_and_spreads_episodes_over_the_walls():
     names = {env.surfaces[i].name for i in env.surface_index}
     families = {n.split("-")[1] for n in names}
     assert len(names) >= 6 and len(families) == 2, names
+    _, r, _, infos = env.step(np.full((16, 2), 0.5))
+    assert infos[3]["reward_terms"]["reward"] == pytest.approx(float(r[3]))
+    assert infos[3]["surface"] == env.surfaces[env.surface_index[3]].name
     env.close()
+    lean = WallSlideVecEnv(SURFACES, 16, cfg=CFG, seed=0, info_terms=False)   # terms only as arrays
+    lean.reset()
+    _, r2, _, infos = lean.step(np.full((16, 2), 0.5))
+    assert "reward_terms" not in infos[3] and np.array_equal(r, r2)
+    np.testing.assert_allclose(lean.terms["reward"], r2, rtol=1e-6)
+    lean.close()
 
 
 def test_vector_env_rejects_bad_arguments():

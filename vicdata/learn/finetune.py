@@ -117,7 +117,8 @@ def critic_pipeline() -> FeaturePipeline:
 
 def make_env(student: Student, pipeline: FeaturePipeline, surfaces, sim: SimConfig, cfg: "FinetuneConfig",
              nthread: int = 2, critic: FeaturePipeline | None = None) -> FeatureVecEnv:
-    venv = WallSlideVecEnv(surfaces, cfg.envs, cfg=sim, observation_keys=None, seed=cfg.seed, nthread=nthread)
+    venv = WallSlideVecEnv(surfaces, cfg.envs, cfg=sim, observation_keys=None, seed=cfg.seed, nthread=nthread,
+                           info_terms=False)
     return FeatureVecEnv(venv, pipeline, output_alpha=student.output_alpha, critic_pipeline=critic)
 
 

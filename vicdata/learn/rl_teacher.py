@@ -128,7 +128,7 @@ def train_teacher(cfg: TeacherConfig, out: str | Path, eval_every: int = 0, eval
                                    "normalization": {"mean": mean.tolist(), "std": std.tolist()}, **out_filter})
 
     def env_for(surfaces):
-        venv = WallSlideVecEnv(surfaces, cfg.envs, cfg=sim, observation_keys=None, seed=cfg.seed)
+        venv = WallSlideVecEnv(surfaces, cfg.envs, cfg=sim, observation_keys=None, seed=cfg.seed, info_terms=False)
         return FeatureVecEnv(venv, pipe, output_alpha=template.output_alpha)
 
     env = env_for(stages[0])

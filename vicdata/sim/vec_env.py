@@ -39,7 +39,7 @@ class WallSlideVecEnv(VecEnv):
 
     def __init__(self, surfaces: str | list[Surface] = "train-flat", n_envs: int = 8,
                  cfg: SimConfig | dict | None = None, observation_keys=DEFAULT_KEYS, seed: int = 0,
-                 nthread: int = 2):
+                 nthread: int = 2, info_terms: bool = True):
         if isinstance(cfg, dict):
             cfg = SimConfig.from_dict(cfg)
         self.cfg = cfg or SimConfig()
@@ -56,6 +56,9 @@ class WallSlideVecEnv(VecEnv):
                 raise ValueError(f"observation_keys: unknown {unknown} (available: "
                                  f"{list(DEPLOYABLE_KEYS + PRIVILEGED_KEYS)})")
         self.keys = None if observation_keys is None else tuple(observation_keys)
+        self.info_terms = info_terms
+        """Put each slot's reward terms in its ``infos`` dict (as the gym env does); off, they are
+        only in ``self.terms`` (N,) arrays — a per-step saving for wrappers that read those."""
         self.layout = Layout.for_surfaces(self.surfaces, self.cfg)
         self.randoms = [np.random.RandomState(seed + i) for i in range(n_envs)]
         self.nthread = nthread
@@ -154,8 +157,12 @@ class WallSlideVecEnv(VecEnv):
         truncated = (batch.steps >= self.cfg.task.n_steps) & ~terminated
         done = terminated | truncated
         vec = self._vector(obs)
-        infos = [{"episode_seed": int(self.episode_seeds[i]), "surface": self.surfaces[self.surface_index[i]].name,
-                  "reward_terms": {k: float(v[i]) for k, v in terms.items()}} for i in range(self.num_envs)]
+        names = [s.name for s in self.surfaces]
+        infos = [{"episode_seed": int(seed), "surface": names[k]}
+                 for seed, k in zip(self.episode_seeds.tolist(), self.surface_index.tolist())]
+        if self.info_terms:
+            for i, info in enumerate(infos):
+                info["reward_terms"] = {k: float(v[i]) for k, v in terms.items()}
         rows = np.flatnonzero(done)
         if len(rows):
             for i in rows:
