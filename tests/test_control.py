@@ -83,6 +83,33 @@ def test_rotation_helpers_agree():
     np.testing.assert_allclose(np.cos(angle), 0.5 * (np.trace(R, axis1=1, axis2=2) - 1), atol=1e-12)
 
 
+def test_teacher_onset_floor_and_step_hold():
+    """The slide's breakaway lifts the flat floor to 2 N inside [-1, 1.5) s of the slide start; a
+    passed step keeps the step floor for step_hold_s; both end exactly when stated."""
+    t = HandcraftedTeacher(slew=0.0)                # the defaults: 1.55 N flat, 2 N onset, 0.5 s hold
+    flat, step = [0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.01, 0.01]
+    def obs(time, heights):
+        return {"privileged_friction": np.array([[0.3]]), "privileged_heights": np.array([heights]),
+                "privileged_gap": np.array([[0.0]]), "time": np.array([[time]])}
+    f155, f2 = t.contact_floor(1.55), t.contact_floor(2.0)
+    assert f155 == pytest.approx((1550 / 68.45 - 20) / 130, rel=1e-9)
+    s0 = t.slide_start_s
+    for time, want in [(s0 - 1.5, f155), (s0 - 1.0, f2), (s0, f2), (s0 + 1.49, f2), (s0 + 1.5, f155), (s0 + 3, f155)]:
+        assert HandcraftedTeacher(slew=0.0).act(obs(time, flat))[0, 0] == pytest.approx(want, abs=1e-12), time
+    # a step at t = 8 s, then flat ground: the step floor (2 N) holds for 0.5 s, then 1.55 N
+    t = HandcraftedTeacher(slew=0.0)
+    assert t.act(obs(8.0, step))[0, 0] == pytest.approx(t.contact_floor(t.hold_force_step_n))
+    got = [t.act(obs(8.0 + 0.01 * k, flat))[0, 0] for k in range(1, 60)]
+    np.testing.assert_allclose(got[:49], t.contact_floor(2.0), atol=1e-12)     # 8.01 .. 8.49 s
+    np.testing.assert_allclose(got[50:], f155, atol=1e-12)                     # 8.51 s on
+    # a new episode (time goes back) forgets the step
+    assert t.act(obs(8.2, flat))[0, 0] == pytest.approx(f155)
+    # off the wall the free-flight gains win over the hold
+    t.act(obs(9.0, step))
+    free = {**obs(9.1, flat), "privileged_gap": np.array([[0.05]])}
+    assert t.act(free)[0, 0] == pytest.approx(t.k_l_free)
+
+
 def test_teacher_rule():
     t = HandcraftedTeacher(mu_knots=(0.1, 0.4, 0.7), k_l_knots=(0.3, 0.1, 0.0), k_a_knots=(0.4, 0.5, 0.8), k_a_flat_knots=(0.4, 0.5, 0.8),
                            k_l_rough=0.2, rough_scale=0.004, k_l_free=0.6, k_a_free=0.45, contact_gap=0.002,
@@ -138,9 +165,10 @@ def test_teacher_rule():
 
 
 def test_teacher_flat_floor_per_friction_and_flat_vs_uneven_pitch_knots():
-    # the defaults: on flat ground the floor is 2.0 / 2.0 / 1.6 N at mu 0.1 / 0.4 / 0.7 and k_a
-    # follows k_a_flat_knots (0.5, 0.8, 1.0); on uneven ground the 2.7 N floor and k_a_knots
-    t = HandcraftedTeacher(slew=0.0)
+    # a floor per friction knot (2.0 / 2.0 / 1.6 N at mu 0.1 / 0.4 / 0.7, session 6's) and k_a
+    # following k_a_flat_knots (0.5, 0.8, 1.0) on flat ground; on uneven ground the 2.7 N floor
+    # and k_a_knots
+    t = HandcraftedTeacher(slew=0.0, hold_force_n=(2.0, 2.0, 1.6))
     mu = np.array([[0.05], [0.4], [0.55], [0.7], [0.9], [0.55]])
     rough = [0.0, 0.001, 0.0, 0.001]                      # 1 mm range: uneven, no step, no fall
     obs = {"privileged_friction": mu, "privileged_gap": np.zeros((6, 1)), "time": np.zeros((6, 1)),
@@ -155,9 +183,10 @@ def test_teacher_flat_floor_per_friction_and_flat_vs_uneven_pitch_knots():
     # the floor force decides the steady normal force: k_l (in series with the tip) * delta
     k = 20 + 130 * a[3, 0]
     assert k * 1000 / (k + 1000) * 0.07 == pytest.approx(1.6, rel=1e-9)
-    # one number is one floor at every friction
+    # one number is one floor at every friction (the default: 1.55 N)
     one = dataclasses.replace(t, hold_force_n=2.0).act(obs)
     np.testing.assert_allclose(one[:5, 0], floor(2.0), atol=1e-12)
+    np.testing.assert_allclose(HandcraftedTeacher(slew=0.0).act(obs)[:5, 0], floor(1.55), atol=1e-12)
 
 def test_teacher_slew_spreads_a_switch_and_restarts_with_each_episode():
     t = HandcraftedTeacher(slew=0.02)

@@ -27,11 +27,11 @@ class HandcraftedTeacher:
       pitch stiffness rises with friction as far as stability allows (the stiffest pitch gain
       is beyond the free-flight delay bound, only the friction of a high-mu contact damps it).
     * contact floor: ``k_l`` never drops below the stiffness whose steady normal force is
-      ``hold_force_n`` on flat ground ahead (one value per friction knot: high friction damps
-      the pitch loop, and every newton there costs l mu of torque, so the floor is lowest
-      there), ``hold_force_rough_n`` where the ground within the look-ahead is uneven (height
-      range > ``flat_tol``) and ``hold_force_step_n`` while a step is passed (F = k_l delta in
-      series with the tip's compliance).
+      ``hold_force_n`` on flat ground ahead (one value, or one per friction knot),
+      ``hold_force_onset_n`` on flat ground around the start of the slide (the breakaway from
+      static friction), ``hold_force_rough_n`` where the ground within the look-ahead is uneven
+      (height range > ``flat_tol``) and ``hold_force_step_n`` while a step is passed and for
+      ``step_hold_s`` after it (F = k_l delta in series with the tip's compliance).
     * uneven surface: ``k_l`` is raised by ``k_l_rough * clip(r / rough_scale, 0, 1)``, r the
       height range of the surface within the look-ahead.
     * free flight (tip gap > ``contact_gap``: the approach, or a real loss of contact):
@@ -71,6 +71,17 @@ class HandcraftedTeacher:
       rock contact lost 0.279 -> 0.215 s (const mid/mid 0.184 s) at 4.59 -> 4.62 deg
       high-friction tilt (0.57x mid/mid) and a higher return (-413 -> -377; the recede rule
       alone: 0.175 s but 0.61x).
+    * session 9: on the held-out flat walls the constant low k_l / mid k_a (1.4 N) held contact
+      and dominated the 2 N teacher (position RMSE). On val-flat a 1.4 N hold loses contact only
+      at the breakaway from static friction (the first 1.1 s of the slide, patches of mu >= 0.55),
+      and on val-step within 0.5 s after a step, as the vehicle rebounds. So the flat floor is
+      1.55 N at every friction, lifted to ``hold_force_onset_n`` 2 N from 1 s before to 1.5 s
+      after the slide starts and to the step floor for ``step_hold_s`` 0.5 s after a step. Flat /
+      step / rock: contact lost 0.032 / 0.114 / 0.215 -> 0.016 / 0.108 / 0.194 s, high-friction
+      tilt 0.24 / 0.20 / 0.57 -> 0.21 / 0.17 / 0.57x mid/mid, return -48.6 / -87.9 / -394.0 ->
+      -45.5 / -71.1 / -387.8; attitude RMSE on val-flat 0.11 deg below low/mid's (paired,
+      significant), position RMSE tied with it. (1.4 N instead of 1.55: tilt 0.19x, return
+      -51.2 / -91.3, the reward's 1 N force floor is crossed more often.)
 
     Earlier sessions' choices kept: the rough term
     (``benchmarks/teacher_search.py`` on the training suites), ``step_rise`` 8 mm. A feedback
@@ -85,13 +96,21 @@ class HandcraftedTeacher:
     """Pitch stiffness at the friction knots where the ground ahead is uneven."""
     k_a_flat_knots: tuple[float, float, float] = (0.5, 0.8, 1.0)
     """Pitch stiffness at the friction knots on flat ground ahead (where the floor is lowest)."""
-    hold_force_n: float | tuple[float, float, float] = (2.0, 2.0, 1.6)
+    hold_force_n: float | tuple[float, float, float] = 1.55
     """Steady normal force [N] that the contact floor guarantees on flat ground ahead (one value,
     or one per friction knot, piecewise linear in mu between them)."""
     hold_force_rough_n: float = 2.7
     """Steady normal force [N] of the floor where the ground ahead is uneven."""
     hold_force_step_n: float = 2.0
     """Steady normal force [N] of the floor while a step ahead is passed."""
+    hold_force_onset_n: float = 2.0
+    """Steady normal force [N] of the floor on flat ground around the start of the slide (the
+    breakaway from static friction), inside ``onset_window_s`` (0: no onset floor)."""
+    onset_window_s: tuple[float, float] = (-1.0, 1.5)
+    """Window [s] around ``slide_start_s`` in which ``hold_force_onset_n`` applies (begins early
+    enough for the 2 Hz gain filter to have lifted the force at the breakaway)."""
+    slide_start_s: float = TaskConfig().slide_start_s
+    """When the reference starts to slide [s] (the config's default)."""
     flat_tol: float = 0.0005
     """Height range [m] of the surface ahead below which the ground counts as flat."""
     k_l_range: tuple[float, float] = ControllerConfig.k_l_range
@@ -116,10 +135,13 @@ class HandcraftedTeacher:
     step_rise: float = 0.008
     """Rise [m] between neighbouring look-ahead points that counts as a step."""
     k_a_step: float = 1.0
+    step_hold_s: float = 0.5
+    """How long [s] after a step has left the look-ahead ``k_l`` keeps at least the step floor
+    (the vehicle still rebounds from the step; 0: off)."""
     slew: float = 0.02
     """Largest change of each normalised gain per control period (0: none)."""
     name: str = "teacher"
-    _state: dict = field(default_factory=dict, compare=False, repr=False)
+    _state: dict = field(default_factory=dict, init=False, compare=False, repr=False)
 
     def params(self) -> dict:
         """The rule's parameters (what a dataset's provenance records)."""
@@ -138,25 +160,35 @@ class HandcraftedTeacher:
 
     def act(self, observation: dict[str, np.ndarray]) -> np.ndarray:
         """The rule's gains, each moved towards its target by at most ``slew`` per control
-        period (the teacher's state: its last output; restarted when the episode time goes back
+        period. The teacher's state: its last output and, per episode, until when a passed step
+        still holds the step floor (``step_hold_s``); restarted when the episode time goes back
         or the batch changes size, i.e. at every new episode; the same period asked twice gets
-        the same answer)."""
-        target = self.rule(observation)
-        if self.slew <= 0.0:
-            return target
+        the same answer."""
         t = float(np.asarray(observation["time"]).reshape(-1)[0])
-        last = self._state.get("last")
-        if last is not None and last.shape == target.shape and t == self._state["time"]:
-            return last.copy()                      # asked twice for the same period
-        if last is None or last.shape != target.shape or t < self._state["time"]:
-            out = target
+        n = len(np.asarray(observation["time"]).reshape(-1))
+        st = self._state
+        fresh = "time" not in st or t < st["time"] or st.get("n") != n
+        if not fresh and t == st["time"]:
+            return st["last"].copy()                # asked twice for the same period
+        if fresh:
+            st.clear()
+        until = st.get("step_until", np.full(n, -np.inf))
+        target = self.rule(observation, after_step=t < until)
+        st["step_until"] = np.where(self.step_ahead(observation), t + self.step_hold_s, until)
+        if self.slew > 0.0 and not fresh:
+            out = st["last"] + np.clip(target - st["last"], -self.slew, self.slew)
         else:
-            out = last + np.clip(target - last, -self.slew, self.slew)
-        self._state.update(last=out.copy(), time=t)
+            out = target
+        st.update(last=out.copy(), time=t, n=n)
         return out
 
-    def rule(self, observation: dict[str, np.ndarray]) -> np.ndarray:
-        """The gains the rule asks for at this observation (no state)."""
+    def step_ahead(self, observation: dict[str, np.ndarray]) -> np.ndarray:
+        """(B,) bool: a step (a rise above ``step_rise`` between neighbouring look-ahead points)."""
+        return np.diff(np.asarray(observation["privileged_heights"]), axis=1).max(axis=1) > self.step_rise
+
+    def rule(self, observation: dict[str, np.ndarray], after_step: np.ndarray | None = None) -> np.ndarray:
+        """The gains the rule asks for at this observation; ``after_step`` (B,) bool marks the
+        episodes within ``step_hold_s`` of a step (the only history the rule reads)."""
         mu = np.asarray(observation["privileged_friction"])[:, 0]
         m, kl, ka = self.mu_knots, self.k_l_knots, self.k_a_knots
         s1, s2 = _ramp(mu, m[0], m[1]), _ramp(mu, m[1], m[2])
@@ -168,6 +200,10 @@ class HandcraftedTeacher:
         k_a = ka[:, 0] + (ka[:, 1] - ka[:, 0]) * s1 + (ka[:, 2] - ka[:, 1]) * s2
         hf = np.broadcast_to(np.asarray(self.hold_force_n, dtype=float), (3,))
         flat_force = hf[0] + (hf[1] - hf[0]) * s1 + (hf[2] - hf[1]) * s2
+        if self.hold_force_onset_n > 0.0:
+            t = np.asarray(observation["time"], dtype=float).reshape(-1) - self.slide_start_s
+            onset = (t >= self.onset_window_s[0]) & (t < self.onset_window_s[1])
+            flat_force = np.where(onset, np.maximum(flat_force, self.hold_force_onset_n), flat_force)
         floor = np.where(uneven, self.contact_floor(self.hold_force_rough_n), self.contact_floor(flat_force))
         k_l = np.maximum(k_l, floor)
         k_l = np.minimum(k_l + self.k_l_rough * _ramp(span, 0.0, self.rough_scale), 1.0)
@@ -176,7 +212,10 @@ class HandcraftedTeacher:
         k_a = np.where(free, self.k_a_free, k_a)
         recede = heights[:, :self.recede_points].min(axis=1) < -self.recede
         k_l = np.where(recede, np.maximum(k_l, self.k_l_recede), k_l)
-        step = np.diff(heights, axis=1).max(axis=1) > self.step_rise
+        if after_step is not None:
+            held = np.asarray(after_step, dtype=bool) & ~free
+            k_l = np.where(held, np.maximum(k_l, self.contact_floor(self.hold_force_step_n)), k_l)
+        step = self.step_ahead(observation)
         k_l = np.where(step, self.contact_floor(self.hold_force_step_n), k_l)
         k_a = np.where(step, self.k_a_step, k_a)
         return np.stack([k_l, k_a], -1)
