@@ -86,6 +86,10 @@ def test_squared_features_are_running_mean_squares():
     lp(x^2) - lp(x)^2 is the running variance of a noisy signal."""
     pipe = FeaturePipeline.named("paper6-rough")
     assert pipe.names[-3:] == ["force_normal_slow", "force_normal_sq_slow", "pitch_rate_sq_slow"]
+    force = FeaturePipeline.named("paper6-force")                  # the same without the pitch rate
+    assert force.names == pipe.names[:-1] and force.spec["features"] == pipe.spec["features"][:-1]
+    twin = FeaturePipeline.named("paper6-force-lowpass")
+    assert twin.names[6:] == force.names[6:] and all(f.get("cutoff_hz") == 5.0 for f in twin.spec["features"][:6])
     spec = {"name": "sq", "contact": {"tool_mass": 0.0, "tool_arm": 0.0}, "features": [
         {"name": "w", "source": "angular_velocity", "index": 1, "cutoff_hz": 0.5},
         {"name": "w2", "source": "angular_velocity", "index": 1, "power": 2, "cutoff_hz": 0.5}]}

@@ -108,6 +108,22 @@ ROUGH_LOWPASS = {
     "features": PAPER6["features"] + ROUGH["features"][len(PAPER6["features"]):],
 }
 NAMED[ROUGH_LOWPASS["name"]] = ROUGH_LOWPASS
+FORCE = {
+    "name": "paper6-force", "version": 1,
+    "doc": "paper6 unfiltered plus the two slow statistics of the normal force (its 0.5 Hz low-pass "
+           "and that of its square: mean and variance over the last ~0.3 s) that tell a flat wall "
+           "from uneven ground; paper6-rough without the squared pitch rate, which grows with friction "
+           "on a flat wall as it does on rock (session 9: the shipped student's inputs).",
+    "features": ROUGH["features"][:len(PAPER6["features"]) + 2],
+}
+FORCE_LOWPASS = {
+    "name": "paper6-force-lowpass", "version": 1,
+    "doc": "paper6-force with paper6's 5 Hz low-pass on its six signals (the filtering ablation's "
+           "twin; the slow statistics are the same).",
+    "features": PAPER6["features"] + FORCE["features"][len(PAPER6["features"]):],
+}
+NAMED[FORCE["name"]] = FORCE
+NAMED[FORCE_LOWPASS["name"]] = FORCE_LOWPASS
 _FEATURE_KEYS = {"name", "source", "index", "cutoff_hz", "power"}
 POWERS = (1, 2)
 """``power``: the raw value (1, default) or its square (2) before the low-pass — a low-passed

@@ -32,9 +32,10 @@ class StudyConfig:
     all_dataset: str = "train-all"
     noisy_dataset: str = "train-all-noisy"
     family_datasets: dict = field(default_factory=lambda: {f: f"train-{f}" for f in FAMILIES})
-    features: str = "paper6-rough"
+    features: str = "paper6-force"
     """The shipped student's recipe (eval/README.md): the study's six signals unfiltered plus the
-    three slow flat-vs-uneven statistics (session 8), the 0.85-expectile on k_l and 0.7 on frames
+    two slow flat-vs-uneven statistics of the normal force (session 9; three with the squared
+    pitch rate in session 8), the 0.85-expectile on k_l and 0.7 on frames
     of flat walls (session 8; 0.8 everywhere in session 7, MSE in session 6; chosen on validation
     walls), 8 DAgger rounds; the ablation (d) is its low-pass twin."""
     bc_epochs: int = 80
@@ -51,7 +52,7 @@ class StudyConfig:
     """A model directory to evaluate as the fine-tuned student instead of training one."""
 
 
-TWINS = {"paper6-rough": "paper6-rough-lowpass"}
+TWINS = {"paper6-rough": "paper6-rough-lowpass", "paper6-force": "paper6-force-lowpass"}
 """Named twins of the low-pass ablation that do not follow ``X`` <-> ``X-nolowpass``."""
 
 
