@@ -1,11 +1,20 @@
-"""BC vs BC + PPO vs direct RL at an equal budget (issue 5; the study's comparison).
+"""BC vs BC + PPO vs direct RL at an equal environment-step budget (issues 5, 12).
 
-Equal environment-step budgets, fixed seeds, the training surfaces; returns are means over the
-same fixed evaluation episodes. Starts from the shipped BC student
-(``models/bc-rough-all``). Prints one JSON object as its last line.
+For each training seed: BC + PPO fine-tunes the shipped BC student (``models/bc-force-all``) and
+direct RL trains the same network from random weights with its own hyperparameters (larger
+learning rate and clip range, unit action noise), both on the vector environment
+(``--envs``) over the training families, for the same number of environment steps, and both
+keep the checkpoint with the best mean return on the same fixed validation episodes
+(``val-flat+val-step+val-rock``: the same selection rule for each). All three are then scored on
+the same fixed held-out episodes (disjoint from every wall used for training or selection);
+differences are paired per episode with their 95 % interval. Prints one JSON object as its last
+line.
+
+    python benchmarks/finetune.py [ENV_STEPS] [SEEDS] [EPISODES]
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import sys
@@ -15,43 +24,81 @@ from pathlib import Path
 
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
 
-from vicdata.learn.finetune import FinetuneConfig, evaluate, evaluation_episodes, finetune, training_sim  # noqa: E402
+import numpy as np  # noqa: E402
+
+from vicdata.evaluation.metrics import mean_ci  # noqa: E402
+from vicdata.learn.finetune import FinetuneConfig, finetune, training_sim  # noqa: E402
 from vicdata.learn.student import Student  # noqa: E402
+from vicdata.sim.batched import run_batch  # noqa: E402
 from vicdata.surfaces import load_surfaces  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
+PARENT = ROOT / "models" / "bc-force-all"
+TRAIN = "train-flat+train-step+train-rock"
+SELECT = "val-flat+val-step+val-rock"
+REPORT = "heldout-flat+heldout-step+heldout-rock"
+
+BC_PPO = dict(envs=32, rollout_steps=4096, batch_size=1024, n_epochs=5, learning_rate=1e-4, clip_range=0.1,
+              log_std_init=-1.0, log_std_final=-2.5, critic_privileged=True, critic_warmup_steps=8192)
+"""Fine-tuning from BC: small steps, annealed exploration, an asymmetric critic warmed up first."""
+SCRATCH = dict(envs=32, rollout_steps=4096, batch_size=1024, n_epochs=10, learning_rate=3e-4, clip_range=0.2,
+               target_kl=0.05, critic_privileged=True)
+"""Direct RL's own hyperparameters (log_std starts at 0 from scratch)."""
 
 
-def main(steps: int = 30_000, eval_every: int = 6_000, eval_episodes: int = 6, surfaces: str = "train-flat+train-step+train-rock") -> dict:
-    bc_dir = ROOT / "models" / "bc-rough-all"
+def episode_returns(policy, surfaces, seeds, sim) -> np.ndarray:
+    return np.array([float(r.steps["reward"].sum()) for r in run_batch(surfaces, seeds, policy, sim)])
+
+
+def report_episodes(n: int):
+    """n fixed held-out episodes spread over the three suites (one wall each), seeds 20 000 + i."""
+    walls = load_surfaces(REPORT)
+    return [walls[(i * len(walls)) // n] for i in range(n)], [20_000 + i for i in range(n)]
+
+
+def main(steps: int = 200_000, seeds: int = 3, episodes: int = 24, eval_every: int = 40_000,
+         select_episodes: int = 12) -> dict:
     tmp = Path(tempfile.mkdtemp(prefix="vicdata-ft-"))
-    student = Student.from_pretrained(bc_dir)
-    sim = training_sim(student, FinetuneConfig(policy=str(bc_dir)))    # the simulator fine-tuning runs in
-    surfs = load_surfaces(surfaces)
-    picks, seeds = evaluation_episodes(surfs, eval_episodes)       # the same episodes as finetune's
-    bc = evaluate(student, picks, seeds, sim)
-    t0 = time.perf_counter()
-    tuned = finetune(FinetuneConfig(policy=str(bc_dir), surfaces=surfaces, steps=steps), tmp / "bc_ppo",
-                     eval_every=eval_every, eval_episodes=eval_episodes, progress=False)
-    ft_time = time.perf_counter() - t0
-    curve = json.loads((tmp / "bc_ppo" / "metrics.json").read_text())["evaluations"]
-    scratch = finetune(FinetuneConfig(policy=str(bc_dir), surfaces=surfaces, steps=steps, from_scratch=True),
-                       tmp / "scratch", eval_every=0, progress=False)
-    out = {
-        "env_steps": steps, "surfaces": surfaces, "eval_episodes": eval_episodes,
-        "bc_return": round(bc["return"], 2),
-        "bc_ppo_return": round(evaluate(tuned, picks, seeds, sim)["return"], 2),
-        "scratch_return": round(evaluate(scratch, picks, seeds, sim)["return"], 2),
-        "min_return_during_finetune": round(min(c["return"] for c in curve), 2),
-        "finetune_curve": [(c["timesteps"], round(c["return"], 2)) for c in curve],
-        "finetune_seconds": round(ft_time, 1),
+    parent = Student.from_pretrained(PARENT)
+    base = FinetuneConfig(policy=str(PARENT), surfaces=TRAIN, steps=steps, select_surfaces=SELECT)
+    sim = training_sim(parent, base)
+    walls, ep_seeds = report_episodes(episodes)
+    bc = episode_returns(parent, walls, ep_seeds, sim)
+    runs = []
+    for seed in range(seeds):
+        row = {"seed": seed}
+        for kind, over in (("bc_ppo", BC_PPO), ("scratch", {**SCRATCH, "from_scratch": True})):
+            cfg = dataclasses.replace(base, seed=seed, **over)
+            t0 = time.perf_counter()
+            model = finetune(cfg, tmp / f"{kind}-{seed}", eval_every=eval_every, eval_episodes=select_episodes,
+                             progress=False)
+            row[f"{kind}_seconds"] = round(time.perf_counter() - t0, 1)
+            ret = episode_returns(model, walls, ep_seeds, sim)
+            m, h = mean_ci(ret - bc)
+            row[f"{kind}_return"] = round(float(ret.mean()), 2)
+            row[f"{kind}_minus_bc_ci"] = [round(m, 2), round(h, 2)]
+            row[f"{kind}_kept"] = model.config["kept_checkpoint"]
+            row[f"{kind}_same_as_parent"] = bool(model.config.get("same_weights_as_parent"))
+        runs.append(row)
+    return {
+        "env_steps": steps, "seeds": seeds, "envs": BC_PPO["envs"], "train_surfaces": TRAIN,
+        "selection": f"best mean return on {select_episodes} fixed {SELECT} episodes every {eval_every} steps",
+        "report_episodes": f"{episodes} fixed episodes of {REPORT}",
+        "bc_return": round(float(bc.mean()), 2),
+        "bc_ppo_return": round(float(np.mean([r["bc_ppo_return"] for r in runs])), 2),
+        "scratch_return": round(float(np.mean([r["scratch_return"] for r in runs])), 2),
+        "bc_ppo_minus_bc_ci": [r["bc_ppo_minus_bc_ci"] for r in runs],
+        "scratch_minus_bc_ci": [r["scratch_minus_bc_ci"] for r in runs],
+        "ppo_steps_per_s": round(steps / np.mean([r["bc_ppo_seconds"] for r in runs]), 1),
+        "runs": runs,
+        "hyperparameters": {"bc_ppo": BC_PPO, "scratch": SCRATCH},
     }
-    return out
 
 
 if __name__ == "__main__":
-    steps = int(sys.argv[1]) if len(sys.argv) > 1 else 30_000
-    r = main(steps)
-    print(f"budget {r['env_steps']} env steps: BC {r['bc_return']} | BC+PPO {r['bc_ppo_return']} | "
-          f"scratch {r['scratch_return']} | min during fine-tuning {r['min_return_during_finetune']}")
+    a = [int(x) for x in sys.argv[1:]]
+    r = main(*a)
+    print(f"budget {r['env_steps']} env steps x {r['seeds']} seeds: BC {r['bc_return']} | "
+          f"BC+PPO {r['bc_ppo_return']} (minus BC per seed {r['bc_ppo_minus_bc_ci']}) | "
+          f"scratch {r['scratch_return']} ({r['scratch_minus_bc_ci']})")
     print(json.dumps(r))

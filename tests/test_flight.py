@@ -431,11 +431,11 @@ def test_replay_the_shipped_export_over_an_ingested_flight(rig_b, tmp_path):
 
     out, truth, conv = rig_b
     ingest([truth["file"]], tmp_path / "b", out / "mapping-rig-b.yaml")
-    res = replay("models/bc-rough-all/export", tmp_path / "b", tmp_path / "r")
+    res = replay("models/bc-force-all/export", tmp_path / "b", tmp_path / "r")
     row = res["summary"].iloc[0]
     assert res["engine"] == "onnxruntime" and row["frames"] > 500
     # the flight was flown by the teacher: the student's gains follow what was applied (k_l's
-    # shape; k_a within 1.5 N m/rad, ~10 % of its range). bc-rough-all: k_l corr 0.66, k_a MAE
-    # 1.19 (session 7's bc-paper6-all 0.62 / 1.05); its k_a correlation is only 0.21 (0.56): the
-    # slow statistics hold the impact's transient and lift k_a to 21 for ~0.5 s after contact
-    assert row["k_l_corr"] > 0.5 and row["k_a_mae"] < 1.5
+    # shape; k_a within 1.5 N m/rad, ~10 % of its range, and its shape). bc-force-all: k_l corr
+    # 0.70, k_a MAE 1.12, k_a corr 0.53 (session 8's bc-rough-all: 0.66 / 1.19 / 0.21, its
+    # squared pitch rate held the impact's transient and lifted k_a for ~0.5 s after contact)
+    assert row["k_l_corr"] > 0.5 and row["k_a_mae"] < 1.5 and row["k_a_corr"] > 0.4

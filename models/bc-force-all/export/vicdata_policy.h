@@ -1,4 +1,4 @@
-/* vicdata_policy.h: the onboard step of bc-rough-all (vicdata export-policy; see policy.json).
+/* vicdata_policy.h: the onboard step of bc-force-all (vicdata export-policy; see policy.json).
  *
  * One call per control tick at 100 Hz: raw signals in, the next state and the gains out
  * (k_l in N/m, k_a in N m/rad, after the safety layer the simulator applies). Inputs:
@@ -13,7 +13,7 @@
 #define VICDATA_POLICY_H
 
 #define VICDATA_POLICY_N_INPUTS 22
-#define VICDATA_POLICY_N_STATE 15
+#define VICDATA_POLICY_N_STATE 14
 
 /* Write the initial state (the start of an episode). */
 void vicdata_policy_reset(float *state);
