@@ -89,7 +89,7 @@ def test_squared_features_are_running_mean_squares():
     force = FeaturePipeline.named("paper6-force")                  # the same without the pitch rate
     assert force.names == pipe.names[:-1] and force.spec["features"] == pipe.spec["features"][:-1]
     twin = FeaturePipeline.named("paper6-force-lowpass")
-    assert twin.names[6:] == force.names[6:] and all(f.get("cutoff_hz") == 5.0 for f in twin.spec["features"][:6])
+    assert twin.names[6:] == force.names[6:] and twin.spec["features"][:6] == FeaturePipeline.named("paper6").spec["features"]
     spec = {"name": "sq", "contact": {"tool_mass": 0.0, "tool_arm": 0.0}, "features": [
         {"name": "w", "source": "angular_velocity", "index": 1, "cutoff_hz": 0.5},
         {"name": "w2", "source": "angular_velocity", "index": 1, "power": 2, "cutoff_hz": 0.5}]}

@@ -27,12 +27,14 @@ def test_bc_student_clones_the_teacher(bc_student):
     m = json.loads((out / "metrics.json").read_text())
     print("validation R2:", m["val_r2"], "sliding:", m["val_sliding_r2"], m["val_sliding_mae"])
     # sliding in contact, where the F/T explains the teacher: its friction schedule of k_a is
-    # learnt (R2 >= 0.9) and its k_l (the flat floor, 2.0 N falling to 1.6 N between mu 0.4 and
-    # 0.7: normalised 0.072 -> 0.026, a narrow range, measured R2 0.63) is hit to 0.02 of the range
-    assert m["val_sliding_r2"]["k_a"] >= 0.9 and m["val_sliding_r2"]["k_l"] >= 0.5
-    assert m["val_sliding_mae"]["k_l"] <= 0.02 and m["val_sliding_mae"]["k_a"] <= 0.05
+    # learnt (R2 >= 0.9); its k_l on flat walls is the 1.55 N floor (normalised 0.020) lifted to
+    # the 2 N onset floor (0.072) for the first 1.5 s of the slide, a clock no input shows, so
+    # R2 says little there (measured 0.29) and the error is what counts: within 0.015 of the
+    # range (measured 0.009)
+    assert m["val_sliding_r2"]["k_a"] >= 0.9
+    assert m["val_sliding_mae"]["k_l"] <= 0.015 and m["val_sliding_mae"]["k_a"] <= 0.05
     # over all observable frames lower: the teacher leaves its free-flight gains 1 cm before
-    # the wall, which no deployable input shows (measured 0.67 / 0.73)
+    # the wall, which no deployable input shows (measured 0.74 / 0.74)
     assert 0.5 <= m["val_r2"]["k_l"] < 0.95 and 0.5 <= m["val_r2"]["k_a"]
     assert (out / "learning_curve.png").stat().st_size > 10_000
     assert sorted(p.name for p in out.iterdir()) == ["config.json", "learning_curve.csv", "learning_curve.png",
