@@ -89,7 +89,7 @@ def main(steps: int = 200_000, seeds: int = 3, episodes: int = 24, eval_every: i
         "scratch_return": round(float(np.mean([r["scratch_return"] for r in runs])), 2),
         "bc_ppo_minus_bc_ci": [r["bc_ppo_minus_bc_ci"] for r in runs],
         "scratch_minus_bc_ci": [r["scratch_minus_bc_ci"] for r in runs],
-        "ppo_steps_per_s": round(steps / np.mean([r["bc_ppo_seconds"] for r in runs]), 1),
+        "bc_ppo_env_steps_per_wall_s": round(steps / np.mean([r["bc_ppo_seconds"] for r in runs]), 1),   # incl. checkpoint evaluations
         "runs": runs,
         "hyperparameters": {"bc_ppo": BC_PPO, "scratch": SCRATCH},
     }
