@@ -101,12 +101,19 @@ def _no_lowpass(spec: dict) -> dict:
 NAMED = {s["name"]: s for s in (PAPER6, RICH, PAPER6_MU, CONTEXT)}
 NAMED.update({f"{k}-nolowpass": _no_lowpass(v) for k, v in list(NAMED.items())})
 NAMED[ROUGH["name"]] = ROUGH
-ROUGH_LOWPASS = {
-    "name": "paper6-rough-lowpass", "version": 1,
-    "doc": "paper6-rough with paper6's 5 Hz low-pass on its six signals (the filtering ablation's "
-           "twin; the slow statistics are the same).",
-    "features": PAPER6["features"] + ROUGH["features"][len(PAPER6["features"]):],
-}
+
+
+def _paper6_lowpass_twin(spec: dict) -> dict:
+    """``spec`` with paper6's 5 Hz low-pass on its first six signals (the filtering ablation's
+    twin of a set that reads paper6 unfiltered); its extra statistics stay as they are."""
+    n = len(PAPER6["features"])
+    return {"name": f"{spec['name']}-lowpass", "version": spec["version"],
+            "doc": f"{spec['name']} with paper6's 5 Hz low-pass on its six signals (the filtering "
+                   "ablation's twin; the slow statistics are the same).",
+            "features": PAPER6["features"] + spec["features"][n:]}
+
+
+ROUGH_LOWPASS = _paper6_lowpass_twin(ROUGH)
 NAMED[ROUGH_LOWPASS["name"]] = ROUGH_LOWPASS
 FORCE = {
     "name": "paper6-force", "version": 1,
@@ -116,12 +123,7 @@ FORCE = {
            "on a flat wall as it does on rock (session 9: the shipped student's inputs).",
     "features": ROUGH["features"][:len(PAPER6["features"]) + 2],
 }
-FORCE_LOWPASS = {
-    "name": "paper6-force-lowpass", "version": 1,
-    "doc": "paper6-force with paper6's 5 Hz low-pass on its six signals (the filtering ablation's "
-           "twin; the slow statistics are the same).",
-    "features": PAPER6["features"] + FORCE["features"][len(PAPER6["features"]):],
-}
+FORCE_LOWPASS = _paper6_lowpass_twin(FORCE)
 NAMED[FORCE["name"]] = FORCE
 NAMED[FORCE_LOWPASS["name"]] = FORCE_LOWPASS
 _FEATURE_KEYS = {"name", "source", "index", "cutoff_hz", "power"}
