@@ -27,7 +27,7 @@ os.environ.setdefault("HF_HUB_OFFLINE", "1")
 import numpy as np  # noqa: E402
 
 from vicdata.evaluation.metrics import mean_ci  # noqa: E402
-from vicdata.learn.finetune import FinetuneConfig, finetune, training_sim  # noqa: E402
+from vicdata.learn.finetune import DIRECT_RL, FinetuneConfig, direct_rl, finetune, training_sim  # noqa: E402
 from vicdata.learn.student import Student  # noqa: E402
 from vicdata.sim.batched import run_batch  # noqa: E402
 from vicdata.surfaces import load_surfaces  # noqa: E402
@@ -38,12 +38,13 @@ TRAIN = "train-flat+train-step+train-rock"
 SELECT = "val-flat+val-step+val-rock"
 REPORT = "heldout-flat+heldout-step+heldout-rock"
 
-BC_PPO = dict(envs=32, rollout_steps=4096, batch_size=1024, n_epochs=5, learning_rate=1e-4, clip_range=0.1,
-              log_std_init=-1.0, log_std_final=-2.5, critic_privileged=True, critic_warmup_steps=8192)
-"""Fine-tuning from BC: small steps, annealed exploration, an asymmetric critic warmed up first."""
-SCRATCH = dict(envs=32, rollout_steps=4096, batch_size=1024, n_epochs=10, learning_rate=3e-4, clip_range=0.2,
-               target_kl=0.05, critic_privileged=True)
-"""Direct RL's own hyperparameters (log_std starts at 0 from scratch)."""
+BC_PPO = {k: getattr(FinetuneConfig, k) for k in ("envs", "rollout_steps", "batch_size", "n_epochs", "learning_rate",
+                                                  "clip_range", "log_std_init", "log_std_final", "critic_privileged",
+                                                  "critic_warmup_steps")}
+"""Fine-tuning from BC: the library's recipe (``FinetuneConfig``'s defaults): small steps, annealed
+exploration, an asymmetric critic warmed up first."""
+SCRATCH = {**{k: BC_PPO[k] for k in ("envs", "rollout_steps", "batch_size", "critic_privileged")}, **DIRECT_RL}
+"""Direct RL's own hyperparameters (``vicdata.learn.finetune.DIRECT_RL``; log_std starts at 0)."""
 
 
 def episode_returns(policy, surfaces, seeds, sim) -> np.ndarray:
@@ -67,8 +68,9 @@ def main(steps: int = 200_000, seeds: int = 3, episodes: int = 24, eval_every: i
     runs = []
     for seed in range(seeds):
         row = {"seed": seed}
-        for kind, over in (("bc_ppo", BC_PPO), ("scratch", {**SCRATCH, "from_scratch": True})):
-            cfg = dataclasses.replace(base, seed=seed, **over)
+        for kind in ("bc_ppo", "scratch"):
+            cfg = dataclasses.replace(base, seed=seed)
+            cfg = direct_rl(cfg) if kind == "scratch" else cfg
             t0 = time.perf_counter()
             model = finetune(cfg, tmp / f"{kind}-{seed}", eval_every=eval_every, eval_episodes=select_episodes,
                              progress=False)

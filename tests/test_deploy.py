@@ -32,6 +32,9 @@ EVERY_CONTACT = {
         {"name": "normal_sq_slow", "source": "contact.normal", "power": 2, "cutoff_hz": 0.5},
         {"name": "ratio_sq", "source": "contact.ratio", "power": 2},
         {"name": "pitch_rate_sq_slow", "source": "angular_velocity", "index": 1, "power": 2, "cutoff_hz": 0.5},
+        {"name": "normal_error_hp_sq_slow", "source": "position_error", "index": 0, "highpass_hz": 0.5, "power": 2,
+         "cutoff_hz": 0.5},
+        {"name": "normal_hp", "source": "contact.normal", "highpass_hz": 2.0},
     ],
 }
 

@@ -110,6 +110,41 @@ def test_squared_features_are_running_mean_squares():
             FeaturePipeline(spec)
 
 
+def test_highpassed_squares_are_running_variances_about_a_slow_mean():
+    """highpass_hz subtracts the signal's own low-pass first: a constant or a slow ramp's offset
+    gives 0 (the reference starts at the first sample), a unit step decays as (1 - a)^k; a
+    +-A square wave on any offset gives its variance, up to the reference's ripple (no
+    subtraction needed, unlike lp(x^2) - lp(x)^2); online == offline; raw() refuses (the value
+    needs history)."""
+    spec = {"name": "hp", "contact": {"tool_mass": 0.0, "tool_arm": 0.0}, "features": [
+        {"name": "e_hp", "source": "position_error", "index": 0, "highpass_hz": 0.5},
+        {"name": "e_hp_sq_slow", "source": "position_error", "index": 0, "highpass_hz": 0.5, "power": 2,
+         "cutoff_hz": 0.5}]}
+    p = FeaturePipeline(spec, 100.0)
+    a = lowpass.alpha(0.5, 100.0)
+    T = 3000
+    sig = lambda x: {"position_error": np.stack([x, np.zeros(T), np.zeros(T)], 1)}     # noqa: E731
+    np.testing.assert_allclose(p.transform(sig(np.full(T, -0.07))), 0.0, atol=1e-15)
+    step = np.r_[np.zeros(1), np.ones(T - 1)]
+    k = np.arange(1, T)
+    np.testing.assert_allclose(p.transform(sig(step))[1:, 0], (1 - a) ** k, rtol=0, atol=1e-12)
+    wave = -0.07 + np.where(np.arange(T) % 2 == 0, 0.002, -0.002)
+    out = p.transform(sig(wave))
+    # the offset is gone; the reference ripples by r = a A / (2 - a), so x - ref = +-A 2 (1 - a) / (2 - a)
+    assert out[-1, 1] == pytest.approx((0.002 * 2 * (1 - a) / (2 - a)) ** 2, rel=1e-9)
+    state = p.start()
+    online = np.stack([p.step({k2: v[t:t + 1] for k2, v in sig(wave).items()}, state)[0] for t in range(T)])
+    np.testing.assert_allclose(online, out, rtol=0, atol=1e-15)
+    with pytest.raises(PipelineError, match=r"raw\(\) of high-passed features \(\['e_hp', 'e_hp_sq_slow'\]\) needs their history"):
+        p.raw(sig(wave))
+    terrain = FeaturePipeline.named("paper6-terrain")
+    assert terrain.names[:8] == FeaturePipeline.named("paper6-force").names
+    assert terrain.names[8:] == ["normal_error_hp_sq_slow"] and list(terrain.highpass) == [False] * 8 + [True]
+    spec["features"][0]["highpass_hz"] = -1
+    with pytest.raises(PipelineError, match=r"features\[0\]\.highpass_hz: expected a number >= 0, got -1"):
+        FeaturePipeline(spec)
+
+
 def test_normalisation_from_dataset_stats(tiny_dataset):
     from vicdata.features import normalize
 

@@ -349,25 +349,26 @@ def finetune(
     steps: int = typer.Option(30_000, help="environment steps (critic warm-up included)"),
     out: Path = typer.Option(..., help="model directory to write"),
     seed: int = typer.Option(0, help="seed"),
-    from_scratch: bool = typer.Option(False, help="same network and budget from random weights (direct RL)"),
-    warmup: int = typer.Option(6_000, help="steps with the actor frozen while the critic learns"),
+    from_scratch: bool = typer.Option(False, help="same network and budget from random weights with direct RL's "
+                                                  "own hyperparameters (vicdata.learn.finetune.DIRECT_RL)"),
+    warmup: int = typer.Option(8192, help="steps with the actor frozen while the critic learns"),
     eval_every: int = typer.Option(6_000, help="evaluate on fixed episodes every N steps (0: never)"),
     keep_best: bool = typer.Option(True, help="save the best evaluated checkpoint, not the last"),
     eval_episodes: int = typer.Option(4, help="fixed episodes per evaluation, spread over the surfaces"),
-    envs: int = typer.Option(8, help="episodes stepped together (vector environment, 2 threads)"),
+    envs: int = typer.Option(32, help="episodes stepped together (vector environment, 2 threads)"),
     select_surfaces: str = typer.Option("", help="score checkpoints here (e.g. val-flat+val-step+val-rock; "
                                                  "default: --surfaces)"),
-    critic_privileged: bool = typer.Option(False, help="asymmetric critic: the value function also sees privileged signals"),
-    log_std_final: float = typer.Option(None, help="anneal the action noise (log std) from -2 to this instead of learning it"),
+    critic_privileged: bool = typer.Option(True, help="asymmetric critic: the value function also sees privileged signals"),
+    log_std_final: float = typer.Option(-2.5, help="anneal the action noise (log std) from -1 to this instead of "
+                                                   "learning it (from scratch: learnt)"),
 ):
     """PPO fine-tuning in simulation, initialised from the BC student."""
-    from vicdata.learn.finetune import FinetuneConfig, finetune as run
+    from vicdata.learn.finetune import FinetuneConfig, direct_rl, finetune as run
 
-    res = run(FinetuneConfig(policy=str(policy), surfaces=surfaces, steps=steps, seed=seed, envs=envs,
-                             from_scratch=from_scratch, critic_warmup_steps=warmup, keep_best=keep_best,
-                             select_surfaces=select_surfaces, critic_privileged=critic_privileged,
-                             log_std_final=log_std_final), out,
-              eval_every=eval_every, eval_episodes=eval_episodes)
+    cfg = FinetuneConfig(policy=str(policy), surfaces=surfaces, steps=steps, seed=seed, envs=envs,
+                         critic_warmup_steps=warmup, keep_best=keep_best, select_surfaces=select_surfaces,
+                         critic_privileged=critic_privileged, log_std_final=log_std_final)
+    res = run(direct_rl(cfg) if from_scratch else cfg, out, eval_every=eval_every, eval_episodes=eval_episodes)
     metrics = __import__("json").loads((out / "metrics.json").read_text())
     for e in metrics["evaluations"]:
         typer.echo(f"  {e['timesteps']:>7d} steps ({e['phase']}): evaluation return {e['return']:.2f}")

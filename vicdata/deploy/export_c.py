@@ -109,6 +109,8 @@ def source(step: OnboardStep) -> str:
     for k, n in enumerate(widths):
         lines.append(f"    float h{k + 1}[{n}];")
     lines += ["    float cmd[2];", "    int i, j;"]
+    if step.highpassed:
+        lines.append("    float v;")
     if uses_contact:
         lines += ["    float force[3], moment[3], normal, friction;",
                   "    contact_frame(in, force, moment);",
@@ -122,6 +124,12 @@ def source(step: OnboardStep) -> str:
                     "moment": f"moment[{f['index']}]",
                     "ratio": (f"(normal > {_f(RATIO_MIN_NORMAL)} ? fminf(fmaxf(friction / normal, "
                               f"{_f(-RATIO_LIMIT)}), {_f(RATIO_LIMIT)}) : 0.0f)")}[comp]
+        if f.get("highpass_alpha") is not None:     # minus its own slow mean (state after the gains)
+            r = f"s[{nf + 6 + step.highpassed.index(j)}]"
+            lines += [f"    v = {expr};   /* {f['name']}: high-pass */",
+                      f"    {r} = s[NF] == 0.0f ? v : {r} + {_f(f['highpass_alpha'])} * (v - {r});",
+                      f"    v -= {r};"]
+            expr = "v"
         if f.get("power", 1) == 2:
             expr = f"({expr}) * ({expr})"
         lines.append(f"    raw[{j}] = {expr};   /* {f['name']} */")

@@ -106,17 +106,30 @@ def build(step: OnboardStep) -> onnx.ModelProto:
             order.append(len(direct) + slots[f["component"]] + (f["index"] if f["component"] == "moment" else 0))
     joined = g.op("Concat", *pieces, axis=0) if len(pieces) > 1 else pieces[0]
     raw = joined if order == list(range(size)) else g.take(joined, order)
-    square = np.array([f.get("power", 1) == 2 for f in step.features], dtype=float)
-    if square.any():                          # x^p as x * (m x + 1 - m), m = 1 where p = 2
-        raw = g.op("Mul", raw, g.op("Add", g.op("Mul", g.const(square), raw), g.const(1.0 - square)))
     # the state in one Split: feature filter, its flag, output filter, its flag, applied gains
-    fs, started, os_, ostarted, prev = (f"state_{k}" for k in range(5))
-    g.nodes.append(helper.make_node("Split", [state, g.const(np.array([nf, 1, 2, 1, 2], dtype=np.int64), np.int64)],
-                                    [fs, started, os_, ostarted, prev], axis=0))
+    # (then the high-pass references, if any)
+    hp = step.highpassed
+    fs, started, os_, ostarted, prev, hs = (f"state_{k}" for k in range(6))
+    sizes, outs = [nf, 1, 2, 1, 2], [fs, started, os_, ostarted, prev]
+    if hp:
+        sizes.append(len(hp))
+        outs.append(hs)
+    g.nodes.append(helper.make_node("Split", [state, g.const(np.array(sizes, dtype=np.int64), np.int64)],
+                                    outs, axis=0))
+
     # the pipeline's low-pass, started at the first tick: a = 1 - (1 - alpha) started (a = 1 at the start)
     def lowpass(x_prev: str, x: str, alpha: np.ndarray, flag: str) -> str:
         a = g.op("Sub", g.const(np.ones_like(alpha)), g.op("Mul", g.const(1.0 - alpha), flag))
         return g.op("Add", x_prev, g.op("Mul", a, g.op("Sub", x, x_prev)))
+
+    if hp:                                    # x - slow mean on the high-passed features: x - M ref
+        hs_new = lowpass(hs, g.take(raw, hp), np.array([step.features[j]["highpass_alpha"] for j in hp]), started)
+        scatter = np.zeros((nf, len(hp)))
+        scatter[hp, range(len(hp))] = 1.0
+        raw = g.op("Sub", raw, g.op("MatMul", g.const(scatter), hs_new))
+    square = np.array([f.get("power", 1) == 2 for f in step.features], dtype=float)
+    if square.any():                          # x^p as x * (m x + 1 - m), m = 1 where p = 2
+        raw = g.op("Mul", raw, g.op("Add", g.op("Mul", g.const(square), raw), g.const(1.0 - square)))
 
     fs_new = lowpass(fs, raw, np.array([f["alpha"] for f in step.features]), started)
     # the network, the input normalisation folded into its first layer (W / std, b - W mean / std)
@@ -139,7 +152,8 @@ def build(step: OnboardStep) -> onnx.ModelProto:
     g.nodes.append(helper.make_node("Add", [g.const(step.gain_low),
                                             g.op("Mul", applied, g.const(step.gain_high - step.gain_low))], ["gains"]))
     one = g.const([1.0])
-    g.nodes.append(helper.make_node("Concat", [fs_new, one, cmd, one, applied], ["state_out"], axis=0))
+    g.nodes.append(helper.make_node("Concat", [fs_new, one, cmd, one, applied] + ([hs_new] if hp else []),
+                                    ["state_out"], axis=0))
     graph = helper.make_graph(
         g.nodes, f"vicdata_policy_{step.name}",
         [helper.make_tensor_value_info("inputs", TensorProto.FLOAT, [step.n_inputs]),

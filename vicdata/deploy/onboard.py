@@ -4,8 +4,9 @@ One tick, exactly as the simulator runs a student (``Student.act`` then the cont
 layer ``control.gains.filter_gains``):
 
 1. raw features from the raw signals (the pipeline's sources, before any filtering): components
-   of a signal, or the F/T wrench projected into the contact frame (tool weight removed), or
-   the square of either (``power`` 2);
+   of a signal, or the F/T wrench projected into the contact frame (tool weight removed); for
+   a feature with ``highpass_hz``, minus its own first-order low-pass (started at the first
+   tick); then the square where ``power`` is 2;
 2. the pipeline's first-order low-pass per feature (started at the first tick);
 3. normalisation by the training data's mean and std, the MLP (or ridge), the sigmoid;
 4. the model's output low-pass on the commanded gains (started at the first command);
@@ -14,8 +15,9 @@ layer ``control.gains.filter_gains``):
 6. the map to physical units: k_l in N/m, k_a in N m/rad.
 
 State (``N_STATE`` floats): the feature filter (F), its started flag, the output filter (2), its
-started flag, the applied normalised gains (2). ``initial_state``: zeros, the applied gains at
-the simulator's start (0.5, 0.5).
+started flag, the applied normalised gains (2), then the high-pass references of the H
+high-passed features (none for most pipelines; they share the feature filter's flag).
+``initial_state``: zeros, the applied gains at the simulator's start (0.5, 0.5).
 """
 from __future__ import annotations
 
@@ -61,7 +63,8 @@ class OnboardStep:
 
     name: str
     inputs: list[dict]                    # [{"signal", "offset", "size", "names", "doc"}]
-    features: list[dict]                  # [{"name", "kind": "input"|"contact", "input" | "component", "power", "alpha"}]
+    features: list[dict]                  # [{"name", "kind": "input"|"contact", "input" | "component", "power",
+                                          #   "alpha", "highpass_alpha" (None: no high-pass)}]
     mean: np.ndarray
     std: np.ndarray
     model: str                            # "mlp" | "sklearn-ridge"
@@ -87,12 +90,18 @@ class OnboardStep:
         return len(self.features)
 
     @property
+    def highpassed(self) -> list[int]:
+        """Indices of the features with a high-pass, in order (their references' order in the state)."""
+        return [j for j, f in enumerate(self.features) if f.get("highpass_alpha") is not None]
+
+    @property
     def n_state(self) -> int:
-        return self.n_features + 6
+        return self.n_features + 6 + len(self.highpassed)
 
     def initial_state(self) -> np.ndarray:
         s = np.zeros(self.n_state)
-        s[-2:] = self.initial_gains
+        f = self.n_features
+        s[f + 4:f + 6] = self.initial_gains
         return s
 
     def state_layout(self) -> list[dict]:
@@ -102,7 +111,11 @@ class OnboardStep:
                 {"name": "output_filter", "offset": f + 1, "size": 2},
                 {"name": "output_filter_started", "offset": f + 3, "size": 1},
                 {"name": "applied_gains", "offset": f + 4, "size": 2,
-                 "doc": "normalised k_l, k_a after the safety layer (the simulator's applied gains)"}]
+                 "doc": "normalised k_l, k_a after the safety layer (the simulator's applied gains)"}] + (
+                [{"name": "highpass_reference", "offset": f + 6, "size": len(self.highpassed),
+                  "doc": "the slow mean subtracted from each high-passed feature, in feature order "
+                         f"(features {self.highpassed}; started with feature_filter_started)"}]
+                if self.highpassed else [])
 
     def document(self) -> dict:
         """``policy.json``: inputs, outputs, state, initial state, fps, gain ranges, provenance."""
@@ -140,7 +153,7 @@ def from_student(student, cfg: SimConfig | None = None) -> OnboardStep:
         offset += size
     where = {i["signal"]: i["offset"] for i in inputs}
     feats = []
-    for f, a in zip(pipe.spec["features"], pipe.alphas):
+    for f, a, hp, ha in zip(pipe.spec["features"], pipe.alphas, pipe.highpass, pipe.highpass_alphas):
         if f["source"] in CONTACT_SOURCES:
             comp = f["source"].split(".", 1)[1]
             entry = {"name": f["name"], "kind": "contact", "component": comp, "index": int(f.get("index", 0))}
@@ -148,6 +161,7 @@ def from_student(student, cfg: SimConfig | None = None) -> OnboardStep:
             entry = {"name": f["name"], "kind": "input", "input": where[f["source"]] + int(f.get("index", 0))}
         entry["power"] = int(f.get("power", 1))
         entry["alpha"] = float(a)
+        entry["highpass_alpha"] = float(ha) if hp else None
         feats.append(entry)
     module = student.module
     arch = student.config["architecture"]

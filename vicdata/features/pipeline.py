@@ -126,10 +126,30 @@ FORCE = {
 FORCE_LOWPASS = _paper6_lowpass_twin(FORCE)
 NAMED[FORCE["name"]] = FORCE
 NAMED[FORCE_LOWPASS["name"]] = FORCE_LOWPASS
-_FEATURE_KEYS = {"name", "source", "index", "cutoff_hz", "power"}
+TERRAIN = {
+    "name": "paper6-terrain", "version": 1,
+    "doc": "paper6-force plus the running RMS of the normal position error about its own 0.5 Hz "
+           "mean (high-pass at 0.5 Hz, squared, low-pass at 0.5 Hz). On a flat wall the tip rests on "
+           "a plane and the normal error stays put (train-all, teacher: median 0.15 mm) whatever "
+           "force the policy holds; on rock it follows the ground (median 2.0 mm). The force's "
+           "statistics cannot tell the two apart once a student presses harder than its teacher: "
+           "its own chatter raises them (session 10).",
+    "features": FORCE["features"] + [
+        {"name": "normal_error_hp_sq_slow", "source": "position_error", "index": 0, "highpass_hz": 0.5,
+         "power": 2, "cutoff_hz": 0.5},
+    ],
+}
+TERRAIN_LOWPASS = _paper6_lowpass_twin(TERRAIN)
+NAMED[TERRAIN["name"]] = TERRAIN
+NAMED[TERRAIN_LOWPASS["name"]] = TERRAIN_LOWPASS
+_FEATURE_KEYS = {"name", "source", "index", "highpass_hz", "cutoff_hz", "power"}
 POWERS = (1, 2)
 """``power``: the raw value (1, default) or its square (2) before the low-pass — a low-passed
-square is a running mean square, from which a model can form a running variance."""
+square is a running mean square, from which a model can form a running variance.
+``highpass_hz``: subtract the signal's own first-order low-pass at this cutoff first (its
+deviation from the recent mean; the reference starts at the first sample), so that a low-passed
+square is a running variance about a slow mean that needs no subtraction by the model.
+Order per feature: select, high-pass, power, low-pass."""
 _SPEC_KEYS = {"name", "version", "doc", "contact", "features", "fps"}
 
 
@@ -139,9 +159,22 @@ class PipelineError(VicdataError):
 
 @dataclass
 class FilterState:
-    """Per-episode state of the online filters (B, F) or None before the first step."""
+    """Per-episode state of the online filters: the low-pass outputs (B, F) and the high-pass
+    references (B, F; columns without ``highpass_hz`` unused), None before the first step."""
 
     value: np.ndarray | None = None
+    slow: np.ndarray | None = None
+
+    def take(self, rows) -> "FilterState":
+        """A copy of the state of ``rows``."""
+        return FilterState(None if self.value is None else self.value[rows].copy(),
+                           None if self.slow is None else self.slow[rows].copy())
+
+    def put(self, rows, other: "FilterState") -> None:
+        """Overwrite the state of ``rows`` with ``other`` (as many rows)."""
+        self.value[rows] = other.value
+        if self.slow is not None:
+            self.slow[rows] = other.slow
 
 
 class FeaturePipeline:
@@ -152,6 +185,10 @@ class FeaturePipeline:
         self.names = [f["name"] for f in self.spec["features"]]
         self.alphas = np.array([lowpass.alpha(f.get("cutoff_hz", 0.0), self.fps)
                                 for f in self.spec["features"]])
+        self.highpass = np.array([f.get("highpass_hz", 0.0) > 0 for f in self.spec["features"]])
+        self.highpass_alphas = np.array([lowpass.alpha(f.get("highpass_hz", 0.0), self.fps)
+                                         for f in self.spec["features"]])
+        self.square = np.array([f.get("power", 1) == 2 for f in self.spec["features"]])
         contact = self.spec["contact"]
         self._mass, self._arm = float(contact["tool_mass"]), float(contact["tool_arm"])
 
@@ -194,8 +231,9 @@ class FeaturePipeline:
             out += [k for k in keys if k not in out]
         return out
 
-    def raw(self, signals: dict[str, np.ndarray]) -> np.ndarray:
-        """Unfiltered features (N, F) from per-row signals (N, ...): N episodes or N frames."""
+    def selected(self, signals: dict[str, np.ndarray]) -> np.ndarray:
+        """The selected signal of every feature (N, F) from per-row signals (N, ...): N
+        episodes or N frames; before the high-pass, the power and the low-pass."""
         missing = [k for k in self.sources if k not in signals]
         if missing:
             raise PipelineError(f"pipeline {self.spec['name']}: missing signals {missing} "
@@ -214,10 +252,18 @@ class FeaturePipeline:
                 x = np.asarray(signals[src], dtype=np.float64)
             if x.ndim == 2:
                 x = x[:, f.get("index", 0)]
-            if f.get("power", 1) == 2:
-                x = x * x
             cols.append(x)
         return np.stack(cols, -1)
+
+    def raw(self, signals: dict[str, np.ndarray]) -> np.ndarray:
+        """Unfiltered features (N, F) of a memoryless pipeline (no ``highpass_hz``): selected,
+        then the power. A high-passed feature has no value without its history."""
+        if self.highpass.any():
+            raise PipelineError(f"pipeline {self.spec['name']}: raw() of high-passed features "
+                                f"({[n for n, h in zip(self.names, self.highpass) if h]}) needs their "
+                                "history: use step() or transform()")
+        x = self.selected(signals)
+        return np.where(self.square, x * x, x)
 
     # -- online ----------------------------------------------------------------------------
     def start(self) -> FilterState:
@@ -225,16 +271,34 @@ class FeaturePipeline:
 
     def step(self, observation: dict[str, np.ndarray], state: FilterState) -> np.ndarray:
         """Features (B, F) for this control step; updates the filter state in place."""
-        state.value = lowpass.step(state.value, self.raw(observation), self.alphas)
+        x = self.selected(observation)
+        if self.highpass.any():
+            state.slow = lowpass.step(state.slow, x, self.highpass_alphas)
+            x = np.where(self.highpass, x - state.slow, x)
+        x = np.where(self.square, x * x, x)
+        state.value = lowpass.step(state.value, x, self.alphas)
         return state.value.copy()
+
+    def restart(self, observation: dict[str, np.ndarray], state: FilterState, rows) -> np.ndarray:
+        """Start the filters of ``rows`` again at their observation (``observation`` holds only
+        those rows); returns their features."""
+        fresh = FilterState()
+        out = self.step(observation, fresh)
+        state.put(rows, fresh)
+        return out
 
     # -- offline ---------------------------------------------------------------------------
     def transform(self, signals: dict[str, np.ndarray]) -> np.ndarray:
         """Features (T, F) of one recorded episode (signals (T, ...))."""
-        raw = self.raw(signals)
-        out = np.empty_like(raw)
+        x = self.selected(signals)
+        out = np.empty_like(x)
         for j, a in enumerate(self.alphas):
-            out[:, j] = lowpass.filter_offline(raw[:, j], float(a))
+            col = x[:, j]
+            if self.highpass[j]:
+                col = col - lowpass.filter_offline(col, float(self.highpass_alphas[j]))
+            if self.square[j]:
+                col = col * col
+            out[:, j] = lowpass.filter_offline(col, float(a))
         return out
 
     def to_dict(self) -> dict:
@@ -272,9 +336,10 @@ def validate_spec(spec) -> dict:
         if f["name"] in names:
             raise PipelineError(f"{where}.name: {f['name']!r} appears twice")
         names.add(f["name"])
-        c = f.get("cutoff_hz", 0.0)
-        if isinstance(c, bool) or not isinstance(c, (int, float)) or c < 0:
-            raise PipelineError(f"{where}.cutoff_hz: expected a number >= 0, got {c!r}")
+        for key in ("cutoff_hz", "highpass_hz"):
+            c = f.get(key, 0.0)
+            if isinstance(c, bool) or not isinstance(c, (int, float)) or c < 0:
+                raise PipelineError(f"{where}.{key}: expected a number >= 0, got {c!r}")
         pw = f.get("power", 1)
         if isinstance(pw, bool) or pw not in POWERS:
             raise PipelineError(f"{where}.power: expected one of {list(POWERS)}, got {pw!r}")

@@ -14,8 +14,7 @@ import gymnasium
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnvWrapper
 
-from vicdata.features import lowpass
-from vicdata.features.pipeline import FeaturePipeline
+from vicdata.features.pipeline import FeaturePipeline, FilterState
 from vicdata.sim.vec_env import WallSlideVecEnv
 
 LOGIT_LIMIT = 8.0
@@ -39,7 +38,7 @@ class FeatureVecEnv(VecEnvWrapper):
         n = self.n_actor + (len(critic_pipeline.names) if critic_pipeline is not None else 0)
         super().__init__(venv, observation_space=gymnasium.spaces.Box(-np.inf, np.inf, (n,), np.float32),
                          action_space=gymnasium.spaces.Box(-LOGIT_LIMIT, LOGIT_LIMIT, (2,), np.float32))
-        self._feat: np.ndarray | None = None     # the pipeline's filter state (N, F)
+        self._filters = FilterState()             # the pipeline's filter state (N episodes)
         self._cmd: np.ndarray | None = None      # the output filter's state (N, 2); NaN: not started
         self.episodes: list[dict] = []
         self._acc: dict[str, np.ndarray] = {}
@@ -48,10 +47,11 @@ class FeatureVecEnv(VecEnvWrapper):
         self.venv.reset()
         obs = self.venv.obs_dicts
         n = self.num_envs
-        self._feat = self.pipeline.raw(obs)         # lowpass.step(None, x) = x
+        self._filters = FilterState()
+        feat = self.pipeline.step(obs, self._filters)
         self._cmd = np.full((n, 2), np.nan)
         self._acc = {"length": np.zeros(n, dtype=int)}
-        return self._vector(self._feat, obs)
+        return self._vector(feat, obs)
 
     def _vector(self, feat: np.ndarray, obs: dict) -> np.ndarray:
         if self.critic_pipeline is None:
@@ -82,8 +82,7 @@ class FeatureVecEnv(VecEnvWrapper):
         if len(rows):
             # the terminal observation, through the state the episode ended with
             term = {k: np.stack([infos[i]["terminal_obs_dict"][k] for i in rows]) for k in obs}
-            term_vec = lowpass.step(self._feat[rows], self.pipeline.raw(term), self.pipeline.alphas)
-            term_vec = self._vector(term_vec, term)
+            term_vec = self._vector(self.pipeline.step(term, self._filters.take(rows)), term)
             for j, i in enumerate(rows):
                 infos[i]["terminal_observation"] = term_vec[j]
                 self.episodes.append({**{k: float(v[i]) for k, v in self._acc.items()},
@@ -91,8 +90,8 @@ class FeatureVecEnv(VecEnvWrapper):
                                       "surface": infos[i]["surface"], "episode_seed": infos[i]["episode_seed"]})
                 for v in self._acc.values():
                     v[i] = 0
-        raw = self.pipeline.raw(obs)
-        self._feat = lowpass.step(self._feat, raw, self.pipeline.alphas)
-        self._feat[rows] = raw[rows]                # restarted: lowpass.step(None, x) = x
+        feat = self.pipeline.step(obs, self._filters)
+        if len(rows):                               # restarted slots: filters start again
+            feat[rows] = self.pipeline.restart({k: v[rows] for k, v in obs.items()}, self._filters, rows)
         self._cmd[rows] = np.nan
-        return self._vector(self._feat, obs), reward, done, infos
+        return self._vector(feat, obs), reward, done, infos

@@ -4,9 +4,11 @@ The actor is the student's MLP (its hidden layers are SB3's ``policy_net``, its 
 ``action_net``: logits on a symmetric Box, the sigmoid applied in the gain map), so loading the
 BC weights reproduces the BC policy exactly. Guards against the known collapse at the start of
 fine-tuning from a behaviour-cloned actor (SB3 issue #543): the critic is warmed up with the
-actor frozen, the action noise starts small (``log_std`` -2), the BC input normalisation is
-kept fixed, the learning rate is small and ``target_kl`` stops runaway updates.
-``from_scratch`` trains the same network from random weights with the same budget.
+actor frozen, the action noise starts moderate (``log_std`` -1 on the logits, annealed to -2.5),
+the BC input normalisation is kept fixed, the learning rate is small and ``target_kl`` stops
+runaway updates. The defaults of :class:`FinetuneConfig` are the fine-tuning recipe;
+:func:`direct_rl` trains the same network from random weights with the same budget and its own
+hyperparameters (:data:`DIRECT_RL`).
 """
 from __future__ import annotations
 
@@ -41,29 +43,32 @@ class FinetuneConfig:
     steps: int = 30_000
     seed: int = 0
     from_scratch: bool = False
-    envs: int = 8
+    envs: int = 32
     """Episodes stepped together (the vector environment over the batched stepper); each update
     holds ``rollout_steps`` environment steps, ``rollout_steps / envs`` from each."""
     observe_gains: bool = True
     """Add the applied gains (the controller's gain-filter state) to the actor's inputs, so the
     problem PPO sees is Markov in them; their input weights start at zero (the BC policy is
     unchanged at the start)."""
-    critic_warmup_steps: int = 6_000
+    critic_warmup_steps: int = 8192
     """PPO steps with the actor frozen (only the critic learns) before fine-tuning the actor."""
     learning_rate: float = 1e-4
-    rollout_steps: int = 1536
-    batch_size: int = 256
+    rollout_steps: int = 4096
+    batch_size: int = 1024
+    """Four minibatches per epoch of a 32-episode rollout (as vectorised PPO does: the minibatch
+    grows with the rollout). With 32 episodes this runs 3 410 env steps/s where a 1 536-step
+    rollout in minibatches of 256 runs 2 848 (session 10, same machine, same run of probes)."""
     n_epochs: int = 5
     gamma: float = 0.99
     gae_lambda: float = 0.95
     clip_range: float = 0.1
     target_kl: float = 0.02
-    log_std_init: float = -2.0
+    log_std_init: float = -1.0
     """Initial action noise (on the logits) when starting from BC; 0.0 from scratch."""
-    log_std_final: float | None = None
+    log_std_final: float | None = -2.5
     """If set, the action noise is not learnt but annealed linearly from ``log_std_init`` to this
-    over the actor's training (exploration that stays large enough to matter early)."""
-    critic_privileged: bool = False
+    over the actor's training (exploration that stays large enough to matter early); None: learnt."""
+    critic_privileged: bool = True
     """Asymmetric critic: the value function also sees the simulator's privileged signals (friction
     at and ahead of the tip, surface heights ahead, tip gap); the actor, which is deployed, never
     does."""
@@ -76,6 +81,16 @@ class FinetuneConfig:
     keep_best: bool = True
     """Save the policy of the best fixed-episode evaluation on the training surfaces (needs
     ``eval_every``), not the last one: PPO's last update is not always its best."""
+
+
+DIRECT_RL = dict(n_epochs=10, learning_rate=3e-4, clip_range=0.2, target_kl=0.05, log_std_final=None)
+"""Direct RL's own hyperparameters (``from_scratch``; log_std starts at 0 and is learnt): larger
+steps than fine-tuning's, which must not leave the BC start at once."""
+
+
+def direct_rl(cfg: "FinetuneConfig") -> "FinetuneConfig":
+    """``cfg`` as direct RL: from random weights with :data:`DIRECT_RL`'s hyperparameters."""
+    return dataclasses.replace(cfg, from_scratch=True, **DIRECT_RL)
 
 
 GAIN_FEATURES = [{"name": "applied_k_l", "source": "gains", "index": 0},
@@ -166,7 +181,10 @@ def make_ppo(student: Student, env, cfg, pipeline: FeaturePipeline | None = None
                      "features_extractor_class": _normaliser(mean, std, n_actor),
                      "share_features_extractor": critic_norm is None,
                      "log_std_init": log_std_init if log_std_init is not None else
-                     (0.0 if cfg.from_scratch else cfg.log_std_init), "ortho_init": True}
+                     (0.0 if cfg.from_scratch else cfg.log_std_init), "ortho_init": True,
+                     # one multi-tensor Adam step instead of a Python loop over 20 small tensors: +6 %
+                     # env steps/s at 32 episodes (session 10)
+                     "optimizer_kwargs": {"eps": 1e-5, "foreach": True}}
     model = PPO("MlpPolicy", env, learning_rate=cfg.learning_rate, n_steps=n_steps, batch_size=cfg.batch_size,
                 n_epochs=cfg.n_epochs, gamma=cfg.gamma, gae_lambda=cfg.gae_lambda, clip_range=cfg.clip_range,
                 target_kl=cfg.target_kl, ent_coef=getattr(cfg, "ent_coef", 0.0), policy_kwargs=policy_kwargs,

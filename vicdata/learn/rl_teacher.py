@@ -98,8 +98,9 @@ def feature_stats(pipeline: FeaturePipeline, surfaces, sim: SimConfig, episodes:
     from vicdata.sim.batched import run_batch
 
     picks = [surfaces[(i * len(surfaces)) // episodes] for i in range(episodes)]
+    filters = pipeline.start()              # one batch: every episode starts at the first call
     res = run_batch(picks, [seed + i for i in range(episodes)], HandcraftedTeacher(), sim,
-                    record=lambda b, obs, a, t: {"x": pipeline.raw(obs)})
+                    record=lambda b, obs, a, t: {"x": pipeline.step(obs, filters)})
     x = np.concatenate([r.steps["x"] for r in res])
     return x.mean(0), np.maximum(x.std(0), 1e-3)
 

@@ -177,12 +177,12 @@ def _train_job(cfg: StudyConfig, job: tuple, out: str) -> float:
                           expectile_flat=tuple(cfg.bc_expectile_flat) if cfg.bc_expectile_flat else None, dagger=rounds,
                           dagger_episodes=cfg.dagger_episodes), out, progress=False)
     else:
-        from vicdata.learn.finetune import FinetuneConfig, finetune
+        from vicdata.learn.finetune import FinetuneConfig, direct_rl, finetune
         _, parent, scratch, steps = job
         # about the same number of learning-curve points for every budget
         every = max(cfg.eval_every, steps // max(1, cfg.ppo_steps // cfg.eval_every))
-        finetune(FinetuneConfig(policy=parent, surfaces=cfg.ppo_surfaces, steps=steps, seed=cfg.seed,
-                                from_scratch=scratch), out, eval_every=every,
+        ft = FinetuneConfig(policy=parent, surfaces=cfg.ppo_surfaces, steps=steps, seed=cfg.seed)
+        finetune(direct_rl(ft) if scratch else ft, out, eval_every=every,
                  eval_episodes=cfg.curve_episodes, progress=False)
     return time.perf_counter() - t0
 
