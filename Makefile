@@ -5,7 +5,7 @@ PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
 OUT ?= demo-output
-DEMO_PPO_STEPS ?= 12000
+DEMO_PPO_STEPS ?= 32768
 export HF_HUB_OFFLINE := 1
 export MUJOCO_GL := egl
 
@@ -23,7 +23,7 @@ demo: demo-clock install
 	$(BIN)/vicdata train-bc --dataset $(OUT)/datasets/demo-all --features paper6-force --loss expectile --expectile 0.85,0.5 --expectile-flat 0.7,0.5 \
 	    --dagger 2 --dagger-episodes 12 --out $(OUT)/models/bc-demo
 	$(BIN)/vicdata finetune --policy $(OUT)/models/bc-demo --surfaces train-flat+train-step+train-rock \
-	    --steps $(DEMO_PPO_STEPS) --eval-every 3000 --eval-episodes 6 --out $(OUT)/models/ppo-demo
+	    --steps $(DEMO_PPO_STEPS) --eval-every 8192 --eval-episodes 6 --out $(OUT)/models/ppo-demo
 	$(BIN)/vicdata eval --policies $(OUT)/models/ppo-demo --policies models/bc-force-all --policies teacher \
 	    --policies grid --surfaces heldout-rock --episodes 4 --workers 2 --out $(OUT)/eval
 	$(BIN)/vicdata ingest datasets/flights-synthetic/*.mcap --out $(OUT)/datasets/flights-synthetic --overwrite
