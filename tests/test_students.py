@@ -203,7 +203,9 @@ def test_finetune_keeps_the_best_evaluated_checkpoint(bc_student, tmp_path):
                          envs=2, rollout_steps=500, batch_size=100, learning_rate=1e-3)
     tuned = finetune(cfg, tmp_path / "ft", eval_every=500, eval_episodes=2, progress=False)
     m = json.loads((tmp_path / "ft" / "metrics.json").read_text())
-    best = max(m["evaluations"], key=lambda e: e["return"])
+    start = m["evaluations"][0]
+    eligible = [e for e in m["evaluations"] if e["contact_loss_s"] <= start["contact_loss_s"] + cfg.contact_margin_s]
+    best = max(eligible, key=lambda e: e["return"])     # best return among those that hold contact
     assert m["kept_checkpoint"]["return"] == best["return"] and m["kept_checkpoint"]["timesteps"] == best["timesteps"]
     sim = SimConfig().replace(task=dict(duration_s=8.0))
     surfaces = load_surfaces(cfg.surfaces)
@@ -212,6 +214,21 @@ def test_finetune_keeps_the_best_evaluated_checkpoint(bc_student, tmp_path):
     again = evaluate(Student.from_pretrained(tmp_path / "ft"), picks, seeds, sim)
     assert again["return"] == pytest.approx(best["return"], rel=1e-9)
     assert tuned.config["kept_checkpoint"]["timesteps"] == best["timesteps"]
+    assert "contact_loss_s there is at most the start's + 0.02 s" in tuned.config["selection"]
+
+
+def test_finetune_selection_never_trades_contact_for_return(bc_student, tmp_path):
+    """A contact margin no checkpoint can meet (-1 s) leaves only the start eligible: the result
+    is the parent, and says so."""
+    from vicdata.learn.finetune import FinetuneConfig, finetune
+
+    student, out = bc_student
+    cfg = FinetuneConfig(policy=str(out), steps=2000, critic_warmup_steps=500, duration_s=8.0,
+                         envs=2, rollout_steps=500, batch_size=100, learning_rate=1e-3, contact_margin_s=-1.0)
+    tuned = finetune(cfg, tmp_path / "ft", eval_every=500, eval_episodes=2, progress=False)
+    m = json.loads((tmp_path / "ft" / "metrics.json").read_text())
+    assert len(m["evaluations"]) >= 4 and m["kept_checkpoint"]["phase"] == "start"
+    assert tuned.config["same_weights_as_parent"] is True
 
 
 def test_finetune_with_privileged_critic_and_annealed_noise(bc_student, tmp_path, monkeypatch):

@@ -361,17 +361,22 @@ def finetune(
     critic_privileged: bool = typer.Option(True, help="asymmetric critic: the value function also sees privileged signals"),
     log_std_final: float = typer.Option(-2.5, help="anneal the action noise (log std) from -1 to this instead of "
                                                    "learning it (from scratch: learnt)"),
+    contact_margin: float = typer.Option(0.02, help="keep-best only among checkpoints whose mean contact loss [s] "
+                                                    "on the selection episodes is at most the start's + this "
+                                                    "(negative: by return alone)"),
 ):
     """PPO fine-tuning in simulation, initialised from the BC student."""
     from vicdata.learn.finetune import FinetuneConfig, direct_rl, finetune as run
 
     cfg = FinetuneConfig(policy=str(policy), surfaces=surfaces, steps=steps, seed=seed, envs=envs,
                          critic_warmup_steps=warmup, keep_best=keep_best, select_surfaces=select_surfaces,
-                         critic_privileged=critic_privileged, log_std_final=log_std_final)
+                         critic_privileged=critic_privileged, log_std_final=log_std_final,
+                         contact_margin_s=contact_margin if contact_margin >= 0 else None)
     res = run(direct_rl(cfg) if from_scratch else cfg, out, eval_every=eval_every, eval_episodes=eval_episodes)
     metrics = __import__("json").loads((out / "metrics.json").read_text())
     for e in metrics["evaluations"]:
-        typer.echo(f"  {e['timesteps']:>7d} steps ({e['phase']}): evaluation return {e['return']:.2f}")
+        typer.echo(f"  {e['timesteps']:>7d} steps ({e['phase']}): evaluation return {e['return']:.2f}, "
+                   f"contact lost {e['contact_loss_s']:.3f} s")
     k = metrics["kept_checkpoint"]
     typer.echo(f"kept the checkpoint at {k['timesteps']} steps ({k['phase']})")
     typer.echo(f"wrote {out} ({res.name}): config.json, model.safetensors, episodes.csv, learning_curve.png")

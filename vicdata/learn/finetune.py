@@ -81,6 +81,12 @@ class FinetuneConfig:
     keep_best: bool = True
     """Save the policy of the best fixed-episode evaluation on the training surfaces (needs
     ``eval_every``), not the last one: PPO's last update is not always its best."""
+    contact_margin_s: float | None = 0.02
+    """Keep-best only among checkpoints that hold contact: mean ``contact_loss_s`` on the
+    selection episodes at most the start's plus this (the start is always eligible); None: by
+    return alone. The task has three criteria and the return alone can buy tilt with contact
+    (session 10: three 3e6-step fine-tunes selected by return raised heldout-rock's contact loss
+    by 0.07-0.12 s while their return was tied)."""
 
 
 DIRECT_RL = dict(n_epochs=10, learning_rate=3e-4, clip_range=0.2, target_kl=0.05, log_std_final=None)
@@ -283,12 +289,18 @@ def _annealer(cfg: FinetuneConfig, start: int, total: int):
 
 
 def evaluate(policy, surfaces, seeds, sim: SimConfig) -> dict:
-    """Mean episode return (and instability count) of a policy on fixed episodes, batched."""
+    """Mean episode return, mean time without contact while sliding (``contact_loss_s``, as the
+    evaluation counts it) and instability count of a policy on fixed episodes, batched."""
+    from vicdata.evaluation.metrics import episode_metrics
+    from vicdata.rollout import step_table
     from vicdata.sim.batched import run_batch
 
     res = run_batch(surfaces, seeds, policy, sim)
     returns = [float(r.steps["reward"].sum()) for r in res]
-    return {"return": float(np.mean(returns)), "unstable": int(sum(r.terminated for r in res))}
+    lost = [episode_metrics(step_table(r.steps, sim), r.steps, r.terminated, sim.task.slide_start_s,
+                            sim.task.contact_start_s, sim.task.control_dt)["contact_loss_s"] for r in res]
+    return {"return": float(np.mean(returns)), "contact_loss_s": float(np.mean(lost)),
+            "unstable": int(sum(r.terminated for r in res))}
 
 
 def evaluation_episodes(surfaces: list, n: int) -> tuple[list, list[int]]:
@@ -334,7 +346,9 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
             s = to_student(model.policy, student, {"output_filter": student.config.get("output_filter", {})}, pipeline)
             curve.append({"timesteps": int(model.num_timesteps), "phase": label,
                           **evaluate(s, eval_surfaces, eval_seeds, sim)})
-            if cfg.keep_best and curve[-1]["return"] > kept.get("return", -np.inf):
+            holds = (cfg.contact_margin_s is None or not kept or
+                     curve[-1]["contact_loss_s"] <= curve[0]["contact_loss_s"] + cfg.contact_margin_s)
+            if cfg.keep_best and holds and curve[-1]["return"] > kept.get("return", -np.inf):
                 kept.update(curve[-1], state={k: v.detach().clone() for k, v in model.policy.state_dict().items()})
 
     warm = 0 if cfg.from_scratch else min(cfg.critic_warmup_steps, cfg.steps)
@@ -357,7 +371,7 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
     if kept:
         model.policy.load_state_dict(kept["state"])
     if kept:
-        chosen = {k: kept[k] for k in ("timesteps", "phase", "return")}
+        chosen = {k: kept[k] for k in ("timesteps", "phase", "return", "contact_loss_s")}
     else:
         chosen = {"timesteps": int(model.num_timesteps), "phase": "last"}
     config = dict(student.config)
@@ -369,6 +383,9 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
                               (student.config.get("metrics") or {}).get("teacher_labelled_steps")},
                    "selection": (f"best mean return of {eval_episodes} fixed episodes on "
                                  f"{cfg.select_surfaces or cfg.surfaces} every {eval_every} steps"
+                                 + ("" if cfg.contact_margin_s is None else
+                                    f", among checkpoints whose mean contact_loss_s there is at most the "
+                                    f"start's + {cfg.contact_margin_s:g} s")
                                  if kept else "the last update")})
     result = to_student(model.policy, student, config, pipeline)
     # a fine-tuning that kept its start is its parent, and is labelled so (issue 11)
