@@ -104,18 +104,27 @@ def plot_learning_curve(curve: list[dict], path: Path, title: str = "") -> Path:
 
 
 def plot_finetune(episodes, curve: list[dict], path: Path, title: str = "") -> Path:
-    """Training-episode returns with each reward term, and the fixed-episode evaluations."""
+    """Training-episode returns with each reward term (faint; bold: the mean over the last 50
+    episodes), and the fixed-episode evaluations: return, and the time without contact."""
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
     if len(episodes):
-        for k in ("reward",) + TERMS:
-            axes[0].plot(episodes["episode"], episodes[k], label=k, lw=1.5 if k == "reward" else 0.8)
+        for i, k in enumerate(("reward",) + TERMS):
+            c = f"C{i}"
+            axes[0].plot(episodes["episode"], episodes[k], color=c, lw=0.4, alpha=0.35)
+            axes[0].plot(episodes["episode"], episodes[k].rolling(50, min_periods=1).mean(), color=c, label=k,
+                         lw=1.8 if k == "reward" else 1.0)
+        axes[0].legend(fontsize=7)
     axes[0].set_xlabel("training episode")
     axes[0].set_ylabel("episode return (and terms)")
-    axes[0].legend(fontsize=7)
     if curve:
-        axes[1].plot([c["timesteps"] for c in curve], [c["return"] for c in curve], "o-")
+        steps = [c["timesteps"] for c in curve]
+        axes[1].plot(steps, [c["return"] for c in curve], "o-", color="C0")
+        if all("contact_loss_s" in c for c in curve):
+            twin = axes[1].twinx()
+            twin.plot(steps, [c["contact_loss_s"] for c in curve], "s--", color="C3", ms=4)
+            twin.set_ylabel("contact lost [s] (fixed episodes)", color="C3")
     axes[1].set_xlabel("environment steps")
-    axes[1].set_ylabel("evaluation return (fixed episodes)")
+    axes[1].set_ylabel("evaluation return (fixed episodes)", color="C0")
     for a in axes:
         a.grid(alpha=0.3)
     return _save(fig, path, title)
