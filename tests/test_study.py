@@ -98,6 +98,30 @@ def test_domination_rule_is_judged_on_paired_intervals():
     assert verdict(d, higher_is_better=False) == "tied"
 
 
+def test_shipping_rule_needs_five_percent_on_two_suites_and_no_suite_lower():
+    """Issue 12's rule, from hand-built returns: BC -100 on every episode; the fine-tuned +8 %
+    on a and b (consistent), +20 % but noisy (tied) on c -> may replace; +4 % on b -> not met
+    (one suite); -3 on c consistently -> not met (a suite lower)."""
+    from vicdata.study.report import shipping_verdict
+
+    def table(gain_a, gain_b, c_values):
+        rows = []
+        for fam, tuned in (("a", [-100 + gain_a] * 8), ("b", [-100 + gain_b] * 8), ("c", c_values)):
+            for e, r in enumerate(tuned):
+                base = {"surface_family": fam, "surface": f"{fam}{e}", "episode": e, "seed": e}
+                rows += [{**base, "controller": "BC", "reward": -100.0 + 0.01 * e},
+                         {**base, "controller": "BC + PPO", "reward": r + 0.01 * e + 0.001 * (-1) ** e}]
+        return pd.DataFrame(rows)
+
+    noisy = [-100 + 20 + 60 * (-1) ** e for e in range(8)]
+    ok = shipping_verdict(table(8, 8, noisy), "BC + PPO", "BC", ["a", "b", "c"])
+    assert "met on a, b → BC + PPO may replace BC." in ok
+    one = shipping_verdict(table(8, 4, noisy), "BC + PPO", "BC", ["a", "b", "c"])
+    assert "met on a →" in one and "not met" in one
+    lower = shipping_verdict(table(8, 8, [-103] * 8), "BC + PPO", "BC", ["a", "b", "c"])
+    assert "lower on c" in lower and "not met" in lower
+
+
 def test_study_report_states_every_comparison(tmp_path):
     main = _table()
     flight = main[main.controller.isin(["BC", "BC, rock only"])].copy()

@@ -47,6 +47,31 @@ def claim(table: pd.DataFrame, a: str, b: str, metric: str, higher_is_better: bo
     return f"{a} − {b}: {d.text()} → **{verdict(d, higher_is_better, *words)}**"
 
 
+SHIP_GAIN = 0.05
+"""Issue 12's rule for shipping a fine-tuned student over its BC parent: a return at least 5 %
+higher with the paired interval above zero on at least two held-out suites, and no suite lower."""
+
+
+def shipping_verdict(table: pd.DataFrame, tuned: str, parent: str, suites) -> str:
+    """Whether ``tuned`` may replace ``parent`` by :data:`SHIP_GAIN`'s rule, as a sentence built
+    from the paired differences (one training seed: the study's)."""
+    gains, worse = [], []
+    for fam in suites:
+        rows = _suite(table, fam)
+        d = paired(rows, tuned, parent, "reward", by="controller")
+        base = abs(float(rows[rows.controller == parent].reward.mean()))
+        if d.n and d.low > 0 and d.mean >= SHIP_GAIN * base:
+            gains.append(fam)
+        if d.n and d.high < 0:
+            worse.append(fam)
+    ok = len(gains) >= 2 and not worse
+    return (f"Shipping rule (issue 12: ≥ {SHIP_GAIN:.0%} higher, interval above zero, on ≥ 2 suites; no suite "
+            f"lower): met on {', '.join(gains) or 'no suite'}"
+            + (f", lower on {', '.join(worse)}" if worse else "")
+            + (f" → {tuned} may replace {parent}." if ok else f" → not met: the shipped student is {parent}'s "
+               "recipe (BC), not the fine-tuned one."))
+
+
 def _suite(table: pd.DataFrame, fam: str) -> pd.DataFrame:
     return table[table["surface_family"] == fam]
 
@@ -139,7 +164,7 @@ def write_study(main, flight, curves, cfg, figs: Path, out: Path, budget: dict, 
         if "direct RL" in controllers:
             parts.append(claim(rows, "direct RL", learned, "reward", True, ("higher", "lower")))
         lines.append(f"- {fam}: " + "; ".join(parts) + ".")
-    lines.append("")
+    lines += ["", shipping_verdict(main, learned, "BC", HELDOUT), ""]
 
     # (d) low-pass ablation
     twin = twin_label(cfg)
