@@ -40,7 +40,7 @@ STAGES = {
 
 
 def cumulative(stats: pstats.Stats, file: str, func: str) -> float:
-    return sum(v[3] for (f, _, name), v in stats.stats.items() if f.endswith(file) and name == func)
+    return sum(v[3] for (f, _, name), v in stats.stats.items() if Path(f).name == file and name == func)
 
 
 def main(steps: int = 40_960, envs: int = 32) -> dict:
