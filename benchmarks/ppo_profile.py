@@ -1,7 +1,7 @@
 """Where a PPO environment step goes (issue 12): the fine-tuning recipe (``FinetuneConfig``'s
 defaults, asymmetric critic included) from the shipped student on the vector environment, under
 ``cProfile``; the time of each stage per vector step of N episodes, its share, and the ceiling
-each stage alone would put on the env steps/s. Prints one JSON object as its last line.
+the physics alone puts on the env steps/s. Prints one JSON object as its last line.
 
     python benchmarks/ppo_profile.py [ENV_STEPS] [ENVS]
 
@@ -23,19 +23,18 @@ os.environ.setdefault("HF_HUB_OFFLINE", "1")
 import torch  # noqa: E402
 
 from vicdata.config import SimConfig  # noqa: E402
-from vicdata.learn.finetune import FinetuneConfig, critic_pipeline, make_env, make_ppo, with_gains  # noqa: E402
-from vicdata.learn.rl_teacher import feature_stats  # noqa: E402
+from vicdata.learn.finetune import FinetuneConfig, make_trainer  # noqa: E402
 from vicdata.learn.student import Student  # noqa: E402
 from vicdata.surfaces import load_surfaces  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-STAGES = {
-    "physics (MuJoCo rollout, 2 threads)": ("physics.py", "step"),
-    "environment step (episode math, walls, reward)": ("vec_env.py", "step_wait"),
-    "feature wrapper (pipelines, output filter)": ("feature_vec_env.py", "step_wait"),
-    "SB3 rollout collection": ("on_policy_algorithm.py", "collect_rollouts"),
-    "SB3 policy forward while collecting": ("policies.py", "forward"),
-    "PPO update": ("ppo.py", "train"),
+STAGES = {                                   # (file, function): cumulative time, nested ones included
+    "physics": ("physics.py", "step"),                      # MuJoCo's rollout, 2 threads
+    "vec_env": ("vec_env.py", "step_wait"),                 # episode math, walls, reward (+ physics)
+    "wrapper": ("feature_vec_env.py", "step_wait"),         # pipelines, output filter (+ vec_env)
+    "collect": ("on_policy_algorithm.py", "collect_rollouts"),
+    "forward": ("policies.py", "forward"),                  # SB3's policy while collecting
+    "update": ("ppo.py", "train"),
 }
 
 
@@ -47,11 +46,7 @@ def main(steps: int = 40_960, envs: int = 32) -> dict:
     torch.set_num_threads(1)
     student = Student.from_pretrained(ROOT / "models" / "bc-force-all")
     cfg = FinetuneConfig(policy="-", steps=steps, envs=envs)
-    pipeline = with_gains(student.pipeline)
-    surfaces, sim = load_surfaces("train-flat+train-step+train-rock"), SimConfig()
-    critic = critic_pipeline()
-    env = make_env(student, pipeline, surfaces, sim, cfg, critic=critic)
-    model = make_ppo(student, env, cfg, pipeline, feature_stats(critic, surfaces, sim))
+    env, model, _ = make_trainer(student, cfg, load_surfaces("train-flat+train-step+train-rock"), SimConfig())
     model.learn(cfg.rollout_steps, progress_bar=False)               # warm-up
     prof = cProfile.Profile()
     t0 = time.perf_counter()
@@ -62,17 +57,11 @@ def main(steps: int = 40_960, envs: int = 32) -> dict:
     env.close()
     done = model.num_timesteps - cfg.rollout_steps
     vec_steps = done / envs
-    st = pstats.Stats(prof)
-    raw = {k: cumulative(st, *v) for k, v in STAGES.items()}
+    t = {k: cumulative(pstats.Stats(prof), *v) for k, v in STAGES.items()}
     # exclusive times: each stage without the stages nested in it
-    physics = raw["physics (MuJoCo rollout, 2 threads)"]
-    env_only = raw["environment step (episode math, walls, reward)"] - physics
-    wrapper = raw["feature wrapper (pipelines, output filter)"] - raw["environment step (episode math, walls, reward)"]
-    forward = raw["SB3 policy forward while collecting"]
-    collect_rest = raw["SB3 rollout collection"] - raw["feature wrapper (pipelines, output filter)"] - forward
-    update = raw["PPO update"]
-    parts = {"physics": physics, "environment": env_only, "feature_wrapper": wrapper,
-             "sb3_forward": forward, "sb3_collect_other": collect_rest, "ppo_update": update}
+    parts = {"physics": t["physics"], "environment": t["vec_env"] - t["physics"],
+             "feature_wrapper": t["wrapper"] - t["vec_env"], "sb3_forward": t["forward"],
+             "sb3_collect_other": t["collect"] - t["wrapper"] - t["forward"], "ppo_update": t["update"]}
     parts["other"] = wall - sum(parts.values())
     ms = {k: round(1e3 * v / vec_steps, 3) for k, v in parts.items()}
     return {"envs": envs, "env_steps": int(done), "env_steps_per_s_profiled": round(done / wall),

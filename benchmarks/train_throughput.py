@@ -20,8 +20,7 @@ import torch  # noqa: E402
 from vicdata.config import SimConfig  # noqa: E402
 from vicdata.data.generate import GenerateConfig, generate  # noqa: E402
 from vicdata.learn.bc import BCConfig, train_bc  # noqa: E402
-from vicdata.learn.finetune import FinetuneConfig, critic_pipeline, make_env, make_ppo, with_gains  # noqa: E402
-from vicdata.learn.rl_teacher import feature_stats  # noqa: E402
+from vicdata.learn.finetune import FinetuneConfig, make_trainer  # noqa: E402
 from vicdata.learn.student import Student  # noqa: E402
 from vicdata.surfaces import load_surfaces  # noqa: E402
 
@@ -30,11 +29,7 @@ def ppo_rate(student: Student, envs: int, steps: int) -> float:
     """PPO env steps/s of the fine-tuning recipe (``FinetuneConfig``'s defaults: rollout, minibatch,
     epochs) with ``envs`` episodes stepped together."""
     cfg = FinetuneConfig(policy="-", steps=steps, envs=envs)
-    pipeline = with_gains(student.pipeline)
-    surfaces, sim = load_surfaces("train-flat+train-step+train-rock"), SimConfig()
-    critic = critic_pipeline()                  # the recipe's asymmetric critic, as finetune() builds it
-    env = make_env(student, pipeline, surfaces, sim, cfg, critic=critic)
-    model = make_ppo(student, env, cfg, pipeline, feature_stats(critic, surfaces, sim))
+    env, model, _ = make_trainer(student, cfg, load_surfaces("train-flat+train-step+train-rock"), SimConfig())
     model.learn(cfg.rollout_steps, progress_bar=False)          # warm-up: first rollout, compile
     t0 = time.perf_counter()
     model.learn(steps, reset_num_timesteps=False, progress_bar=False)

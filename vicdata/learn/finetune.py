@@ -317,6 +317,20 @@ def training_sim(student: Student, cfg: FinetuneConfig) -> SimConfig:
     return SimConfig.from_dict(data).replace(task=dict(duration_s=cfg.duration_s), reward=dict(cfg.reward))
 
 
+def make_trainer(student: Student, cfg: FinetuneConfig, surfaces, sim: SimConfig):
+    """The vector environment and the PPO model ``cfg`` trains on (the actor's pipeline with the
+    applied gains if ``observe_gains``; the privileged critic's inputs and their normalisation if
+    ``critic_privileged``): ``(env, model, actor_pipeline)``."""
+    pipeline = with_gains(student.pipeline) if cfg.observe_gains else student.pipeline
+    critic, critic_norm = None, None
+    if cfg.critic_privileged:
+        from vicdata.learn.rl_teacher import feature_stats
+        critic = critic_pipeline()
+        critic_norm = feature_stats(critic, surfaces, sim)
+    env = make_env(student, pipeline, surfaces, sim, cfg, critic=critic)
+    return env, make_ppo(student, env, cfg, pipeline, critic_norm), pipeline
+
+
 def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_episodes: int = 4,
              progress: bool = True) -> Student:
     if cfg.envs < 1:
@@ -326,14 +340,7 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
     student = Student.from_pretrained(cfg.policy)
     sim = training_sim(student, cfg)
     surfaces = load_surfaces(cfg.surfaces)
-    pipeline = with_gains(student.pipeline) if cfg.observe_gains else student.pipeline
-    critic, critic_norm = None, None
-    if cfg.critic_privileged:
-        from vicdata.learn.rl_teacher import feature_stats
-        critic = critic_pipeline()
-        critic_norm = feature_stats(critic, surfaces, sim)
-    env = make_env(student, pipeline, surfaces, sim, cfg, critic=critic)
-    model = make_ppo(student, env, cfg, pipeline, critic_norm)
+    env, model, pipeline = make_trainer(student, cfg, surfaces, sim)
     anneal = cfg.log_std_final is not None
     eval_surfaces, eval_seeds = evaluation_episodes(load_surfaces(cfg.select_surfaces) if cfg.select_surfaces
                                                     else surfaces, eval_episodes)
