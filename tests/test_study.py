@@ -58,7 +58,7 @@ def _table():
     rng = np.random.default_rng(0)
     rows = []
     ctrls = {"BC + PPO": (0.010, 2.0, 0.1, -50), "teacher": (0.010, 1.9, 0.1, -48), "BC": (0.011, 2.2, 0.1, -60),
-             "direct RL": (0.02, 8.0, 0.5, -400), "BC, low-pass inputs": (0.011, 2.5, 0.1, -70),
+             "direct RL": (0.02, 8.0, 0.5, -400), "RL teacher": (0.010, 1.8, 0.2, -45), "BC, low-pass inputs": (0.011, 2.5, 0.1, -70),
              "BC, flat only": (0.011, 2.4, 0.3, -80), "BC, step only": (0.011, 2.6, 0.2, -90),
              "BC, rock only": (0.011, 2.3, 0.1, -65)}
     for kl in ("low", "mid", "high"):
@@ -126,9 +126,10 @@ def test_study_report_states_every_comparison(tmp_path):
     main = _table()
     flight = main[main.controller.isin(["BC", "BC, rock only"])].copy()
     curves = {"BC + PPO": pd.DataFrame({"timesteps": [0, 100, 200], "return": [-60, -55, -50]}),
-              "direct RL": pd.DataFrame({"timesteps": [0, 100, 200], "return": [-900, -700, -400]})}
+              "direct RL": pd.DataFrame({"timesteps": [0, 100, 200], "return": [-900, -700, -400]}),
+              "RL teacher": pd.DataFrame({"timesteps": [100, 200], "return": [-300, -45]})}
     budget = {"BC": {"labelled": 1000, "rl_steps": 0}, "BC + PPO": {"labelled": 1000, "rl_steps": 200},
-              "direct RL": {"labelled": 0, "rl_steps": 1200}}
+              "direct RL": {"labelled": 0, "rl_steps": 1200}, "RL teacher": {"labelled": 0, "rl_steps": 200}}
     text = write_study(main, flight, curves, StudyConfig(), tmp_path / "study", tmp_path, budget=budget,
                        minutes=1.0, log=["x"])
     for head in ("## (a)", "## (b)", "## (c)", "## (d)", "## (e)", "## (f)"):
@@ -137,6 +138,9 @@ def test_study_report_states_every_comparison(tmp_path):
     # budgets in the same units on every side of (c)
     assert "- BC: 1,000 teacher-labelled + 0 RL = 1,000 simulator steps" in text
     assert "- direct RL: 0 teacher-labelled + 1,200 RL = 1,200 simulator steps" in text
+    assert "- RL teacher: 0 teacher-labelled + 200 RL = 200 simulator steps" in text
+    assert "RL teacher − teacher: +" in text                    # -45 vs -48: higher, paired
+    assert "(a) and (b) show 'BC + PPO'" in text                # +10 on every suite: the rule is met
     # claims are paired differences with their interval and a generated verdict
     assert "BC + PPO − BC: +" in text and "(paired, n = 3) → **higher**" in text
     assert "BC, low-pass inputs − BC: -" in text and "→ **lower**" in text
@@ -150,6 +154,12 @@ def test_study_report_states_every_comparison(tmp_path):
     for png in ("a_high_friction_tilt", "b_scatter", "c_learning_curves", "d_lowpass", "e_flight_like", "f_families"):
         assert (tmp_path / "study" / f"{png}.png").stat().st_size > 5000
         assert f"study/{png}.png" in text
+    # a fine-tuned student that fails the shipping rule is not the one (a) and (b) show
+    worse = main.copy()
+    worse.loc[worse.controller == "BC + PPO", "reward"] -= 15.0
+    text = write_study(worse, flight, curves, StudyConfig(), tmp_path / "study2", tmp_path, budget=budget,
+                       minutes=1.0, log=["x"])
+    assert "(a) and (b) show 'BC'" in text and "- heldout-flat: BC tilt" in text and "not met" in text
 
 
 def test_friction_ratio_source_is_friction_over_normal_while_pressing():

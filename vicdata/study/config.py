@@ -21,13 +21,20 @@ class StudyConfig:
     every episode is on a wall of its own)."""
     seed: int = 0
     workers: int = 2
-    ppo_steps: int = 60_000
-    """RL environment steps of BC + PPO. Direct RL gets these plus every step the teacher
-    labelled for BC + PPO's parent (its dataset and DAgger rollouts): the equal budget of (c),
-    in simulator steps."""
-    eval_every: int = 10_000
+    ppo_steps: int = 3_000_000
+    """RL environment steps of BC + PPO (issue 12's budget: >= 3e6). Direct RL gets these plus
+    every step the teacher labelled for BC + PPO's parent (its dataset and DAgger rollouts): the
+    equal budget of (c), in simulator steps."""
+    eval_every: int = 500_000
     curve_episodes: int = 12
-    """Fixed training-surface episodes per learning-curve point (spread over the families)."""
+    """Fixed episodes per learning-curve point (spread over the families): on ``select_surfaces``
+    for BC + PPO and direct RL (where their checkpoint is chosen), on the training surfaces for
+    the RL teacher (which keeps its last policy)."""
+    select_surfaces: str = "val-flat+val-step+val-rock"
+    """Where BC + PPO and direct RL choose their checkpoint (the same rule for both): validation
+    walls, disjoint from the held-out suites reported."""
+    rl_teacher_steps: int = 3_000_000
+    """RL environment steps of the privileged RL teacher of (c) (``vicdata train-teacher``); 0: none."""
     ppo_surfaces: str = "train-flat+train-step+train-rock"
     all_dataset: str = "train-all"
     noisy_dataset: str = "train-all-noisy"

@@ -37,13 +37,15 @@ def scatter(main: pd.DataFrame, who: list[str], path: Path) -> Path:
 
 
 def learning_curves(curves: dict[str, pd.DataFrame], offsets: dict[str, int], path: Path, episodes: int) -> Path:
-    """Return on fixed training episodes against the total simulator steps spent (the
-    teacher-labelled steps behind a run are its x offset)."""
+    """Return on fixed episodes against the RL environment steps (left) and against the total
+    simulator steps spent (right: the teacher-labelled steps behind a run are its x offset)."""
     plt = _plt()
-    fig, ax = plt.subplots(figsize=(7, 3.6))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8), sharey=True)
     for label, c in curves.items():
-        ax.plot(c["timesteps"] + offsets.get(label, 0), c["return"], "o-", label=label)
-    ax.set_xlabel("simulator steps (teacher-labelled + RL)")
-    ax.set_ylabel(f"mean return ({episodes} fixed training episodes)")
-    ax.legend(fontsize=8)
-    return _save(fig, path, "(c) BC vs BC + PPO vs direct RL")
+        axes[0].plot(c["timesteps"], c["return"], "o-", label=label)
+        axes[1].plot(c["timesteps"] + offsets.get(label, 0), c["return"], "o-", label=label)
+    axes[0].set_xlabel("RL environment steps")
+    axes[1].set_xlabel("simulator steps (teacher-labelled + RL)")
+    axes[0].set_ylabel(f"mean return ({episodes} fixed episodes)")
+    axes[0].legend(fontsize=8)
+    return _save(fig, path, "(c) BC vs BC + PPO vs direct RL; the RL teacher")

@@ -55,6 +55,15 @@ higher with the paired interval above zero on at least two held-out suites, and 
 def shipping_verdict(table: pd.DataFrame, tuned: str, parent: str, suites) -> str:
     """Whether ``tuned`` may replace ``parent`` by :data:`SHIP_GAIN`'s rule, as a sentence built
     from the paired differences (one training seed: the study's)."""
+    return _shipping(table, tuned, parent, suites)[1]
+
+
+def shipping_ok(table: pd.DataFrame, tuned: str, parent: str, suites) -> bool:
+    """:func:`shipping_verdict` as a yes / no."""
+    return _shipping(table, tuned, parent, suites)[0]
+
+
+def _shipping(table: pd.DataFrame, tuned: str, parent: str, suites) -> tuple[bool, str]:
     gains, worse = [], []
     for fam in suites:
         rows = _suite(table, fam)
@@ -65,7 +74,7 @@ def shipping_verdict(table: pd.DataFrame, tuned: str, parent: str, suites) -> st
         if d.n and d.high < 0:
             worse.append(fam)
     ok = len(gains) >= 2 and not worse
-    return (f"Shipping rule (issue 12: ≥ {SHIP_GAIN:.0%} higher, interval above zero, on ≥ 2 suites; no suite "
+    return ok, (f"Shipping rule (issue 12: ≥ {SHIP_GAIN:.0%} higher, interval above zero, on ≥ 2 suites; no suite "
             f"lower): met on {', '.join(gains) or 'no suite'}"
             + (f", lower on {', '.join(worse)}" if worse else "")
             + (f" → {tuned} may replace {parent}." if ok else f" → not met: the shipped student is {parent}'s "
@@ -90,7 +99,9 @@ def write_study(main, flight, curves, cfg, figs: Path, out: Path, budget: dict, 
     rel = lambda p: Path(p).relative_to(out).as_posix()  # noqa: E731
     controllers = list(dict.fromkeys(main["controller"]))
     consts = [c for c in controllers if c.startswith("const")]
-    learned = next((c for c in controllers if c.startswith("BC + PPO")), "BC + PPO")
+    tuned = next((c for c in controllers if c.startswith("BC + PPO")), "BC + PPO")
+    # (a) and (b) show the student that ships: the fine-tuned one only where issue 12's rule says so
+    learned = tuned if tuned in controllers and shipping_ok(main, tuned, "BC", HELDOUT) else "BC"
     m = _means(main, KEYS)
     lines = ["# The study, reproduced", "",
              "Regenerate everything on this page (datasets, students, fine-tuning, evaluations, figures) with",
@@ -101,8 +112,9 @@ def write_study(main, flight, curves, cfg, figs: Path, out: Path, budget: dict, 
              f"controller). Every student is the study's MLP on `{cfg.features}` inputs (unless its row says "
              f"otherwise), trained by behaviour cloning of the privileged teacher plus {cfg.dagger} DAgger rounds "
              f"of {cfg.dagger_episodes} episodes on its dataset's surfaces; "
-             + (f"'{learned}' is the shipped fine-tuned student `{cfg.shipped}` (`--shipped`). " if cfg.shipped
-                else f"'{learned}' fine-tunes 'BC'. ")
+             + (f"'{tuned}' is the fine-tuned student `{cfg.shipped}` (`--shipped`). " if cfg.shipped
+                else f"'{tuned}' fine-tunes 'BC'. ")
+             + f"(a) and (b) show '{learned}', the student that ships by the rule of (c). "
              + f"Whole run: {minutes:.1f} min on this machine. Metrics: `eval/README.md`; contact lost = time "
                f"while sliding with the true contact force ≤ {CONTACT_FLOOR_N} N.", "",
              "Every comparison below is **paired**: the mean per-episode difference (same wall, same seed) "
@@ -147,24 +159,40 @@ def write_study(main, flight, curves, cfg, figs: Path, out: Path, budget: dict, 
                      f"{int(rows[rows.controller == learned].unstable.sum())}.")
     lines.append("")
 
-    # (c) BC vs BC + PPO vs direct RL at an equal budget
+    # (c) BC vs BC + PPO vs direct RL at an equal budget, and the RL teacher
     offsets = {k: (budget.get("BC + PPO", {}).get("labelled") or 0) if k.startswith("BC + PPO") else 0 for k in curves}
     fc = figures.learning_curves(curves, offsets, figs / "c_learning_curves.png", cfg.curve_episodes)
-    order = [c for c in ["BC, no DAgger", "BC", learned, "direct RL"] if c in controllers]
+    order = [c for c in ["BC, no DAgger", "BC", tuned, "direct RL", "RL teacher", "teacher"] if c in controllers]
     c3 = m.loc[:, "reward"].unstack(0).reindex(order)[list(HELDOUT)]
-    lines += ["## (c) BC vs BC + PPO vs direct RL at an equal budget", "", f"![(c)]({rel(fc)})", "",
-              "Budgets in simulator steps (every step the teacher labelled counts: the BC dataset and the "
-              "DAgger rollouts; RL steps are environment steps with the reward):", ""]
-    for who, key in (("BC", "BC"), (learned, "BC + PPO"), ("direct RL", "direct RL")):
-        lines.append(f"- {who}: {_budget_text(budget, key)}")
-    lines += ["", "Held-out returns:", "", _md(c3.rename_axis("controller"), {f: "{:.1f}" for f in HELDOUT}), ""]
+    lost3 = m.loc[:, "contact_loss_s"].unstack(0).reindex(order)[list(HELDOUT)]
+    who = [("BC", "BC"), (tuned, "BC + PPO"), ("direct RL", "direct RL")]
+    who += [("RL teacher", "RL teacher")] if "RL teacher" in controllers else []
+    lines += ["## (c) BC vs BC + PPO vs direct RL at an equal budget; the RL teacher", "", f"![(c)]({rel(fc)})", "",
+              f"Left: the learning curves against RL environment steps; right: against every simulator step "
+              f"spent (teacher-labelled + RL). BC + PPO and direct RL keep their best checkpoint on "
+              f"`{cfg.select_surfaces or cfg.ppo_surfaces}` (the same rule for both; contact-constrained), "
+              "where their curve is scored; the RL teacher keeps its last policy and is scored on its training "
+              "surfaces. Budgets in simulator steps (every step the teacher labelled counts: the BC dataset and "
+              "the DAgger rollouts; RL steps are environment steps with the reward):", ""]
+    for name, key in who:
+        lines.append(f"- {name}: {_budget_text(budget, key)}")
+    lines += ["", "Held-out returns:", "", _md(c3.rename_axis("controller"), {f: "{:.1f}" for f in HELDOUT}), "",
+              "Held-out contact lost [s]:", "", _md(lost3.rename_axis("controller"), {f: "{:.3f}" for f in HELDOUT}), ""]
     for fam in HELDOUT:
         rows = _suite(main, fam)
-        parts = [claim(rows, learned, "BC", "reward", True, ("higher", "lower"))]
+        parts = [claim(rows, tuned, "BC", "reward", True, ("higher", "lower"))]
         if "direct RL" in controllers:
-            parts.append(claim(rows, "direct RL", learned, "reward", True, ("higher", "lower")))
+            parts.append(claim(rows, "direct RL", tuned, "reward", True, ("higher", "lower")))
+        if "RL teacher" in controllers:
+            parts.append(claim(rows, "RL teacher", "teacher", "reward", True, ("higher", "lower")))
+            parts.append("contact lost " + claim(rows, "RL teacher", "teacher", "contact_loss_s", False, ("less", "more")))
         lines.append(f"- {fam}: " + "; ".join(parts) + ".")
-    lines += ["", shipping_verdict(main, learned, "BC", HELDOUT), ""]
+    lines += ["", shipping_verdict(main, tuned, "BC", HELDOUT)
+              + " One training seed here; issue 12's rule asks each of three (`benchmarks/finetune.py`).", ""]
+    if "RL teacher" in controllers:
+        lines += ["The RL teacher is PPO on privileged inputs (true friction at and ahead of the tip, the surface "
+                  "ahead, the applied gains) plus the student's features: a teacher, not deployable. Which teacher "
+                  "labels the catalogue is decided on validation walls, not on these held-out suites (README, status).", ""]
 
     # (d) low-pass ablation
     twin = twin_label(cfg)

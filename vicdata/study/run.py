@@ -7,7 +7,7 @@ the results at the end (:mod:`vicdata.study.report`). The comparisons:
 (a) tilt on high-friction patches, learned vs constant (held-out flat walls);
 (b) the learned policy vs all nine constant-gain controllers on rock-like walls;
 (c) BC vs BC + PPO vs direct RL at an equal budget of simulator steps (every teacher-labelled
-    step counts): learning curves;
+    step counts), and the privileged RL teacher beside the handcrafted one: learning curves;
 (d) the low-pass ablation: the student trained with and without filtered inputs;
 (e) noise-free vs noisy training, evaluated on the flight-like model (lag actuator, rotor
     vibration, F/T bias drift: the model of ``vicdata synth-flights``);
@@ -130,25 +130,32 @@ class Study:
                          **{f"bc-{f}": ("bc", d, cfg.features, cfg.dagger) for f, d in fams.items()}})
         budget = equal_budget(cfg, bc["bc-all"])
         rl = self.train({**({} if cfg.shipped else {"ppo-all": ("rl", str(bc["bc-all"]), False, cfg.ppo_steps)}),
-                         "rl-scratch": ("rl", str(bc["bc-all"]), True, budget["direct RL"]["rl_steps"])})
+                         "rl-scratch": ("rl", str(bc["bc-all"]), True, budget["direct RL"]["rl_steps"]),
+                         **({"rl-teacher": ("teacher", cfg.rl_teacher_steps)} if cfg.rl_teacher_steps else {})})
         bc_all, twin, noisy, plain = bc["bc-all"], bc["bc-all-twin"], bc["bc-all-noisy"], bc["bc-all-nodagger"]
         fam = {f: bc[f"bc-{f}"] for f in fams}
         ppo_all = Path(cfg.shipped) if cfg.shipped else rl["ppo-all"]
         scratch = rl["rl-scratch"]
+        rl_teacher = [str(rl["rl-teacher"])] if "rl-teacher" in rl else []
         names = {str(ppo_all): finetuned_label(ppo_all), str(bc_all): "BC", str(scratch): "direct RL",
+                 **{p: "RL teacher" for p in rl_teacher},
                  str(plain): "BC, no DAgger", str(twin): twin_label(cfg), str(noisy): "BC, noisy training",
                  **{str(p): f"BC, {f} only" for f, p in fam.items()}}
         main = self.evaluate("heldout", ["grid", "teacher", str(ppo_all), str(bc_all), str(plain), str(scratch),
                                          str(twin)]
-                             + [str(p) for p in fam.values()])
+                             + [str(p) for p in fam.values()] + rl_teacher)
         flight = self.evaluate("heldout-flight-like", [str(bc_all), str(noisy), str(twin), "constant:0,0.5"],
                                sim=FLIGHT_LIKE)
         for t in (main, flight):
             t["controller"] = [names.get(s, p) for s, p in zip(t["policy_spec"], t["policy"])]
         curves = {label: pd.read_csv(d / "learning_curve.csv") for label, d in
-                  ((finetuned_label(ppo_all), ppo_all), ("direct RL", scratch)) if (d / "learning_curve.csv").is_file()}
+                  ((finetuned_label(ppo_all), ppo_all), ("direct RL", scratch),
+                   *((("RL teacher", rl["rl-teacher"]),) if rl_teacher else ()))
+                  if (d / "learning_curve.csv").is_file()}
         if cfg.shipped:
             budget["BC + PPO"] = model_budget(ppo_all)
+        if rl_teacher:
+            budget["RL teacher"] = {"labelled": 0, "rl_steps": cfg.rl_teacher_steps}
         text = write_study(main, flight, curves, cfg, self.figs, self.out, budget=budget,
                            minutes=(time.perf_counter() - t0) / 60, log=self.log)
         (self.out / "STUDY.md").write_text(text)
@@ -159,6 +166,8 @@ class Study:
 def _describe(job: tuple) -> str:
     if job[0] == "bc":
         return f"BC{f' + DAgger {job[3]}' if job[3] else ''} ({job[2]}) on {Path(job[1]).name}:"
+    if job[0] == "teacher":
+        return f"RL teacher ({job[1]} RL steps, privileged inputs):"
     return f"{'direct RL' if job[2] else 'BC + PPO'} ({job[3]} RL steps) from {Path(job[1]).name}:"
 
 
@@ -176,12 +185,17 @@ def _train_job(cfg: StudyConfig, job: tuple, out: str) -> float:
                           expectile=tuple(cfg.bc_expectile),
                           expectile_flat=tuple(cfg.bc_expectile_flat) if cfg.bc_expectile_flat else None, dagger=rounds,
                           dagger_episodes=cfg.dagger_episodes), out, progress=False)
+    elif job[0] == "teacher":
+        from vicdata.learn.rl_teacher import TeacherConfig, train_teacher
+        train_teacher(TeacherConfig(surfaces=cfg.ppo_surfaces, steps=job[1], seed=cfg.seed), out,
+                      eval_every=cfg.eval_every, eval_episodes=cfg.curve_episodes, progress=False)
     else:
         from vicdata.learn.finetune import FinetuneConfig, direct_rl, finetune
         _, parent, scratch, steps = job
         # about the same number of learning-curve points for every budget
         every = max(cfg.eval_every, steps // max(1, cfg.ppo_steps // cfg.eval_every))
-        ft = FinetuneConfig(policy=parent, surfaces=cfg.ppo_surfaces, steps=steps, seed=cfg.seed)
+        ft = FinetuneConfig(policy=parent, surfaces=cfg.ppo_surfaces, steps=steps, seed=cfg.seed,
+                            select_surfaces=cfg.select_surfaces)
         finetune(direct_rl(ft) if scratch else ft, out, eval_every=every,
                  eval_episodes=cfg.curve_episodes, progress=False)
     return time.perf_counter() - t0
