@@ -4,7 +4,11 @@
 * read: random training minibatches (256 frames) from vicdata's loader vs
   ``LeRobotDataset.__getitem__`` (256 calls);
 * generate: end-to-end ``generate`` frames/s (stepping, online features, staging, assembly)
-  vs the batched stepper alone on the same episodes.
+  vs the batched stepper alone on the same episodes;
+* memory (issue 15): a dataset of >= 1 M frames (the generated episodes written again and again
+  with vicdata's writer) opened in a fresh process: RSS growth per million frames of
+  ``load_dataset(..., "all")`` plus one 256-frame minibatch of every column, the first time
+  (the column files are converted from the parquet, streaming) and again (they are only mapped).
 
 Prints one JSON object as its last line.
 """
@@ -36,6 +40,7 @@ def episodes_of(ds) -> list[dict[str, np.ndarray]]:
 
 def main(episodes: int = 16, seconds: float = 10.0, batches: int = 30) -> dict:
     tmp = Path(tempfile.mkdtemp(prefix="vicdata-bench-"))
+    os.environ["VICDATA_HOME"] = str(tmp / "home")       # the column files go with the rest
     config = GenerateConfig(surfaces="train-flat", episodes=episodes, seed=0,
                             sim={"task": {"duration_s": seconds}}, batch_size=episodes)
 
@@ -77,9 +82,13 @@ def main(episodes: int = 16, seconds: float = 10.0, batches: int = 30) -> dict:
     lr.finalize()
     lr_write = frames / (time.perf_counter() - t0)
 
-    # read: random minibatches of 256 frames
+    # read: random minibatches of 256 frames (after the column files exist: their one-off
+    # conversion is timed on its own)
     rng = np.random.default_rng(0)
     idx = [rng.integers(0, frames, 256) for _ in range(batches)]
+    t0 = time.perf_counter()
+    ds.batch(idx[0])
+    convert_s = time.perf_counter() - t0
     t0 = time.perf_counter()
     for b in idx:
         ds.batch(b)
@@ -90,8 +99,16 @@ def main(episodes: int = 16, seconds: float = 10.0, batches: int = 30) -> dict:
         torch.utils.data.default_collate([lrd[int(i)] for i in b])
     lr_read = max(3, batches // 10) * 256 / (time.perf_counter() - t0)
 
+    big, big_frames = _big_dataset(tmp, features, eps, frames)
+    first, again = _open_rss(big), _open_rss(big)
+
     out = {
         "frames": frames,
+        "convert_s": round(convert_s, 3),
+        "big_frames": big_frames,
+        "first_open_s": first["seconds"], "open_s": again["seconds"],
+        "first_open_rss_mb_per_million_frames": round(first["rss_mb"] / (big_frames / 1e6), 1),
+        "open_rss_mb_per_million_frames": round(again["rss_mb"] / (big_frames / 1e6), 1),
         "vicdata_write_fps": round(vic_write), "lerobot_write_fps": round(lr_write),
         "write_vs_lerobot": round(vic_write / lr_write, 1),
         "vicdata_read_fps": round(vic_read), "lerobot_read_fps": round(lr_read),
@@ -104,10 +121,50 @@ def main(episodes: int = 16, seconds: float = 10.0, batches: int = 30) -> dict:
     return out
 
 
+def _big_dataset(tmp: Path, features: dict, eps: list, frames: int, target: int = 1_000_000) -> tuple[Path, int]:
+    """>= ``target`` frames: the generated episodes written again and again."""
+    files = DatasetFiles(tmp / "big", features, fps=100)
+    total = 0
+    while total < target:
+        for e in eps:
+            files.add_episode(e, task="slide")
+        total += frames
+    files.finish()
+    return tmp / "big", total
+
+
+PROBE = """
+import json, sys, time
+import numpy as np
+def rss():
+    return int(open('/proc/self/statm').read().split()[1]) * 4096 / 2**20
+from vicdata.data.load import load_dataset
+import torch
+before = rss()
+t0 = time.perf_counter()
+ds = load_dataset(sys.argv[1], 'all')
+ds.batch(np.random.default_rng(0).integers(0, len(ds), 256))
+print(json.dumps({"seconds": round(time.perf_counter() - t0, 3), "rss_mb": round(rss() - before, 1)}))
+"""
+
+
+def _open_rss(path: Path) -> dict:
+    """RSS growth of opening ``path`` and reading one minibatch of every column, in a fresh process
+    (after the imports, which cost the same for any dataset)."""
+    import subprocess
+    import sys
+    res = subprocess.run([sys.executable, "-c", PROBE, str(path)], capture_output=True, text=True, check=True,
+                         env={**os.environ})
+    return json.loads(res.stdout.strip().splitlines()[-1])
+
+
 if __name__ == "__main__":
     r = main()
     print(f"write {r['vicdata_write_fps']} vs LeRobot {r['lerobot_write_fps']} frames/s "
           f"({r['write_vs_lerobot']}x) | read {r['vicdata_read_fps']} vs {r['lerobot_read_fps']} frames/s "
           f"({r['read_vs_lerobot']}x) | generate {r['generate_fps']} vs stepper {r['stepper_fps']} frames/s "
           f"({r['generate_vs_stepper']}x)")
+    print(f"open {r['big_frames']} frames: {r['open_rss_mb_per_million_frames']} MB RSS per million frames "
+          f"({r['open_s']} s; first open, converting: {r['first_open_rss_mb_per_million_frames']} MB/M, "
+          f"{r['first_open_s']} s)")
     print(json.dumps(r))

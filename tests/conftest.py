@@ -20,12 +20,20 @@ def nominal() -> SimConfig:
     return SimConfig().replace(randomisation=dict(enabled=False))
 
 
+def data_table(root):
+    """A dataset's (first) data file as one Arrow table."""
+    import pyarrow.parquet as pq
+    from pathlib import Path
+
+    return pq.read_table(sorted(Path(root).glob("data/chunk-*/file-*.parquet"))[0])
+
+
 def window(table, t0, t1):
     m = (table["time"] >= t0) & (table["time"] < t1)
     return table[m]
 
 
-__all__ = ["flat_wall", "window", "np"]
+__all__ = ["flat_wall", "window", "data_table", "np"]
 
 
 @pytest.fixture(autouse=True)
@@ -64,3 +72,13 @@ def bc_student(bc_dataset, tmp_path_factory):
 
     out = tmp_path_factory.mktemp("models") / "bc"
     return train_bc(BCConfig(dataset=str(bc_dataset), epochs=150, seed=0), out, progress=False), out
+
+
+@pytest.fixture(scope="session")
+def ray_session():
+    """One local Ray instance for the whole test session (Ray's local_mode is gone)."""
+    import ray
+
+    ray.init(num_cpus=2, include_dashboard=False, logging_level="ERROR", log_to_driver=False)
+    yield ray
+    ray.shutdown()

@@ -6,23 +6,18 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
 import torch
-from conftest import TINY
+from conftest import TINY, data_table
 from typer.testing import CliRunner
 
 from vicdata.cli import app
 from vicdata.data.generate import GenerateConfig, GenerateError, generate
 from vicdata.data.load import DatasetError, load_dataset
 from vicdata.data.validate import validate
-
-
-def data_table(root):
-    return pq.read_table(sorted(Path(root).glob("data/chunk-*/file-*.parquet"))[0])
 
 
 def test_real_lerobot_loads_every_frame_exactly(tiny_dataset):

@@ -28,6 +28,10 @@ def user_errors(fn):
     return wrapper
 
 
+EXECUTOR_HELP = "local (processes on this machine) | ray (tasks on a Ray cluster; every node needs this vicdata install)"
+RAY_ADDRESS_HELP = "Ray cluster address for --executor ray (default $RAY_ADDRESS, else a local Ray instance of --workers CPUs)"
+
+
 @app.command()
 @user_errors
 def rollout(
@@ -70,8 +74,10 @@ def generate(
     teacher: str = typer.Option("handcrafted", help="handcrafted | constant:KL,KA | a model directory (RL teacher)"),
     episodes: int = typer.Option(None, help="number of episodes"),
     seed: int = typer.Option(0, help="dataset seed (each episode's seed derives from it)"),
-    workers: int = typer.Option(1, help="worker processes (the data does not depend on it)"),
-    batch_size: int = typer.Option(32, help="episodes stepped together (the data does not depend on it)"),
+    workers: int = typer.Option(1, help="worker processes, or CPUs of a local Ray instance (the data does not depend on it)"),
+    batch_size: int = typer.Option(32, help="episodes stepped together, the unit of work (the data does not depend on it)"),
+    executor: str = typer.Option("local", help=EXECUTOR_HELP),
+    ray_address: str = typer.Option(None, help=RAY_ADDRESS_HELP),
     pipeline: str = typer.Option("paper6", help="feature set or spec file for observation.state"),
     duration: float = typer.Option(None, help="episode length [s] (default 15)"),
     recipe: str = typer.Option(None, help="a catalogue recipe (datasets/NAME/recipe.yaml)"),
@@ -94,7 +100,7 @@ def generate(
                 "pipeline": pipeline}
         if duration is not None:
             spec["sim"] = {"task": {"duration_s": duration}}
-    spec["workers"], spec["batch_size"] = workers, batch_size
+    spec.update(workers=workers, batch_size=batch_size, executor=executor, ray_address=ray_address)
     try:
         config = GenerateConfig(**spec)
     except TypeError as exc:
@@ -313,6 +319,9 @@ def train_bc(
     dagger: int = typer.Option(0, help="DAgger rounds after the first fit"),
     dagger_episodes: int = typer.Option(8, help="student rollouts per DAgger round"),
     output_filter_hz: float = typer.Option(2.0, help="low-pass on the student's commanded gains [Hz], 0: none"),
+    workers: int = typer.Option(1, help="DAgger rollouts: worker processes, or CPUs of a local Ray instance"),
+    executor: str = typer.Option("local", help="DAgger rollouts: " + EXECUTOR_HELP),
+    ray_address: str = typer.Option(None, help=RAY_ADDRESS_HELP),
 ):
     """Behaviour cloning of the teacher: the study's MLP student, or a ridge baseline."""
     from vicdata.learn.bc import BCConfig, train_bc as run
@@ -327,7 +336,7 @@ def train_bc(
     cfg = BCConfig(dataset=dataset, features=features, model=model, epochs=epochs, lr=lr, loss=loss, expectile=taus,
                    expectile_flat=flat_taus,
                    batch_size=batch_size, patience=patience, seed=seed, dagger=dagger, dagger_episodes=dagger_episodes,
-                   output_filter_hz=output_filter_hz)
+                   output_filter_hz=output_filter_hz, workers=workers, executor=executor, ray_address=ray_address)
     student = run(cfg, out)
     m = student.config["metrics"]
     def fmt(v):
@@ -407,11 +416,13 @@ def train_teacher(
                "config.json, model.safetensors, episodes.csv, learning_curve.png")
 
 
-def _run_study(out: Path, episodes: int | None, seed: int, workers: int, shipped: Path | None) -> None:
+def _run_study(out: Path, episodes: int | None, seed: int, workers: int, shipped: Path | None,
+               executor: str = "local", ray_address: str | None = None) -> None:
     from vicdata.study import StudyConfig, run_study
 
     extra = {"episodes": episodes} if episodes is not None else {}
-    doc = run_study(StudyConfig(seed=seed, workers=max(workers, 1), shipped=str(shipped or ""), **extra), out)
+    doc = run_study(StudyConfig(seed=seed, workers=max(workers, 1), shipped=str(shipped or ""), executor=executor,
+                                ray_address=ray_address, **extra), out)
     typer.echo(f"study written: {doc} (figures in {doc.parent / 'study'})")
 
 
@@ -421,11 +432,13 @@ def study_cmd(
     out: Path = typer.Option(..., help="output directory (STUDY.md, study/ figures, work/ cache)"),
     episodes: int = typer.Option(None, help="held-out episodes per controller and suite (default 16)"),
     seed: int = typer.Option(0, help="seed of the evaluation episodes"),
-    workers: int = typer.Option(2, help="worker processes, one core each"),
+    workers: int = typer.Option(2, help="worker processes, one core each, or CPUs of a local Ray instance"),
+    executor: str = typer.Option("local", help=EXECUTOR_HELP),
+    ray_address: str = typer.Option(None, help=RAY_ADDRESS_HELP),
     shipped: Path = typer.Option(None, help="evaluate this fine-tuned student instead of training one"),
 ):
     """The whole study: datasets, students, fine-tuning, held-out evaluations, STUDY.md + figures."""
-    _run_study(out, episodes, seed, workers, shipped)
+    _run_study(out, episodes, seed, workers, shipped, executor, ray_address)
 
 
 @app.command("eval")
@@ -435,7 +448,9 @@ def eval_cmd(
     surfaces: list[str] = typer.Option(None, help="suite name or surface spec file (repeatable)"),
     episodes: int = typer.Option(None, help="episodes per controller and surface set (default 4; study 16)"),
     seed: int = typer.Option(0, help="seed of the episodes (the same for every controller)"),
-    workers: int = typer.Option(1, help="worker processes, one core each (the numbers do not depend on it)"),
+    workers: int = typer.Option(1, help="worker processes, one core each, or CPUs of a local Ray instance (the numbers do not depend on it)"),
+    executor: str = typer.Option("local", help=EXECUTOR_HELP),
+    ray_address: str = typer.Option(None, help=RAY_ADDRESS_HELP),
     duration: float = typer.Option(None, help="episode length [s] (default 15)"),
     sim: str = typer.Option(None, help="simulator overrides: a YAML/JSON file or inline JSON, e.g. "
                                        "'{\"randomisation\": {\"friction_rel\": 0.2}}'"),
@@ -451,7 +466,7 @@ def eval_cmd(
     if study:                                   # an alias of `vicdata study`
         if policies or surfaces:
             raise typer.BadParameter("--study trains and chooses its own controllers and surfaces")
-        _run_study(out, episodes, seed, workers, shipped)
+        _run_study(out, episodes, seed, workers, shipped, executor, ray_address)
         return
     if not policies or not surfaces:
         raise typer.BadParameter("give --policies and --surfaces (or --study)")
@@ -460,7 +475,7 @@ def eval_cmd(
         sim.setdefault("task", {})["duration_s"] = duration
     table = evaluate(EvalConfig(policies=tuple(policies), surfaces=tuple(surfaces), episodes=4 if episodes is None else episodes,
                                 seed=seed, workers=workers, sim=sim, history_episode=history_episode,
-                                rollouts=rollouts), out)
+                                rollouts=rollouts, executor=executor, ray_address=ray_address), out)
     typer.echo((out / "summary.md").read_text())
     typer.echo(f"{len(table)} episode rows; wrote {out}/metrics.csv, summary.md, scatter.png, histories.png"
                + (", rollouts/" if rollouts else ""))

@@ -1,19 +1,19 @@
 """``vicdata generate``: teacher rollouts -> a LeRobot v3.0 dataset, never half-written.
 
 Episodes are planned up front (episode e gets its own seed from (seed, e) and the surface
-e mod n), stepped with the batched stepper — in this process or in worker processes; an
-episode does not depend on its batch, so any number of workers gives the same dataset — and
-each finished episode is written atomically to a staging directory beside the output
+e mod n) and stepped with the batched stepper in units of ``batch_size`` episodes — in this
+process, in worker processes or as Ray tasks (:mod:`vicdata.executor`); an episode does not
+depend on its batch or where it ran, so every executor and worker count gives the same bytes.
+The driver writes each finished episode atomically to a staging directory beside the output
 (``.<name>.partial``). Only when every episode is there is the dataset assembled in the
-staging directory and moved into place. An interrupted run (Ctrl-C, SIGKILL, a full disk)
-therefore leaves the previous state of the output untouched plus a staging directory that
-``--resume`` completes.
+staging directory and moved into place. An interrupted run (Ctrl-C, SIGKILL, a full disk, a
+failing unit of work) therefore leaves the previous state of the output untouched plus a
+staging directory that ``--resume`` completes.
 """
 from __future__ import annotations
 
 import dataclasses
 import json
-import multiprocessing as mp
 import os
 import shutil
 import time
@@ -31,6 +31,7 @@ from vicdata.data.schema import episode_columns, sim_features
 from vicdata.data.publish import publish, staging_dir
 from vicdata.data.splits import make_splits
 from vicdata.errors import VicdataError
+from vicdata.executor import Executor, TaskError, run_tasks
 from vicdata.features.pipeline import FeaturePipeline
 from vicdata.surfaces import load_surfaces
 
@@ -54,14 +55,19 @@ class GenerateConfig:
     sim: dict = field(default_factory=dict)
     """Overrides of the simulation config, e.g. ``{"task": {"duration_s": 6}}``."""
     workers: int = 1
-    """Worker processes (does not change the data)."""
+    """Worker processes, or CPUs of a local Ray instance (does not change the data)."""
     batch_size: int = 32
-    """Episodes stepped together per batch (does not change the data)."""
+    """Episodes stepped together per batch, the unit of work (does not change the data)."""
+    executor: str = "local"
+    """``local`` or ``ray`` (:mod:`vicdata.executor`; does not change the data)."""
+    ray_address: str | None = None
+    """The Ray cluster for ``executor: ray`` (default ``RAY_ADDRESS``, else a local instance)."""
 
     def identity(self) -> dict:
-        """The fields that define the dataset's content (not how fast it was made)."""
+        """The fields that define the dataset's content (not how it was made)."""
         d = dataclasses.asdict(self)
-        d.pop("workers"), d.pop("batch_size")
+        for k in ("workers", "batch_size", "executor", "ray_address"):
+            d.pop(k)
         if self.teacher == "handcrafted":
             # the rule's parameters too: a re-tuned teacher is a different dataset, never reused
             from vicdata.policies.teacher import HandcraftedTeacher
@@ -89,6 +95,9 @@ def check(config: GenerateConfig) -> tuple[SimConfig, list, FeaturePipeline]:
         raise GenerateError(f"--episodes {config.episodes}: must be >= 1")
     if config.workers < 1:
         raise GenerateError(f"--workers {config.workers}: must be >= 1")
+    if config.batch_size < 1:
+        raise GenerateError(f"--batch-size {config.batch_size}: must be >= 1")
+    Executor(config.executor, config.workers, config.ray_address)
     sim = SimConfig.from_dict(config.sim)
     surfaces = load_surfaces(config.surfaces)
     for s in surfaces:
@@ -102,14 +111,25 @@ def _episode_file(staging: Path, index: int) -> Path:
     return staging / "episodes" / f"ep-{index:06d}.parquet"
 
 
-def _run_episodes(args: tuple) -> list[dict]:
-    """Worker: step one batch of planned episodes and write each to the staging directory."""
-    config_dict, indices, staging, nthread = args
+@dataclass(frozen=True)
+class Work:
+    """What a unit of work needs, by value (surfaces, teacher and feature pipeline as the driver
+    read them): a Ray node needs vicdata, not the driver's files."""
+
+    seed: int
+    sim: SimConfig
+    surfaces: list
+    policy: object
+    pipeline: FeaturePipeline
+
+
+def _run_episodes(work: Work, indices: list[int], nthread: int) -> list[tuple[dict, pa.Table]]:
+    """A unit of work (in process, a local worker or a Ray task): step a batch of planned episodes
+    and return each as its metadata and table; only the driver writes files (:func:`_stage`)."""
     from vicdata.sim.batched import default_record, run_batch
 
-    config = GenerateConfig(**config_dict)
-    sim, surfaces, pipe = check(config)
-    policy = _policy(config.teacher)
+    sim, surfaces, policy = work.sim, work.surfaces, work.policy
+    pipe = work.pipeline
     state = pipe.start()
 
     def record(batch, obs, action, terms):
@@ -118,7 +138,7 @@ def _run_episodes(args: tuple) -> list[dict]:
         return row
 
     picks = [surfaces[i % len(surfaces)] for i in indices]
-    seeds = [episode_seed(config.seed, i) for i in indices]
+    seeds = [episode_seed(work.seed, i) for i in indices]
     results = run_batch(picks, seeds, policy, sim, nthread=nthread, record=record)
     features = sim_features(pipe.names)
     done = []
@@ -130,13 +150,23 @@ def _run_episodes(args: tuple) -> list[dict]:
         meta = {"index": i, "seed": res.seed, "surface": res.surface.name, "length": res.length,
                 "terminated": res.terminated,
                 "params": {k: np.asarray(v).tolist() for k, v in res.params.items()}}
-        table = table.replace_schema_metadata({b"vicdata": json.dumps(meta).encode()})
-        path = _episode_file(Path(staging), i)
+        done.append((meta, table.replace_schema_metadata({b"vicdata": json.dumps(meta).encode()})))
+    return done
+
+
+def _stage(staging: Path, episodes: list[tuple[dict, pa.Table]]) -> list[dict]:
+    """Write finished episodes to the staging directory, each atomically."""
+    for meta, table in episodes:
+        path = _episode_file(staging, meta["index"])
         tmp = path.with_suffix(".parquet.tmp")
         pq.write_table(table, tmp)
         os.replace(tmp, path)
-        done.append(meta)
-    return done
+    return [meta for meta, _ in episodes]
+
+
+def _describe_batch(task: tuple) -> str:
+    indices = task[1]
+    return f"episodes {indices[0]}-{indices[-1]}" if len(indices) > 1 else f"episode {indices[0]}"
 
 
 def _column(values, feature):
@@ -149,6 +179,7 @@ def generate(config: GenerateConfig, out: str | Path, resume: bool = False, over
     """Generate the dataset at ``out``; see the module docstring for the guarantees."""
     out = Path(out)
     sim, surfaces, pipe = check(config)
+    executor = Executor(config.executor, config.workers, config.ray_address)
     staging = staging_dir(out)
     plan = {"vicdata_version": __version__, "generate": config.identity()}
     existing = out / "meta" / "vicdata.json"
@@ -179,7 +210,6 @@ def generate(config: GenerateConfig, out: str | Path, resume: bool = False, over
     bar = tqdm(total=config.episodes, initial=config.episodes - len(todo), unit="ep",
                desc="generate", disable=not progress)
     t0, frames = time.perf_counter(), 0
-    cfg_dict = dataclasses.asdict(config)
 
     def advance(metas):
         nonlocal frames
@@ -187,20 +217,21 @@ def generate(config: GenerateConfig, out: str | Path, resume: bool = False, over
         bar.update(len(metas))
         bar.set_postfix(fps=f"{frames / max(time.perf_counter() - t0, 1e-9):.0f}")
 
+    # in-process the batched stepper uses both cores; a worker process or a Ray task one
+    nthread = 1 if executor.parallel else 2
+    work = Work(config.seed, sim, surfaces, _policy(config.teacher), pipe)
     try:
-        if config.workers == 1:
-            for b in batches:
-                advance(_run_episodes((cfg_dict, b, str(staging), 2)))
-        else:
-            ctx = mp.get_context("spawn")
-            with ctx.Pool(config.workers) as pool:
-                for metas in pool.imap_unordered(_run_episodes, [(cfg_dict, b, str(staging), 1) for b in batches]):
-                    advance(metas)
+        tasks = [(work, b, nthread) for b in batches]
+        for _, episodes in run_tasks(_run_episodes, tasks, executor, _describe_batch):
+            advance(_stage(staging, episodes))
         bar.close()
         _assemble(config, sim, surfaces, pipe, staging, out, plan)
     except OSError as exc:   # e.g. a full disk: what is staged stays, the output is untouched
         raise GenerateError(f"{out}: writing failed ({exc.strerror or exc}); finished episodes are kept in "
                             f"{staging}: fix the cause and rerun with --resume") from None
+    except TaskError as exc:  # a unit of work failed for a reason of its own: stop, keep the staging
+        raise GenerateError(f"{out}: {exc}; finished episodes are kept in {staging}: fix the cause and rerun "
+                            "with --resume") from None
     return out
 
 

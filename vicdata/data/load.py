@@ -17,6 +17,7 @@ import os
 from pathlib import Path
 
 import numpy as np
+import pyarrow as pa
 import pyarrow.parquet as pq
 import torch
 import yaml
@@ -103,11 +104,20 @@ def check_complete(root: Path) -> dict:
 
 
 class VicDataset(torch.utils.data.Dataset):
-    """Frames of the selected episodes, held as numpy arrays (float32 vectors).
+    """Frames of the selected episodes, memory-mapped: opening costs memory independent of the
+    dataset's length, and only the columns asked for (``columns=``) are ever read.
 
-    ``ds[i]`` -> dict of tensors (works with a torch ``DataLoader``); ``ds.batch(idx)`` ->
-    the same for many frames at once (vectorised; what training loops use);
-    ``ds.hf_dataset`` -> the underlying HuggingFace ``datasets.Dataset``;
+    Each column is converted once from the dataset's parquet files into a contiguous column file
+    (``.npy``) in ``$VICDATA_HOME/cache/frames/`` — the way HuggingFace ``datasets`` keeps a
+    memory-mapped Arrow cache beside the parquet it was given — streaming one parquet batch at a
+    time, so converting needs no more memory than a batch either. Later opens map the files
+    without reading them; the operating system pages in what is touched.
+
+    ``ds[i]`` -> dict of tensors (works with a torch ``DataLoader``); ``ds.batch(idx)`` -> the
+    same for many frames at once (one gather per column; what training loops use);
+    ``ds.numpy(c)`` -> the selected frames of a column (a read-only view for ``split="all"``, a
+    copy of the selected episodes otherwise); ``ds.episode_slices()`` -> each episode's frames in
+    that array; ``ds.hf_dataset`` -> the underlying HuggingFace ``datasets.Dataset``;
     ``ds.to_lerobot()`` -> the real ``LeRobotDataset`` on the same episodes."""
 
     def __init__(self, root: Path, info: dict, episodes: list[int], columns: list[str] | None = None):
@@ -120,51 +130,65 @@ class VicDataset(torch.utils.data.Dataset):
         unknown = [c for c in wanted if c not in self.features]
         if unknown:
             raise DatasetError(f"{root}: no feature(s) {unknown} (available: {sorted(self.features)})")
-        files = sorted((self.root / "data").glob("chunk-*/file-*.parquet"))
-        keep = set(self.episodes)
-        parts: dict[str, list[np.ndarray]] = {c: [] for c in wanted}
-        ep_col = []
-        for f in files:
-            try:
-                table = pq.read_table(f, columns=sorted(set(wanted) | {"episode_index"}))
-            except Exception as exc:  # noqa: BLE001 - any reader failure is a damaged file
-                raise DatasetError(f"{f}: cannot be read ({type(exc).__name__}: {str(exc).splitlines()[0]})") from None
-            epi = table.column("episode_index").to_numpy()
-            mask = np.isin(epi, list(keep))
-            if not mask.any():
-                continue
-            ep_col.append(epi[mask])
-            for c in wanted:
-                parts[c].append(column_matrix(table, c)[mask])
         self.columns = wanted
-        self.arrays = {c: (np.concatenate(parts[c]) if parts[c] else np.zeros((0, 1))) for c in wanted}
-        for c in wanted:
-            if self.features[c]["dtype"] == "float32":
-                self.arrays[c] = self.arrays[c].astype(np.float32, copy=False)
-        self.episode_index = np.concatenate(ep_col) if ep_col else np.zeros(0, dtype=np.int64)
-        self._tensors = {c: torch.from_numpy(np.ascontiguousarray(a)) for c, a in self.arrays.items()}
+        ranges = episode_ranges(self.root)
+        missing = [e for e in self.episodes if e not in ranges]
+        if missing:
+            raise DatasetError(f"{root}: meta/episodes has no episode(s) {missing[:3]}")
+        # the selected episodes, in order: where each starts in the files and in this selection
+        self._start = np.array([ranges[e][0] for e in self.episodes], dtype=np.int64)
+        self._length = np.array([ranges[e][1] - ranges[e][0] for e in self.episodes], dtype=np.int64)
+        self._offset = np.concatenate([[0], np.cumsum(self._length)]).astype(np.int64)
+        self._contiguous = bool(len(self.episodes)) and bool(np.all(self._start[1:] == self._start[:-1] + self._length[:-1]))
+        self._files = frame_files(self.root, info)
+        self._maps: dict[str, np.ndarray] = {}
+
+    def column(self, name: str) -> np.ndarray:
+        """Every frame of the dataset's column ``name`` (all episodes, file order): a read-only
+        memory map."""
+        if name not in self.columns:
+            raise DatasetError(f"{self.root}: column {name!r} was not loaded (columns={self.columns})")
+        if name not in self._maps:
+            self._maps[name] = column_map(self.root, self._files, name, self.features[name], self.info)
+        return self._maps[name]
 
     def __len__(self) -> int:
-        return len(self.episode_index)
+        return int(self._offset[-1])
+
+    def positions(self, indices) -> np.ndarray:
+        """Positions in the files of frames ``indices`` of this selection."""
+        idx = np.asarray(indices, dtype=np.int64)
+        n = len(self)
+        if idx.size and (idx.min() < -n or idx.max() >= n):
+            raise IndexError(f"frame index out of range for {n} frames")
+        idx = np.where(idx < 0, idx + n, idx)
+        ep = np.searchsorted(self._offset, idx, side="right") - 1
+        return self._start[ep] + (idx - self._offset[ep])
 
     def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
-        return {c: t[i] for c, t in self._tensors.items()}
+        pos = int(self.positions([i])[0])
+        return {c: torch.from_numpy(np.array(self.column(c)[pos])) for c in self.columns}
 
     def batch(self, indices) -> dict[str, torch.Tensor]:
-        idx = torch.as_tensor(indices, dtype=torch.long)
-        return {c: t[idx] for c, t in self._tensors.items()}
+        pos = self.positions(indices)
+        return {c: torch.from_numpy(np.asarray(self.column(c)[pos])) for c in self.columns}
 
     def numpy(self, column: str) -> np.ndarray:
-        return self.arrays[column]
+        """The selected frames of ``column`` (N, D): a read-only view where the selection is one
+        run of episodes (``split="all"``), else a copy of the selected episodes."""
+        mm = self.column(column)
+        if self._contiguous:
+            return mm[self._start[0]:self._start[0] + len(self)]
+        return np.concatenate([mm[a:a + n] for a, n in zip(self._start, self._length)]) if len(self._start) \
+            else mm[:0]
+
+    @property
+    def episode_index(self) -> np.ndarray:
+        return np.repeat(np.asarray(self.episodes, dtype=np.int64), self._length)
 
     def episode_slices(self) -> dict[int, slice]:
-        """Frames of each selected episode (contiguous, in episode order)."""
-        out, start = {}, 0
-        ids, counts = np.unique(self.episode_index, return_counts=True)
-        for e, c in zip(ids, counts):
-            out[int(e)] = slice(start, start + int(c))
-            start += int(c)
-        return out
+        """Frames of each selected episode in :meth:`numpy`'s arrays (contiguous, in episode order)."""
+        return {int(e): slice(int(a), int(a + n)) for e, a, n in zip(self.episodes, self._offset, self._length)}
 
     @property
     def hf_dataset(self):
@@ -182,6 +206,87 @@ class VicDataset(torch.utils.data.Dataset):
     @property
     def stats(self) -> dict:
         return json.loads((self.root / "meta" / "stats.json").read_text())
+
+
+def episode_ranges(root: Path) -> dict[int, tuple[int, int]]:
+    """Episode -> (first frame, end frame) in file order, from ``meta/episodes`` (LeRobot v3.0's
+    ``dataset_from_index`` / ``dataset_to_index``)."""
+    files = sorted((Path(root) / "meta" / "episodes").glob("chunk-*/file-*.parquet"))
+    out = {}
+    for f in files:
+        t = pq.read_table(f, columns=["episode_index", "dataset_from_index", "dataset_to_index"])
+        for e, a, b in zip(*(t.column(c).to_pylist() for c in t.column_names)):
+            out[int(e)] = (int(a), int(b))
+    return out
+
+
+def frame_files(root: Path, info: dict) -> list[Path]:
+    files = sorted((Path(root) / "data").glob("chunk-*/file-*.parquet"))
+    if not files:
+        raise DatasetError(f"{root}: no data files (data/chunk-*/file-*.parquet)")
+    return files
+
+
+def cache_dir() -> Path:
+    return vicdata_home() / "cache" / "frames"
+
+
+def _cache_key(root: Path, files: list[Path]) -> str:
+    import hashlib
+
+    h = hashlib.sha256(str(Path(root).resolve()).encode())
+    for f in files + [Path(root) / "meta" / "info.json"]:
+        st = f.stat()
+        h.update(f"{f.name}:{st.st_size}:{st.st_mtime_ns}".encode())
+    return h.hexdigest()[:20]
+
+
+def column_map(root: Path, files: list[Path], name: str, feature: dict, info: dict) -> np.ndarray:
+    """The memory-mapped column file of ``name``, converted from the parquet files on first use
+    (streamed one batch at a time, written beside and renamed into place when complete). A
+    changed data file (size or time) gets a new cache entry."""
+    folder = cache_dir() / _cache_key(root, files)
+    path = folder / (name.replace("/", "_") + ".npy")
+    if not path.exists():
+        folder.mkdir(parents=True, exist_ok=True)
+        dtype = {"float32": np.float32, "float64": np.float64, "int64": np.int64, "bool": np.bool_}.get(feature["dtype"])
+        if dtype is None:
+            raise DatasetError(f"{root}: column {name!r} has dtype {feature['dtype']!r}; frames load "
+                               "float32, float64, int64 and bool columns")
+        width = int(np.prod(feature.get("shape") or [1]))
+        total = int(info["total_frames"])
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        out = np.lib.format.open_memmap(tmp, mode="w+", dtype=dtype, shape=(total, width))
+        try:
+            _convert(files, name, out, total)
+        except BaseException:
+            del out
+            tmp.unlink(missing_ok=True)
+            raise
+        out.flush()
+        del out
+        os.replace(tmp, path)
+    return np.load(path, mmap_mode="r")
+
+
+def _convert(files: list[Path], name: str, out: np.ndarray, total: int) -> None:
+    at = 0
+    for f in files:
+        try:
+            reader = pq.ParquetFile(f)
+            for batch in reader.iter_batches(columns=[name], batch_size=65_536):
+                block = column_matrix(pa.Table.from_batches([batch]), name)
+                if at + len(block) > total:
+                    raise DatasetError(f"{f}: more frames than meta/info.json's total_frames {total}")
+                out[at:at + len(block)] = block.reshape(len(block), out.shape[1])
+                at += len(block)
+        except DatasetError:
+            raise
+        except Exception as exc:  # noqa: BLE001 - any reader failure is a damaged file
+            raise DatasetError(f"{f}: cannot be read ({type(exc).__name__}: {str(exc).splitlines()[0]})") from None
+    if at != total:
+        raise DatasetError(f"{files[0].parent.parent.parent}: the data files hold {at} frames, meta/info.json "
+                           f"says total_frames {total}")
 
 
 def load_dataset(name_or_path: str | Path, split: str = "train", columns: list[str] | None = None) -> VicDataset:

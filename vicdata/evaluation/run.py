@@ -1,14 +1,15 @@
 """``vicdata eval``: any set of controllers on any surfaces, same episodes for all.
 
 Episode e of a surface set gets the seed drawn from (seed, e) and the surface e mod n, for
-every controller alike. Jobs (one per controller and surface set) run in this process on one thread
-(``workers=1``) or in ``workers`` processes of one thread each; an episode does not depend on its batch, so the numbers do not depend on
-``workers``. A controller that crashes is recorded as such (``error``) and the others go on.
+every controller alike. Jobs (one per controller and surface set, each given its controller and
+surfaces by value) run in this process on one thread (``workers=1``), in ``workers`` processes
+of one thread each, or as Ray tasks (``executor="ray"``, :mod:`vicdata.executor`); an episode
+does not depend on its batch or where it ran, so the numbers do not depend on either. A
+controller that crashes is recorded as such (``error``) and the others go on.
 """
 from __future__ import annotations
 
 import json
-import multiprocessing as mp
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -17,6 +18,7 @@ import pandas as pd
 
 from vicdata.config import SimConfig
 from vicdata.errors import VicdataError
+from vicdata.executor import Executor, TaskError, run_tasks
 from vicdata.evaluation.metrics import METRICS, episode_metrics
 
 GRID_LEVELS = {"low": 0.0, "mid": 0.5, "high": 1.0}
@@ -30,6 +32,9 @@ class EvalConfig:
     seed: int = 0
     workers: int = 1
     sim: dict = field(default_factory=dict)
+    executor: str = "local"
+    """``local`` or ``ray`` (does not change the numbers)."""
+    ray_address: str | None = None
     history_episode: int = 0
     rollouts: bool = True
     """Write the evaluation rollouts as a dataset (``rollouts/``)."""
@@ -82,8 +87,7 @@ def check(cfg: EvalConfig, out: Path) -> tuple[list[str], dict]:
 
     if cfg.episodes < 1:
         raise VicdataError(f"--episodes {cfg.episodes}: must be >= 1")
-    if cfg.workers < 1:
-        raise VicdataError(f"--workers {cfg.workers}: must be >= 1")
+    Executor(cfg.executor, cfg.workers, cfg.ray_address)
     if not cfg.policies or not cfg.surfaces:
         raise VicdataError("give at least one --policies and one --surfaces")
     policies = expand_policies(cfg.policies)
@@ -108,22 +112,18 @@ def check(cfg: EvalConfig, out: Path) -> tuple[list[str], dict]:
     return policies, families
 
 
-def _job(args) -> dict:
-    """One controller on one surface set: per-episode metrics and per-step records."""
-    policy_spec, surfaces_spec, cfg_dict, nthread = args
-    from vicdata.policies import parse_policy
+def _job(policy_spec: str, policy, surfaces_spec: str, surfaces: list, cfg_dict: dict, nthread: int) -> dict:
+    """A unit of work: one controller on one surface set, per-episode metrics and per-step records."""
     from vicdata.rollout import step_table
     from vicdata.sim.batched import run_batch
-    from vicdata.surfaces import load_surfaces
 
     cfg = EvalConfig(**{**cfg_dict, "policies": tuple(cfg_dict["policies"]), "surfaces": tuple(cfg_dict["surfaces"])})
     sim = SimConfig.from_dict(cfg.sim)
-    surfaces = load_surfaces(surfaces_spec)
     picks = [surfaces[e % len(surfaces)] for e in range(cfg.episodes)]
     seeds = [int(np.random.SeedSequence([cfg.seed, e]).generate_state(1)[0]) for e in range(cfg.episodes)]
     base = {"policy": label(policy_spec), "policy_spec": policy_spec, "surface_family": family(surfaces_spec)}
     try:
-        results = run_batch(picks, seeds, parse_policy(policy_spec), sim, nthread=nthread)
+        results = run_batch(picks, seeds, policy, sim, nthread=nthread)
     except Exception as exc:  # noqa: BLE001 - a crashing controller is a result, not the end
         return {"rows": [{**base, "surface": s.name, "episode": e, "seed": seed, "error": f"{type(exc).__name__}: {exc}",
                           **{m: np.nan for m in METRICS}, "unstable": True}
@@ -142,20 +142,22 @@ def evaluate(cfg: EvalConfig, out: str | Path, progress: bool = True) -> pd.Data
     out = Path(out)
     policies, families = check(cfg, out)
     cfg_dict = asdict(cfg)
+    from vicdata.policies import parse_policy
+    from vicdata.surfaces import load_surfaces
+
     # one worker = one core: the in-process path steps on one thread, W workers are W processes
     jobs = [(p, s, cfg_dict, 1) for p in policies for s in families.values()]
+    tasks = [(p, parse_policy(p), s, load_surfaces(s), cfg_dict, 1) for p, s, _, _ in jobs]
     from tqdm import tqdm
     bar = tqdm(total=len(jobs) * cfg.episodes, unit="ep", desc="eval", disable=not progress)
-    results = []
-    if cfg.workers == 1:
-        for j in jobs:
-            results.append(_job(j))
+    results = [None] * len(jobs)
+    executor = Executor(cfg.executor, cfg.workers, cfg.ray_address)
+    try:
+        for i, r in run_tasks(_job, tasks, executor, lambda t: f"{t[0]} on {t[2]}"):
+            results[i] = r
             bar.update(cfg.episodes)
-    else:
-        with mp.get_context("spawn").Pool(cfg.workers) as pool:
-            for r in pool.imap(_job, jobs):
-                results.append(r)
-                bar.update(cfg.episodes)
+    except TaskError as exc:
+        raise VicdataError(f"eval: {exc}") from None
     bar.close()
     table = pd.DataFrame([row for r in results for row in r["rows"]])
     cols = ["policy", "surface_family", "surface", "episode", "seed"] + list(METRICS) + ["steps", "error", "policy_spec"]

@@ -57,6 +57,11 @@ class BCConfig:
     dagger: int = 0
     """DAgger rounds after the first fit (see :mod:`vicdata.learn.dagger`)."""
     dagger_episodes: int = 8
+    workers: int = 1
+    """Where DAgger's student rollouts run (``executor``, ``workers``, ``ray_address``: one unit of
+    work per worker); the labels do not depend on it beyond float rounding of batched MLP calls."""
+    executor: str = "local"
+    ray_address: str | None = None
     output_filter_hz: float = 2.0
     """First-order low-pass on the student's commanded gains [Hz] (0: none), part of the model
     (``config.json`` ``output_filter``), in the loop from the first DAgger round on. The reward's
@@ -173,6 +178,8 @@ def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
     for name in ("epochs", "batch_size", "patience"):
         if getattr(cfg, name) < 1:
             raise VicdataError(f"--{name.replace('_', '-')} {getattr(cfg, name)}: must be >= 1")
+    from vicdata.executor import Executor
+    Executor(cfg.executor, cfg.workers, cfg.ray_address)              # checked before any training
     from vicdata.data.load import load_dataset
     ds = load_dataset(cfg.dataset, split="all")
     pipe = FeaturePipeline.from_arg(cfg.features, fps=ds.fps)
@@ -207,7 +214,8 @@ def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
     config = {"name": Path(out).name, "vicdata_version": __version__,
               "architecture": architecture(cfg, len(pipe.names)), "pipeline": pipe.to_dict(),
               "normalization": {"mean": module.mean.tolist(), "std": module.std.tolist()},
-              "training": dataclasses.asdict(cfg),
+              "training": {k: v for k, v in dataclasses.asdict(cfg).items()
+                           if k not in ("workers", "executor", "ray_address")},   # not what was learnt
               "dataset": {"path": str(ds.root), "provenance": _dataset_summary(ds.provenance)},
               "metrics": metrics, **out_filter}
     student = Student(module, pipe, config)

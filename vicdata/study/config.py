@@ -21,6 +21,11 @@ class StudyConfig:
     every episode is on a wall of its own)."""
     seed: int = 0
     workers: int = 2
+    executor: str = "local"
+    """``local`` (``workers`` processes) or ``ray``: dataset generation and the evaluations run
+    as Ray tasks, training on this machine (it reads the datasets written here); the results do
+    not depend on it."""
+    ray_address: str | None = None
     ppo_steps: int = 3_000_000
     """RL environment steps of BC + PPO (issue 12's budget: >= 3e6). Direct RL gets these plus
     every step the teacher labelled for BC + PPO's parent (its dataset and DAgger rollouts): the

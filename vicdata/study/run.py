@@ -23,6 +23,7 @@ from pathlib import Path
 import pandas as pd
 
 from vicdata.errors import VicdataError
+from vicdata.executor import Executor, TaskError, ray_init, run_tasks
 from vicdata.study.config import FLIGHT_LIKE, HELDOUT, StudyConfig, lowpass_twin, twin_label
 from vicdata.study.report import write_study
 
@@ -79,26 +80,34 @@ class Study:
         path = vicdata_home() / "datasets" / recipe
         spec = dict(read_recipe(recipe)["generate"])
         t0 = time.perf_counter()
-        generate(GenerateConfig(**spec, workers=self.cfg.workers), path, progress=self.progress)
+        generate(GenerateConfig(**{**spec, "workers": self.cfg.workers, "executor": self.cfg.executor,
+                                   "ray_address": self.cfg.ray_address}), path, progress=self.progress)
         self.say(f"dataset {recipe}: {path} ({time.perf_counter() - t0:.0f} s)")
         return str(path)
 
     def train(self, jobs: dict[str, tuple]) -> dict[str, Path]:
         """Train the models named in ``jobs`` that are not cached yet, ``workers`` at a time
-        (one process and one torch thread each); ``jobs[name] = (kind, *args)`` with kind
-        ``bc`` (dataset, features, dagger rounds) or ``rl`` (parent model, from scratch)."""
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor
-
+        (one process or Ray task and one torch thread each); ``jobs[name] = (kind, *args)`` with
+        kind ``bc`` (dataset, features, dagger rounds), ``rl`` (parent model, from scratch) or
+        ``teacher`` (RL steps). Training runs on this machine under every executor (it reads the
+        datasets and parent models written here); a job returns its model directory's files,
+        which this process moves into place only when complete."""
         paths = {name: self.work / "models" / name for name in jobs}
         todo = [n for n in jobs if not (paths[n] / "model.safetensors").is_file()]
-        if todo:
-            ctx = multiprocessing.get_context("spawn")
-            with ProcessPoolExecutor(max_workers=max(1, min(self.cfg.workers, len(todo))), mp_context=ctx) as pool:
-                futures = {n: pool.submit(_train_job, self.cfg, jobs[n], str(paths[n])) for n in todo}
-                for n, fut in futures.items():
-                    self.say(f"{_describe(jobs[n])} {n}: {fut.result():.0f} s")
+        tasks = [(self.cfg, jobs[n], n) for n in todo]
+        try:
+            # always on this machine: training reads the datasets and parent models written here
+            local = Executor("local", max(1, min(self.cfg.workers, len(todo))))
+            for i, (files, seconds) in run_tasks(_train_job, tasks, local, lambda t: f"training {t[2]}"):
+                _write_model(paths[todo[i]], files)
+                self.say(f"{_describe(jobs[todo[i]])} {todo[i]}: {seconds:.0f} s")
+        except TaskError as exc:
+            raise VicdataError(f"study: {exc} (finished models are kept in {self.work / 'models'}; rerun to resume)") from None
         return paths
+
+    def executor(self) -> Executor:
+        """Where the study's datasets and evaluations run."""
+        return Executor(self.cfg.executor, self.cfg.workers, self.cfg.ray_address)
 
     def evaluate(self, name: str, policies: list[str], sim: dict | None = None) -> pd.DataFrame:
         from vicdata.evaluation.run import EvalConfig, evaluate
@@ -106,7 +115,8 @@ class Study:
         out = self.work / "eval" / name
         if not (out / "metrics.csv").is_file():
             cfg = EvalConfig(policies=tuple(policies), surfaces=HELDOUT, episodes=self.cfg.episodes,
-                             seed=self.cfg.seed, workers=self.cfg.workers, sim=sim or {}, rollouts=False)
+                             seed=self.cfg.seed, workers=self.cfg.workers, sim=sim or {}, rollouts=False,
+                             executor=self.cfg.executor, ray_address=self.cfg.ray_address)
             evaluate(cfg, out, progress=self.progress)
             self.say(f"evaluation {name}: {out}")
         return pd.read_csv(out / "metrics.csv", keep_default_na=False, na_values=[""])
@@ -115,6 +125,15 @@ class Study:
     def run(self) -> Path:
         cfg = self.cfg
         t0 = time.perf_counter()
+        started = ray_init(self.executor()) if cfg.executor == "ray" else False   # one Ray session for every stage
+        try:
+            return self._run(cfg, t0)
+        finally:
+            if started:
+                import ray
+                ray.shutdown()
+
+    def _run(self, cfg: StudyConfig, t0: float) -> Path:
         self.work.mkdir(parents=True, exist_ok=True)
         self.figs.mkdir(parents=True, exist_ok=True)
         (self.out / "study.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=1))
@@ -171,12 +190,40 @@ def _describe(job: tuple) -> str:
     return f"{'direct RL' if job[2] else 'BC + PPO'} ({job[3]} RL steps) from {Path(job[1]).name}:"
 
 
-def _train_job(cfg: StudyConfig, job: tuple, out: str) -> float:
-    """One study model (runs in a worker process): returns its wall time [s]."""
+def _write_model(path: Path, files: dict[str, bytes]) -> None:
+    """A model directory from its files, moved into place only when complete."""
+    import shutil
+
+    tmp = path.with_name(f".{path.name}.partial")
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    for name, data in files.items():
+        (tmp / name).write_bytes(data)
+    shutil.rmtree(path, ignore_errors=True)
+    tmp.rename(path)
+
+
+def _train_job(cfg: StudyConfig, job: tuple, name: str) -> tuple[dict[str, bytes], float]:
+    """A unit of work (in process, a worker process or a Ray task): one study model, trained in
+    a scratch directory; returns its files and its wall time [s]."""
+    import tempfile
+
     import torch
 
+    threads = torch.get_num_threads()
     torch.set_num_threads(1)
     t0 = time.perf_counter()
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            out = str(Path(tmp) / name)
+            _train(cfg, job, out)
+            files = {p.name: p.read_bytes() for p in Path(out).iterdir() if p.is_file()}
+    finally:
+        torch.set_num_threads(threads)
+    return files, time.perf_counter() - t0
+
+
+def _train(cfg: StudyConfig, job: tuple, out: str) -> None:
     if job[0] == "bc":
         from vicdata.learn.bc import BCConfig, train_bc
         _, dataset, features, rounds = job
@@ -198,7 +245,6 @@ def _train_job(cfg: StudyConfig, job: tuple, out: str) -> float:
                             select_surfaces=cfg.select_surfaces)
         finetune(direct_rl(ft) if scratch else ft, out, eval_every=every,
                  eval_episodes=cfg.curve_episodes, progress=False)
-    return time.perf_counter() - t0
 
 
 def run_study(cfg: StudyConfig, out: str | Path, progress: bool = True) -> Path:

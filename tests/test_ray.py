@@ -1,0 +1,164 @@
+"""--executor ray on a local Ray instance: the same bytes as a local run, a killed worker is
+retried, a failing unit of work stops the run naming its episodes with the staging kept for
+--resume, Ctrl-C cancels what is outstanding."""
+import json
+import os
+import sys
+import time
+
+import pytest
+
+from conftest import TINY, data_table
+from vicdata.data.generate import GenerateConfig, GenerateError, generate
+from vicdata.executor import Executor, TaskError, run_tasks
+
+pytestmark = pytest.mark.usefixtures("ray_session")
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _tasks_by_value():
+    """Ray workers import vicdata by name; the test's own task functions travel by value."""
+    import ray.cloudpickle
+
+    ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
+    yield
+    ray.cloudpickle.unregister_pickle_by_value(sys.modules[__name__])
+
+
+def _same_dataset(a, b):
+    """Every file of the two datasets, byte for byte (tables, meta/stats.json, meta/vicdata.json...)."""
+    files = sorted(p.relative_to(a) for p in a.rglob("*") if p.is_file())
+    assert files == sorted(p.relative_to(b) for p in b.rglob("*") if p.is_file())
+    assert any(f.name == "stats.json" for f in files) and any(f.name == "vicdata.json" for f in files)
+    for f in files:
+        assert (a / f).read_bytes() == (b / f).read_bytes(), f
+    assert data_table(a).equals(data_table(b))
+
+
+def test_generate_on_ray_writes_the_same_bytes_as_a_serial_run(tiny_dataset, tmp_path):
+    generate(GenerateConfig(**{**TINY, "executor": "ray", "workers": 2}), tmp_path / "ray", progress=False)
+    _same_dataset(tmp_path / "ray", tiny_dataset)
+    prov = json.loads((tmp_path / "ray" / "meta" / "vicdata.json").read_text())
+    assert "executor" not in prov["generate"]            # how it ran is not what it is
+
+
+def _dies_once(marker, real):
+    def run(work, indices, nthread):
+        if 2 in indices and not os.path.exists(marker):
+            open(marker, "w").close()
+            os._exit(1)                                   # the worker process dies mid-run
+        return real(work, indices, nthread)
+    return run
+
+
+def test_a_killed_ray_worker_is_retried_and_the_dataset_equals_a_clean_run(tiny_dataset, tmp_path, monkeypatch):
+    import vicdata.data.generate as gen
+
+    marker = tmp_path / "killed-once"
+    monkeypatch.setattr(gen, "_run_episodes", _dies_once(str(marker), gen._run_episodes))
+    generate(GenerateConfig(**{**TINY, "executor": "ray"}), tmp_path / "ray", progress=False)
+    assert marker.exists()                                # the kill happened
+    _same_dataset(tmp_path / "ray", tiny_dataset)
+
+
+def _fails_on(episode, real):
+    def run(work, indices, nthread):
+        if episode in indices:
+            raise RuntimeError("the policy crashed")
+        return real(work, indices, nthread)
+    return run
+
+
+def test_a_failing_task_stops_the_run_naming_its_episodes_and_resume_completes(tiny_dataset, tmp_path, monkeypatch):
+    import vicdata.data.generate as gen
+
+    real = gen._run_episodes
+    monkeypatch.setattr(gen, "_run_episodes", _fails_on(3, real))
+    out = tmp_path / "bad"
+    with pytest.raises(GenerateError) as err:
+        generate(GenerateConfig(**{**TINY, "executor": "ray"}), out, progress=False)
+    msg = str(err.value)
+    assert "episodes 2-3: RuntimeError: the policy crashed" in msg and "--resume" in msg and "\n" not in msg
+    assert not out.exists()                               # nothing that looks like a dataset
+    staged = sorted(p.name for p in (tmp_path / ".bad.partial" / "episodes").glob("ep-*.parquet"))
+    assert "ep-000003.parquet" not in staged
+    monkeypatch.setattr(gen, "_run_episodes", real)
+    generate(GenerateConfig(**{**TINY, "executor": "ray"}), out, resume=True, progress=False)
+    _same_dataset(out, tiny_dataset)
+
+
+def _slow(i, folder):
+    if i > 0:
+        time.sleep(3.0)
+    open(os.path.join(folder, f"done-{i}"), "w").close()
+    return i
+
+
+def test_leaving_early_cancels_the_outstanding_ray_tasks(tmp_path):
+    tasks = [(i, str(tmp_path)) for i in range(6)]
+    with pytest.raises(KeyboardInterrupt):
+        for i, _ in run_tasks(_slow, tasks, Executor("ray", 2)):
+            raise KeyboardInterrupt               # Ctrl-C while the first result comes in
+    time.sleep(5.0)                               # longer than any task would have taken
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["done-0"]
+
+
+def _boom(i):
+    if i == 1:
+        raise ValueError(f"bad input {i}")
+    return i * i
+
+
+@pytest.mark.parametrize("executor", [Executor("local", 1), Executor("local", 2), Executor("ray", 2)])
+def test_every_executor_gives_every_result_and_names_a_failing_task(executor):
+    assert sorted(run_tasks(_boom, [(0,), (2,), (3,)], executor)) == [(0, 0), (1, 4), (2, 9)]
+    if executor.workers > 1 and executor.kind == "local":
+        return                                    # a spawned process cannot import this test module
+    with pytest.raises(TaskError, match="^task 1: ValueError: bad input 1$"):
+        list(run_tasks(_boom, [(0,), (1,)], executor, describe=lambda t: f"task {t[0]}"))
+
+
+def test_eval_on_ray_gives_the_same_metrics(tmp_path):
+    from vicdata.evaluation.run import EvalConfig, evaluate
+
+    cfg = dict(policies=("models/bc-force-all", "constant:0.5,0.5"), surfaces=("eval-3patch",), episodes=2,
+               sim={"task": {"duration_s": 6.0}}, rollouts=False)
+    evaluate(EvalConfig(**cfg), tmp_path / "local", progress=False)
+    evaluate(EvalConfig(**cfg, executor="ray", workers=2), tmp_path / "ray", progress=False)
+    assert (tmp_path / "local" / "metrics.csv").read_text() == (tmp_path / "ray" / "metrics.csv").read_text()
+
+
+def test_executor_options_are_checked():
+    from vicdata.errors import VicdataError
+
+    with pytest.raises(VicdataError, match="--executor 'dask': expected one of local, ray"):
+        Executor("dask")
+    with pytest.raises(VicdataError, match="--ray-address x:1: needs --executor ray"):
+        Executor("local", 1, "x:1")
+    with pytest.raises(VicdataError, match="--executor"):
+        GenerateConfig(**{**TINY, "executor": "dask"}) and generate(GenerateConfig(**{**TINY, "executor": "dask"}), "/nonexistent")
+
+
+def test_dagger_rollouts_on_ray_equal_the_local_ones():
+    """One DAgger round's rollouts, in one batch here and as two Ray tasks: the same frames, labels
+    and episode ids (the student's MLP runs on smaller batches there: equal to float rounding)."""
+    import numpy as np
+
+    from vicdata.config import SimConfig
+    from vicdata.learn.dagger import student_rollouts
+    from vicdata.learn.student import Student
+    from vicdata.policies.teacher import HandcraftedTeacher
+    from vicdata.surfaces import load_surfaces
+
+    student = Student.from_pretrained("models/bc-force-all")
+    walls = load_surfaces("train-flat+train-rock")
+    picks, seeds = [walls[0], walls[-1], walls[1], walls[-2]], [1, 2, 3, 4]
+    sim = SimConfig().replace(task=dict(duration_s=5.0))
+    a, na = student_rollouts(student, picks, seeds, sim, "observable", HandcraftedTeacher())
+    b, nb = student_rollouts(student, picks, seeds, sim, "observable", HandcraftedTeacher(), Executor("ray", 2))
+    assert na == nb == 4 * 500
+    np.testing.assert_array_equal(a.episode, b.episode)
+    np.testing.assert_array_equal(a.flat, b.flat)
+    assert sorted(set(a.episode)) == [-4, -3, -2, -1]
+    np.testing.assert_allclose(a.x, b.x, rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(a.y, b.y, rtol=1e-5, atol=1e-6)
