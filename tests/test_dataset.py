@@ -299,3 +299,31 @@ def test_full_disk_keeps_the_previous_dataset_and_resume_completes(tiny_dataset,
     fresh = tmp_path / "fresh"
     generate(cfg, fresh, progress=False)
     assert data_table(out).equals(data_table(fresh))
+
+
+def test_columns_are_memory_mapped_and_only_the_ones_asked_for_are_read(tiny_dataset):
+    """load_dataset(columns=...) converts just those columns to mapped column files; the frames
+    it gives (by index, minibatch, per episode, for a split) are the parquet's exactly."""
+    from vicdata.data.load import cache_dir
+
+    table = data_table(tiny_dataset)
+    ds = load_dataset(tiny_dataset, "all", columns=["action", "observation.state"])
+    assert list((cache_dir()).glob("*/*.npy")) == []            # opening reads nothing
+    idx = np.array([0, 7, len(ds) - 1, 3, 7])
+    b = ds.batch(idx)
+    act = np.stack(table.column("action").to_numpy(zero_copy_only=False))
+    np.testing.assert_array_equal(b["action"].numpy(), act[idx])
+    assert sorted(p.name for p in cache_dir().glob("*/*.npy")) == ["action.npy", "observation.state.npy"]
+    full = ds.numpy("action")
+    assert isinstance(full.base, np.memmap) or isinstance(full, np.memmap)   # a view of the file, not a copy
+    assert not full.flags.writeable
+    with pytest.raises(DatasetError, match="column 'observation.wrench' was not loaded"):
+        ds.numpy("observation.wrench")
+    train = load_dataset(tiny_dataset, "train", columns=["action", "episode_index"])
+    epi = table.column("episode_index").to_numpy()
+    keep = np.isin(epi, train.episodes)
+    np.testing.assert_array_equal(train.numpy("action"), act[keep])
+    np.testing.assert_array_equal(train.numpy("episode_index")[:, 0], epi[keep])
+    for e, sl in train.episode_slices().items():
+        assert (train.numpy("episode_index")[sl, 0] == e).all()
+    assert torch.equal(train[5]["action"], torch.from_numpy(act[keep][5]))

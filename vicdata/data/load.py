@@ -182,6 +182,12 @@ class VicDataset(torch.utils.data.Dataset):
         return np.concatenate([mm[a:a + n] for a, n in zip(self._start, self._length)]) if len(self._start) \
             else mm[:0]
 
+    def episode_frames(self, episode: int, columns=None) -> dict[str, np.ndarray]:
+        """One selected episode's frames, column by column: read-only views of the mapped files."""
+        k = self.episodes.index(episode)
+        a, n = int(self._start[k]), int(self._length[k])
+        return {c: self.column(c)[a:a + n] for c in (self.columns if columns is None else columns)}
+
     @property
     def episode_index(self) -> np.ndarray:
         return np.repeat(np.asarray(self.episodes, dtype=np.int64), self._length)

@@ -100,8 +100,8 @@ def load_frames(dataset, pipeline: FeaturePipeline, split: str, frames: str = "o
     xs, ys, es, fs, bad = [], [], [], [], []
     flat_walls = _flat_walls(ds)
     surface_of = {int(ep["index"]): ep.get("surface") for ep in (ds.provenance or {}).get("episodes", [])}
-    for e, sl in ds.episode_slices().items():
-        cols = {c: ds.numpy(c)[sl] for c in ds.columns}
+    for e in ds.episodes:
+        cols = ds.episode_frames(e)
         try:
             x = pipeline.transform(episode_signals(cols))
         except PipelineError as exc:
