@@ -35,7 +35,7 @@ RAY_ADDRESS_HELP = "Ray cluster address for --executor ray (default $RAY_ADDRESS
 @app.command()
 @user_errors
 def rollout(
-    policy: str = typer.Option(..., help="teacher | constant:KL,KA (KL, KA in [0, 1])"),
+    policy: str = typer.Option(..., help="teacher | constant:KL,KA (KL, KA in [0, 1]) | MODEL_DIR | lerobot:CHECKPOINT_DIR"),
     surfaces: str = typer.Option("eval-3patch", help="suite name or surface spec file"),
     seed: int = typer.Option(0, help="episode seed (randomisation)"),
     surface_index: int = typer.Option(0, help="which surface of the suite or file"),

@@ -22,7 +22,7 @@ class RolloutConfig:
     """What ``vicdata rollout`` runs."""
 
     policy: str
-    """``teacher`` or ``constant:KL,KA``."""
+    """``teacher``, ``constant:KL,KA``, a model directory or ``lerobot:CHECKPOINT_DIR``."""
     surfaces: str
     """Suite name or surface spec file."""
     seed: int = 0

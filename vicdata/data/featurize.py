@@ -1,4 +1,7 @@
-"""``vicdata featurize``: recompute ``observation.state`` of any dataset with another pipeline."""
+"""``vicdata featurize``: recompute ``observation.state`` of any dataset with another pipeline,
+and ``observation.environment_state`` (LeRobot's non-image observation, the fixed
+``environment-state`` set) from the same raw signals — e.g. to give a dataset written before
+it existed what LeRobot's ACT and diffusion policies read."""
 from __future__ import annotations
 
 import json
@@ -11,7 +14,7 @@ import pyarrow.parquet as pq
 from vicdata.data.lerobot_v3 import DEFAULT_FEATURES, DatasetFiles, column_matrix
 from vicdata.data.load import check_complete
 from vicdata.data.publish import publish, staging_dir
-from vicdata.data.schema import signal_columns
+from vicdata.data.schema import ENV_STATE, env_state_feature, env_state_pipeline, signal_columns
 from vicdata.errors import VicdataError
 from vicdata.features.pipeline import FeaturePipeline
 
@@ -36,6 +39,16 @@ def featurize(src: str | Path, pipeline: FeaturePipeline, out: str | Path, overw
         raise VicdataError(f"{src}: pipeline {pipeline.spec['name']} needs {lacking}, which the dataset "
                            f"lacks (available: {sorted(feats)})")
     feats["observation.state"] = {"dtype": "float32", "shape": [len(pipeline.names)], "names": pipeline.names}
+    prov_path = src / "meta" / "vicdata.json"
+    prov = json.loads(prov_path.read_text()) if prov_path.exists() else {}
+    # the tool parameters the dataset was projected with (its own pipeline's), else the simulated tool's
+    env_pipe = env_state_pipeline((prov.get("pipeline") or {}).get("contact") or pipeline.spec.get("contact"), info["fps"])
+    with_env = all(f"observation.{k}" in feats for k in env_pipe.sources)
+    if with_env:
+        feats[ENV_STATE] = env_state_feature()
+    else:
+        feats.pop(ENV_STATE, None)               # what it would be computed from is not there
+    derived = ("observation.state", ENV_STATE)
     ep_meta = pq.read_table(sorted((src / "meta" / "episodes").glob("chunk-*/file-*.parquet"))[0],
                             columns=["episode_index", "tasks"]).to_pylist()
     staging = staging_dir(out)
@@ -45,15 +58,15 @@ def featurize(src: str | Path, pipeline: FeaturePipeline, out: str | Path, overw
     for path in sorted((src / "data").glob("chunk-*/file-*.parquet")):
         table = pq.read_table(path)
         epi = table.column("episode_index").to_numpy()
-        cols_all = {c: column_matrix(table, c) for c in feats if c != "observation.state"}
+        cols_all = {c: column_matrix(table, c) for c in feats if c not in derived}
         for e in np.unique(epi):
             m = epi == e
             cols = {c: v[m] for c, v in cols_all.items()}
             cols["observation.state"] = pipeline.transform(episode_signals(cols))
+            if with_env:
+                cols[ENV_STATE] = env_pipe.transform(episode_signals(cols))
             files.add_episode(cols, task=ep_meta[int(e)]["tasks"][0])
     files.finish()
-    prov_path = src / "meta" / "vicdata.json"
-    prov = json.loads(prov_path.read_text()) if prov_path.exists() else {}
     prov.update({"pipeline": pipeline.to_dict(), "featurized_from": str(src.resolve())})
     prov.setdefault("splits", None)
     if prov["splits"] is None:

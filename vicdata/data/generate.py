@@ -27,7 +27,7 @@ import pyarrow.parquet as pq
 from vicdata import __version__
 from vicdata.config import SimConfig
 from vicdata.data.lerobot_v3 import DatasetFiles, column_matrix, data_schema
-from vicdata.data.schema import episode_columns, sim_features
+from vicdata.data.schema import SCHEMA_VERSION, episode_columns, sim_features
 from vicdata.data.publish import publish, staging_dir
 from vicdata.data.splits import make_splits
 from vicdata.errors import VicdataError
@@ -68,6 +68,7 @@ class GenerateConfig:
         d = dataclasses.asdict(self)
         for k in ("workers", "batch_size", "executor", "ray_address"):
             d.pop(k)
+        d["schema"] = SCHEMA_VERSION           # a dataset of an older schema is not this one
         if self.teacher == "handcrafted":
             # the rule's parameters too: a re-tuned teacher is a different dataset, never reused
             from vicdata.policies.teacher import HandcraftedTeacher
@@ -121,6 +122,8 @@ class Work:
     surfaces: list
     policy: object
     pipeline: FeaturePipeline
+    env_pipeline: FeaturePipeline
+    """``observation.environment_state``'s fixed pipeline, with the simulated tool's parameters."""
 
 
 def _run_episodes(work: Work, indices: list[int], nthread: int) -> list[tuple[dict, pa.Table]]:
@@ -130,11 +133,13 @@ def _run_episodes(work: Work, indices: list[int], nthread: int) -> list[tuple[di
 
     sim, surfaces, policy = work.sim, work.surfaces, work.policy
     pipe = work.pipeline
-    state = pipe.start()
+    env_pipe = work.env_pipeline
+    state, env_state = pipe.start(), env_pipe.start()
 
     def record(batch, obs, action, terms):
         row = default_record(batch, obs, action, terms)
         row["state"] = pipe.step(obs, state)
+        row["env_state"] = env_pipe.step(obs, env_state)
         return row
 
     picks = [surfaces[i % len(surfaces)] for i in indices]
@@ -143,7 +148,7 @@ def _run_episodes(work: Work, indices: list[int], nthread: int) -> list[tuple[di
     features = sim_features(pipe.names)
     done = []
     for i, res in zip(indices, results):
-        cols = episode_columns(res.steps, res.steps["state"])
+        cols = episode_columns(res.steps, res.steps["state"], res.steps["env_state"])
         table = pa.Table.from_arrays(
             [_column(cols[n], f) for n, f in features.items()],
             schema=pa.schema([data_schema(features).field(n) for n in features]))
@@ -219,7 +224,8 @@ def generate(config: GenerateConfig, out: str | Path, resume: bool = False, over
 
     # in-process the batched stepper uses both cores; a worker process or a Ray task one
     nthread = 1 if executor.parallel else 2
-    work = Work(config.seed, sim, surfaces, _policy(config.teacher), pipe)
+    work = Work(config.seed, sim, surfaces, _policy(config.teacher), pipe,
+                FeaturePipeline.named("environment-state", fps=sim.task.control_hz, vehicle=sim.vehicle))
     try:
         tasks = [(work, b, nthread) for b in batches]
         for _, episodes in run_tasks(_run_episodes, tasks, executor, _describe_batch):

@@ -19,7 +19,7 @@ def describe(root: str | Path) -> str:
     prov = json.loads(prov_path.read_text()) if prov_path.exists() else None
     lines = [
         f"dataset    {root}",
-        f"format     LeRobot {info['codebase_version']}" + (f", {prov['format']}" if prov else " (not written by vicdata)"),
+        f"format     LeRobot {info['codebase_version']}" + (f", {prov.get('format', 'vicdata features')}" if prov else " (not written by vicdata)"),
         f"episodes   {info['total_episodes']}",
         f"frames     {info['total_frames']} ({info['total_frames'] / info['fps']:.1f} s at {info['fps']} fps)",
         f"size       {_size(root) / 1e6:.2f} MB",
@@ -31,6 +31,8 @@ def describe(root: str | Path) -> str:
                   "onsets     " + ", ".join(f"{e['contact_onset_s']:.2f} s" for e in prov["episodes"]),
                   f"pipeline   {prov['pipeline']['name']}",
                   "splits     " + ", ".join(f"{k} {len(v)}" for k, v in prov["splits"].items())]
+    elif prov and "generate" not in prov:                # featurized from a dataset vicdata did not write
+        lines += [f"pipeline   {prov['pipeline']['name']} (featurized from {prov.get('featurized_from')})"]
     elif prov:
         gen = prov.get("generate", {})
         eps = prov.get("episodes", [])

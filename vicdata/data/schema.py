@@ -37,10 +37,37 @@ def signal_columns() -> dict[str, str]:
     return cols
 
 
+SCHEMA_VERSION = 2
+"""Version of what a generated dataset holds (2: with :data:`ENV_STATE`)."""
+ENV_STATE = "observation.environment_state"
+"""LeRobot's key for non-image observations of the environment (ACT, diffusion and TD-MPC need it
+or an image): the ``environment-state`` feature set, deployable signals only."""
+
+
+def env_state_pipeline(contact: dict | None = None, fps: float = 100.0):
+    """The fixed pipeline of :data:`ENV_STATE`, projecting with the tool parameters ``contact``
+    (a pipeline spec's ``contact``; default the simulated vehicle's)."""
+    import copy
+
+    from vicdata.features.pipeline import NAMED, FeaturePipeline
+    if contact is None:
+        return FeaturePipeline.named("environment-state", fps)
+    spec = copy.deepcopy(NAMED["environment-state"])
+    spec["contact"] = dict(contact)
+    return FeaturePipeline(spec, fps)
+
+
+def env_state_feature() -> dict:
+    from vicdata.features.pipeline import NAMED
+    names = [f["name"] for f in NAMED["environment-state"]["features"]]
+    return {"dtype": "float32", "shape": [len(names)], "names": names}
+
+
 def sim_features(state_names: list[str]) -> dict[str, dict]:
     """LeRobot ``features`` of a simulated dataset (without the five default columns)."""
     feats = {
         "observation.state": {"dtype": "float32", "shape": [len(state_names)], "names": list(state_names)},
+        ENV_STATE: env_state_feature(),
         "action": {"dtype": "float32", "shape": [2], "names": ["k_l", "k_a"]},
     }
     for col, key in signal_columns().items():
@@ -53,10 +80,10 @@ def sim_features(state_names: list[str]) -> dict[str, dict]:
     return feats
 
 
-def episode_columns(steps: dict[str, np.ndarray], state: np.ndarray) -> dict[str, np.ndarray]:
+def episode_columns(steps: dict[str, np.ndarray], state: np.ndarray, env_state: np.ndarray) -> dict[str, np.ndarray]:
     """One simulated episode's per-step records (T, ...) -> dataset columns (T, D)."""
     t = len(state)
-    out = {"observation.state": state, "action": steps["action"]}
+    out = {"observation.state": state, ENV_STATE: env_state, "action": steps["action"]}
     for col, key in signal_columns().items():
         out[col] = steps[key]
     out["teacher.action"] = steps["action"]

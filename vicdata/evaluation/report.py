@@ -95,13 +95,14 @@ def write_rollouts(table, results, jobs, cfg, out: Path) -> None:
     from vicdata.config import SimConfig
     from vicdata.data.lerobot_v3 import DatasetFiles
     from vicdata.data.publish import publish, staging_dir
-    from vicdata.data.schema import episode_columns, sim_features
+    from vicdata.data.schema import episode_columns, env_state_pipeline, sim_features
     from vicdata.data.splits import make_splits
     from vicdata.features.pipeline import FeaturePipeline
     from vicdata.policies.teacher import HandcraftedTeacher
 
     sim = SimConfig.from_dict(cfg.sim)
     pipe = FeaturePipeline.named("paper6", fps=sim.task.control_hz, vehicle=sim.vehicle)
+    env_pipe = env_state_pipeline(pipe.spec["contact"], sim.task.control_hz)
     teacher = HandcraftedTeacher()
     staging = staging_dir(out)
     if staging.exists():
@@ -111,7 +112,7 @@ def write_rollouts(table, results, jobs, cfg, out: Path) -> None:
     for (policy, surfaces, *_), r in zip(jobs, results):
         for e, steps in r["steps"].items():
             obs = {k: v for k, v in steps.items()}
-            cols = episode_columns(steps, pipe.transform(obs))
+            cols = episode_columns(steps, pipe.transform(obs), env_pipe.transform(obs))
             cols["teacher.action"] = teacher.act(obs)
             row = table[(table["policy_spec"] == policy) & (table["surface_family"] == Path(surfaces).stem if
                          Path(surfaces).suffix else table["surface_family"] == surfaces) & (table["episode"] == e)]

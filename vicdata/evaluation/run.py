@@ -57,6 +57,14 @@ def label(policy: str) -> str:
         names = {v: k for k, v in GRID_LEVELS.items()}
         if kl in names and ka in names:
             return f"const {names[kl]} k_l / {names[ka]} k_a"
+    if policy.startswith("lerobot:"):
+        d = Path(policy[len("lerobot:"):])
+        try:
+            kind = json.loads((d / "config.json").read_text()).get("type", "policy")
+        except (OSError, ValueError):
+            kind = "policy"
+        run = d.parent.parent.parent.name if d.name == "pretrained_model" else d.name
+        return f"lerobot {kind} ({run})"
     if Path(policy).is_dir():
         return model_label(Path(policy))
     return policy
@@ -92,8 +100,10 @@ def check(cfg: EvalConfig, out: Path) -> tuple[list[str], dict]:
         raise VicdataError("give at least one --policies and one --surfaces")
     policies = expand_policies(cfg.policies)
     for p in policies:
-        if not (p in ("teacher", "handcrafted") or p.startswith("constant:") or Path(p).is_dir()):
-            raise VicdataError(f"policy {p!r}: not a model directory, 'teacher', 'constant:KL,KA' or 'grid'")
+        if not (p in ("teacher", "handcrafted") or p.startswith("constant:") or p.startswith("lerobot:")
+                or Path(p).is_dir()):
+            raise VicdataError(f"policy {p!r}: not a model directory, 'teacher', 'constant:KL,KA', 'grid' or "
+                               "lerobot:CHECKPOINT_DIR")
         parse_policy(p)
     sim = SimConfig.from_dict(cfg.sim)
     families = {}

@@ -24,7 +24,7 @@ from vicdata.control.rotations import (euler_to_quat, mat_to_euler, quat_conj, q
                                        quat_to_rotvec, rpy_deg_to_mat)
 from vicdata.data.lerobot_v3 import DatasetFiles
 from vicdata.data.publish import publish, staging_dir
-from vicdata.data.schema import sim_features
+from vicdata.data.schema import ENV_STATE, env_state_pipeline, sim_features
 from vicdata.data.splits import make_splits
 from vicdata.errors import VicdataError
 from vicdata.features.contact import contact_frame_wrench
@@ -308,9 +308,11 @@ def ingest(logs: list[str | Path], out: str | Path, mapping_path: str | Path | N
             reports.append(report)
             per_log.append((path, grid, sig, flags, eps))
     present = [k for k in per_log[0][2] if all(k in p[2] for p in per_log)]
+    env_pipe = env_state_pipeline(pipe.spec["contact"], mapping["fps"])
+    with_env = all(src in present for src in env_pipe.sources)     # the F/T, attitude and IMU roles
     features = {k: v for k, v in sim_features(pipe.names).items()
                 if (k.startswith("observation.") and k[len("observation."):] in present)
-                or k in ("observation.state", "next.done")}
+                or k in ("observation.state", "next.done") or (k == ENV_STATE and with_env)}
     roles = [r for r in ROLES if r != "surface"]
     features["flight.dropout"] = {"dtype": "bool", "shape": [len(roles)], "names": roles}
     features["flight.nonfinite"] = {"dtype": "bool", "shape": [len(roles)], "names": roles}
@@ -326,6 +328,8 @@ def ingest(logs: list[str | Path], out: str | Path, mapping_path: str | Path | N
             signals = {k: v[sl] for k, v in sig.items()}
             cols = {f"observation.{k}": v for k, v in signals.items() if f"observation.{k}" in features}
             cols["observation.state"] = pipe.transform(signals)
+            if with_env:
+                cols[ENV_STATE] = env_pipe.transform(signals)
             done = np.zeros(end - start, dtype=bool)
             done[-1] = True
             cols["next.done"] = done

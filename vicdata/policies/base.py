@@ -27,12 +27,16 @@ def batch_size(observation: dict[str, np.ndarray]) -> int:
 
 
 def parse_policy(text: str) -> Policy:
-    """``teacher`` | ``constant:KL,KA`` (KL, KA in [0, 1]) | a model directory (a student)."""
+    """``teacher`` | ``constant:KL,KA`` (KL, KA in [0, 1]) | a model directory (a student) |
+    ``lerobot:CHECKPOINT_DIR`` (a LeRobot pretrained-model directory)."""
     from vicdata.policies.constant import ConstantPolicy
     from vicdata.policies.teacher import HandcraftedTeacher
 
     text = str(text).strip()
     from pathlib import Path
+    if text.startswith("lerobot:"):
+        from vicdata.policies.lerobot_policy import LeRobotPolicy
+        return LeRobotPolicy(text[len("lerobot:"):])
     if Path(text).is_dir():
         from vicdata.learn.student import Student
         return Student.from_pretrained(text)
@@ -49,5 +53,5 @@ def parse_policy(text: str) -> Policy:
         except ValueError:
             raise PolicyError(f"policy {text!r}: KL and KA must be numbers in [0, 1]") from None
         return ConstantPolicy(kl, ka)
-    raise PolicyError(f"policy {text!r}: expected 'teacher', 'constant:KL,KA' (KL, KA in [0, 1]) "
-                      "or a model directory")
+    raise PolicyError(f"policy {text!r}: expected 'teacher', 'constant:KL,KA' (KL, KA in [0, 1]), "
+                      "a model directory or lerobot:CHECKPOINT_DIR")
