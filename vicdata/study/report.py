@@ -115,7 +115,8 @@ def write_study(main, flight, curves, cfg, figs: Path, out: Path, budget: dict, 
              + (f"'{tuned}' is the fine-tuned student `{cfg.shipped}` (`--shipped`). " if cfg.shipped
                 else f"'{tuned}' fine-tunes 'BC'. ")
              + f"(a) and (b) show '{learned}', the student that ships by the rule of (c). "
-             + f"Whole run: {minutes:.1f} min on this machine. Metrics: `eval/README.md`; contact lost = time "
+             + f"This run: {minutes:.1f} min on this machine (stages an earlier run finished are reused from "
+               f"`work/` and named in the log at the end). Metrics: `eval/README.md`; contact lost = time "
                f"while sliding with the true contact force ≤ {CONTACT_FLOOR_N} N.", "",
              "Every comparison below is **paired**: the mean per-episode difference (same wall, same seed) "
              "± its 95 % interval (Student t); the verdict in bold is generated from the interval and says "

@@ -94,6 +94,9 @@ class Study:
         which this process moves into place only when complete."""
         paths = {name: self.work / "models" / name for name in jobs}
         todo = [n for n in jobs if not (paths[n] / "model.safetensors").is_file()]
+        reused = [n for n in jobs if n not in todo]
+        if reused:
+            self.say(f"models reused from {self.work / 'models'} (trained by an earlier run): {', '.join(reused)}")
         tasks = [(self.cfg, jobs[n], n) for n in todo]
         try:
             # always on this machine: training reads the datasets and parent models written here
@@ -113,10 +116,12 @@ class Study:
         from vicdata.evaluation.run import EvalConfig, evaluate
 
         out = self.work / "eval" / name
-        if not (out / "metrics.csv").is_file():
-            cfg = EvalConfig(policies=tuple(policies), surfaces=HELDOUT, episodes=self.cfg.episodes,
-                             seed=self.cfg.seed, workers=self.cfg.workers, sim=sim or {}, rollouts=False,
-                             executor=self.cfg.executor, ray_address=self.cfg.ray_address)
+        cfg = EvalConfig(policies=tuple(policies), surfaces=HELDOUT, episodes=self.cfg.episodes,
+                         seed=self.cfg.seed, workers=self.cfg.workers, sim=sim or {}, rollouts=False,
+                         executor=self.cfg.executor, ray_address=self.cfg.ray_address)
+        if _same_evaluation(out, cfg):
+            self.say(f"evaluation {name} reused from {out} (the same controllers, suites, episodes, seed and sim)")
+        else:
             evaluate(cfg, out, progress=self.progress)
             self.say(f"evaluation {name}: {out}")
         return pd.read_csv(out / "metrics.csv", keep_default_na=False, na_values=[""])
@@ -188,6 +193,18 @@ def _describe(job: tuple) -> str:
     if job[0] == "teacher":
         return f"RL teacher ({job[1]} RL steps, privileged inputs):"
     return f"{'direct RL' if job[2] else 'BC + PPO'} ({job[3]} RL steps) from {Path(job[1]).name}:"
+
+
+def _same_evaluation(out: Path, cfg) -> bool:
+    """Whether ``out`` holds a finished evaluation of what ``cfg`` asks (how it ran aside)."""
+    try:
+        done = json.loads((out / "eval.json").read_text())["config"]
+    except (OSError, ValueError, KeyError):
+        return False
+    want = dataclasses.asdict(cfg)
+    keys = ("policies", "surfaces", "episodes", "seed", "sim")
+    return (out / "metrics.csv").is_file() and all(list(done.get(k) or []) == list(want[k] or []) if k in
+                                                   ("policies", "surfaces") else done.get(k) == want[k] for k in keys)
 
 
 def _write_model(path: Path, files: dict[str, bytes]) -> None:
