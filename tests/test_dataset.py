@@ -327,3 +327,20 @@ def test_columns_are_memory_mapped_and_only_the_ones_asked_for_are_read(tiny_dat
     for e, sl in train.episode_slices().items():
         assert (train.numpy("episode_index")[sl, 0] == e).all()
     assert torch.equal(train[5]["action"], torch.from_numpy(act[keep][5]))
+
+
+def test_a_dataset_of_an_older_schema_is_named_as_such(tiny_dataset, tmp_path):
+    """The same config over a dataset an older vicdata wrote (no schema key in its identity): one
+    line saying so and what to do, never silently kept or replaced."""
+    from vicdata.data.generate import older_schema
+
+    old = tmp_path / "old"
+    shutil.copytree(tiny_dataset, old)
+    prov_path = old / "meta" / "vicdata.json"
+    prov = json.loads(prov_path.read_text())
+    prov["generate"].pop("schema")
+    prov_path.write_text(json.dumps(prov))
+    assert older_schema(old, GenerateConfig(**TINY)) and not older_schema(tiny_dataset, GenerateConfig(**TINY))
+    with pytest.raises(GenerateError, match="older vicdata wrote it .*`vicdata featurize` adds it, or pass --overwrite"):
+        generate(GenerateConfig(**TINY), old, progress=False)
+    assert not older_schema(old, GenerateConfig(**{**TINY, "seed": 99}))    # another dataset altogether

@@ -81,6 +81,18 @@ class GenerateConfig:
         return d
 
 
+def older_schema(out: str | Path, config: GenerateConfig) -> bool:
+    """Whether ``out`` holds the dataset ``config`` describes, written with an older schema (the
+    same episodes, teacher labels and signals; fewer derived columns)."""
+    try:
+        gen = json.loads((Path(out) / "meta" / "vicdata.json").read_text()).get("generate", {})
+    except (OSError, ValueError):
+        return False
+    want = config.identity()
+    return gen.get("schema", 1) < SCHEMA_VERSION and {k: v for k, v in gen.items() if k != "schema"} == \
+        {k: v for k, v in want.items() if k != "schema"}
+
+
 def episode_seed(seed: int, index: int) -> int:
     return int(np.random.SeedSequence([seed, index]).generate_state(1)[0])
 
@@ -193,6 +205,10 @@ def generate(config: GenerateConfig, out: str | Path, resume: bool = False, over
         if same and not overwrite:
             return out                                        # already complete: nothing to do
         if not overwrite:
+            if older_schema(out, config):
+                raise GenerateError(f"{out}: holds this dataset as an older vicdata wrote it (dataset schema "
+                                    f"< {SCHEMA_VERSION}: no observation.environment_state); `vicdata featurize` "
+                                    "adds it, or pass --overwrite to generate it again")
             what = "a different vicdata dataset" if existing.exists() else "files that are not this dataset"
             raise GenerateError(f"{out}: holds {what}; pass --overwrite to replace it")
     if staging.exists():

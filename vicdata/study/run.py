@@ -74,14 +74,19 @@ class Study:
 
     def dataset(self, recipe: str) -> str:
         """A catalogue dataset, generated from its recipe unless it already is."""
-        from vicdata.data.generate import GenerateConfig, generate
+        from vicdata.data.generate import GenerateConfig, generate, older_schema
         from vicdata.data.load import read_recipe, vicdata_home
 
         path = vicdata_home() / "datasets" / recipe
         spec = dict(read_recipe(recipe)["generate"])
+        config = GenerateConfig(**{**spec, "workers": self.cfg.workers, "executor": self.cfg.executor,
+                                   "ray_address": self.cfg.ray_address})
+        if older_schema(path, config):     # the same episodes and signals; the study reads no derived column
+            self.say(f"dataset {recipe}: {path} (reused as an older vicdata wrote it: the same episodes and "
+                     "signals, without observation.environment_state, which the study does not read)")
+            return str(path)
         t0 = time.perf_counter()
-        generate(GenerateConfig(**{**spec, "workers": self.cfg.workers, "executor": self.cfg.executor,
-                                   "ray_address": self.cfg.ray_address}), path, progress=self.progress)
+        generate(config, path, progress=self.progress)
         self.say(f"dataset {recipe}: {path} ({time.perf_counter() - t0:.0f} s)")
         return str(path)
 
