@@ -101,13 +101,14 @@ class Study:
         todo = [n for n in jobs if not (paths[n] / "model.safetensors").is_file()]
         reused = [n for n in jobs if n not in todo]
         if reused:
-            self.say(f"models reused from {self.work / 'models'} (trained by an earlier run): {', '.join(reused)}")
+            self.say(f"models reused from {self.work / 'models'} (trained by an earlier run): "
+                     + ", ".join(f"{n}{_stage_time(paths[n])}" for n in reused))
         tasks = [(self.cfg, jobs[n], n) for n in todo]
         try:
             # always on this machine: training reads the datasets and parent models written here
             local = Executor("local", max(1, min(self.cfg.workers, len(todo))))
             for i, (files, seconds) in run_tasks(_train_job, tasks, local, lambda t: f"training {t[2]}"):
-                _write_model(paths[todo[i]], files)
+                _write_model(paths[todo[i]], {**files, STAGE: json.dumps({"seconds": round(seconds, 1)}).encode()})
                 self.say(f"{_describe(jobs[todo[i]])} {todo[i]}: {seconds:.0f} s")
         except TaskError as exc:
             raise VicdataError(f"study: {exc} (finished models are kept in {self.work / 'models'}; rerun to resume)") from None
@@ -125,10 +126,13 @@ class Study:
                          seed=self.cfg.seed, workers=self.cfg.workers, sim=sim or {}, rollouts=False,
                          executor=self.cfg.executor, ray_address=self.cfg.ray_address)
         if _same_evaluation(out, cfg):
-            self.say(f"evaluation {name} reused from {out} (the same controllers, suites, episodes, seed and sim)")
+            self.say(f"evaluation {name} reused from {out}{_stage_time(out)} (the same controllers, suites, "
+                     "episodes, seed and sim)")
         else:
+            t0 = time.perf_counter()
             evaluate(cfg, out, progress=self.progress)
-            self.say(f"evaluation {name}: {out}")
+            (out / STAGE).write_text(json.dumps({"seconds": round(time.perf_counter() - t0, 1)}))
+            self.say(f"evaluation {name}: {out} ({time.perf_counter() - t0:.0f} s)")
         return pd.read_csv(out / "metrics.csv", keep_default_na=False, na_values=[""])
 
     # -- the whole study -----------------------------------------------------------------
@@ -198,6 +202,17 @@ def _describe(job: tuple) -> str:
     if job[0] == "teacher":
         return f"RL teacher ({job[1]} RL steps, privileged inputs):"
     return f"{'direct RL' if job[2] else 'BC + PPO'} ({job[3]} RL steps) from {Path(job[1]).name}:"
+
+
+STAGE = "study_stage.json"
+"""Written beside a stage's result: its wall time, reported again when a later run reuses it."""
+
+
+def _stage_time(path: Path) -> str:
+    try:
+        return f" ({json.loads((Path(path) / STAGE).read_text())['seconds']:.0f} s)"
+    except (OSError, ValueError, KeyError):
+        return ""
 
 
 def _same_evaluation(out: Path, cfg) -> bool:
