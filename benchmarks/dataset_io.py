@@ -6,9 +6,12 @@
 * generate: end-to-end ``generate`` frames/s (stepping, online features, staging, assembly)
   vs the batched stepper alone on the same episodes;
 * memory (issue 15): a dataset of >= 1 M frames (the generated episodes written again and again
-  with vicdata's writer) opened in a fresh process: RSS growth per million frames of
-  ``load_dataset(..., "all")`` plus one 256-frame minibatch of every column, the first time
-  (the column files are converted from the parquet, streaming) and again (they are only mapped).
+  with vicdata's writer) opened in a fresh process (after opening a small one, so imports are
+  not counted): RSS growth per million frames of ``load_dataset(..., "all")`` plus one 256-frame
+  minibatch of every column, the first time (the column files are converted from the parquet,
+  streaming) and again (they are only mapped). Private (anonymous) memory is the target's
+  figure; the mapped file pages around the frames read (page cache the kernel reclaims; a
+  random minibatch touches most pages of a narrow column) are reported beside it.
 
 Prints one JSON object as its last line.
 """
@@ -100,15 +103,20 @@ def main(episodes: int = 16, seconds: float = 10.0, batches: int = 30) -> dict:
     lr_read = max(3, batches // 10) * 256 / (time.perf_counter() - t0)
 
     big, big_frames = _big_dataset(tmp, features, eps, frames)
-    first, again = _open_rss(big), _open_rss(big)
+    first, again = _open_rss(big, tmp / "gen"), _open_rss(big, tmp / "gen")
+    per_m = big_frames / 1e6
 
     out = {
         "frames": frames,
         "convert_s": round(convert_s, 3),
         "big_frames": big_frames,
         "first_open_s": first["seconds"], "open_s": again["seconds"],
-        "first_open_rss_mb_per_million_frames": round(first["rss_mb"] / (big_frames / 1e6), 1),
-        "open_rss_mb_per_million_frames": round(again["rss_mb"] / (big_frames / 1e6), 1),
+        # private memory: what the loader holds (the arrays of the in-memory loader were this)
+        "first_open_rss_mb_per_million_frames": round(first["anon_mb"] / per_m, 1),
+        "open_rss_mb_per_million_frames": round(again["anon_mb"] / per_m, 1),
+        # mapped file pages (the page cache around the frames read; the kernel reclaims them)
+        "open_rss_file_mb_per_million_frames": round(again["file_mb"] / per_m, 1),
+        "open_only_rss_mb_per_million_frames": round(again["open_mb"] / per_m, 1),
         "vicdata_write_fps": round(vic_write), "lerobot_write_fps": round(lr_write),
         "write_vs_lerobot": round(vic_write / lr_write, 1),
         "vicdata_read_fps": round(vic_read), "lerobot_read_fps": round(lr_read),
@@ -136,25 +144,37 @@ def _big_dataset(tmp: Path, features: dict, eps: list, frames: int, target: int 
 PROBE = """
 import json, sys, time
 import numpy as np
-def rss():
-    return int(open('/proc/self/statm').read().split()[1]) * 4096 / 2**20
+def mem():
+    d = {}
+    for line in open('/proc/self/status'):
+        if line.startswith(('RssAnon', 'RssFile', 'VmRSS')):
+            k, v = line.split(':')
+            d[k] = int(v.split()[0]) / 1024
+    return d
 from vicdata.data.load import load_dataset
-import torch
-before = rss()
+warm = load_dataset(sys.argv[2], 'all')            # every import and code path once, on a small dataset
+warm.batch(np.arange(4))
+before = mem()
 t0 = time.perf_counter()
 ds = load_dataset(sys.argv[1], 'all')
+opened = mem()
 ds.batch(np.random.default_rng(0).integers(0, len(ds), 256))
-print(json.dumps({"seconds": round(time.perf_counter() - t0, 3), "rss_mb": round(rss() - before, 1)}))
+seconds = time.perf_counter() - t0
+after = mem()
+print(json.dumps({"seconds": round(seconds, 3), "open_mb": round(opened['VmRSS'] - before['VmRSS'], 1),
+                  "anon_mb": round(after['RssAnon'] - before['RssAnon'], 1),
+                  "file_mb": round(after['RssFile'] - before['RssFile'], 1)}))
 """
 
 
-def _open_rss(path: Path) -> dict:
+def _open_rss(path: Path, small: Path) -> dict:
     """RSS growth of opening ``path`` and reading one minibatch of every column, in a fresh process
-    (after the imports, which cost the same for any dataset)."""
+    after the same on ``small`` (so imports and first-call costs, the same for any dataset, are
+    not counted): anonymous (private) memory and mapped file pages apart."""
     import subprocess
     import sys
-    res = subprocess.run([sys.executable, "-c", PROBE, str(path)], capture_output=True, text=True, check=True,
-                         env={**os.environ})
+    res = subprocess.run([sys.executable, "-c", PROBE, str(path), str(small)], capture_output=True, text=True,
+                         check=True, env={**os.environ})
     return json.loads(res.stdout.strip().splitlines()[-1])
 
 
@@ -164,7 +184,8 @@ if __name__ == "__main__":
           f"({r['write_vs_lerobot']}x) | read {r['vicdata_read_fps']} vs {r['lerobot_read_fps']} frames/s "
           f"({r['read_vs_lerobot']}x) | generate {r['generate_fps']} vs stepper {r['stepper_fps']} frames/s "
           f"({r['generate_vs_stepper']}x)")
-    print(f"open {r['big_frames']} frames: {r['open_rss_mb_per_million_frames']} MB RSS per million frames "
-          f"({r['open_s']} s; first open, converting: {r['first_open_rss_mb_per_million_frames']} MB/M, "
-          f"{r['first_open_s']} s)")
+    print(f"open {r['big_frames']} frames + one minibatch: {r['open_rss_mb_per_million_frames']} MB private RSS per "
+          f"million frames ({r['open_s']} s; first open, converting: {r['first_open_rss_mb_per_million_frames']} MB/M, "
+          f"{r['first_open_s']} s); mapped file pages {r['open_rss_file_mb_per_million_frames']} MB/M; opening "
+          f"alone {r['open_only_rss_mb_per_million_frames']} MB/M")
     print(json.dumps(r))
