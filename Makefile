@@ -46,6 +46,7 @@ test: install
 bench: install
 	$(BIN)/python benchmarks/sim_throughput.py
 	$(BIN)/python benchmarks/dataset_io.py
+	$(BIN)/python benchmarks/scale.py
 	$(BIN)/python benchmarks/ingest.py
 	$(BIN)/python benchmarks/eval_throughput.py
 	$(BIN)/python benchmarks/policy_latency.py
