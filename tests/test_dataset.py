@@ -344,3 +344,42 @@ def test_a_dataset_of_an_older_schema_is_named_as_such(tiny_dataset, tmp_path):
     with pytest.raises(GenerateError, match="older vicdata wrote it .*`vicdata featurize` adds it, or pass --overwrite"):
         generate(GenerateConfig(**TINY), old, progress=False)
     assert not older_schema(old, GenerateConfig(**{**TINY, "seed": 99}))    # another dataset altogether
+
+
+def test_provenance_survives_lerobots_edit_tools(tmp_path, monkeypatch):
+    """lerobot-edit-dataset drops meta/vicdata.json; the per-frame vicdata.source column and the
+    local registry still say where every episode came from (and what is no longer true is dropped)."""
+    from lerobot.datasets.dataset_tools import delete_episodes, merge_datasets
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    from vicdata.data.info import describe
+    from vicdata.data.provenance import registry_dir
+
+    first, other = tmp_path / "first", tmp_path / "other"
+    generate(GenerateConfig(**{**TINY, "episodes": 5}), first, progress=False)      # registered in this home
+    generate(GenerateConfig(**{**TINY, "seed": 8, "episodes": 2}), other, progress=False)
+    a = json.loads((first / "meta" / "vicdata.json").read_text())
+    delete_episodes(LeRobotDataset("local/first", root=first), [1], output_dir=tmp_path / "del",
+                    repo_id="local/del")
+    assert not (tmp_path / "del" / "meta" / "vicdata.json").exists()
+    prov = load_dataset(tmp_path / "del", "all").provenance
+    assert prov["recovered"] and [e["source_episode"] for e in prov["episodes"]] == [0, 2, 3, 4]
+    assert [e["seed"] for e in prov["episodes"]] == [a["episodes"][i]["seed"] for i in (0, 2, 3, 4)]
+    assert [e["surface"] for e in prov["episodes"]] == [a["episodes"][i]["surface"] for i in (0, 2, 3, 4)]
+    assert prov["generate"] == a["generate"] and prov["sim"] == a["sim"]        # one configuration: still true
+    assert sorted(sum(prov["splits"].values(), [])) == [0, 1, 2, 3]             # drawn again for 4 episodes
+    text = describe(tmp_path / "del")
+    assert "recovered from the vicdata.source column" in text and "1<-2" in text
+
+    merge_datasets([LeRobotDataset("local/first", root=first), LeRobotDataset("local/other", root=other)],
+                   output_repo_id="local/merged", output_dir=tmp_path / "merged")
+    prov = load_dataset(tmp_path / "merged", "all").provenance
+    keys = [e["source_dataset"] for e in prov["episodes"]]
+    assert len(set(keys)) == 2 and keys == [keys[0]] * 5 + [keys[-1]] * 2
+    assert "generate" not in prov                   # two configurations (seeds 7 and 8): no shared one
+    # made on another machine: the registry does not know the runs, the column still names them
+    monkeypatch.setenv("VICDATA_HOME", str(tmp_path / "elsewhere"))
+    assert not registry_dir().exists()
+    prov = load_dataset(tmp_path / "merged", "all").provenance
+    assert sorted(prov["missing_sources"]) == sorted(set(keys)) and "seed" not in prov["episodes"][0]
+    assert "not on this machine" in describe(tmp_path / "merged")

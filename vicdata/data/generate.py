@@ -28,6 +28,7 @@ from vicdata import __version__
 from vicdata.config import SimConfig
 from vicdata.data.lerobot_v3 import DatasetFiles, column_matrix, data_schema
 from vicdata.data.schema import SCHEMA_VERSION, episode_columns, sim_features
+from vicdata.data.provenance import dataset_key, register
 from vicdata.data.publish import publish, staging_dir
 from vicdata.data.splits import make_splits
 from vicdata.errors import VicdataError
@@ -136,6 +137,8 @@ class Work:
     pipeline: FeaturePipeline
     env_pipeline: FeaturePipeline
     """``observation.environment_state``'s fixed pipeline, with the simulated tool's parameters."""
+    key: int = 0
+    """The run's provenance key (:mod:`vicdata.data.provenance`)."""
 
 
 def _run_episodes(work: Work, indices: list[int], nthread: int) -> list[tuple[dict, pa.Table]]:
@@ -160,7 +163,7 @@ def _run_episodes(work: Work, indices: list[int], nthread: int) -> list[tuple[di
     features = sim_features(pipe.names)
     done = []
     for i, res in zip(indices, results):
-        cols = episode_columns(res.steps, res.steps["state"], res.steps["env_state"])
+        cols = episode_columns(res.steps, res.steps["state"], res.steps["env_state"], (work.key, i))
         table = pa.Table.from_arrays(
             [_column(cols[n], f) for n, f in features.items()],
             schema=pa.schema([data_schema(features).field(n) for n in features]))
@@ -241,7 +244,8 @@ def generate(config: GenerateConfig, out: str | Path, resume: bool = False, over
     # in-process the batched stepper uses both cores; a worker process or a Ray task one
     nthread = 1 if executor.parallel else 2
     work = Work(config.seed, sim, surfaces, _policy(config.teacher), pipe,
-                FeaturePipeline.named("environment-state", fps=sim.task.control_hz, vehicle=sim.vehicle))
+                FeaturePipeline.named("environment-state", fps=sim.task.control_hz, vehicle=sim.vehicle),
+                dataset_key(config.identity()))
     try:
         tasks = [(work, b, nthread) for b in batches]
         for _, episodes in run_tasks(_run_episodes, tasks, executor, _describe_batch):
@@ -282,6 +286,9 @@ def _assemble(config, sim, surfaces, pipe, staging: Path, out: Path, plan: dict)
         "splits": make_splits(config.episodes, config.seed),
         "complete": True,
     }
+    key = dataset_key(config.identity())
+    provenance["key"] = str(key)
     (final / "meta" / "vicdata.json").write_text(json.dumps(provenance, indent=1, sort_keys=True))
+    register(key, provenance)          # so that episodes keep their provenance through other tools
     publish(final, out)
     shutil.rmtree(staging, ignore_errors=True)

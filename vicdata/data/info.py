@@ -16,7 +16,11 @@ def describe(root: str | Path) -> str:
     root = Path(root)
     info = check_complete(root)
     prov_path = root / "meta" / "vicdata.json"
-    prov = json.loads(prov_path.read_text()) if prov_path.exists() else None
+    if prov_path.exists():
+        prov = json.loads(prov_path.read_text())
+    else:                                      # rewritten by another tool (e.g. lerobot-edit-dataset)
+        from vicdata.data.provenance import recover
+        prov = recover(root, info)
     lines = [
         f"dataset    {root}",
         f"format     LeRobot {info['codebase_version']}" + (f", {prov.get('format', 'vicdata features')}" if prov else " (not written by vicdata)"),
@@ -31,7 +35,23 @@ def describe(root: str | Path) -> str:
                   "onsets     " + ", ".join(f"{e['contact_onset_s']:.2f} s" for e in prov["episodes"]),
                   f"pipeline   {prov['pipeline']['name']}",
                   "splits     " + ", ".join(f"{k} {len(v)}" for k, v in prov["splits"].items())]
-    elif prov and "generate" not in prov:                # featurized from a dataset vicdata did not write
+    elif prov and prov.get("recovered"):
+        lines.append(f"source     {len(prov['sources']) + len(prov['missing_sources'])} vicdata run(s), recovered "
+                     "from the vicdata.source column (meta/vicdata.json was dropped by another tool):")
+        for key, src in prov["sources"].items():
+            mine = [e for e in prov["episodes"] if e["source_dataset"] == key]
+            gen = src.get("generate") or {}
+            what = (f"generate {gen.get('surfaces')} teacher {gen.get('teacher')} seed {gen.get('seed')}" if gen
+                    else f"{src.get('source', 'vicdata')}")
+            lines.append(f"  {key}: {what}: episodes " + ", ".join(
+                f"{e['index']}<-{e['source_episode']}" for e in mine[:12]) + (" ..." if len(mine) > 12 else ""))
+        for key in prov["missing_sources"]:
+            n = sum(e["source_dataset"] == key for e in prov["episodes"])
+            lines.append(f"  {key}: {n} episode(s) from a vicdata run whose provenance is not on this machine "
+                         f"($VICDATA_HOME/provenance/{key}.json)")
+        lines.append("splits     drawn again (the old ones indexed other episodes): "
+                     + ", ".join(f"{k} {len(v)}" for k, v in prov["splits"].items()))
+    elif prov and "generate" not in prov and "featurized_from" in prov:   # from a dataset vicdata did not write
         lines += [f"pipeline   {prov['pipeline']['name']} (featurized from {prov.get('featurized_from')})"]
     elif prov:
         gen = prov.get("generate", {})

@@ -125,7 +125,11 @@ class VicDataset(torch.utils.data.Dataset):
         self.features = info["features"]
         self.fps = info["fps"]
         meta_path = self.root / "meta" / "vicdata.json"
-        self.provenance = json.loads(meta_path.read_text()) if meta_path.exists() else None
+        if meta_path.exists():
+            self.provenance = json.loads(meta_path.read_text())
+        else:                                  # rewritten by another tool: what is still true
+            from vicdata.data.provenance import recover
+            self.provenance = recover(self.root, info)
         wanted = list(self.features) if columns is None else list(columns)
         unknown = [c for c in wanted if c not in self.features]
         if unknown:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from vicdata.data.provenance import SOURCE, SOURCE_FEATURE, source_columns
 from vicdata.sim.episode import DEPLOYABLE_KEYS, PRIVILEGED_KEYS
 
 _NAMES = {
@@ -38,7 +39,7 @@ def signal_columns() -> dict[str, str]:
 
 
 SCHEMA_VERSION = 2
-"""Version of what a generated dataset holds (2: with :data:`ENV_STATE`)."""
+"""Version of what a generated dataset holds (2: with :data:`ENV_STATE` and ``vicdata.source``)."""
 ENV_STATE = "observation.environment_state"
 """LeRobot's key for non-image observations of the environment (ACT, diffusion and TD-MPC need it
 or an image): the ``environment-state`` feature set, deployable signals only."""
@@ -69,6 +70,7 @@ def sim_features(state_names: list[str]) -> dict[str, dict]:
         "observation.state": {"dtype": "float32", "shape": [len(state_names)], "names": list(state_names)},
         ENV_STATE: env_state_feature(),
         "action": {"dtype": "float32", "shape": [2], "names": ["k_l", "k_a"]},
+        SOURCE: dict(SOURCE_FEATURE),
     }
     for col, key in signal_columns().items():
         short = col.split(".", 1)[1]
@@ -80,10 +82,13 @@ def sim_features(state_names: list[str]) -> dict[str, dict]:
     return feats
 
 
-def episode_columns(steps: dict[str, np.ndarray], state: np.ndarray, env_state: np.ndarray) -> dict[str, np.ndarray]:
-    """One simulated episode's per-step records (T, ...) -> dataset columns (T, D)."""
+def episode_columns(steps: dict[str, np.ndarray], state: np.ndarray, env_state: np.ndarray,
+                    source: tuple[int, int]) -> dict[str, np.ndarray]:
+    """One simulated episode's per-step records (T, ...) -> dataset columns (T, D); ``source`` is
+    (the writing run's key, the episode's index in it)."""
     t = len(state)
-    out = {"observation.state": state, ENV_STATE: env_state, "action": steps["action"]}
+    out = {"observation.state": state, ENV_STATE: env_state, "action": steps["action"],
+           SOURCE: source_columns(source[0], source[1], t)}
     for col, key in signal_columns().items():
         out[col] = steps[key]
     out["teacher.action"] = steps["action"]

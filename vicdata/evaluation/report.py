@@ -95,6 +95,9 @@ def write_rollouts(table, results, jobs, cfg, out: Path) -> None:
     from vicdata.config import SimConfig
     from vicdata.data.lerobot_v3 import DatasetFiles
     from vicdata.data.publish import publish, staging_dir
+    from dataclasses import asdict
+
+    from vicdata.data.provenance import dataset_key, register
     from vicdata.data.schema import episode_columns, env_state_pipeline, sim_features
     from vicdata.data.splits import make_splits
     from vicdata.features.pipeline import FeaturePipeline
@@ -109,19 +112,21 @@ def write_rollouts(table, results, jobs, cfg, out: Path) -> None:
         shutil.rmtree(staging)
     files = DatasetFiles(staging / "dataset", sim_features(pipe.names), fps=sim.task.control_hz)
     index = []
+    key = dataset_key({"evaluation": asdict(cfg)})
     for (policy, surfaces, *_), r in zip(jobs, results):
         for e, steps in r["steps"].items():
             obs = {k: v for k, v in steps.items()}
-            cols = episode_columns(steps, pipe.transform(obs), env_pipe.transform(obs))
+            cols = episode_columns(steps, pipe.transform(obs), env_pipe.transform(obs), (key, len(index)))
             cols["teacher.action"] = teacher.act(obs)
             row = table[(table["policy_spec"] == policy) & (table["surface_family"] == Path(surfaces).stem if
                          Path(surfaces).suffix else table["surface_family"] == surfaces) & (table["episode"] == e)]
             name = row["policy"].iloc[0]
             files.add_episode(cols, task=f"{name} on {row['surface'].iloc[0]}")
-            index.append({"policy": name, "surface": row["surface"].iloc[0], "episode": e})
+            index.append({"index": len(index), "policy": name, "surface": row["surface"].iloc[0], "episode": e})
     files.finish()
-    (staging / "dataset" / "meta" / "vicdata.json").write_text(json.dumps(
-        {"format": "vicdata dataset 1", "source": "evaluation", "episodes": index, "pipeline": pipe.to_dict(),
-         "splits": make_splits(len(index), 0), "complete": True}, indent=1))
+    prov = {"format": "vicdata dataset 1", "source": "evaluation", "key": str(key), "episodes": index,
+            "pipeline": pipe.to_dict(), "splits": make_splits(len(index), 0), "complete": True}
+    (staging / "dataset" / "meta" / "vicdata.json").write_text(json.dumps(prov, indent=1))
+    register(key, prov)
     publish(staging / "dataset", out)
     shutil.rmtree(staging, ignore_errors=True)

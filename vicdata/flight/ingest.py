@@ -24,6 +24,7 @@ from vicdata.control.rotations import (euler_to_quat, mat_to_euler, quat_conj, q
                                        quat_to_rotvec, rpy_deg_to_mat)
 from vicdata.data.lerobot_v3 import DatasetFiles
 from vicdata.data.publish import publish, staging_dir
+from vicdata.data.provenance import SOURCE, dataset_key, register, source_columns
 from vicdata.data.schema import ENV_STATE, env_state_pipeline, sim_features
 from vicdata.data.splits import make_splits
 from vicdata.errors import VicdataError
@@ -312,7 +313,9 @@ def ingest(logs: list[str | Path], out: str | Path, mapping_path: str | Path | N
     with_env = all(src in present for src in env_pipe.sources)     # the F/T, attitude and IMU roles
     features = {k: v for k, v in sim_features(pipe.names).items()
                 if (k.startswith("observation.") and k[len("observation."):] in present)
-                or k in ("observation.state", "next.done") or (k == ENV_STATE and with_env)}
+                or k in ("observation.state", "next.done", SOURCE) or (k == ENV_STATE and with_env)}
+    key = dataset_key({"logs": [r.get("sha256") or r.get("file") for r in reports], "mapping": mapping,
+                       "pipeline": pipe.to_dict()})
     roles = [r for r in ROLES if r != "surface"]
     features["flight.dropout"] = {"dtype": "bool", "shape": [len(roles)], "names": roles}
     features["flight.nonfinite"] = {"dtype": "bool", "shape": [len(roles)], "names": roles}
@@ -333,13 +336,14 @@ def ingest(logs: list[str | Path], out: str | Path, mapping_path: str | Path | N
             done = np.zeros(end - start, dtype=bool)
             done[-1] = True
             cols["next.done"] = done
+            cols[SOURCE] = source_columns(key, len(episodes), end - start)
             for name in ("dropout", "nonfinite"):
                 cols[f"flight.{name}"] = np.stack(
                     [flags[name].get(r, np.ones(len(grid), dtype=bool) if name == "dropout"
                                      else np.zeros(len(grid), dtype=bool))[sl] for r in roles], 1)
             files.add_episode(cols, task=f"slide the tool up the wall (flight {path.name})")
             t0 = report["time_origin"]
-            episodes.append({"log": path.name, "start_time": t0 + float(grid[start]),
+            episodes.append({"index": len(episodes), "log": path.name, "start_time": t0 + float(grid[start]),
                              "contact_onset_time": t0 + float(grid[onset]),
                              "contact_onset_s": float((onset - start) / mapping["fps"]),
                              "length": end - start,
@@ -348,8 +352,9 @@ def ingest(logs: list[str | Path], out: str | Path, mapping_path: str | Path | N
     files.finish()
     provenance = {"vicdata_version": __version__, "format": "vicdata dataset 1", "source": "flight",
                   "logs": reports, "mapping": mapping, "pipeline": pipe.to_dict(), "missing": missing,
-                  "episodes": episodes, "splits": make_splits(len(episodes), 0), "complete": True}
+                  "episodes": episodes, "splits": make_splits(len(episodes), 0), "complete": True, "key": str(key)}
     (staging / "dataset" / "meta" / "vicdata.json").write_text(json.dumps(provenance, indent=1, sort_keys=True))
+    register(key, provenance)
     publish(staging / "dataset", out)
     shutil.rmtree(staging, ignore_errors=True)
     return provenance
