@@ -154,6 +154,13 @@ def test_study_report_states_every_comparison(tmp_path):
     for png in ("a_high_friction_tilt", "b_scatter", "c_learning_curves", "d_lowpass", "e_flight_like", "f_families"):
         assert (tmp_path / "study" / f"{png}.png").stat().st_size > 5000
         assert f"study/{png}.png" in text
+    # the RL teacher against the handcrafted one on validation walls, where the catalogue's teacher is chosen
+    val = main[main.controller.isin(["teacher", "RL teacher"])].copy()
+    val["surface_family"] = val["surface_family"].str.replace("heldout", "val")
+    text = write_study(main, flight, curves, StudyConfig(), tmp_path / "study3", tmp_path, budget=budget,
+                       minutes=1.0, log=["x"], validation=val)
+    assert "- val-flat (3 walls): RL teacher − teacher: +" in text
+    assert "→ the RL teacher is higher on every validation family" in text
     # a fine-tuned student that fails the shipping rule is not the one (a) and (b) show
     worse = main.copy()
     worse.loc[worse.controller == "BC + PPO", "reward"] -= 15.0

@@ -94,7 +94,7 @@ def _budget_text(budget: dict, who: str) -> str:
 
 
 def write_study(main, flight, curves, cfg, figs: Path, out: Path, budget: dict, minutes: float,
-                log: list[str]) -> str:
+                log: list[str], validation: pd.DataFrame | None = None) -> str:
     figs.mkdir(parents=True, exist_ok=True)
     rel = lambda p: Path(p).relative_to(out).as_posix()  # noqa: E731
     controllers = list(dict.fromkeys(main["controller"]))
@@ -193,7 +193,21 @@ def write_study(main, flight, curves, cfg, figs: Path, out: Path, budget: dict, 
     if "RL teacher" in controllers:
         lines += ["The RL teacher is PPO on privileged inputs (true friction at and ahead of the tip, the surface "
                   "ahead, the applied gains) plus the student's features: a teacher, not deployable. Which teacher "
-                  "labels the catalogue is decided on validation walls, not on these held-out suites (README, status).", ""]
+                  "labels the catalogue is decided on the validation walls (issue 12: a higher return on every "
+                  "family, paired), not on these held-out suites:", ""]
+        if validation is not None and "RL teacher" in set(validation["controller"]):
+            wins = []
+            for fam in sorted(set(validation["surface_family"]), key=lambda f: ("flat" not in f, "step" not in f, f)):
+                rows = _suite(validation, fam)
+                d = paired(rows, "RL teacher", "teacher", "reward", by="controller")
+                wins.append(d.n > 0 and d.low > 0)
+                lines.append(f"- {fam} ({d.n} walls): " + claim(rows, "RL teacher", "teacher", "reward", True,
+                                                               ("higher", "lower"))
+                             + "; contact lost " + claim(rows, "RL teacher", "teacher", "contact_loss_s", False,
+                                                         ("less", "more")) + ".")
+            lines += ["", "→ " + ("the RL teacher is higher on every validation family: it may label the catalogue."
+                                  if all(wins) else "not higher on every validation family: the catalogue stays "
+                                  "labelled by the handcrafted teacher."), ""]
 
     # (d) low-pass ablation
     twin = twin_label(cfg)

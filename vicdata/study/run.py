@@ -25,6 +25,10 @@ import pandas as pd
 from vicdata.errors import VicdataError
 from vicdata.executor import Executor, TaskError, ray_init, run_tasks
 from vicdata.study.config import FLIGHT_LIKE, HELDOUT, StudyConfig, lowpass_twin, twin_label
+
+VALIDATION = ("val-flat", "val-step", "val-rock")
+VALIDATION_EPISODES = 8
+"""One episode on each of a validation suite's 8 walls (walls the teacher was tuned on, never held-out ones)."""
 from vicdata.study.report import write_study
 
 
@@ -118,11 +122,13 @@ class Study:
         """Where the study's datasets and evaluations run."""
         return Executor(self.cfg.executor, self.cfg.workers, self.cfg.ray_address)
 
-    def evaluate(self, name: str, policies: list[str], sim: dict | None = None) -> pd.DataFrame:
+    def evaluate(self, name: str, policies: list[str], sim: dict | None = None, surfaces=HELDOUT,
+                 episodes: int | None = None) -> pd.DataFrame:
         from vicdata.evaluation.run import EvalConfig, evaluate
 
         out = self.work / "eval" / name
-        cfg = EvalConfig(policies=tuple(policies), surfaces=HELDOUT, episodes=self.cfg.episodes,
+        cfg = EvalConfig(policies=tuple(policies), surfaces=tuple(surfaces),
+                         episodes=self.cfg.episodes if episodes is None else episodes,
                          seed=self.cfg.seed, workers=self.cfg.workers, sim=sim or {}, rollouts=False,
                          executor=self.cfg.executor, ray_address=self.cfg.ray_address)
         if _same_evaluation(out, cfg):
@@ -179,7 +185,10 @@ class Study:
                              + [str(p) for p in fam.values()] + rl_teacher)
         flight = self.evaluate("heldout-flight-like", [str(bc_all), str(noisy), str(twin), "constant:0,0.5"],
                                sim=FLIGHT_LIKE)
-        for t in (main, flight):
+        # the RL teacher against the handcrafted one where issue 12 decides: the validation walls
+        validation = self.evaluate("validation-teachers", ["teacher"] + rl_teacher, surfaces=VALIDATION,
+                                   episodes=VALIDATION_EPISODES) if rl_teacher else None
+        for t in (main, flight) + ((validation,) if validation is not None else ()):
             t["controller"] = [names.get(s, p) for s, p in zip(t["policy_spec"], t["policy"])]
         curves = {label: pd.read_csv(d / "learning_curve.csv") for label, d in
                   ((finetuned_label(ppo_all), ppo_all), ("direct RL", scratch),
@@ -190,7 +199,7 @@ class Study:
         if rl_teacher:
             budget["RL teacher"] = {"labelled": 0, "rl_steps": cfg.rl_teacher_steps}
         text = write_study(main, flight, curves, cfg, self.figs, self.out, budget=budget,
-                           minutes=(time.perf_counter() - t0) / 60, log=self.log)
+                           minutes=(time.perf_counter() - t0) / 60, log=self.log, validation=validation)
         (self.out / "STUDY.md").write_text(text)
         self.say(f"wrote {self.out / 'STUDY.md'} and {self.figs}/ in {(time.perf_counter() - t0) / 60:.1f} min")
         return self.out / "STUDY.md"
