@@ -4,7 +4,7 @@ os.environ.setdefault("HF_HUB_OFFLINE", "1")
 os.environ.setdefault("MUJOCO_GL", "egl")
 # session fixtures too write under a data home of the test session's own (never ~/.cache)
 import tempfile  # noqa: E402
-os.environ["VICDATA_HOME"] = tempfile.mkdtemp(prefix="vicdata-test-home-")
+os.environ["VICDATA_HOME"] = SESSION_HOME = tempfile.mkdtemp(prefix="vicdata-test-home-")
 
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402

@@ -47,7 +47,7 @@ def test_environment_state_is_the_contact_frame_wrench_and_the_imu(small):
     assert not any("friction" == n or n.startswith("privileged") for n in info["features"][ENV_STATE]["names"])
 
 
-def test_lerobot_trains_act_on_our_data_and_vicdata_evaluates_its_checkpoint(small, tmp_path):
+def test_lerobot_trains_act_on_our_data_and_vicdata_evaluates_its_checkpoint(small, tmp_path, monkeypatch):
     out = tmp_path / "act"
     cmd = [sys.executable, "-m", "lerobot.scripts.lerobot_train", "--dataset.repo_id=local/small",
            f"--dataset.root={small}", *ACT_CPU, "--steps=4", "--batch_size=4", "--num_workers=0",
@@ -62,6 +62,30 @@ def test_lerobot_trains_act_on_our_data_and_vicdata_evaluates_its_checkpoint(sma
     import pandas as pd
     m = pd.read_csv(tmp_path / "ev" / "metrics.csv")
     assert list(m["policy"]) == ["lerobot act (act)"] and m["error"].isna().all() and m["steps"].iloc[0] == 500
+
+    # trained on a slim copy LeRobot's own tool made (meta/vicdata.json gone, vicdata.source kept): the
+    # pipeline comes from the recovered provenance (the run is in the registry of the home that made it)
+    import shutil
+
+    from lerobot.datasets.dataset_tools import remove_feature
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+    from conftest import SESSION_HOME
+    from vicdata.policies.lerobot_policy import LeRobotPolicy
+
+    monkeypatch.setenv("VICDATA_HOME", SESSION_HOME)
+    src = LeRobotDataset("local/small", root=small)
+    keep = {"observation.state", ENV_STATE, "action", "vicdata.source", "timestamp", "frame_index",
+            "episode_index", "index", "task_index"}
+    remove_feature(src, [k for k in src.meta.features if k not in keep], output_dir=tmp_path / "slim",
+                   repo_id="local/slim")
+    assert not (tmp_path / "slim" / "meta" / "vicdata.json").exists()
+    moved = tmp_path / "ckpt"
+    shutil.copytree(ckpt, moved)
+    train = json.loads((moved / "train_config.json").read_text())
+    train["dataset"]["root"] = str(tmp_path / "slim")
+    (moved / "train_config.json").write_text(json.dumps(train))
+    policy = LeRobotPolicy(moved)
+    assert policy.pipeline.spec["name"] == "paper6" and len(policy.env_pipeline.names) == 12
 
 
 def test_a_lerobot_checkpoint_that_is_not_one_is_refused_in_one_line(tmp_path):

@@ -50,10 +50,15 @@ class LeRobotPolicy:
         self.name = f"lerobot {self.type} ({d.parent.parent.parent.name if d.name == 'pretrained_model' else d.name})"
         root = (train.get("dataset") or {}).get("root")
         prov_path = Path(root) / "meta" / "vicdata.json" if root else None
-        if prov_path is None or not prov_path.is_file():
-            raise PolicyError(f"{self.directory / 'train_config.json'}: its dataset.root {root!r} holds no "
-                              "meta/vicdata.json here; vicdata needs the feature pipeline the training data used")
-        prov = json.loads(prov_path.read_text())
+        prov = json.loads(prov_path.read_text()) if prov_path is not None and prov_path.is_file() else None
+        if prov is None and root and (Path(root) / "meta" / "info.json").is_file():
+            # a copy LeRobot's tools rewrote (e.g. a slim training copy): the provenance they dropped
+            from vicdata.data.provenance import recover
+            prov = recover(Path(root), json.loads((Path(root) / "meta" / "info.json").read_text()))
+        if not prov or "pipeline" not in prov:
+            raise PolicyError(f"{self.directory / 'train_config.json'}: its dataset.root {root!r} holds no vicdata "
+                              "provenance here (meta/vicdata.json, or a vicdata.source column whose run is in this "
+                              "machine's registry); vicdata needs the feature pipeline the training data used")
         fps = float(prov.get("sim", {}).get("task", {}).get("control_hz", 100.0))
         self.pipeline = FeaturePipeline(prov["pipeline"], fps)
         self.env_pipeline = env_state_pipeline(prov["pipeline"].get("contact"), fps)
@@ -70,7 +75,7 @@ class LeRobotPolicy:
                 raise PolicyError(f"{self.directory / 'config.json'}: input {key!r} is not a vicdata observation")
             if [self.inputs[key][1]] != shape:
                 raise PolicyError(f"{self.directory / 'config.json'}: input {key!r} has shape {shape}, but "
-                                  f"vicdata builds {self.inputs[key][1]} values for it (from {prov_path})")
+                                  f"vicdata builds {self.inputs[key][1]} values for it (from {root})")
         out = (config.get("output_features") or {}).get("action", {}).get("shape")
         if out != [2]:
             raise PolicyError(f"{self.directory / 'config.json'}: action shape {out}, expected [2] (k_l, k_a)")
