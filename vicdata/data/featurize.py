@@ -62,9 +62,10 @@ def featurize(src: str | Path, pipeline: FeaturePipeline, out: str | Path, overw
         for e in np.unique(epi):
             m = epi == e
             cols = {c: v[m] for c, v in cols_all.items()}
-            cols["observation.state"] = pipeline.transform(episode_signals(cols))
+            signals = episode_signals(cols)
+            cols["observation.state"] = pipeline.transform(signals)
             if with_env:
-                cols[ENV_STATE] = env_pipe.transform(episode_signals(cols))
+                cols[ENV_STATE] = env_pipe.transform(signals)
             files.add_episode(cols, task=ep_meta[int(e)]["tasks"][0])
     files.finish()
     prov.update({"pipeline": pipeline.to_dict(), "featurized_from": str(src.resolve())})

@@ -27,7 +27,8 @@ import pyarrow.parquet as pq
 from vicdata import __version__
 from vicdata.config import SimConfig
 from vicdata.data.lerobot_v3 import DatasetFiles, column_matrix, data_schema
-from vicdata.data.schema import SCHEMA_VERSION, episode_columns, sim_features
+from vicdata.data.schema import SCHEMA_VERSION, env_state_pipeline, episode_columns, sim_features
+from vicdata.features.contact import tool_params
 from vicdata.data.provenance import dataset_key, register
 from vicdata.data.publish import publish, staging_dir
 from vicdata.data.splits import make_splits
@@ -244,7 +245,7 @@ def generate(config: GenerateConfig, out: str | Path, resume: bool = False, over
     # in-process the batched stepper uses both cores; a worker process or a Ray task one
     nthread = 1 if executor.parallel else 2
     work = Work(config.seed, sim, surfaces, _policy(config.teacher), pipe,
-                FeaturePipeline.named("environment-state", fps=sim.task.control_hz, vehicle=sim.vehicle),
+                env_state_pipeline(tool_params(sim.vehicle), sim.task.control_hz),
                 dataset_key(config.identity()))
     try:
         tasks = [(work, b, nthread) for b in batches]

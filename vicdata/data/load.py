@@ -144,7 +144,7 @@ class VicDataset(torch.utils.data.Dataset):
         self._length = np.array([ranges[e][1] - ranges[e][0] for e in self.episodes], dtype=np.int64)
         self._offset = np.concatenate([[0], np.cumsum(self._length)]).astype(np.int64)
         self._contiguous = bool(len(self.episodes)) and bool(np.all(self._start[1:] == self._start[:-1] + self._length[:-1]))
-        self._files = frame_files(self.root, info)
+        self._files = frame_files(self.root)
         self._maps: dict[str, np.ndarray] = {}
 
     def column(self, name: str) -> np.ndarray:
@@ -230,7 +230,7 @@ def episode_ranges(root: Path) -> dict[int, tuple[int, int]]:
     return out
 
 
-def frame_files(root: Path, info: dict) -> list[Path]:
+def frame_files(root: Path) -> list[Path]:
     files = sorted((Path(root) / "data").glob("chunk-*/file-*.parquet"))
     if not files:
         raise DatasetError(f"{root}: no data files (data/chunk-*/file-*.parquet)")

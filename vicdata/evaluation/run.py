@@ -58,13 +58,8 @@ def label(policy: str) -> str:
         if kl in names and ka in names:
             return f"const {names[kl]} k_l / {names[ka]} k_a"
     if policy.startswith("lerobot:"):
-        d = Path(policy[len("lerobot:"):])
-        try:
-            kind = json.loads((d / "config.json").read_text()).get("type", "policy")
-        except (OSError, ValueError):
-            kind = "policy"
-        run = d.parent.parent.parent.name if d.name == "pretrained_model" else d.name
-        return f"lerobot {kind} ({run})"
+        from vicdata.policies.lerobot_policy import lerobot_label
+        return lerobot_label(policy[len("lerobot:"):])
     if Path(policy).is_dir():
         return model_label(Path(policy))
     return policy

@@ -23,6 +23,17 @@ from vicdata.policies.base import PolicyError
 PREFIX = "lerobot:"
 
 
+def lerobot_label(directory: str | Path) -> str:
+    """``lerobot TYPE (RUN)``: the policy type and the training run's output directory
+    (``RUN/checkpoints/NNNNNN/pretrained_model``), or the directory's own name."""
+    d = Path(directory)
+    try:
+        kind = json.loads((d / "config.json").read_text()).get("type", "policy")
+    except (OSError, ValueError):
+        kind = "policy"
+    return f"lerobot {kind} ({d.parent.parent.parent.name if d.name == 'pretrained_model' else d.name})"
+
+
 def _read(path: Path, what: str) -> dict:
     try:
         return json.loads(path.read_text())
@@ -46,8 +57,7 @@ class LeRobotPolicy:
         config = _read(self.directory / "config.json", "the policy's config")
         train = _read(self.directory / "train_config.json", "the training run's config, which names its dataset")
         self.type = config.get("type", "?")
-        d = self.directory                    # OUTPUT/checkpoints/NNNNNN/pretrained_model -> OUTPUT
-        self.name = f"lerobot {self.type} ({d.parent.parent.parent.name if d.name == 'pretrained_model' else d.name})"
+        self.name = lerobot_label(self.directory)
         root = (train.get("dataset") or {}).get("root")
         prov_path = Path(root) / "meta" / "vicdata.json" if root else None
         prov = json.loads(prov_path.read_text()) if prov_path is not None and prov_path.is_file() else None
@@ -108,10 +118,6 @@ class LeRobotPolicy:
 
     def __setstate__(self, state):
         self.__init__(state["directory"])
-
-    def reset(self) -> None:
-        self.policy.reset()
-        self._state = self._env = None
 
     def act(self, observation: dict) -> np.ndarray:
         torch = self._torch

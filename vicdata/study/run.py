@@ -230,10 +230,9 @@ def _same_evaluation(out: Path, cfg) -> bool:
         done = json.loads((out / "eval.json").read_text())["config"]
     except (OSError, ValueError, KeyError):
         return False
-    want = dataclasses.asdict(cfg)
-    keys = ("policies", "surfaces", "episodes", "seed", "sim")
-    return (out / "metrics.csv").is_file() and all(list(done.get(k) or []) == list(want[k] or []) if k in
-                                                   ("policies", "surfaces") else done.get(k) == want[k] for k in keys)
+    want = json.loads(json.dumps(dataclasses.asdict(cfg)))          # tuples as the JSON lists they were saved as
+    return (out / "metrics.csv").is_file() and all(done.get(k) == want[k]
+                                                   for k in ("policies", "surfaces", "episodes", "seed", "sim"))
 
 
 def _write_model(path: Path, files: dict[str, bytes]) -> None:
