@@ -145,15 +145,19 @@ def featurize(
     pipeline: str = typer.Option(..., help="feature set (paper6, rich) or spec file"),
     out: Path = typer.Option(..., help="output dataset directory"),
     overwrite: bool = typer.Option(False, help="replace what is at --out"),
+    slim: bool = typer.Option(False, help="write only what LeRobot policies train on (state, environment state, "
+                                          "action): several times faster to load in lerobot-train"),
+    split: str = typer.Option(None, help="keep only these splits' episodes, e.g. train+validation (renumbered)"),
 ):
-    """Recompute observation.state of a dataset with another feature pipeline."""
+    """Recompute observation.state (and observation.environment_state) of a dataset with another feature pipeline."""
     from vicdata.data.featurize import featurize as run
     from vicdata.data.info import describe
     from vicdata.data.load import check_complete
     from vicdata.features.pipeline import FeaturePipeline
 
     fps = check_complete(path)["fps"]
-    typer.echo(describe(run(path, FeaturePipeline.from_arg(pipeline, fps=fps), out, overwrite)))
+    typer.echo(describe(run(path, FeaturePipeline.from_arg(pipeline, fps=fps), out, overwrite, slim=slim,
+                             splits=tuple(split.split("+")) if split else None)))
 
 
 @app.command()

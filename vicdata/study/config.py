@@ -60,6 +60,11 @@ class StudyConfig:
     dagger: int = 8
     """DAgger rounds after each student's first fit (the recipe of the shipped student); 0: plain BC."""
     dagger_episodes: int = 19
+    lerobot_policies: tuple = ("act", "diffusion")
+    """LeRobot policy types of (g), trained with ``lerobot-train`` on the MLP's teacher data
+    (CPU configurations: ``vicdata.study.lerobot_stage.LEROBOT_ARGS``); empty: no (g)."""
+    lerobot_steps: int = 3000
+    lerobot_batch_size: int = 64
     shipped: str = ""
     """A model directory to evaluate as the fine-tuned student instead of training one."""
 

@@ -94,7 +94,7 @@ def _budget_text(budget: dict, who: str) -> str:
 
 
 def write_study(main, flight, curves, cfg, figs: Path, out: Path, budget: dict, minutes: float,
-                log: list[str], validation: pd.DataFrame | None = None) -> str:
+                log: list[str], validation: pd.DataFrame | None = None, lerobot=None) -> str:
     figs.mkdir(parents=True, exist_ok=True)
     rel = lambda p: Path(p).relative_to(out).as_posix()  # noqa: E731
     controllers = list(dict.fromkeys(main["controller"]))
@@ -251,5 +251,61 @@ def write_study(main, flight, curves, cfg, figs: Path, out: Path, budget: dict, 
               _md(pd.DataFrame(fam_rows).set_index("suite"), FMT), ""]
     lines += [f"- heldout-{f}: " + claim(_suite(main, f"heldout-{f}"), f"BC, {f} only", "BC", "reward", True,
                                          ("higher", "lower")) + "." for f in FAMILIES]
+    if lerobot is not None:
+        lines += [""] + lerobot_section(pd.concat([main, lerobot[0]], ignore_index=True), lerobot[1], cfg, figs, rel)
     lines += ["", "## Log", ""] + [f"- {t}" for t in log] + [""]
     return "\n".join(lines)
+
+
+def lerobot_section(table: pd.DataFrame, info: dict, cfg, figs: Path, rel) -> list[str]:
+    """(g): LeRobot's policies beside the MLP, the teacher and the grid, paired on the same
+    episodes; training wall time and per-step inference time of each."""
+    controllers = list(dict.fromkeys(table["controller"]))
+    lr = [c for c in info if c in controllers and "args" in info[c]]
+    mlps = [c for c in ("BC", "BC, no DAgger") if c in controllers]
+    consts = [c for c in controllers if c.startswith("const")]
+    m = _means(table, KEYS)
+    who = lr + mlps + ["teacher"]
+    fg = figures.grouped_bars(m["reward"].unstack(0).reindex(who)[list(HELDOUT)], figs / "g_lerobot.png",
+                              "(g) LeRobot policies vs the MLP student: return", "return")
+    samples = cfg.lerobot_steps * cfg.lerobot_batch_size
+    lines = ["## (g) LeRobot's ACT and diffusion on the same teacher data", "",
+             f"Trained with `lerobot-train` on the teacher data the MLP students learned from: `{cfg.all_dataset}` "
+             f"featurized with `{cfg.features}` (`observation.state` = the MLP's inputs; "
+             "`observation.environment_state` = the contact-frame wrench and the IMU), only the train and "
+             "validation episodes the MLP fitted and early-stopped on, and only the columns the policies read "
+             f"(`vicdata featurize --slim --split train+validation`). {cfg.lerobot_steps:,} updates at batch "
+             f"{cfg.lerobot_batch_size} ({samples:,} samples) each, on one CPU thread, 2 trainings in parallel; "
+             "no simulator steps beyond the dataset's (the MLP 'BC' also spent its DAgger rollouts: (c)). "
+             "CPU-sized configurations (everything else LeRobot 0.4's defaults):", ""]
+    for c in lr:
+        lines.append(f"- {c}: `{' '.join(info[c]['args'])}`")
+    lines += ["", "They run in vicdata's closed loop (`--policies lerobot:CHECKPOINT_DIR`) with LeRobot's own pre- and "
+              "post-processors and action chunking, through the same safety layer, on the same walls and seeds as "
+              "every row of this page (an evaluation of their own, paired by wall and seed).", "",
+              f"![(g)]({rel(fg)})", "",
+              _md(m["reward"].unstack(0).reindex(who)[list(HELDOUT)].rename_axis("return"),
+                  {f: "{:.1f}" for f in HELDOUT}), "",
+              _md(m["contact_loss_s"].unstack(0).reindex(who)[list(HELDOUT)].rename_axis("contact lost [s]"),
+                  {f: "{:.3f}" for f in HELDOUT}), "",
+              _md(m["high_friction_pitch_deg"].unstack(0).reindex(who)[list(HELDOUT)]
+                  .rename_axis("high-friction |pitch| [deg]"), {f: "{:.2f}" for f in HELDOUT}), "",
+              "Training wall time and inference time of one control step (batch 1, one torch thread, a whole "
+              "closed-loop episode; chunking policies predict on some steps and pop their queue on the others, so "
+              "the max is one prediction; the control period is 10 ms):", "",
+              "| controller | training wall time [s] | mean [ms] | p99 [ms] | max [ms] |", "|---|---|---|---|---|"]
+    for c in lr + mlps:
+        st = info[c]["step"]
+        note = " (BC + DAgger rollouts)" if c == "BC" else ""
+        lines.append(f"| {c} | {info[c]['train_s']:.0f}{note} | {st['mean_ms']:.2f} | {st['p99_ms']:.2f} | "
+                     f"{st['max_ms']:.2f} |")
+    lines.append("")
+    for fam in HELDOUT:
+        rows = _suite(table, fam)
+        for c in lr:
+            parts = [claim(rows, c, b, "reward", True, ("higher", "lower")) for b in mlps + ["teacher"]]
+            parts.append("contact lost " + claim(rows, c, "BC", "contact_loss_s", False, ("less", "more")))
+            lines.append(f"- {fam}: " + "; ".join(parts) + f"; {c} has "
+                         + return_sentence(rows, c, consts, by="controller") + ".")
+    lines.append("")
+    return lines

@@ -11,7 +11,9 @@ the results at the end (:mod:`vicdata.study.report`). The comparisons:
 (d) the low-pass ablation: the student trained with and without filtered inputs;
 (e) noise-free vs noisy training, evaluated on the flight-like model (lag actuator, rotor
     vibration, F/T bias drift: the model of ``vicdata synth-flights``);
-(f) one student trained on all surface families vs one per family.
+(f) one student trained on all surface families vs one per family;
+(g) LeRobot's ACT and diffusion policies trained by ``lerobot-train`` on the MLP's teacher data
+    (:mod:`vicdata.study.lerobot_stage`).
 """
 from __future__ import annotations
 
@@ -25,6 +27,7 @@ import pandas as pd
 from vicdata.errors import VicdataError
 from vicdata.executor import Executor, TaskError, ray_init, run_tasks
 from vicdata.study.config import FLIGHT_LIKE, HELDOUT, StudyConfig, lowpass_twin, twin_label
+from vicdata.study.lerobot_stage import LABELS, LEROBOT_ARGS, step_times, train_all, training_copy
 
 VALIDATION = ("val-flat", "val-step", "val-rock")
 VALIDATION_EPISODES = 8
@@ -141,6 +144,33 @@ class Study:
             self.say(f"evaluation {name}: {out} ({time.perf_counter() - t0:.0f} s)")
         return pd.read_csv(out / "metrics.csv", keep_default_na=False, na_values=[""])
 
+    def lerobot(self, data_all: str) -> dict[str, tuple[Path, float]]:
+        """(g)'s LeRobot policies: the training copy, then ``lerobot-train`` for each type."""
+        cfg = self.cfg
+        copy = self.work / "lerobot" / f"{Path(data_all).name}-{cfg.features}-slim"
+        t0 = time.perf_counter()
+        training_copy(data_all, cfg.features, copy)
+        self.say(f"LeRobot training copy: {copy} ({time.perf_counter() - t0:.0f} s)")
+        return train_all(cfg.lerobot_policies, copy, self.work / "lerobot", cfg.lerobot_steps,
+                         cfg.lerobot_batch_size, cfg.seed, cfg.workers, self.say)
+
+    def lerobot_figures(self, lerobot: dict, mlps: dict) -> dict:
+        """Per (g) controller: training wall time [s] and per-step inference time (measured now)."""
+        info = {}
+        for kind, (ckpt, seconds) in lerobot.items():
+            info[LABELS[kind]] = {"train_s": seconds, "step": step_times(f"lerobot:{ckpt}"),
+                                  "args": LEROBOT_ARGS[kind]}
+        for label, model in mlps.items():
+            try:
+                seconds = json.loads((Path(model) / STAGE).read_text())["seconds"]
+            except (OSError, ValueError, KeyError):
+                seconds = float("nan")
+            info[label] = {"train_s": seconds, "step": step_times(str(model))}
+        self.say("per-step inference [ms, mean / p99 / max]: " + "; ".join(
+            f"{k} {v['step']['mean_ms']:.2f} / {v['step']['p99_ms']:.2f} / {v['step']['max_ms']:.2f}"
+            for k, v in info.items()))
+        return info
+
     # -- the whole study -----------------------------------------------------------------
     def run(self) -> Path:
         cfg = self.cfg
@@ -172,6 +202,7 @@ class Study:
                          "rl-scratch": ("rl", str(bc["bc-all"]), True, budget["direct RL"]["rl_steps"]),
                          **({"rl-teacher": ("teacher", cfg.rl_teacher_steps)} if cfg.rl_teacher_steps else {})})
         bc_all, twin, noisy, plain = bc["bc-all"], bc["bc-all-twin"], bc["bc-all-noisy"], bc["bc-all-nodagger"]
+        lerobot = self.lerobot(data_all) if cfg.lerobot_policies else {}
         fam = {f: bc[f"bc-{f}"] for f in fams}
         ppo_all = Path(cfg.shipped) if cfg.shipped else rl["ppo-all"]
         scratch = rl["rl-scratch"]
@@ -188,7 +219,12 @@ class Study:
         # the RL teacher against the handcrafted one where issue 12 decides: the validation walls
         validation = self.evaluate("validation-teachers", ["teacher"] + rl_teacher, surfaces=VALIDATION,
                                    episodes=VALIDATION_EPISODES) if rl_teacher else None
-        for t in (main, flight) + ((validation,) if validation is not None else ()):
+        # (g): its own evaluation of the same episodes (seeds depend on suite and episode only), paired with main
+        lerobot_eval = self.evaluate("heldout-lerobot", [f"lerobot:{c}" for c, _ in lerobot.values()]) \
+            if lerobot else None
+        names.update({f"lerobot:{c}": LABELS[k] for k, (c, _) in lerobot.items()})
+        lerobot_info = self.lerobot_figures(lerobot, {"BC": bc_all, "BC, no DAgger": plain}) if lerobot else None
+        for t in (main, flight) + tuple(x for x in (validation, lerobot_eval) if x is not None):
             t["controller"] = [names.get(s, p) for s, p in zip(t["policy_spec"], t["policy"])]
         curves = {label: pd.read_csv(d / "learning_curve.csv") for label, d in
                   ((finetuned_label(ppo_all), ppo_all), ("direct RL", scratch),
@@ -199,7 +235,8 @@ class Study:
         if rl_teacher:
             budget["RL teacher"] = {"labelled": 0, "rl_steps": cfg.rl_teacher_steps}
         text = write_study(main, flight, curves, cfg, self.figs, self.out, budget=budget,
-                           minutes=(time.perf_counter() - t0) / 60, log=self.log, validation=validation)
+                           minutes=(time.perf_counter() - t0) / 60, log=self.log, validation=validation,
+                           lerobot=(lerobot_eval, lerobot_info) if lerobot else None)
         (self.out / "STUDY.md").write_text(text)
         self.say(f"wrote {self.out / 'STUDY.md'} and {self.figs}/ in {(time.perf_counter() - t0) / 60:.1f} min")
         return self.out / "STUDY.md"
