@@ -51,7 +51,7 @@ def training_copy(dataset: str | Path, features: str, out: Path) -> Path:
         return out
     except VicdataError:
         pass
-    fps = check_complete(dataset)["fps"]
+    fps = check_complete(Path(dataset))["fps"]
     return featurize(dataset, FeaturePipeline.from_arg(features, fps=fps), out, overwrite=True, slim=True,
                      splits=("train", "validation"))
 
