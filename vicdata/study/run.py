@@ -147,11 +147,12 @@ class Study:
     def lerobot(self, data_all: str) -> dict[str, tuple[Path, float]]:
         """(g)'s LeRobot policies: the training copy, then ``lerobot-train`` for each type."""
         cfg = self.cfg
-        copy = self.work / "lerobot" / f"{Path(data_all).name}-{cfg.features}-slim"
+        # absolute: the checkpoints' train_config.json names it, and vicdata finds the pipeline there
+        copy = (self.work / "lerobot" / f"{Path(data_all).name}-{cfg.features}-slim").resolve()
         t0 = time.perf_counter()
         training_copy(data_all, cfg.features, copy)
         self.say(f"LeRobot training copy: {copy} ({time.perf_counter() - t0:.0f} s)")
-        return train_all(cfg.lerobot_policies, copy, self.work / "lerobot", cfg.lerobot_steps,
+        return train_all(cfg.lerobot_policies, copy, copy.parent, cfg.lerobot_steps,
                          cfg.lerobot_batch_size, cfg.seed, cfg.workers, self.say)
 
     def lerobot_figures(self, lerobot: dict, mlps: dict) -> dict:
