@@ -111,3 +111,30 @@ def test_featurize_gives_a_dataset_without_environment_state_the_same_one(small,
     new, src = load_dataset(tmp_path / "new", "all"), load_dataset(small, "all")
     np.testing.assert_allclose(new.numpy(ENV_STATE), src.numpy(ENV_STATE), rtol=1e-5, atol=1e-6)
     np.testing.assert_allclose(new.numpy("observation.state"), src.numpy("observation.state"), rtol=1e-5, atol=1e-6)
+
+
+def test_a_slim_split_copy_keeps_only_what_policies_read_and_maps_its_episodes_back(small, tmp_path):
+    """``featurize --slim --split``: the columns LeRobot policies train on, only the named splits'
+    episodes (renumbered, their source index kept), the same values as the full dataset's."""
+    src_prov = json.loads((small / "meta" / "vicdata.json").read_text())
+    keep = sorted(src_prov["splits"]["train"] + src_prov["splits"]["validation"])
+    res = CliRunner().invoke(app, ["featurize", str(small), "--pipeline", "paper6-force", "--slim", "--split",
+                                   "train+validation", "--out", str(tmp_path / "slim")])
+    assert res.exit_code == 0, res.output
+    info = json.loads((tmp_path / "slim" / "meta" / "info.json").read_text())
+    assert set(info["features"]) - {"timestamp", "frame_index", "episode_index", "index", "task_index"} == \
+        {"observation.state", ENV_STATE, "action", "vicdata.source"}
+    assert info["total_episodes"] == len(keep)
+    prov = json.loads((tmp_path / "slim" / "meta" / "vicdata.json").read_text())
+    assert [e["source_index"] for e in prov["episodes"]] == keep and prov["splits"]["test"] == []
+    slim, full = load_dataset(tmp_path / "slim", "all"), load_dataset(small, "all")
+    for new, old in enumerate(keep):
+        np.testing.assert_array_equal(slim.episode_frames(new)["action"], full.episode_frames(old)["action"])
+        np.testing.assert_array_equal(slim.episode_frames(new)["vicdata.source"][:, 1], old)
+    # a slim copy has no raw signals left: featurizing it again is refused by name
+    res = CliRunner().invoke(app, ["featurize", str(tmp_path / "slim"), "--pipeline", "paper6", "--out",
+                                   str(tmp_path / "again")])
+    assert res.exit_code != 0 and "lacks" in res.output and not (tmp_path / "again" / "meta").exists()
+    res = CliRunner().invoke(app, ["featurize", str(small), "--pipeline", "paper6", "--split", "train+holdout",
+                                   "--out", str(tmp_path / "bad")])
+    assert res.exit_code != 0 and "no split ['holdout']" in res.output

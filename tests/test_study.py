@@ -167,6 +167,21 @@ def test_study_report_states_every_comparison(tmp_path):
     text = write_study(worse, flight, curves, StudyConfig(), tmp_path / "study2", tmp_path, budget=budget,
                        minutes=1.0, log=["x"])
     assert "(a) and (b) show 'BC'" in text and "- heldout-flat: BC tilt" in text and "not met" in text
+    # (g): LeRobot policies paired with the MLP on the same episodes, with their times beside them
+    assert "## (g)" not in text
+    g = main[main.controller == "BC"].copy()
+    g["controller"] = g["policy"] = "ACT (LeRobot)"
+    g["reward"] = g["reward"] - 30.0
+    step = {"mean_ms": 1.5, "p99_ms": 4.0, "max_ms": 7.0, "steps": 1490}
+    info = {"ACT (LeRobot)": {"train_s": 1500.0, "step": step, "args": ["--policy.type=act"]},
+            "BC": {"train_s": 900.0, "step": {**step, "mean_ms": 0.4}}}
+    text = write_study(main, flight, curves, StudyConfig(), tmp_path / "study4", tmp_path, budget=budget,
+                       minutes=1.0, log=["x"], lerobot=(g, info))
+    assert "## (g)" in text and "- ACT (LeRobot): `--policy.type=act`" in text
+    assert "| ACT (LeRobot) | 1500 | 1.50 | 4.00 | 7.00 |" in text and "| BC | 900 (BC + DAgger rollouts) | 0.40" in text
+    assert "- heldout-rock: ACT (LeRobot) − BC: -30" in text and "(paired, n = 3) → **lower**" in text
+    assert "3,000 updates at batch 64 (192,000 samples)" in text
+    assert (tmp_path / "study4" / "g_lerobot.png").stat().st_size > 5000
 
 
 def test_friction_ratio_source_is_friction_over_normal_while_pressing():
