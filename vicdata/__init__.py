@@ -24,3 +24,15 @@ def load_dataset(name_or_path, split: str = "train", columns=None):
     :func:`vicdata.data.load.load_dataset`."""
     from vicdata.data.load import load_dataset as _load
     return _load(name_or_path, split=split, columns=columns)
+
+
+def __getattr__(name):
+    """``vicdata.Student`` (``from_pretrained`` / ``save_pretrained``), imported on first use so
+    that ``import vicdata`` stays light."""
+    if name == "Student":
+        from vicdata.learn.student import Student
+        return Student
+    raise AttributeError(f"module 'vicdata' has no attribute {name!r}")
+
+
+__all__ = ["Student", "load_dataset", "__version__"]

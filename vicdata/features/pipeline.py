@@ -76,15 +76,21 @@ CONTEXT = {
 }
 
 
+def _unfiltered(features: list[dict]) -> list[dict]:
+    """``features`` with their low-pass removed (no ``cutoff_hz``) and named for it: ``X_lp`` -> ``X``."""
+    return [{**{k: v for k, v in f.items() if k != "cutoff_hz"},
+             "name": f["name"].removesuffix("_lp") if "cutoff_hz" in f else f["name"]} for f in features]
+
+
 ROUGH = {
-    "name": "paper6-rough", "version": 1,
+    "name": "paper6-rough", "version": 2,
     "doc": "paper6 unfiltered (the shipped student's inputs) plus three slow statistics that tell a "
            "flat wall from uneven ground: the normal force, its square and the squared pitch rate, "
            "each through a 0.5 Hz low-pass (their mean over the last ~0.3 s; the normal force's "
            "variance is the second minus the first squared). On a flat wall the teacher's k_l while "
            "sliding is predictable; on steps and rock it stiffens before ground that no input shows, "
            "and a student that cannot tell the two apart leans the same way on both.",
-    "features": [{k: v for k, v in f.items() if k != "cutoff_hz"} for f in PAPER6["features"]] + [
+    "features": _unfiltered(PAPER6["features"]) + [
         {"name": "force_normal_slow", "source": "contact.normal", "cutoff_hz": 0.5},
         {"name": "force_normal_sq_slow", "source": "contact.normal", "power": 2, "cutoff_hz": 0.5},
         {"name": "pitch_rate_sq_slow", "source": "angular_velocity", "index": 1, "power": 2, "cutoff_hz": 0.5},
@@ -93,9 +99,9 @@ ROUGH = {
 
 
 def _no_lowpass(spec: dict) -> dict:
-    return {"name": f"{spec['name']}-nolowpass", "version": spec["version"],
+    return {"name": f"{spec['name']}-nolowpass", "version": spec["version"] + 1,
             "doc": f"{spec['name']} with every low-pass removed (cutoff 0): the filtering ablation.",
-            "features": [{k: v for k, v in f.items() if k != "cutoff_hz"} for f in spec["features"]]}
+            "features": _unfiltered(spec["features"])}
 
 
 NAMED = {s["name"]: s for s in (PAPER6, RICH, PAPER6_MU, CONTEXT)}
@@ -116,7 +122,7 @@ def _paper6_lowpass_twin(spec: dict) -> dict:
 ROUGH_LOWPASS = _paper6_lowpass_twin(ROUGH)
 NAMED[ROUGH_LOWPASS["name"]] = ROUGH_LOWPASS
 FORCE = {
-    "name": "paper6-force", "version": 1,
+    "name": "paper6-force", "version": 2,
     "doc": "paper6 unfiltered plus the two slow statistics of the normal force (its 0.5 Hz low-pass "
            "and that of its square: mean and variance over the last ~0.3 s) that tell a flat wall "
            "from uneven ground; paper6-rough without the squared pitch rate, which grows with friction "
@@ -127,7 +133,7 @@ FORCE_LOWPASS = _paper6_lowpass_twin(FORCE)
 NAMED[FORCE["name"]] = FORCE
 NAMED[FORCE_LOWPASS["name"]] = FORCE_LOWPASS
 TERRAIN = {
-    "name": "paper6-terrain", "version": 1,
+    "name": "paper6-terrain", "version": 2,
     "doc": "paper6-force plus the running RMS of the normal position error about its own 0.5 Hz "
            "mean (high-pass at 0.5 Hz, squared, low-pass at 0.5 Hz). On a flat wall the tip rests on "
            "a plane and the normal error stays put (train-all, teacher: median 0.15 mm) whatever "

@@ -14,7 +14,6 @@ import hashlib
 from concurrent.futures import ThreadPoolExecutor
 import json
 import shutil
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -43,15 +42,6 @@ MISSING = ["privileged.friction", "privileged.normal", "privileged.heights", "pr
 """Sim-schema fields a flight cannot know; absent from ingested datasets."""
 MIN_CONTACT_S = 0.2
 MERGE_GAP_S = 0.3
-
-
-@dataclass
-class IngestConfig:
-    logs: list[str]
-    mapping: str | None = None
-    pipeline: str = "paper6"
-    salvage: bool = False
-    warnings: list[str] = field(default_factory=list)
 
 
 def _extract(role: str, msgs) -> tuple[np.ndarray, np.ndarray | None]:
