@@ -129,6 +129,19 @@ def train_all(kinds, data: Path, work: Path, steps: int, batch_size: int, seed: 
     return {k: out[k] for k in kinds}
 
 
+def seconds_per_update(log: Path) -> float | None:
+    """Median wall time of one update (LeRobot's own ``updt_s`` + ``data_s`` per logged interval)
+    in a ``lerobot-train`` log: the pace of training, robust to a while of CPU shared with other jobs."""
+    import re
+
+    try:
+        text = Path(log).read_text(errors="replace")
+    except OSError:
+        return None
+    pace = [float(u) + float(d) for u, d in re.findall(r"updt_s:([0-9.]+) data_s:([0-9.]+)", text)]
+    return float(np.median(pace)) if pace else None
+
+
 class _Timed:
     """A policy whose ``act`` calls are timed."""
 

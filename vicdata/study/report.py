@@ -290,16 +290,23 @@ def lerobot_section(table: pd.DataFrame, info: dict, cfg, figs: Path, rel) -> li
                   {f: "{:.3f}" for f in HELDOUT}), "",
               _md(m["high_friction_pitch_deg"].unstack(0).reindex(who)[list(HELDOUT)]
                   .rename_axis("high-friction |pitch| [deg]"), {f: "{:.2f}" for f in HELDOUT}), "",
+              "Gain smoothness (mean |change of the applied gains| per second; the reward's action term "
+              "charges it):", "",
+              _md(m["gain_smoothness"].unstack(0).reindex(who)[list(HELDOUT)].rename_axis("gain smoothness"),
+                  {f: "{:.3f}" for f in HELDOUT}), "",
               "Training wall time and inference time of one control step (batch 1, one torch thread, a whole "
               "closed-loop episode; chunking policies predict on some steps and pop their queue on the others, so "
               "the max is one prediction; the control period is 10 ms):", "",
-              "| controller | training wall time [s] | mean [ms] | p99 [ms] | max [ms] |", "|---|---|---|---|---|"]
+              "| controller | training wall time [s] | s per update (median) | mean [ms] | p99 [ms] | max [ms] |",
+              "|---|---|---|---|---|---|"]
     for c in lr + mlps:
-        st = info[c]["step"]
-        note = " (BC + DAgger rollouts)" if c == "BC" else ""
-        lines.append(f"| {c} | {info[c]['train_s']:.0f}{note} | {st['mean_ms']:.2f} | {st['p99_ms']:.2f} | "
-                     f"{st['max_ms']:.2f} |")
-    lines.append("")
+        st, train, pace = info[c]["step"], info[c].get("train_s"), info[c].get("update_s")
+        train = "not recorded (an earlier run)" if train is None else f"{train:.0f}" + (
+            " (BC + DAgger rollouts)" if c == "BC" else "")
+        lines.append(f"| {c} | {train} | {'—' if pace is None else f'{pace:.2f}'} | {st['mean_ms']:.2f} | "
+                     f"{st['p99_ms']:.2f} | {st['max_ms']:.2f} |")
+    lines += ["", "(The training wall time includes any while the 2 cores were shared with other jobs; the "
+              "median time per update, from LeRobot's own log, is the pace of an unshared run.)", ""]
     for fam in HELDOUT:
         rows = _suite(table, fam)
         for c in lr:

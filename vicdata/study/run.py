@@ -27,7 +27,8 @@ import pandas as pd
 from vicdata.errors import VicdataError
 from vicdata.executor import Executor, TaskError, ray_init, run_tasks
 from vicdata.study.config import FLIGHT_LIKE, HELDOUT, StudyConfig, lowpass_twin, twin_label
-from vicdata.study.lerobot_stage import LABELS, LEROBOT_ARGS, step_times, train_all, training_copy
+from vicdata.study.lerobot_stage import (LABELS, LEROBOT_ARGS, seconds_per_update, step_times, train_all,
+                                        training_copy)
 
 VALIDATION = ("val-flat", "val-step", "val-rock")
 VALIDATION_EPISODES = 8
@@ -160,12 +161,13 @@ class Study:
         info = {}
         for kind, (ckpt, seconds) in lerobot.items():
             info[LABELS[kind]] = {"train_s": seconds, "step": step_times(f"lerobot:{ckpt}"),
-                                  "args": LEROBOT_ARGS[kind]}
+                                  "args": LEROBOT_ARGS[kind],
+                                  "update_s": seconds_per_update(self.work / "lerobot" / f"{kind}.log")}
         for label, model in mlps.items():
             try:
                 seconds = json.loads((Path(model) / STAGE).read_text())["seconds"]
             except (OSError, ValueError, KeyError):
-                seconds = float("nan")
+                seconds = None                   # trained by a vicdata that did not record it
             info[label] = {"train_s": seconds, "step": step_times(str(model))}
         self.say("per-step inference [ms, mean / p99 / max]: " + "; ".join(
             f"{k} {v['step']['mean_ms']:.2f} / {v['step']['p99_ms']:.2f} / {v['step']['max_ms']:.2f}"
