@@ -174,7 +174,8 @@ def test_study_report_states_every_comparison(tmp_path):
     g["reward"] = g["reward"] - 30.0
     step = {"mean_ms": 1.5, "p99_ms": 4.0, "max_ms": 7.0, "steps": 1490}
     info = {"ACT (LeRobot)": {"train_s": 1500.0, "step": step, "args": ["--policy.type=act"], "update_s": 0.5},
-            "BC": {"train_s": 900.0, "step": {**step, "mean_ms": 0.4}}}
+            "BC": {"train_s": 900.0, "step": {**step, "mean_ms": 0.4}},
+            "_terms": {"episodes": 4, "by": {"ACT (LeRobot)": {"heldout-flat": {"r_attitude": -29.5, "r_action": -137.0}}}}}
     text = write_study(main, flight, curves, StudyConfig(), tmp_path / "study4", tmp_path, budget=budget,
                        minutes=1.0, log=["x"], lerobot=(g, info))
     assert "## (g)" in text and "- ACT (LeRobot): `--policy.type=act`" in text
@@ -182,6 +183,7 @@ def test_study_report_states_every_comparison(tmp_path):
     assert "| BC | 900 (BC + DAgger rollouts) | — | 0.40" in text
     assert "- heldout-rock: ACT (LeRobot) − BC: -30" in text and "(paired, n = 3) → **lower**" in text
     assert "3,000 updates at batch 64 (192,000 samples)" in text
+    assert "| controller | suite | r_attitude | r_action |" in text and "| ACT (LeRobot) | heldout-flat | -29.5 | -137.0 |" in text
     assert (tmp_path / "study4" / "g_lerobot.png").stat().st_size > 5000
 
 

@@ -175,3 +175,23 @@ def step_times(spec: str, surface: str = "heldout-flat", seed: int = 0) -> dict:
     ms = np.asarray(timed.times[10:]) * 1e3                # after the first calls (lazy initialisation)
     return {"mean_ms": float(ms.mean()), "p99_ms": float(np.percentile(ms, 99)), "max_ms": float(ms.max()),
             "steps": int(len(ms))}
+
+
+def return_by_term(specs: dict[str, str], suites, episodes: int, seed: int = 0) -> dict:
+    """``{label: {suite: {term: mean per-episode sum}}}`` of the reward's terms over the first
+    ``episodes`` episodes of each suite (the walls and seeds the evaluation gives them): where a
+    return is lost."""
+    from vicdata.control.reward import TERMS
+    from vicdata.policies.base import parse_policy
+    from vicdata.sim.batched import run_batch
+    from vicdata.surfaces import load_surfaces
+
+    seeds = [int(np.random.SeedSequence([seed, e]).generate_state(1)[0]) for e in range(episodes)]
+    out: dict = {}
+    for label, spec in specs.items():
+        policy = parse_policy(spec)
+        for suite in suites:
+            walls = load_surfaces(suite)
+            res = run_batch([walls[e % len(walls)] for e in range(episodes)], seeds, policy, nthread=1)
+            out.setdefault(label, {})[suite] = {t: float(np.mean([r.steps[t].sum() for r in res])) for t in TERMS}
+    return out

@@ -307,6 +307,19 @@ def lerobot_section(table: pd.DataFrame, info: dict, cfg, figs: Path, rel) -> li
                      f"{st['p99_ms']:.2f} | {st['max_ms']:.2f} |")
     lines += ["", "(The training wall time includes any while the 2 cores were shared with other jobs; the "
               "median time per update, from LeRobot's own log, is the pace of an unshared run.)", ""]
+    terms = info.get("_terms")
+    if terms:
+        by = terms["by"]
+        names = list(next(iter(next(iter(by.values())).values())))
+        lines += [f"Where the return goes: the reward's terms summed over an episode, mean of the first "
+                  f"{terms['episodes']} episodes of each suite (the same walls and seeds as above); r_action "
+                  "charges every turn of the commanded gain vector, so a policy that jumps at each new action "
+                  "chunk pays there even when the safety layer smooths what is applied:", "",
+                  "| controller | suite | " + " | ".join(names) + " |", "|---" * (len(names) + 2) + "|"]
+        for who_, suites in by.items():
+            for fam, vals in suites.items():
+                lines.append(f"| {who_} | {fam} | " + " | ".join(f"{vals[n]:.1f}" for n in names) + " |")
+        lines.append("")
     for fam in HELDOUT:
         rows = _suite(table, fam)
         for c in lr:

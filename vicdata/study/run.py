@@ -27,8 +27,11 @@ import pandas as pd
 from vicdata.errors import VicdataError
 from vicdata.executor import Executor, TaskError, ray_init, run_tasks
 from vicdata.study.config import FLIGHT_LIKE, HELDOUT, StudyConfig, lowpass_twin, twin_label
-from vicdata.study.lerobot_stage import (LABELS, LEROBOT_ARGS, seconds_per_update, step_times, train_all,
-                                        training_copy)
+from vicdata.study.lerobot_stage import (LABELS, LEROBOT_ARGS, return_by_term, seconds_per_update, step_times,
+                                        train_all, training_copy)
+
+TERM_EPISODES = 4
+"""Episodes per held-out suite (its first walls, the evaluation's seeds) of (g)'s return-by-term table."""
 
 VALIDATION = ("val-flat", "val-step", "val-rock")
 VALIDATION_EPISODES = 8
@@ -169,9 +172,15 @@ class Study:
             except (OSError, ValueError, KeyError):
                 seconds = None                   # trained by a vicdata that did not record it
             info[label] = {"train_s": seconds, "step": step_times(str(model))}
+        specs = {**{LABELS[k]: f"lerobot:{c}" for k, (c, _) in lerobot.items()}, "BC": str(mlps["BC"]),
+                 "teacher": "teacher"}
+        t0 = time.perf_counter()
+        info["_terms"] = {"episodes": TERM_EPISODES,
+                          "by": return_by_term(specs, HELDOUT, TERM_EPISODES, self.cfg.seed)}
+        self.say(f"return by reward term, {TERM_EPISODES} episodes per suite: {time.perf_counter() - t0:.0f} s")
         self.say("per-step inference [ms, mean / p99 / max]: " + "; ".join(
             f"{k} {v['step']['mean_ms']:.2f} / {v['step']['p99_ms']:.2f} / {v['step']['max_ms']:.2f}"
-            for k, v in info.items()))
+            for k, v in info.items() if not k.startswith("_")))
         return info
 
     # -- the whole study -----------------------------------------------------------------
