@@ -421,10 +421,15 @@ def train_teacher(
 
 
 def _run_study(out: Path, episodes: int | None, seed: int, workers: int, shipped: Path | None,
-               executor: str = "local", ray_address: str | None = None) -> None:
+               executor: str = "local", ray_address: str | None = None, lerobot: str | None = None,
+               lerobot_steps: int | None = None) -> None:
     from vicdata.study import StudyConfig, run_study
 
     extra = {"episodes": episodes} if episodes is not None else {}
+    if lerobot is not None:
+        extra["lerobot_policies"] = tuple(p for p in lerobot.split(",") if p.strip())
+    if lerobot_steps is not None:
+        extra["lerobot_steps"] = lerobot_steps
     doc = run_study(StudyConfig(seed=seed, workers=max(workers, 1), shipped=str(shipped or ""), executor=executor,
                                 ray_address=ray_address, **extra), out)
     typer.echo(f"study written: {doc} (figures in {doc.parent / 'study'})")
@@ -440,9 +445,12 @@ def study_cmd(
     executor: str = typer.Option("local", help=EXECUTOR_HELP),
     ray_address: str = typer.Option(None, help=RAY_ADDRESS_HELP),
     shipped: Path = typer.Option(None, help="evaluate this fine-tuned student instead of training one"),
+    lerobot: str = typer.Option(None, help="LeRobot policy types of (g), comma-separated (default act,diffusion; "
+                                           "'' for none)"),
+    lerobot_steps: int = typer.Option(None, help="lerobot-train updates per policy of (g) (default 3000)"),
 ):
     """The whole study: datasets, students, fine-tuning, held-out evaluations, STUDY.md + figures."""
-    _run_study(out, episodes, seed, workers, shipped, executor, ray_address)
+    _run_study(out, episodes, seed, workers, shipped, executor, ray_address, lerobot, lerobot_steps)
 
 
 @app.command("eval")
