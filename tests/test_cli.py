@@ -28,7 +28,7 @@ def test_rollout_writes_table_and_plot(tmp_path):
     (["--policy", "constant:1.5,0.5"], "KL=1.5 is outside [0, 1]"),
     (["--policy", "pid"], "policy 'pid': expected 'teacher', 'constant:KL,KA'"),
     (["--policy", "teacher", "--surfaces", "nowhere"], "neither a suite"),
-    (["--policy", "teacher", "--surfaces", "BAD"], "document 0 (w).patches[0].friction: must be >= 0, got -0.1"),
+    (["--policy", "teacher", "--surfaces", "BAD"], "document 0 (w): patches[0].friction: must be >= 0, got -0.1"),
     (["--policy", "teacher", "--surfaces", "SHORT"], "shorter than the episode's travel"),
     (["--policy", "teacher", "--surface-index", "3"], "surface_index 3: eval-3patch holds 1 surface(s)"),
 ])
@@ -48,3 +48,23 @@ def test_cli_errors_are_one_line_without_traceback(tmp_path, args, fragment):
 def test_surfaces_command_lists_suites():
     res = CliRunner().invoke(app, ["surfaces"])
     assert res.exit_code == 0 and "heldout-rock" in res.output
+
+
+@pytest.mark.parametrize("body, fragment", [
+    ("generate:\n  surfaces: train-flat\n  episdoes: 3\n", ": generate: unknown key 'episdoes' (expected one of ["),
+    ("generate:\n  surfaces: train-flat\n  episodes: three\n", ": generate.episodes: expected an integer, got 'three'"),
+    ("generate:\n  surfaces: train-flat\n  episodes: 3\n  sim: {task: {duration: 6}}\n",
+     ": generate.sim.task: unknown key 'duration'"),
+    ("generate:\n  surfaces: train-flat\n", ": generate: missing key 'episodes'"),
+])
+def test_a_bad_recipe_is_one_line_naming_the_file_and_key(tmp_path, monkeypatch, body, fragment):
+    """Breaks if a recipe's keys reach GenerateConfig unchecked (a TypeError that names no file)."""
+    (tmp_path / "cat" / "broken").mkdir(parents=True)
+    recipe = tmp_path / "cat" / "broken" / "recipe.yaml"
+    recipe.write_text(body)
+    monkeypatch.setenv("VICDATA_CATALOGUE", str(tmp_path / "cat"))
+    res = CliRunner().invoke(app, ["generate", "--recipe", "broken", "--out", str(tmp_path / "o")])
+    assert res.exit_code == 2 and "Traceback" not in res.output
+    lines = [line for line in res.output.strip().splitlines() if line]
+    assert len(lines) == 1 and lines[0].startswith(f"error: {recipe}{fragment}"), res.output
+    assert not (tmp_path / "o").exists()

@@ -162,16 +162,16 @@ def test_missing_topics_list_found_and_expected(tmp_path):
 
 
 @pytest.mark.parametrize("text, fragment", [
-    ("topics: {odom: /x}\n", "unknown key 'topics.odom'"),
-    ("fps: fast\n", "key 'fps': expected a number, got 'fast'"),
-    ("ft_mount: {rpy_deg: [0, 0]}\n", "key 'ft_mount.rpy_deg': expected a list of 3 numbers"),
-    ("twist_frame: sideways\n", "key 'twist_frame': expected one of ('body', 'world')"),
-    ("colour: red\n", "unknown key 'colour'"),
-    ("surface_mount: {rpy_deg: [0, 90]}\n", "key 'surface_mount.rpy_deg': expected a list of 3 numbers"),
-    ("gains_units: kN\n", "key 'gains_units': expected one of ('normalised', 'physical'), got 'kN'"),
-    ("ft_tare: sometimes\n", "key 'ft_tare': expected auto, none or {window_s: [t0, t1]}"),
-    ("ft_tare: {window_s: [3, 1]}\n", "key 'ft_tare': expected auto, none or {window_s: [t0, t1]}"),
-    ("gain_ranges: {k_l: [150, 20]}\n", "key 'gain_ranges.k_l': expected [low, high]"),
+    ("topics: {odom: /x}\n", ": topics: unknown key 'odom'"),
+    ("fps: fast\n", ": fps: expected a number, got 'fast'"),
+    ("ft_mount: {rpy_deg: [0, 0]}\n", ": ft_mount.rpy_deg: expected a list of 3 numbers"),
+    ("twist_frame: sideways\n", ": twist_frame: expected one of ['body', 'world']"),
+    ("colour: red\n", ": unknown key 'colour'"),
+    ("surface_mount: {rpy_deg: [0, 90]}\n", ": surface_mount.rpy_deg: expected a list of 3 numbers"),
+    ("gains_units: kN\n", ": gains_units: expected one of ['normalised', 'physical'], got 'kN'"),
+    ("ft_tare: sometimes\n", ": ft_tare: expected auto, none or {window_s: [t0, t1]}"),
+    ("ft_tare: {window_s: [3, 1]}\n", ": ft_tare: expected auto, none or {window_s: [t0, t1]}"),
+    ("gain_ranges: {k_l: [150, 20]}\n", ": gain_ranges.k_l: expected [low, high]"),
 ])
 def test_mapping_errors_name_the_key(tmp_path, text, fragment):
     (tmp_path / "m.yaml").write_text(text)

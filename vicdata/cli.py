@@ -1,6 +1,7 @@
 """The ``vicdata`` command line. Commands only parse, check and call the library."""
 from __future__ import annotations
 
+import dataclasses
 import functools
 import sys
 from pathlib import Path
@@ -91,20 +92,15 @@ def generate(
     from vicdata.data.load import read_recipe, vicdata_home
 
     if recipe is not None:
-        spec = dict(read_recipe(recipe)["generate"])
+        config = read_recipe(recipe)
         out = out or vicdata_home() / "datasets" / recipe
     else:
         if surfaces is None or episodes is None or out is None:
             raise typer.BadParameter("give --surfaces, --episodes and --out, or --recipe NAME")
-        spec = {"surfaces": surfaces, "episodes": episodes, "seed": seed, "teacher": teacher,
-                "pipeline": pipeline}
-        if duration is not None:
-            spec["sim"] = {"task": {"duration_s": duration}}
-    spec.update(workers=workers, batch_size=batch_size, executor=executor, ray_address=ray_address)
-    try:
-        config = GenerateConfig(**spec)
-    except TypeError as exc:
-        raise ConfigError(f"recipe {recipe}: {exc}") from None
+        config = GenerateConfig(surfaces=surfaces, episodes=episodes, seed=seed, teacher=teacher, pipeline=pipeline,
+                                sim={} if duration is None else {"task": {"duration_s": duration}})
+    config = dataclasses.replace(config, workers=workers, batch_size=batch_size, executor=executor,
+                                 ray_address=ray_address)
     try:
         path = run(config, out, resume=resume, overwrite=overwrite)
     except KeyboardInterrupt:
@@ -487,22 +483,13 @@ def eval_cmd(
 
 def _sim_overrides(text: str | None) -> dict:
     """``--sim``: inline JSON or a YAML/JSON file of SimConfig overrides, checked against the config."""
-    import json
-
-    import yaml
-
+    from vicdata import documents
     from vicdata.config import SimConfig
     if not text:
         return {}
-    path = Path(text)
-    where = str(path) if path.is_file() else "--sim"
-    try:
-        data = yaml.safe_load(path.read_text()) if path.is_file() else json.loads(text)
-    except (yaml.YAMLError, json.JSONDecodeError) as exc:
-        raise VicdataError(f"{where}: neither a readable YAML/JSON file nor inline JSON "
-                           f"({str(exc).splitlines()[0]})") from None
-    SimConfig.from_dict(data)  # names a wrong section, field or type
-    return data
+    data, source = documents.load_option(text, "--sim", VicdataError)
+    SimConfig.from_dict(data, source, "")  # names a wrong section, field or type
+    return data or {}
 
 
 def main() -> None:  # pragma: no cover

@@ -11,6 +11,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
+from vicdata import documents
 from vicdata.errors import VicdataError
 
 
@@ -280,8 +281,10 @@ class SimConfig:
         return dataclasses.asdict(self)
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any] | None) -> "SimConfig":
-        return _from_dict(cls, data or {}, "config")
+    def from_dict(cls, data: dict[str, Any] | None, source: str = "", path: str = "config") -> "SimConfig":
+        """The config with the sections and fields of ``data`` changed, checked strictly; errors
+        name ``source`` (the file) and the key below ``path``."""
+        return documents.from_dict(cls, data or {}, source, path, ConfigError)
 
     def replace(self, **sections: Any) -> "SimConfig":
         """``cfg.replace(task=dict(duration_s=6))`` -> a copy with fields of sections changed."""
@@ -290,36 +293,3 @@ class SimConfig:
             current = getattr(self, name)
             out[name] = dataclasses.replace(current, **changes) if isinstance(changes, dict) else changes
         return dataclasses.replace(self, **out)
-
-
-def _from_dict(cls, data: dict[str, Any], where: str):
-    if not isinstance(data, dict):
-        raise ConfigError(f"{where}: expected a mapping, got {type(data).__name__}")
-    fields = {f.name: f for f in dataclasses.fields(cls)}
-    unknown = sorted(set(data) - set(fields))
-    if unknown:
-        raise ConfigError(f"{where}: unknown key {unknown[0]!r} (expected one of {sorted(fields)})")
-    kwargs = {}
-    for name, value in data.items():
-        default = getattr(cls(), name)
-        if dataclasses.is_dataclass(default):
-            kwargs[name] = _from_dict(type(default), value, f"{where}.{name}")
-        elif isinstance(default, tuple):
-            if not isinstance(value, (list, tuple)) or len(value) != len(default):
-                raise ConfigError(f"{where}.{name}: expected a list of {len(default)} numbers, got {value!r}")
-            kwargs[name] = tuple(float(v) for v in value)
-        elif isinstance(default, bool):
-            if not isinstance(value, bool):
-                raise ConfigError(f"{where}.{name}: expected true/false, got {value!r}")
-            kwargs[name] = value
-        elif isinstance(default, str):
-            if not isinstance(value, str):
-                raise ConfigError(f"{where}.{name}: expected a string, got {value!r}")
-            kwargs[name] = value
-        elif isinstance(default, (int, float)):
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ConfigError(f"{where}.{name}: expected a number, got {value!r}")
-            kwargs[name] = type(default)(value)
-        else:
-            kwargs[name] = value
-    return cls(**kwargs)

@@ -83,6 +83,14 @@ class GenerateConfig:
         return d
 
 
+@dataclass(frozen=True)
+class Recipe:
+    """A catalogue recipe (``datasets/NAME/recipe.yaml``): what ``vicdata generate --recipe NAME``
+    produces."""
+
+    generate: GenerateConfig
+
+
 def older_schema(out: str | Path, config: GenerateConfig) -> bool:
     """Whether ``out`` holds the dataset ``config`` describes, written with an older schema (the
     same episodes, teacher labels and signals; fewer derived columns)."""

@@ -20,8 +20,8 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 import torch
-import yaml
 
+from vicdata import documents
 from vicdata.data.lerobot_v3 import column_matrix
 from vicdata.data.publish import staging_dir
 from vicdata.data.splits import make_splits, select_episodes
@@ -49,19 +49,20 @@ def catalogue() -> dict[str, Path]:
     return {p.name: p for p in sorted(root.iterdir()) if (p / "recipe.yaml").is_file()}
 
 
-def read_recipe(name: str) -> dict:
+def read_recipe(name: str):
+    """The ``GenerateConfig`` of the catalogue recipe ``name``, checked strictly: a wrong key or
+    value is a one-line error naming the recipe file and the key."""
+    from vicdata.config import SimConfig
+    from vicdata.data.generate import Recipe
+
     entries = catalogue()
     if name not in entries:
         raise DatasetError(f"recipe {name!r}: not in the catalogue {catalogue_dir()} "
                            f"(available: {', '.join(entries) or 'none'})")
     path = entries[name] / "recipe.yaml"
-    try:
-        recipe = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise DatasetError(f"{path}: not valid YAML: {str(exc).splitlines()[0]}") from None
-    if not isinstance(recipe, dict) or "generate" not in recipe:
-        raise DatasetError(f"{path}: expected a mapping with a 'generate' section")
-    return recipe
+    recipe = documents.from_dict(Recipe, documents.load(path, DatasetError, "recipe"), str(path), error=DatasetError)
+    SimConfig.from_dict(recipe.generate.sim, str(path), "generate.sim")
+    return recipe.generate
 
 
 def resolve(name_or_path: str | Path) -> Path:

@@ -15,9 +15,11 @@ from __future__ import annotations
 
 import copy
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
+from vicdata import documents
 from vicdata.errors import VicdataError
 from vicdata.features import lowpass
 from vicdata.features.contact import contact_frame_wrench, tool_params
@@ -164,7 +166,6 @@ ENV_STATE = {
     ],
 }
 NAMED[ENV_STATE["name"]] = ENV_STATE
-_FEATURE_KEYS = {"name", "source", "index", "highpass_hz", "cutoff_hz", "power"}
 POWERS = (1, 2)
 """``power``: the raw value (1, default) or its square (2) before the low-pass — a low-passed
 square is a running mean square, from which a model can form a running variance.
@@ -172,7 +173,39 @@ square is a running mean square, from which a model can form a running variance.
 deviation from the recent mean; the reference starts at the first sample), so that a low-passed
 square is a running variance about a slow mean that needs no subtraction by the model.
 Order per feature: select, high-pass, power, low-pass."""
-_SPEC_KEYS = {"name", "version", "doc", "contact", "features", "fps"}
+
+
+@dataclass(frozen=True)
+class FeatureSpec:
+    """One feature of a pipeline spec: ``source`` (column ``index`` of a vector), then the
+    optional high-pass, power and low-pass (0: off; see ``POWERS``)."""
+
+    name: str
+    source: str
+    index: int = 0
+    highpass_hz: float = 0.0
+    cutoff_hz: float = 0.0
+    power: Literal[1, 2] = 1
+
+
+@dataclass(frozen=True)
+class ToolSpec:
+    """What the contact-frame projection needs of the tool (``contact.tool_params``)."""
+
+    tool_mass: float
+    tool_arm: float
+
+
+@dataclass(frozen=True)
+class PipelineSpec:
+    """The keys of a pipeline spec (``FeaturePipeline`` keeps the spec itself as the dict it was)."""
+
+    name: str
+    features: tuple[FeatureSpec, ...]
+    contact: ToolSpec
+    version: int = 1
+    doc: str = ""
+    fps: float | None = None
 
 
 class PipelineError(VicdataError):
@@ -200,8 +233,8 @@ class FilterState:
 
 
 class FeaturePipeline:
-    def __init__(self, spec: dict, fps: float = 100.0):
-        self.spec = validate_spec(spec)
+    def __init__(self, spec: dict, fps: float = 100.0, source: str = "pipeline spec"):
+        self.spec = validate_spec(spec, source)
         self.spec.setdefault("fps", fps)
         self.fps = float(self.spec["fps"])
         self.names = [f["name"] for f in self.spec["features"]]
@@ -233,16 +266,10 @@ class FeaturePipeline:
         if text in NAMED:
             return cls.named(text, fps, vehicle)
         from pathlib import Path
-
-        import yaml
         path = Path(text)
         if not path.exists():
             raise PipelineError(f"pipeline {text!r}: neither a named set ({', '.join(NAMED)}) nor a file")
-        try:
-            spec = yaml.safe_load(path.read_text())
-        except yaml.YAMLError as exc:
-            raise PipelineError(f"{path}: not valid YAML/JSON: {str(exc).splitlines()[0]}") from None
-        return cls(spec, fps)
+        return cls(documents.load(path, PipelineError, "pipeline spec"), fps, str(path))
 
     @property
     def sources(self) -> list[str]:
@@ -332,40 +359,20 @@ def normalize(x: np.ndarray, mean: np.ndarray, std: np.ndarray, eps: float = 1e-
     return (x - mean) / np.maximum(std, eps)
 
 
-def validate_spec(spec) -> dict:
-    if not isinstance(spec, dict):
-        raise PipelineError(f"pipeline spec: expected a mapping, got {type(spec).__name__}")
-    unknown = sorted(set(spec) - _SPEC_KEYS)
-    if unknown:
-        raise PipelineError(f"pipeline spec: unknown key {unknown[0]!r} (expected {sorted(_SPEC_KEYS)})")
-    for key in ("name", "features", "contact"):
-        if key not in spec:
-            raise PipelineError(f"pipeline spec: missing key {key!r}")
-    feats = spec["features"]
-    if not isinstance(feats, list) or not feats:
-        raise PipelineError("pipeline spec.features: expected a non-empty list")
+def validate_spec(spec, source: str = "pipeline spec") -> dict:
+    """A copy of the pipeline spec ``spec``, checked strictly (``source`` names it in errors)."""
+    parsed = documents.from_dict(PipelineSpec, spec, source, error=PipelineError)
+    if not parsed.features:
+        raise PipelineError(f"{source}: features: expected a non-empty list")
     names = set()
-    for i, f in enumerate(feats):
-        where = f"pipeline spec.features[{i}]"
-        if not isinstance(f, dict):
-            raise PipelineError(f"{where}: expected a mapping, got {f!r}")
-        unknown = sorted(set(f) - _FEATURE_KEYS)
-        if unknown:
-            raise PipelineError(f"{where}: unknown key {unknown[0]!r} (expected {sorted(_FEATURE_KEYS)})")
-        for key in ("name", "source"):
-            if not isinstance(f.get(key), str):
-                raise PipelineError(f"{where}.{key}: expected a string, got {f.get(key)!r}")
-        if f["name"] in names:
-            raise PipelineError(f"{where}.name: {f['name']!r} appears twice")
-        names.add(f["name"])
+    for i, f in enumerate(parsed.features):
+        where = f"{source}: features[{i}]"
+        if f.name in names:
+            raise PipelineError(f"{where}.name: {f.name!r} appears twice")
+        names.add(f.name)
         for key in ("cutoff_hz", "highpass_hz"):
-            c = f.get(key, 0.0)
-            if isinstance(c, bool) or not isinstance(c, (int, float)) or c < 0:
-                raise PipelineError(f"{where}.{key}: expected a number >= 0, got {c!r}")
-        pw = f.get("power", 1)
-        if isinstance(pw, bool) or pw not in POWERS:
-            raise PipelineError(f"{where}.power: expected one of {list(POWERS)}, got {pw!r}")
-        idx = f.get("index", 0)
-        if isinstance(idx, bool) or not isinstance(idx, int) or idx < 0:
-            raise PipelineError(f"{where}.index: expected an integer >= 0, got {idx!r}")
+            if getattr(f, key) < 0:
+                raise PipelineError(f"{where}.{key}: expected a number >= 0, got {spec['features'][i][key]!r}")
+        if f.index < 0:
+            raise PipelineError(f"{where}.index: expected an integer >= 0, got {f.index!r}")
     return copy.deepcopy(spec)

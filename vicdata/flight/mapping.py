@@ -34,11 +34,12 @@ tool: {tool_mass: 0.005, tool_arm: 0.45, pole_length: 0.6, tip_radius: 0.02}
 from __future__ import annotations
 
 import copy
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, Literal
 
-import yaml
-
-from vicdata.config import ControllerConfig
+from vicdata import documents
+from vicdata.config import ControllerConfig, VehicleConfig
 from vicdata.errors import VicdataError
 
 ROLES = ("odometry", "imu", "wrench", "reference", "gains", "surface")
@@ -46,25 +47,74 @@ REQUIRED_ROLES = ("odometry", "imu", "wrench")
 DATATYPES = {"odometry": "nav_msgs/Odometry", "imu": "sensor_msgs/Imu",
              "wrench": "geometry_msgs/WrenchStamped", "reference": "geometry_msgs/PoseStamped",
              "gains": "std_msgs/Float64MultiArray", "surface": "geometry_msgs/PoseStamped"}
-DEFAULT = {
-    "topics": {r: f"/vicdata/{r}" for r in ROLES},
-    "ft_mount": {"rpy_deg": [0.0, 0.0, 0.0], "translation": [0.0, 0.0, 0.0]},
-    "ft_sign": 1,
-    "ft_tare": "auto",
-    "surface_mount": {"rpy_deg": [0.0, 0.0, 0.0]},
-    "gains_units": "normalised",
-    "gain_ranges": {"k_l": list(map(float, ControllerConfig.k_l_range)),
-                    "k_a": list(map(float, ControllerConfig.k_a_range))},
-    "twist_frame": "body",
-    "time": "header",
-    "fps": 100,
-    "dropout_factor": 3.0,
-    "contact_threshold": 0.5,
-    "approach_s": 2.0,
-    "tool": {"tool_mass": 0.005, "tool_arm": 0.45, "pole_length": 0.6, "tip_radius": 0.02},
-}
-_CHOICES = {"twist_frame": ("body", "world"), "time": ("header", "log"), "ft_sign": (1, -1),
-            "gains_units": ("normalised", "physical")}
+Vec3 = tuple[float, float, float]
+Range = tuple[float, float]
+
+
+@dataclass(frozen=True)
+class Topics:
+    """Role -> topic (see ``ROLES`` and ``DATATYPES``)."""
+
+    odometry: str = "/vicdata/odometry"
+    imu: str = "/vicdata/imu"
+    wrench: str = "/vicdata/wrench"
+    reference: str = "/vicdata/reference"
+    gains: str = "/vicdata/gains"
+    surface: str = "/vicdata/surface"
+
+
+@dataclass(frozen=True)
+class FtMount:
+    rpy_deg: Vec3 = (0.0, 0.0, 0.0)
+    translation: Vec3 = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class SurfaceMount:
+    rpy_deg: Vec3 = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class GainRanges:
+    k_l: Range = ControllerConfig.k_l_range
+    k_a: Range = ControllerConfig.k_a_range
+
+
+@dataclass(frozen=True)
+class Tool:
+    """The tool on the F/T sensor (by default the simulated vehicle's)."""
+
+    tool_mass: float = VehicleConfig.tool_mass
+    """Mass outboard of the sensor [kg]."""
+    tool_arm: float = 0.45
+    """Distance of its centre from the sensor [m]."""
+    pole_length: float = VehicleConfig.pole_length
+    tip_radius: float = VehicleConfig.tip_radius
+
+
+@dataclass(frozen=True)
+class Mapping:
+    """The keys of a mapping file and their defaults (the module docstring says what each means)."""
+
+    topics: Topics = field(default_factory=Topics)
+    ft_mount: FtMount = field(default_factory=FtMount)
+    ft_sign: Literal[1, -1] = 1
+    ft_tare: Any = "auto"
+    """Checked by ``_tare``."""
+    surface_mount: SurfaceMount = field(default_factory=SurfaceMount)
+    gains_units: Literal["normalised", "physical"] = "normalised"
+    gain_ranges: GainRanges = field(default_factory=GainRanges)
+    twist_frame: Literal["body", "world"] = "body"
+    time: Literal["header", "log"] = "header"
+    fps: int | float = 100
+    dropout_factor: float = 3.0
+    contact_threshold: float = 0.5
+    approach_s: float = 2.0
+    tool: Tool = field(default_factory=Tool)
+
+
+DEFAULT = documents.to_data(Mapping())
+"""The default mapping as the plain data ``load_mapping`` returns."""
 
 
 def _tare(value, source: str):
@@ -76,7 +126,7 @@ def _tare(value, source: str):
         if (isinstance(w, list) and len(w) == 2 and all(isinstance(v, (int, float)) and not isinstance(v, bool)
                                                         for v in w) and 0 <= w[0] < w[1]):
             return {"window_s": [float(w[0]), float(w[1])]}
-    raise MappingError(f"{source}: key 'ft_tare': expected auto, none or {{window_s: [t0, t1]}} with "
+    raise MappingError(f"{source}: ft_tare: expected auto, none or {{window_s: [t0, t1]}} with "
                        f"0 <= t0 < t1 [s], got {value!r}")
 
 
@@ -84,52 +134,15 @@ class MappingError(VicdataError):
     """An invalid mapping file; the message names the key."""
 
 
-def _merge(default, given, where: str, source: str):
-    if not isinstance(given, dict):
-        raise MappingError(f"{source}: {where or 'mapping'}: expected a mapping, got {given!r}")
-    out = copy.deepcopy(default)
-    for key, value in given.items():
-        path = f"{where}.{key}" if where else key
-        if key not in default:
-            raise MappingError(f"{source}: unknown key {path!r} (expected one of {sorted(default)})")
-        d = default[key]
-        if key == "ft_tare" and not where:
-            out[key] = _tare(value, source)
-            continue
-        if isinstance(d, dict):
-            out[key] = _merge(d, value, path, source)
-        elif isinstance(d, list):
-            if not isinstance(value, list) or len(value) != len(d) or not all(
-                    isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
-                raise MappingError(f"{source}: key {path!r}: expected a list of {len(d)} numbers, got {value!r}")
-            out[key] = [float(v) for v in value]
-        elif isinstance(d, str):
-            if not isinstance(value, str):
-                raise MappingError(f"{source}: key {path!r}: expected a string, got {value!r}")
-            out[key] = value
-        else:
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise MappingError(f"{source}: key {path!r}: expected a number, got {value!r}")
-            out[key] = type(d)(value) if isinstance(d, float) else value
-        if key in _CHOICES and out[key] not in _CHOICES[key]:
-            raise MappingError(f"{source}: key {path!r}: expected one of {_CHOICES[key]}, got {value!r}")
-    return out
-
-
 def load_mapping(path: str | Path | None = None) -> dict:
-    """The default mapping, updated from ``path`` if given (strictly validated)."""
+    """The default mapping, updated from ``path`` if given (strictly validated), as plain data."""
     if path is None:
         return copy.deepcopy(DEFAULT)
-    path = Path(path)
-    try:
-        raw = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise MappingError(f"{path}: cannot read mapping ({exc.strerror})") from None
-    except yaml.YAMLError as exc:
-        raise MappingError(f"{path}: not valid YAML: {str(exc).splitlines()[0]}") from None
-    out = _merge(DEFAULT, raw or {}, "", str(path))
+    raw = documents.load(path, MappingError, "mapping")
+    out = documents.to_data(documents.from_dict(Mapping, raw or {}, str(path), error=MappingError))
+    out["ft_tare"] = _tare(out["ft_tare"], str(path))
     for gain, (lo, hi) in out["gain_ranges"].items():
         if not 0 <= lo < hi:
-            raise MappingError(f"{path}: key 'gain_ranges.{gain}': expected [low, high] with 0 <= low < high, "
+            raise MappingError(f"{path}: gain_ranges.{gain}: expected [low, high] with 0 <= low < high, "
                                f"got {[lo, hi]}")
     return out

@@ -81,13 +81,12 @@ class Study:
 
     def dataset(self, recipe: str) -> str:
         """A catalogue dataset, generated from its recipe unless it already is."""
-        from vicdata.data.generate import GenerateConfig, generate, older_schema
+        from vicdata.data.generate import generate, older_schema
         from vicdata.data.load import read_recipe, vicdata_home
 
         path = vicdata_home() / "datasets" / recipe
-        spec = dict(read_recipe(recipe)["generate"])
-        config = GenerateConfig(**{**spec, "workers": self.cfg.workers, "executor": self.cfg.executor,
-                                   "ray_address": self.cfg.ray_address})
+        config = dataclasses.replace(read_recipe(recipe), workers=self.cfg.workers, executor=self.cfg.executor,
+                                     ray_address=self.cfg.ray_address)
         if older_schema(path, config):     # the same episodes and signals; the study reads no derived column
             self.say(f"dataset {recipe}: {path} (reused as an older vicdata wrote it: the same episodes and "
                      "signals, without observation.environment_state, which the study does not read)")

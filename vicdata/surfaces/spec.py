@@ -18,19 +18,22 @@ from typing import Any
 import numpy as np
 import yaml
 
+from vicdata import documents
 from vicdata.errors import VicdataError
-
-
-class SurfaceError(VicdataError):
-    """An invalid surface spec; the message names the document, key and value."""
 
 
 @dataclass(frozen=True)
 class Patch:
+    """One planar face of a wall, in order along the sliding path."""
+
     length: float
+    """Along the sliding path [m], > 0."""
     friction: float
+    """Coulomb friction coefficient, >= 0."""
     offset: float = 0.0
+    """Along the normal [m]; > 0 moves the face towards the vehicle (a step up)."""
     tilt_deg: float = 0.0
+    """About the lateral axis, within (-45, 45); > 0: the face comes towards the vehicle as one slides up."""
 
 
 @dataclass(frozen=True)
@@ -83,83 +86,107 @@ class Surface:
                 f"the episode's travel of {travel:.3f} m; add patches or shorten the episode")
 
 
-_PATCH_KEYS = {"length", "friction", "offset", "tilt_deg"}
-_DOC_KEYS = {"name", "patches", "procedural"}
-_PROCEDURAL = {
-    "rock": {"kind", "seed", "frictions", "friction_switch_s", "offset_std", "tilt_deg_std",
-             "patch_length", "length", "slide_speed"},
-    "flat": {"kind", "seed", "frictions", "patch_length", "length"},
-    "step": {"kind", "seed", "frictions", "steps", "patch_length", "length"},
-}
+class SurfaceError(VicdataError):
+    """An invalid surface spec; the message names the document, key and value."""
 
 
-def _number(value: Any, where: str, *, positive: bool = False, nonneg: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+PatchLength = float | tuple[float, float]
+"""A patch length [m], or the [min, max] range it is drawn from."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class _Procedural:
+    """The keys every procedural kind has: random patches of ``frictions`` up to ``length``."""
+
+    kind: str
+    frictions: tuple[float, ...]
+    seed: int = 0
+    length: float = 3.0
+
+
+@dataclass(frozen=True, kw_only=True)
+class _Flat(_Procedural):
+    patch_length: PatchLength = (0.3, 0.8)
+
+
+@dataclass(frozen=True, kw_only=True)
+class _Step(_Procedural):
+    steps: tuple[float, ...]
+    """Step heights [m] drawn for each patch after the first (> 0: towards the vehicle)."""
+    patch_length: PatchLength = (0.6, 1.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class _Rock(_Procedural):
+    patch_length: PatchLength = (0.08, 0.2)
+    offset_std: float = 0.01
+    tilt_deg_std: float = 5.0
+    friction_switch_s: float = 4.0
+    slide_speed: float = 0.2
+
+
+_PROCEDURAL = {"rock": _Rock, "flat": _Flat, "step": _Step}
+
+
+@dataclass(frozen=True)
+class _Document:
+    """The keys of one surface document: a name and exactly one of patches or procedural."""
+
+    name: str
+    patches: tuple[Patch, ...] | None = None
+    procedural: dict | None = None
+
+
+def _number(value: float, where: str, *, positive: bool = False, nonneg: bool = False) -> float:
+    """``value`` (a number already) if it is finite and in range; else an error naming ``where``."""
+    if not math.isfinite(value):
         raise SurfaceError(f"{where}: expected a finite number, got {value!r}")
     if positive and value <= 0:
         raise SurfaceError(f"{where}: must be > 0, got {value!r}")
     if nonneg and value < 0:
         raise SurfaceError(f"{where}: must be >= 0, got {value!r}")
-    return float(value)
+    return value
 
 
-def _parse_patch(raw: Any, where: str) -> Patch:
-    if not isinstance(raw, dict):
-        raise SurfaceError(f"{where}: expected a mapping with keys {sorted(_PATCH_KEYS)}, got {raw!r}")
-    unknown = sorted(set(raw) - _PATCH_KEYS)
-    if unknown:
-        raise SurfaceError(f"{where}: unknown key {unknown[0]!r} (expected {sorted(_PATCH_KEYS)})")
-    for key in ("length", "friction"):
-        if key not in raw:
-            raise SurfaceError(f"{where}: missing key {key!r}")
-    tilt = _number(raw.get("tilt_deg", 0.0), f"{where}.tilt_deg")
-    if abs(tilt) >= 45:
-        raise SurfaceError(f"{where}.tilt_deg: must be within (-45, 45) degrees, got {tilt!r}")
-    return Patch(
-        length=_number(raw["length"], f"{where}.length", positive=True),
-        friction=_number(raw["friction"], f"{where}.friction", nonneg=True),
-        offset=_number(raw.get("offset", 0.0), f"{where}.offset"),
-        tilt_deg=tilt,
-    )
+def _check_patch(patch: Patch, where: str) -> Patch:
+    """``patch`` if its numbers are in range (the reader has checked their types)."""
+    _number(patch.length, f"{where}.length", positive=True)
+    _number(patch.friction, f"{where}.friction", nonneg=True)
+    _number(patch.offset, f"{where}.offset")
+    if abs(_number(patch.tilt_deg, f"{where}.tilt_deg")) >= 45:
+        raise SurfaceError(f"{where}.tilt_deg: must be within (-45, 45) degrees, got {patch.tilt_deg!r}")
+    return patch
 
 
-def _frictions(raw: Any, where: str) -> list[float]:
-    if not isinstance(raw, list) or not raw:
-        raise SurfaceError(f"{where}: expected a non-empty list of frictions, got {raw!r}")
-    return [_number(v, f"{where}[{i}]", nonneg=True) for i, v in enumerate(raw)]
-
-
-def _range(raw: Any, where: str) -> tuple[float, float]:
-    if isinstance(raw, (int, float)) and not isinstance(raw, bool):
-        v = _number(raw, where, positive=True)
-        return v, v
-    if not isinstance(raw, list) or len(raw) != 2:
-        raise SurfaceError(f"{where}: expected a length or [min, max], got {raw!r}")
-    lo, hi = (_number(v, f"{where}[{i}]", positive=True) for i, v in enumerate(raw))
+def _range(value: PatchLength, where: str) -> tuple[float, float]:
+    """A patch length or [min, max] as (min, max), both > 0."""
+    lo, hi = (value, value) if isinstance(value, float) else value
+    _number(lo, where, positive=True)
+    _number(hi, where, positive=True)
     if hi < lo:
         raise SurfaceError(f"{where}: max {hi} < min {lo}")
     return lo, hi
 
 
-def expand_procedural(raw: Any, where: str) -> tuple[Patch, ...]:
-    """Deterministically expand a ``procedural`` block into patches."""
+def expand_procedural(raw: Any, source: str, path: str = "procedural") -> tuple[Patch, ...]:
+    """Deterministically expand a ``procedural`` block (at ``path`` of ``source``) into patches."""
+    where = documents.at(source, path)
     if not isinstance(raw, dict) or "kind" not in raw:
         raise SurfaceError(f"{where}: expected a mapping with a 'kind' ({sorted(_PROCEDURAL)})")
     kind = raw["kind"]
-    if kind not in _PROCEDURAL:
+    if not isinstance(kind, str) or kind not in _PROCEDURAL:
         raise SurfaceError(f"{where}.kind: unknown kind {kind!r} (expected one of {sorted(_PROCEDURAL)})")
-    unknown = sorted(set(raw) - _PROCEDURAL[kind])
-    if unknown:
-        raise SurfaceError(f"{where}: unknown key {unknown[0]!r} for kind {kind!r} "
-                           f"(expected {sorted(_PROCEDURAL[kind])})")
-    seed = raw.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+    spec = documents.from_dict(_PROCEDURAL[kind], raw, source, path, SurfaceError)
+    seed = spec.seed
+    if seed < 0:
         raise SurfaceError(f"{where}.seed: expected a non-negative integer, got {seed!r}")
     rng = np.random.default_rng(seed)
-    frictions = _frictions(raw.get("frictions"), f"{where}.frictions")
-    total = _number(raw.get("length", 3.0), f"{where}.length", positive=True)
+    if not spec.frictions:
+        raise SurfaceError(f"{where}.frictions: expected a non-empty list of frictions")
+    frictions = [_number(v, f"{where}.frictions[{i}]", nonneg=True) for i, v in enumerate(spec.frictions)]
+    total = _number(spec.length, f"{where}.length", positive=True)
     if kind == "flat":
-        lo, hi = _range(raw.get("patch_length", [0.3, 0.8]), f"{where}.patch_length")
+        lo, hi = _range(spec.patch_length, f"{where}.patch_length")
         patches, s, last = [], 0.0, None
         while s < total:
             choices = [f for f in frictions if f != last] or frictions
@@ -172,11 +199,10 @@ def expand_procedural(raw: Any, where: str) -> tuple[Patch, ...]:
     if kind == "step":
         # patches of one friction drawn per wall, each after the first raised (step > 0:
         # towards the vehicle) or lowered by a height drawn from `steps` [m]
-        heights = raw.get("steps")
-        if not isinstance(heights, list) or not heights:
+        if not spec.steps:
             raise SurfaceError(f"{where}.steps: expected a non-empty list of step heights [m]")
-        heights = [_number(h, f"{where}.steps[{i}]") for i, h in enumerate(heights)]
-        lo, hi = _range(raw.get("patch_length", [0.6, 1.0]), f"{where}.patch_length")
+        heights = [_number(h, f"{where}.steps[{i}]") for i, h in enumerate(spec.steps)]
+        lo, hi = _range(spec.patch_length, f"{where}.patch_length")
         mu = float(rng.choice(frictions))
         patches, s, offset = [], 0.0, 0.0
         while s < total:
@@ -188,11 +214,11 @@ def expand_procedural(raw: Any, where: str) -> tuple[Patch, ...]:
     # rock: a continuous piecewise-planar profile (knots on a mean-reverting random walk,
     # slopes bounded by the tilt spread) with friction re-drawn every `friction_switch_s`
     # of travel at the sliding speed.
-    lo, hi = _range(raw.get("patch_length", [0.08, 0.2]), f"{where}.patch_length")
-    offset_std = _number(raw.get("offset_std", 0.01), f"{where}.offset_std", nonneg=True)
-    tilt_std = _number(raw.get("tilt_deg_std", 5.0), f"{where}.tilt_deg_std", nonneg=True)
-    switch = _number(raw.get("friction_switch_s", 4.0), f"{where}.friction_switch_s", positive=True)
-    speed = _number(raw.get("slide_speed", 0.2), f"{where}.slide_speed", positive=True)
+    lo, hi = _range(spec.patch_length, f"{where}.patch_length")
+    offset_std = _number(spec.offset_std, f"{where}.offset_std", nonneg=True)
+    tilt_std = _number(spec.tilt_deg_std, f"{where}.tilt_deg_std", nonneg=True)
+    switch = _number(spec.friction_switch_s, f"{where}.friction_switch_s", positive=True)
+    speed = _number(spec.slide_speed, f"{where}.slide_speed", positive=True)
     switch_len = switch * speed
     patches, s, h = [], 0.0, 0.0
     mu = float(rng.choice(frictions))
@@ -217,33 +243,25 @@ def expand_procedural(raw: Any, where: str) -> tuple[Patch, ...]:
 
 
 def parse_document(doc: Any, where: str) -> Surface:
-    if not isinstance(doc, dict):
-        raise SurfaceError(f"{where}: expected a mapping with keys {sorted(_DOC_KEYS)}, got {doc!r}")
-    unknown = sorted(set(doc) - _DOC_KEYS)
-    if unknown:
-        raise SurfaceError(f"{where}: unknown key {unknown[0]!r} (expected {sorted(_DOC_KEYS)})")
-    name = doc.get("name")
-    if not isinstance(name, str) or not name:
-        raise SurfaceError(f"{where}.name: expected a non-empty string, got {name!r}")
-    where = f"{where} ({name})"
-    if ("patches" in doc) == ("procedural" in doc):
+    """The surface of one document (``where`` names it in errors)."""
+    parsed = documents.from_dict(_Document, doc, where, error=SurfaceError)
+    if not parsed.name:
+        raise SurfaceError(f"{where}: name: expected a non-empty string, got ''")
+    where = f"{where} ({parsed.name})"
+    if (parsed.patches is None) == (parsed.procedural is None):
         raise SurfaceError(f"{where}: give exactly one of 'patches' or 'procedural'")
-    if "patches" in doc:
-        raw = doc["patches"]
-        if not isinstance(raw, list) or not raw:
-            raise SurfaceError(f"{where}.patches: expected a non-empty list, got {raw!r}")
-        patches = tuple(_parse_patch(p, f"{where}.patches[{i}]") for i, p in enumerate(raw))
+    if parsed.patches is not None:
+        if not parsed.patches:
+            raise SurfaceError(f"{where}: patches: expected a non-empty list, got []")
+        patches = tuple(_check_patch(p, f"{where}: patches[{i}]") for i, p in enumerate(parsed.patches))
     else:
-        patches = expand_procedural(doc["procedural"], f"{where}.procedural")
-    return Surface(name=name, patches=patches, spec=doc)
+        patches = expand_procedural(parsed.procedural, where)
+    return Surface(name=parsed.name, patches=patches, spec=doc)
 
 
 def parse_surfaces(text: str, source: str = "<string>") -> list[Surface]:
     """Parse a YAML stream of one or more surface documents."""
-    try:
-        docs = [d for d in yaml.safe_load_all(text) if d is not None]
-    except yaml.YAMLError as exc:
-        raise SurfaceError(f"{source}: not valid YAML: {str(exc).splitlines()[0]}") from None
+    docs = documents.parse_all(text, source, SurfaceError)
     if not docs:
         raise SurfaceError(f"{source}: holds no surface document")
     surfaces = [parse_document(d, f"{source} document {i}") for i, d in enumerate(docs)]
@@ -255,12 +273,8 @@ def parse_surfaces(text: str, source: str = "<string>") -> list[Surface]:
 
 
 def load_surfaces_file(path: str | Path) -> list[Surface]:
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise SurfaceError(f"{path}: cannot read surface file ({exc.strerror})") from None
-    return parse_surfaces(text, str(path))
+    """The surfaces of the YAML file ``path``."""
+    return parse_surfaces(documents.read_text(path, SurfaceError, "surface file"), str(path))
 
 
 def surfaces_to_yaml(surfaces: list[Surface]) -> str:

@@ -1,0 +1,206 @@
+"""The one strict reader of the YAML/JSON documents users write: simulation overrides
+(``--sim``), catalogue recipes, feature-pipeline specs, the ingest mapping and surface specs.
+
+``load`` / ``parse`` / ``parse_all`` / ``load_option`` turn a file or text into data;
+``from_dict`` builds a (frozen) dataclass from that data and refuses unknown keys, missing
+required keys and values of the wrong type. Every message is one line that names the document
+and the key path, e.g. ``datasets/x/recipe.yaml: generate: unknown key 'episdoes' (expected one
+of [...])`` or ``--sim: task.duration_s: expected a number, got 'abc'``. Each function raises
+the error class it is given, so every domain keeps its own (``ConfigError``, ``SurfaceError``, ...).
+
+Field types understood: nested dataclasses, ``bool``, ``int``, ``float`` (an integer is accepted
+and converted), ``str``, ``Literal[...]``, ``tuple[X, ...]`` / ``tuple[X, Y]`` (from lists),
+``list[X]``, ``dict`` (any mapping, kept as it is), ``X | None`` and other unions (the first
+member that accepts the value wins) and ``Any``. What a domain means beyond that (ranges,
+kind-specific keys, cross-field rules) it checks itself on the result.
+"""
+from __future__ import annotations
+
+import dataclasses
+import functools
+import json
+import types
+import typing
+from pathlib import Path
+from typing import Any, Literal, Union
+
+import yaml
+
+from vicdata.errors import VicdataError
+
+
+def at(source: str, path: str = "") -> str:
+    """The location of a message: ``source: path``, or whichever of the two is not empty."""
+    return ": ".join(p for p in (source, path) if p)
+
+
+def child(path: str, key: str | int) -> str:
+    """The path of ``key`` (a mapping key, or a list index if an int) below ``path``."""
+    if isinstance(key, int):
+        return f"{path}[{key}]"
+    return f"{path}.{key}" if path else str(key)
+
+
+def _first_line(exc: Exception) -> str:
+    return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+
+
+def parse(text: str, source: str, error: type[VicdataError] = VicdataError) -> Any:
+    """The data of one YAML (or JSON) document in ``text``; ``source`` names it in errors."""
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise error(f"{source}: not valid YAML/JSON: {_first_line(exc)}") from None
+
+
+def parse_all(text: str, source: str, error: type[VicdataError] = VicdataError) -> list:
+    """The data of every non-empty document of a YAML stream (documents split by ``---``)."""
+    try:
+        return [d for d in yaml.safe_load_all(text) if d is not None]
+    except yaml.YAMLError as exc:
+        raise error(f"{source}: not valid YAML/JSON: {_first_line(exc)}") from None
+
+
+def read_text(path: str | Path, error: type[VicdataError] = VicdataError, what: str = "document") -> str:
+    """The text of the file ``path``; a file that cannot be read is a one-line ``error``."""
+    try:
+        return Path(path).read_text()
+    except OSError as exc:
+        raise error(f"{path}: cannot read {what} ({exc.strerror or _first_line(exc)})") from None
+
+
+def load(path: str | Path, error: type[VicdataError] = VicdataError, what: str = "document") -> Any:
+    """The data of the YAML/JSON file ``path`` (``what`` it holds, for the message if unreadable)."""
+    return parse(read_text(path, error, what), str(path), error)
+
+
+def load_option(text: str, option: str, error: type[VicdataError] = VicdataError) -> tuple[Any, str]:
+    """An option's value that is the path of a YAML/JSON file or inline JSON: its data and the
+    source to name in errors (the file, or the option)."""
+    path = Path(text)
+    source = str(path) if path.is_file() else option
+    try:
+        return (yaml.safe_load(path.read_text()) if path.is_file() else json.loads(text)), source
+    except (OSError, yaml.YAMLError, json.JSONDecodeError) as exc:
+        raise error(f"{source}: neither a readable YAML/JSON file nor inline JSON ({_first_line(exc)})") from None
+
+
+def from_dict(cls: type, data: Any, source: str = "", path: str = "",
+              error: type[VicdataError] = VicdataError):
+    """``cls(**data)`` for the dataclass ``cls``, nested values converted to their field types
+    and every key and value checked; ``source`` (the file) and ``path`` (where ``data`` sits in
+    it) name the place of a wrong one."""
+    return _value(cls, data, source, path, error)
+
+
+@functools.cache
+def _fields(cls: type) -> tuple[dict[str, Any], set[str]]:
+    """The field types of a dataclass and the names of its required fields."""
+    hints = typing.get_type_hints(cls)
+    fields = [f for f in dataclasses.fields(cls) if f.init]
+    required = {f.name for f in fields
+                if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING}
+    return {f.name: hints[f.name] for f in fields}, required
+
+
+def _dataclass(cls: type, data: Any, source: str, path: str, error):
+    if not isinstance(data, dict):
+        raise error(f"{at(source, path)}: expected a mapping, got {data!r}")
+    types_, required = _fields(cls)
+    unknown = sorted(set(data) - set(types_), key=str)
+    if unknown:
+        raise error(f"{at(source, path)}: unknown key {unknown[0]!r} (expected one of {sorted(types_)})")
+    missing = sorted(required - set(data))
+    if missing:
+        raise error(f"{at(source, path)}: missing key {missing[0]!r}")
+    return cls(**{k: _value(types_[k], v, source, child(path, k), error) for k, v in data.items()})
+
+
+_NAMES = {bool: "true/false", int: "an integer", float: "a number", str: "a string", dict: "a mapping",
+          list: "a list"}
+_PLURALS = {int: "integers", float: "numbers", str: "strings"}
+
+
+def describe(tp: Any) -> str:
+    """What a value of type ``tp`` looks like in a document (``a list of 3 numbers``)."""
+    origin, args = typing.get_origin(tp), typing.get_args(tp)
+    if tp in _NAMES or origin in _NAMES:
+        return _NAMES.get(tp) or _NAMES[origin]
+    if dataclasses.is_dataclass(tp):
+        return "a mapping"
+    if origin is Literal:
+        return f"one of {list(args)}"
+    if origin in (Union, types.UnionType):
+        arms = [a for a in args if not (a is int and float in args)]      # int | float: a number
+        return " or ".join("null" if a is type(None) else describe(a) for a in arms)
+    if origin is tuple:
+        item = args[0] if args else Any
+        count = "" if len(args) == 2 and args[1] is Ellipsis else f"{len(args)} "
+        return f"a list of {count}{_PLURALS.get(item, 'items')}"
+    return "any value"
+
+
+def _value(tp: Any, value: Any, source: str, path: str, error):
+    """``value`` checked against (and converted to) the field type ``tp``."""
+    origin, args = typing.get_origin(tp), typing.get_args(tp)
+
+    def wrong():
+        return error(f"{at(source, path)}: expected {describe(tp)}, got {value!r}")
+
+    if tp is Any:
+        return value
+    if dataclasses.is_dataclass(tp):
+        return _dataclass(tp, value, source, path, error)
+    if origin in (Union, types.UnionType):
+        if value is None and type(None) in args:
+            return None
+        arms = [a for a in args if a is not type(None)]
+        if len(arms) == 1:                       # X | None: X's own message, naming the inner key
+            return _value(arms[0], value, source, path, error)
+        for arm in arms:
+            try:
+                return _value(arm, value, source, path, error)
+            except error:
+                pass
+        raise wrong()
+    if origin is Literal:
+        if any(type(value) is type(c) and value == c for c in args):
+            return value
+        raise wrong()
+    if tp is bool or tp is str:
+        if not isinstance(value, tp):
+            raise wrong()
+        return value
+    if tp is int or tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float) if tp is float else int):
+            raise wrong()
+        return tp(value)
+    if tp is dict or origin is dict:
+        if not isinstance(value, dict):
+            raise wrong()
+        if not args:
+            return value
+        return {k: _value(args[1], v, source, child(path, k), error) for k, v in value.items()}
+    if tp is list or origin in (list, tuple):
+        if not isinstance(value, (list, tuple)):
+            raise wrong()
+        if origin is tuple and not (len(args) == 2 and args[1] is Ellipsis):      # tuple[X, Y]: fixed length
+            if len(value) != len(args):
+                raise wrong()
+            items = args
+        else:
+            items = [args[0] if args else Any] * len(value)
+        out = [_value(a, v, source, child(path, i), error) for i, (a, v) in enumerate(zip(items, value))]
+        return tuple(out) if origin is tuple else out
+    raise TypeError(f"vicdata.documents: no reader for the field type {tp!r} ({at(source, path)})")
+
+
+def to_data(obj: Any) -> Any:
+    """A dataclass as plain data: dicts, and lists for tuples (as ``from_dict`` reads it back)."""
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return {f.name: to_data(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+    if isinstance(obj, (list, tuple)):
+        return [to_data(v) for v in obj]
+    if isinstance(obj, dict):
+        return {k: to_data(v) for k, v in obj.items()}
+    return obj
