@@ -23,6 +23,7 @@ from vicdata.flight.mapping import DATATYPES, DEFAULT
 from vicdata.policies import parse_policy
 from vicdata.sim.batched import run_batch
 from vicdata.sim.model import sensor_slices
+from vicdata.sim.sensors import FLIGHT_LIKE_ACTUATOR, FLIGHT_LIKE_SENSORS, SensorModel
 from vicdata.surfaces import load_surfaces
 
 BASE_TIME = 1_750_000_000.0
@@ -41,14 +42,9 @@ class FlightModel:
     mocap_noise_m: float = 0.0003
     mocap_dropouts: int = 2
     dropout_s: tuple = (0.08, 0.2)
-    vibration_hz: float = 87.0
-    imu_vibration: float = 0.6          # m/s^2 amplitude
-    imu_noise: tuple = (0.05, 0.004)    # accel [m/s^2], gyro [rad/s]
-    ft_vibration: float = 0.15          # N amplitude
-    ft_noise: tuple = (0.05, 0.004)     # force [N], torque [N m]
-    ft_bias_walk: float = 0.03          # N / sqrt(s)
-    actuator: dict = field(default_factory=lambda: {"model": "lag", "lag_s": 0.03, "force_rate": 400.0,
-                                                    "torque_rate": 60.0})
+    sensors: SensorModel = FLIGHT_LIKE_SENSORS
+    """IMU and F/T noise, vibration and bias drift (the simulator's sensor model), at every sample."""
+    actuator: dict = field(default_factory=lambda: dict(FLIGHT_LIKE_ACTUATOR))
 
 
 @dataclass(frozen=True)
@@ -132,7 +128,7 @@ def synth_flights(out_dir: str | Path, count: int = 3, seed: int = 0, surfaces: 
     if conv.ft_clock_offset_s is not None:
         model = dataclasses.replace(model, clock_offsets_s={**model.clock_offsets_s, "wrench": conv.ft_clock_offset_s})
     if conv.ft_bias_walk is not None:
-        model = dataclasses.replace(model, ft_bias_walk=conv.ft_bias_walk)
+        model = dataclasses.replace(model, sensors=dataclasses.replace(model.sensors, ft_bias_walk=conv.ft_bias_walk))
     if conv.mocap_dropouts is not None:
         model = dataclasses.replace(model, mocap_dropouts=conv.mocap_dropouts, dropout_s=conv.dropout_s)
     out_dir = Path(out_dir)
@@ -175,15 +171,11 @@ def _write_log(path: Path, b: int, captured, result, cfg: SimConfig, model: Flig
     qpos, qvel = state[:, 1:8], state[:, 8:14]
     ft = sens[:, :6].copy()
     accel, gyro = sens[:, 6:9].copy(), sens[:, 9:12].copy()
-    # vibration, white noise and a random-walk F/T bias
-    phase = 2 * np.pi * model.vibration_hz * t_true
-    accel += model.imu_vibration * np.sin(phase)[:, None] * np.array([0.3, 0.3, 1.0])
-    accel += model.imu_noise[0] * rng.standard_normal(accel.shape)
-    gyro += model.imu_noise[1] * rng.standard_normal(gyro.shape)
-    bias = np.cumsum(model.ft_bias_walk * np.sqrt(dt) * rng.standard_normal((n, 3)), 0)
-    ft[:, :3] += bias + model.ft_vibration * np.sin(phase + 0.7)[:, None] + \
-        model.ft_noise[0] * rng.standard_normal((n, 3))
-    ft[:, 3:] += model.ft_noise[1] * rng.standard_normal((n, 3))
+    # vibration, white noise and a random-walk F/T bias at every sample (the draws in their order)
+    sm = model.sensors
+    n_accel, n_gyro, n_walk, n_force, n_torque = (rng.standard_normal((n, 3)) for _ in range(5))
+    bias = np.cumsum(sm.bias_steps(dt, n_walk), 0)
+    sm.apply(ft, accel, gyro, sm.phase(t_true), bias, (n_force, n_torque, n_accel, n_gyro))
     # motion-capture dropouts
     rates = model.rates_hz
     lost = np.zeros(n, dtype=bool)

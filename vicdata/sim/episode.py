@@ -22,6 +22,7 @@ import numpy as np
 from vicdata.config import SimConfig
 from vicdata.control import actuator, gains, impedance, reward, rotations
 from vicdata.sim.model import sensor_slices
+from vicdata.sim.sensors import SensorModel
 from vicdata.sim.walls import Grid, Walls, quintic, smoothed
 from vicdata.surfaces import Surface
 
@@ -162,8 +163,7 @@ class EpisodeBatch:
         sl = sensor_slices()
         self._ft = np.r_[sl["ft_force"], sl["ft_torque"]]
         self._accel, self._gyro, self._touch = sl["imu_accel"], sl["imu_gyro"], sl["tip_touch"]
-        self._noisy = any(task.ft_noise) or any(task.imu_noise)
-        self._vibrating = bool(task.ft_vibration or task.imu_vibration or task.ft_bias_walk)
+        self.sensors = SensorModel.of(task)
         shake = [np.random.default_rng([int(s), 0x71B]) for s in seeds]
         self._vib_phase = np.array([r.uniform(0.0, 2 * np.pi) for r in shake])
         self._ft_bias = np.zeros((b, 3))
@@ -248,19 +248,11 @@ class EpisodeBatch:
         ref = self.reference(self.steps)
         wrench = sensor_mean[:, self._ft]
         accel, gyro = sensor_mean[:, self._accel].copy(), sensor_mean[:, self._gyro].copy()
-        if self._noisy:
-            for i, rng in enumerate(self.noise):
-                wrench[i, :3] += task.ft_noise[0] * rng.standard_normal(3)
-                wrench[i, 3:] += task.ft_noise[1] * rng.standard_normal(3)
-                accel[i] += task.imu_noise[0] * rng.standard_normal(3)
-                gyro[i] += task.imu_noise[1] * rng.standard_normal(3)
-        if self._vibrating:
-            # the flight-like sensor model of vicdata.flight.synth: rotor vibration + F/T bias drift
-            phase = 2 * np.pi * task.vibration_hz * t + self._vib_phase
-            accel += task.imu_vibration * np.sin(phase)[:, None] * np.array([0.3, 0.3, 1.0])
-            step = task.ft_bias_walk * np.sqrt(task.control_dt)
-            self._ft_bias += step * np.stack([r.standard_normal(3) for r in self._shake])
-            wrench[:, :3] += self._ft_bias + task.ft_vibration * np.sin(phase + 0.7)[:, None]
+        sm = self.sensors       # the sensor model (vicdata.sim.sensors), each episode's own draws
+        white = np.stack([rng.standard_normal((4, 3)) for rng in self.noise], 1) if sm.white else None
+        if sm.vibrating:
+            self._ft_bias += sm.bias_steps(task.control_dt, np.stack([r.standard_normal(3) for r in self._shake]))
+        sm.apply(wrench, accel, gyro, sm.phase(t, self._vib_phase), self._ft_bias, white)
         position = qpos[:, :3].copy()
         ball = position + rotations.rotate(R, self.pole)
         contact = self.walls.tip_contact(ball, self.cfg.vehicle.tip_radius)

@@ -3,13 +3,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from vicdata.sim import sensors
+
 FAMILIES = ("flat", "step", "rock")
 HELDOUT = tuple(f"heldout-{f}" for f in FAMILIES)
 
-FLIGHT_LIKE = {"actuator": {"model": "lag", "lag_s": 0.03, "force_rate": 400.0, "torque_rate": 60.0},
-               "task": {"ft_noise": [0.05, 0.004], "imu_noise": [0.05, 0.004], "ft_vibration": 0.15,
-                        "imu_vibration": 0.6, "ft_bias_walk": 0.03}}
-"""The flight-like model of ``vicdata.flight.synth`` expressed as simulator overrides."""
+FLIGHT_LIKE = sensors.FLIGHT_LIKE
+"""The flight-like model of ``vicdata.flight.synth`` as simulator overrides (one definition:
+``vicdata.sim.sensors``)."""
 
 
 @dataclass(frozen=True)
