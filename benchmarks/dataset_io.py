@@ -2,7 +2,10 @@
 
 * write: vicdata's pyarrow writer vs LeRobot's own create/add_frame/save_episode/finalize;
 * read: random training minibatches (256 frames) from vicdata's loader vs
-  ``LeRobotDataset.__getitem__`` (256 calls);
+  ``LeRobotDataset.__getitem__`` (256 calls, collated), each timed end to end from the files:
+  opening the dataset directory (a copy of its own) and reading the same minibatches, the first
+  time (vicdata converts the parquet into its column files, HF ``datasets`` into its Arrow
+  cache) and again (both caches exist);
 * generate: end-to-end ``generate`` frames/s (stepping, online features, staging, assembly)
   vs the batched stepper alone on the same episodes;
 * memory (issue 15): a dataset of >= 1 M frames (the generated episodes written again and again
@@ -19,6 +22,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import tempfile
 import time
 from pathlib import Path
@@ -41,7 +45,7 @@ def episodes_of(ds) -> list[dict[str, np.ndarray]]:
     return [{c: ds.numpy(c)[sl] for c in feats} for sl in ds.episode_slices().values()]
 
 
-def main(episodes: int = 16, seconds: float = 10.0, batches: int = 30) -> dict:
+def main(episodes: int = 16, seconds: float = 10.0, batches: int = 30, big_target: int = 1_000_000) -> dict:
     tmp = Path(tempfile.mkdtemp(prefix="vicdata-bench-"))
     os.environ["VICDATA_HOME"] = str(tmp / "home")       # the column files go with the rest
     config = GenerateConfig(surfaces="train-flat", episodes=episodes, seed=0,
@@ -85,30 +89,40 @@ def main(episodes: int = 16, seconds: float = 10.0, batches: int = 30) -> dict:
     lr.finalize()
     lr_write = frames / (time.perf_counter() - t0)
 
-    # read: random minibatches of 256 frames (after the column files exist: their one-off
-    # conversion is timed on its own)
+    # read, end to end from the files on both sides: open the directory, then the same random
+    # minibatches of 256 frames; first on a fresh copy (each converts into its cache), then again
     rng = np.random.default_rng(0)
     idx = [rng.integers(0, frames, 256) for _ in range(batches)]
-    t0 = time.perf_counter()
-    ds.batch(idx[0])
-    convert_s = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    for b in idx:
-        ds.batch(b)
-    vic_read = batches * 256 / (time.perf_counter() - t0)
-    lrd = LeRobotDataset("local/gen", root=tmp / "gen")
-    t0 = time.perf_counter()
-    for b in idx[:max(3, batches // 10)]:
-        torch.utils.data.default_collate([lrd[int(i)] for i in b])
-    lr_read = max(3, batches // 10) * 256 / (time.perf_counter() - t0)
 
-    big, big_frames = _big_dataset(tmp, features, eps, frames)
+    def vic_read_all(root):
+        d = load_dataset(root, "all")
+        for b in idx:
+            d.batch(b)
+
+    def lr_read_all(root):
+        d = LeRobotDataset("local/read", root=root)
+        for b in idx:
+            torch.utils.data.default_collate([d[int(i)] for i in b])
+
+    read = {}
+    for side, read_all in (("vicdata", vic_read_all), ("lerobot", lr_read_all)):
+        copy = tmp / f"read-{side}"
+        shutil.copytree(tmp / "gen", copy)
+        for when in ("first", "again"):
+            t0 = time.perf_counter()
+            read_all(copy)
+            read[side, when] = time.perf_counter() - t0
+    read_fps = {k: batches * 256 / v for k, v in read.items()}
+    vic_read, lr_read = read_fps["vicdata", "again"], read_fps["lerobot", "again"]
+
+    big, big_frames = _big_dataset(tmp, features, eps, frames, big_target)
     first, again = _open_rss(big, tmp / "gen"), _open_rss(big, tmp / "gen")
     per_m = big_frames / 1e6
 
     out = {
         "frames": frames,
-        "convert_s": round(convert_s, 3),
+        "read_first_s": {side: round(read[side, "first"], 3) for side in ("vicdata", "lerobot")},
+        "read_s": {side: round(read[side, "again"], 3) for side in ("vicdata", "lerobot")},
         "big_frames": big_frames,
         "first_open_s": first["seconds"], "open_s": again["seconds"],
         # private memory: what the loader holds (the arrays of the in-memory loader were this)
@@ -121,10 +135,12 @@ def main(episodes: int = 16, seconds: float = 10.0, batches: int = 30) -> dict:
         "write_vs_lerobot": round(vic_write / lr_write, 1),
         "vicdata_read_fps": round(vic_read), "lerobot_read_fps": round(lr_read),
         "read_vs_lerobot": round(vic_read / lr_read, 1),
+        "vicdata_first_read_fps": round(read_fps["vicdata", "first"]),
+        "lerobot_first_read_fps": round(read_fps["lerobot", "first"]),
+        "first_read_vs_lerobot": round(read_fps["vicdata", "first"] / read_fps["lerobot", "first"], 1),
         "generate_fps": round(generate_fps), "stepper_fps": round(stepper_fps),
         "generate_vs_stepper": round(generate_fps / stepper_fps, 3),
     }
-    import shutil
     shutil.rmtree(tmp, ignore_errors=True)
     return out
 
@@ -181,8 +197,9 @@ def _open_rss(path: Path, small: Path) -> dict:
 if __name__ == "__main__":
     r = main()
     print(f"write {r['vicdata_write_fps']} vs LeRobot {r['lerobot_write_fps']} frames/s "
-          f"({r['write_vs_lerobot']}x) | read {r['vicdata_read_fps']} vs {r['lerobot_read_fps']} frames/s "
-          f"({r['read_vs_lerobot']}x) | generate {r['generate_fps']} vs stepper {r['stepper_fps']} frames/s "
+          f"({r['write_vs_lerobot']}x) | read from the files {r['vicdata_read_fps']} vs {r['lerobot_read_fps']} "
+          f"frames/s ({r['read_vs_lerobot']}x; first open {r['vicdata_first_read_fps']} vs "
+          f"{r['lerobot_first_read_fps']}, {r['first_read_vs_lerobot']}x) | generate {r['generate_fps']} vs stepper {r['stepper_fps']} frames/s "
           f"({r['generate_vs_stepper']}x)")
     print(f"open {r['big_frames']} frames + one minibatch: {r['open_rss_mb_per_million_frames']} MB private RSS per "
           f"million frames ({r['open_s']} s; first open, converting: {r['first_open_rss_mb_per_million_frames']} MB/M, "

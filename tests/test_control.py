@@ -41,15 +41,27 @@ def test_gain_filter_respects_bounds_slew_rate_and_first_order_response():
         assert np.all((k[:, 0] >= cfg.k_l_range[0]) & (k[:, 0] <= cfg.k_l_range[1]))
         assert np.all((k[:, 1] >= cfg.k_a_range[0]) & (k[:, 1] <= cfg.k_a_range[1]))
         g = new
-    # with the slew limit out of the way, a unit step follows 1 - (1 - alpha)^k exactly
+
+def test_gain_filter_step_response_is_the_first_order_lag_at_its_cutoff():
+    """With the slew limit out of the way, a unit step of the command is followed as the
+    continuous lag tau y' = u - y, tau = 1 / (2 pi f_c), sampled every dt (the step held from
+    the sample it is commanded at): 1 - e^-1 of it is reached one tau after the step, within a
+    sample, and the whole response is 1 - exp(-t / tau). Fails if the filter's coefficient, its
+    cutoff (Hz vs rad/s) or its time base is wrong, or the slew limit acts when it should not."""
+    dt = 0.01
     fast = ControllerConfig(gain_slew_per_s=1e9)
-    alpha = 1.0 - math.exp(-2 * math.pi * fast.gain_cutoff_hz * dt)
-    y = np.zeros((1, 2))
-    for k in range(1, 50):
+    tau = 1.0 / (2 * math.pi * fast.gain_cutoff_hz)
+    y, out = np.zeros((1, 2)), []
+    for _ in range(100):
         y = gains.filter_gains(y, np.ones((1, 2)), fast, dt)
-        np.testing.assert_allclose(y, 1 - (1 - alpha) ** k, rtol=1e-12)
-    # time constant: 63.2 % after tau = 1 / (2 pi f_c)
-    assert 1 - (1 - alpha) ** (1 / (2 * math.pi * fast.gain_cutoff_hz * dt)) == pytest.approx(1 - math.exp(-1))
+        out.append(y[0, 0])
+    t = dt * np.arange(1, 101)                                  # time since the step of each output
+    reached = t[np.argmax(np.array(out) >= 1 - math.exp(-1))]
+    assert abs(reached - tau) <= dt
+    np.testing.assert_allclose(out, 1 - np.exp(-t / tau), rtol=0, atol=1e-12)
+    # with the slew limit on, the same step ramps at the slew rate first
+    slow = gains.filter_gains(np.zeros((1, 2)), np.ones((1, 2)), ControllerConfig(), dt)
+    assert slow[0, 0] == pytest.approx(ControllerConfig().gain_slew_per_s * dt)
 
 
 def test_impedance_law_matches_hand_computation():

@@ -18,6 +18,7 @@ from vicdata.cli import app
 from vicdata.data.generate import GenerateConfig, GenerateError, generate
 from vicdata.data.load import DatasetError, load_dataset
 from vicdata.data.validate import validate
+from vicdata.errors import VicdataError
 
 
 def test_real_lerobot_loads_every_frame_exactly(tiny_dataset):
@@ -77,6 +78,7 @@ def test_same_seed_same_tables_and_workers_do_not_matter(tiny_dataset, tmp_path)
 
 
 def test_killed_run_is_never_complete_and_resume_completes_it(tiny_dataset, tmp_path):
+    from huggingface_hub.errors import OfflineModeIsEnabled
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
     out = tmp_path / "killed"
@@ -95,7 +97,11 @@ def test_killed_run_is_never_complete_and_resume_completes_it(tiny_dataset, tmp_
     # the partial run is not a dataset, for vicdata nor for LeRobot
     with pytest.raises(DatasetError, match="rerun `vicdata generate` with --resume"):
         load_dataset(out)
-    with pytest.raises(Exception):
+    # nothing is published at --out before the run completes, so LeRobot finds no dataset there
+    # and turns to the Hub (offline in the tests); a run that wrote meta/ or data/ into --out
+    # as it went would fail here instead, with LeRobot reading (or tripping over) the partial files
+    assert not out.exists()
+    with pytest.raises(OfflineModeIsEnabled, match="datasets/local/killed"):
         LeRobotDataset("local/killed", root=out)
     res = CliRunner().invoke(app, cmd[3:])
     assert res.exit_code == 2 and "pass --resume" in res.output
@@ -218,8 +224,10 @@ def test_splits_slices_dataloader_hf_and_lerobot_handles(tiny_dataset):
     assert load_dataset(tiny_dataset, "train").episodes == train.episodes          # deterministic
     assert load_dataset(tiny_dataset, "train[:50%]").episodes == train.episodes[:2]
     assert load_dataset(tiny_dataset, "all[1:3]").episodes == [1, 2]
-    with pytest.raises(Exception, match="split 'dev'"):
+    with pytest.raises(VicdataError) as err:                    # an unknown split is named, with the known ones
         load_dataset(tiny_dataset, "dev")
+    assert str(err.value) == ("split 'dev': expected one of ['test', 'train', 'validation', 'all'], optionally "
+                              "sliced like train[:80%] or train[10:20]")
     loader = torch.utils.data.DataLoader(train, batch_size=64, shuffle=True,
                                          generator=torch.Generator().manual_seed(0))
     batch = next(iter(loader))

@@ -10,17 +10,22 @@ from vicdata.features import FeaturePipeline, PipelineError, contact_frame_wrenc
 from vicdata.features import lowpass
 
 
-def test_lowpass_dc_gain_and_analytic_step_response():
-    fps, fc = 100.0, 5.0
+@pytest.mark.parametrize("fc", [0.5, 5.0, 12.0])
+def test_lowpass_dc_gain_and_analytic_step_response(fc):
+    """The filter at cutoff fc is the continuous lag tau y' = x - y, tau = 1 / (2 pi fc), sampled
+    at fps: after a unit step it reaches 1 - e^-1 one tau later, within a sample, and follows
+    1 - exp(-t / tau) at every sample (t from the sample before the step: the input is held over
+    each period); a constant passes unchanged. Fails if alpha's formula, its cutoff units or the
+    filter's start or recursion are wrong."""
+    fps = 100.0
+    tau = 1.0 / (2 * math.pi * fc)
     a = lowpass.alpha(fc, fps)
-    assert a == pytest.approx(1 - math.exp(-2 * math.pi * fc / fps))
     x = np.r_[np.zeros(1), np.ones(299)]                       # step after the first sample
     y = lowpass.filter_offline(x, a)
-    k = np.arange(1, 300)
-    np.testing.assert_allclose(y[1:], 1 - (1 - a) ** k, rtol=0, atol=1e-12)
-    # 63.2 % one time constant after the step, and DC gain exactly 1
-    tau_steps = fps / (2 * math.pi * fc)
-    assert 1 - (1 - a) ** tau_steps == pytest.approx(1 - math.exp(-1))
+    t = np.arange(300) / fps                                   # y[k] after k periods of the held step
+    reached = t[np.argmax(y >= 1 - math.exp(-1))]
+    assert abs(reached - tau) <= 1 / fps
+    np.testing.assert_allclose(y, 1 - np.exp(-t / tau), rtol=0, atol=1e-12)
     np.testing.assert_allclose(lowpass.filter_offline(np.full(50, 3.7), a), 3.7, rtol=0, atol=1e-12)
     # online recursion gives the same numbers
     state = None

@@ -188,9 +188,42 @@ def test_compare_writes_plot_and_table(tiny_dataset, flights, tmp_path):
     import pandas as pd
     table = pd.read_csv(tmp_path / "cmp" / "compare.csv")
     assert set(table["signal"]) == {"pitch_deg", "k_l", "k_a", "force_normal", "force_friction"}
-    assert np.isfinite(table["rmse"]).all() and abs(table.set_index("signal").loc["pitch_deg", "delay_s"]) <= 0.5
+    assert np.isfinite(table["rmse"]).all()
+    delays = table.set_index("signal")["delay_s"]
+    assert np.isfinite(delays[["pitch_deg", "force_normal"]]).all() and delays.drop(["pitch_deg", "force_normal"]).isna().all()
     assert (tmp_path / "cmp" / "compare.png").stat().st_size > 20_000
     assert "| pitch_deg [deg] |" in (tmp_path / "cmp" / "compare.md").read_text()
+
+
+def test_compare_recovers_a_known_delay(flights, tmp_path, monkeypatch):
+    """The flights compared with themselves, the second copy's pitch delayed by 0.12 s and its
+    normal force advanced by 0.07 s after the (unchanged) contact onset: compare reports +0.12
+    and -0.07 s and no error on the untouched signals. Fails if the delay's sign, its units or
+    its search (within +-0.5 s) break, or if the signals are paired up wrongly."""
+    from vicdata.flight import compare as cmp
+
+    out, truths = flights
+    ingest([t["file"] for t in truths], tmp_path / "fl")
+    real = cmp._episodes
+    calls = []
+
+    def shifted(dataset, threshold):
+        fps, eps = real(dataset, threshold)
+        calls.append(dataset)
+        if len(calls) == 2:                                   # the flight side
+            for _, sig in eps:
+                p, f = sig["pitch_deg"], sig["force_normal"]
+                sig["pitch_deg"] = np.r_[np.full(12, p[0]), p[:-12]]
+                sig["force_normal"] = np.r_[f[7:], np.full(7, f[-1])]
+        return fps, eps
+
+    monkeypatch.setattr(cmp, "_episodes", shifted)
+    table = cmp.compare(tmp_path / "fl", tmp_path / "fl", tmp_path / "cmp")["table"].set_index("signal")
+    assert table.loc["pitch_deg", "delay_s"] == pytest.approx(0.12, abs=1e-9)
+    assert table.loc["force_normal", "delay_s"] == pytest.approx(-0.07, abs=1e-9)
+    assert (table.loc[["k_l", "k_a", "force_friction"], "rmse"] == 0).all()
+    assert "| pitch_deg [deg] |" in (tmp_path / "cmp" / "compare.md").read_text()
+    assert "+0.12 |" in (tmp_path / "cmp" / "compare.md").read_text()
 
 
 def test_json_channels_ingest_like_cdr(tmp_path):

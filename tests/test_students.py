@@ -130,13 +130,40 @@ def test_ridge_baseline_is_saved_without_pickle_and_is_worse(bc_dataset, bc_stud
     np.testing.assert_allclose(ridge.predict(x), np.clip(lin, 0, 1), rtol=1e-5, atol=1e-6)
 
 
-def test_dagger_reports_the_action_gap_per_round(bc_dataset, tmp_path):
-    s = train_bc(BCConfig(dataset=str(bc_dataset), epochs=20, dagger=2, dagger_episodes=2), tmp_path / "d",
-                 progress=False)
-    rounds = s.config["metrics"]["dagger"]
-    assert [r["round"] for r in rounds] == [1, 2]
-    assert all(np.isfinite(r["action_gap"]) and 0 <= r["action_gap"] < 0.5 for r in rounds)
-    assert rounds[1]["aggregated"] > rounds[0]["aggregated"] > s.config["metrics"]["train_frames"] - 1 - rounds[1]["frames"] * 2
+def test_dagger_reports_the_action_gap_per_round(bc_dataset, tmp_path, monkeypatch):
+    """Each round's ``action_gap`` is the mean |student - teacher| on the frames that round's
+    rollouts visited, with the student they were rolled out with (before the round's refit);
+    ``frames`` / ``labelled_steps`` are those rollouts' kept frames and labelled steps, and
+    ``aggregated`` adds the frames to the dataset's training frames round by round. Fails if the
+    gap is measured after the refit or on other frames, or if frames are dropped or counted twice."""
+    from vicdata.data.load import load_dataset
+    from vicdata.learn import dagger as dagger_module
+    from vicdata.learn.data import load_frames
+
+    real, seen = dagger_module.student_rollouts, []
+
+    def watched(student, surfaces, *args, **kwargs):
+        visited, labelled = real(student, surfaces, *args, **kwargs)
+        seen.append({"gap": float(np.abs(student.predict(visited.x) - visited.y).mean()), "frames": len(visited.y),
+                     "labelled": labelled, "episodes": len(surfaces)})
+        return visited, labelled
+
+    monkeypatch.setattr(dagger_module, "student_rollouts", watched)
+    cfg = BCConfig(dataset=str(bc_dataset), epochs=20, dagger=2, dagger_episodes=2)
+    s = train_bc(cfg, tmp_path / "d", progress=False)
+    metrics = s.config["metrics"]
+    rounds = metrics["dagger"]
+    assert [r["round"] for r in rounds] == [1, 2] and len(seen) == 2
+    n_steps = SimConfig.from_dict(load_dataset(bc_dataset, "all").provenance["generate"]["sim"]).task.n_steps
+    aggregated = len(load_frames(cfg.dataset, s.pipeline, "train", cfg.frames).y)
+    for r, w in zip(rounds, seen):
+        assert r["action_gap"] == w["gap"] and w["gap"] > 0
+        assert r["frames"] == w["frames"] and r["labelled_steps"] == w["labelled"]
+        assert 0 < w["frames"] <= w["labelled"] <= w["episodes"] * n_steps and w["episodes"] == cfg.dagger_episodes
+        aggregated += w["frames"]
+        assert r["aggregated"] == aggregated
+    assert metrics["train_frames"] == aggregated
+    assert metrics["teacher_labelled_steps"] == len(load_dataset(bc_dataset, "all")) + sum(w["labelled"] for w in seen)
 
 
 def test_datasets_without_the_features_or_with_nan_are_refused(tiny_dataset, tmp_path):

@@ -54,6 +54,37 @@ def test_flight_like_sensor_model_vibrates_and_drifts_only_when_asked():
     assert np.abs(b.steps["pos"][:5] - a.steps["pos"][:5]).max() < 1e-9      # sensing only, same physics at first
 
 
+def test_one_sensor_model_for_the_simulator_the_flights_and_the_noisy_recipe():
+    """The flight-like sensor model is defined once (vicdata.sim.sensors) and carried by the
+    study's evaluation sim, the synthetic flights and the train-all-noisy recipe (a YAML file that
+    cannot import it); the default sim is noise-free; one reading corrupted by hand. Fails if
+    one of them restates the model with other numbers, or if the model's formula changes."""
+    from pathlib import Path
+
+    import yaml
+
+    from vicdata.flight.synth import FlightModel
+    from vicdata.sim.sensors import FLIGHT_LIKE_SENSORS, SensorModel
+    from vicdata.study import FLIGHT_LIKE
+
+    sim = SimConfig().replace(**FLIGHT_LIKE)
+    assert SensorModel.of(sim.task) == FLIGHT_LIKE_SENSORS == FlightModel().sensors
+    assert SimConfig().replace(actuator=FlightModel().actuator).actuator == sim.actuator
+    assert sim.actuator.model == "lag"
+    recipe = Path(__file__).parents[1] / "datasets" / "train-all-noisy" / "recipe.yaml"
+    noisy = SimConfig.from_dict(yaml.safe_load(recipe.read_text())["generate"]["sim"])
+    assert SensorModel.of(noisy.task) == FLIGHT_LIKE_SENSORS
+    quiet = SensorModel.of(SimConfig().task)
+    assert not quiet.white and not quiet.vibrating
+    wrench, accel, gyro = np.zeros((1, 6)), np.zeros((1, 3)), np.zeros((1, 3))
+    ones = np.ones((1, 3))
+    FLIGHT_LIKE_SENSORS.apply(wrench, accel, gyro, np.array([np.pi / 2]), np.full((1, 3), 0.2), (ones,) * 4)
+    np.testing.assert_allclose(accel, [[0.05 + 0.18, 0.05 + 0.18, 0.05 + 0.6]])     # noise + vibration (0.3, 0.3, 1)
+    np.testing.assert_allclose(gyro, [[0.004] * 3])
+    np.testing.assert_allclose(wrench, [[0.05 + 0.2 + 0.15 * np.cos(0.7)] * 3 + [0.004] * 3])   # F/T 0.7 rad ahead
+    assert FLIGHT_LIKE_SENSORS.bias_steps(0.01, ones)[0, 0] == pytest.approx(0.03 * 0.1)
+
+
 def _table():
     rng = np.random.default_rng(0)
     rows = []
@@ -182,6 +213,92 @@ def test_study_report_states_every_comparison(tmp_path):
     assert "- heldout-rock: ACT (LeRobot) − BC: -30" in text and "(paired, n = 3) → **lower**" in text
     assert "3,000 updates at batch 64 (192,000 samples)" in text
     assert (tmp_path / "study4" / "g_lerobot.png").stat().st_size > 5000
+
+
+def _hand_table():
+    """Three episodes per held-out suite with numbers a paired difference is easy to do by hand:
+    every controller's return carries the wall's effect 3 j (j = -1, 0, 1 for episodes 0, 1, 2,
+    cancelled by pairing); BC's return has 1.5 j more (so X - BC has sd 1.5 and a 95 % half-width
+    t(0.975, 2) 1.5 / sqrt 3 = 4.3027 * 0.866 = 3.73); the mid/mid constant's high-friction tilt
+    and contact lost vary by 0.5 j and 0.05 j (half-widths 1.24 and 0.124), the RL teacher's
+    contact lost by 0.05 j (+0.1 over the teacher's with a half-width 0.124: tied); every other
+    difference is the same on each episode (half-width 0)."""
+    ctrls = {"BC + PPO": (0.010, 2.0, 0.1, -50), "teacher": (0.010, 1.9, 0.1, -48), "BC": (0.011, 2.2, 0.1, -60),
+             "direct RL": (0.02, 8.0, 0.5, -400), "RL teacher": (0.010, 1.8, 0.2, -45),
+             "BC, low-pass inputs": (0.011, 2.5, 0.1, -70), "BC, flat only": (0.011, 2.4, 0.3, -80),
+             "BC, step only": (0.011, 2.6, 0.2, -90), "BC, rock only": (0.011, 2.3, 0.1, -65)}
+    levels = ("low", "mid", "high")
+    for i, kl in enumerate(levels):
+        for k, ka in enumerate(levels):
+            ctrls[f"const {kl} k_l / {ka} k_a"] = (0.008 + 0.01 * i, 1.5 + 5 * i, 0.5, -100 - 3 * i - k)
+    rows = []
+    for fam in HELDOUT:
+        for name, (p, a, o, r) in ctrls.items():
+            for e, j in enumerate((-1, 0, 1)):
+                mid = name == "const mid k_l / mid k_a"
+                rows.append({"policy": name, "controller": name, "policy_spec": name, "surface_family": fam,
+                             "surface": f"{fam}-{e}", "episode": e, "position_rmse_m": p, "attitude_rmse_deg": a,
+                             "high_friction_pitch_deg": 1.2 * a + (0.5 * j if mid else 0.0), "out_of_contact_s": o,
+                             "contact_loss_s": o + (0.05 * j if mid or name == "RL teacher" else 0.0),
+                             "contact_losses": 10 * o,
+                             "pitch_rate_rms_dps": 5.0, "reward": r + 3 * j + (1.5 * j if name == "BC" else 0.0),
+                             "gain_smoothness": 0.1, "unstable": False, "error": ""})
+    return pd.DataFrame(rows)
+
+
+def test_study_report_numbers_match_a_hand_built_table(tmp_path):
+    """Every section's table rows and paired claims, against the numbers worked out by hand from
+    ``_hand_table`` (the means, the differences and their t intervals, the shipping rule's
+    verdict). Fails if a table shows another column, controller or mean, if a claim pairs the
+    wrong controllers, subtracts the wrong way or loses its interval, or if a section's words
+    stop following from its numbers."""
+    main = _hand_table()
+    flight = main[main.controller == "BC"].copy()
+    noisy = main[main.controller == "BC"].copy()
+    noisy["controller"] = noisy["policy"] = "BC, noisy training"
+    noisy["reward"] = -55.0 + 3.0 * (noisy["episode"] - 1)          # +5 on BC, less BC's 1.5 j
+    noisy["attitude_rmse_deg"], noisy["high_friction_pitch_deg"] = 2.1, 2.52
+    flight = pd.concat([flight, noisy], ignore_index=True)
+    curves = {"BC + PPO": pd.DataFrame({"timesteps": [0, 100], "return": [-60, -50]})}
+    budget = {"BC": {"labelled": 1000, "rl_steps": 0}, "BC + PPO": {"labelled": 1000, "rl_steps": 200},
+              "direct RL": {"labelled": 0, "rl_steps": 1200}, "RL teacher": {"labelled": 0, "rl_steps": 200}}
+    text = write_study(main, flight, curves, StudyConfig(), tmp_path / "study", tmp_path, budget=budget,
+                       minutes=1.0, log=["x"])
+    consts = [f"const {a} k_l / {b} k_a" for a in ("low", "mid", "high") for b in ("low", "mid", "high")]
+    lines = set(text.splitlines())
+    expected = [
+        # (a): the shipped student (the rule of (c) is met), the teacher, the nine constants
+        "| mean |pitch| [deg] | BC + PPO | teacher | " + " | ".join(consts) + " |",
+        "| heldout-flat | 2.40 | 2.28 | 1.80 | 1.80 | 1.80 | 7.80 | 7.80 | 7.80 | 13.80 | 13.80 | 13.80 |",
+        "| heldout-rock | 0.100 | 0.100 | " + " | ".join(["0.500"] * 9) + " |",
+        "- heldout-step: BC + PPO tilt 2.40° = 0.31× mid/mid (7.80°); BC + PPO − const mid k_l / mid k_a: -5.4 ± 1.2 "
+        "(paired, n = 3) → **lower**; contact lost BC + PPO − const mid k_l / mid k_a: -0.4 ± 0.12 (paired, n = 3) → **less**.",
+        # (b): means on heldout-rock, the closest constant by return (low/low, -100) and domination
+        "| BC + PPO | -50.0 | 0.0100 | 2.00 | 2.40 | 0.100 | 1.0 | 5.0 | 0.100 | 0.00 |",
+        "| const mid k_l / high k_a | -105.0 | 0.0180 | 6.50 | 7.80 | 0.500 | 5.0 | 5.0 | 0.100 | 0.00 |",
+        "- heldout-flat: a higher return than every one; against the closest (const low k_l / low k_a): +50 ± 0 "
+        "(paired, n = 3) [higher]; dominated by: none; unstable episodes: 0.",
+        # (c): returns, the paired claims and the shipping rule (+10 >= 5 % of 60, interval 6.3 to 13.7)
+        "| BC | -60.0 | -60.0 | -60.0 |", "| direct RL | -400.0 | -400.0 | -400.0 |", "| RL teacher | -45.0 | -45.0 | -45.0 |",
+        "| RL teacher | 0.200 | 0.200 | 0.200 |",
+        "- heldout-rock: BC + PPO − BC: +10 ± 3.7 (paired, n = 3) → **higher**; direct RL − BC + PPO: -350 ± 0 "
+        "(paired, n = 3) → **lower**; RL teacher − teacher: +3 ± 0 (paired, n = 3) → **higher**; contact lost "
+        "RL teacher − teacher: +0.1 ± 0.12 (paired, n = 3) → **tied**.",
+        # (d)
+        "| heldout-flat | BC, low-pass inputs | -70.0 | 2.50 | 3.00 | 0.100 | 0.100 | 0.00 |",
+        "- heldout-step: BC, low-pass inputs − BC: -10 ± 3.7 (paired, n = 3) → **lower**.",
+        # (e): the flight-like evaluation's own table
+        "| heldout-rock | BC, noisy training | -55.0 | 2.10 | 2.52 | 0.100 | 0.00 |",
+        "- heldout-flat: BC, noisy training − BC: +5 ± 3.7 (paired, n = 3) → **higher**.",
+        # (f)
+        "| heldout-step | BC, step only | -90.0 | 2.60 | 0.200 | 0.00 |",
+        "- heldout-flat: BC, flat only − BC: -20 ± 3.7 (paired, n = 3) → **lower**.",
+        "- heldout-rock: BC, rock only − BC: -5 ± 3.7 (paired, n = 3) → **lower**.",
+    ]
+    missing = [e for e in expected if e not in lines]
+    assert not missing, "\n".join(missing)
+    assert ("Shipping rule (issue 12: ≥ 5% higher, interval above zero, on ≥ 2 suites; no suite lower): met on "
+            "heldout-flat, heldout-step, heldout-rock → BC + PPO may replace BC.") in text
 
 
 def test_friction_ratio_source_is_friction_over_normal_while_pressing():
