@@ -45,8 +45,9 @@ class ControllerConfig:
     k_a_range: tuple[float, float] = (10.0, 24.0)
     """Angular stiffness about the pitch axis [N m/rad], learned (action 1). The upper end is
     past the delay bound on purpose: at 30 ms the free-flight pitch loop (I_yy 0.045, zeta 0.8)
-    is stable to ~17-20 and limit-cycles at 24 (+-7 deg), but while sliding on a high-friction
-    wall the contact friction damps it, and that is where a stiff pitch is needed. So the
+    is stable to 18.8 (the PD loop through 30 ms plus the zero-order hold's half period;
+    tests/test_physics.py) and limit-cycles at 24 (+-6.7 deg), but while sliding on a
+    high-friction wall the contact friction damps it, and that is where a stiff pitch is needed. So the
     stiffest gain is only safe in contact at high friction: the trade the policy must learn
     (a constant k_a max chatters on low-friction patches). Lower bound well above the buckling
     stiffness l F_perp (<= 6 N m/rad)."""

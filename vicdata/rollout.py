@@ -1,4 +1,5 @@
-"""``vicdata rollout``: one closed-loop episode in the dm_control environment -> table + plot."""
+"""``vicdata rollout``: one closed-loop episode of a policy (``teacher``, ``constant:KL,KA``, a model
+directory or ``lerobot:CHECKPOINT_DIR``) in the dm_control environment -> table + plot."""
 from __future__ import annotations
 
 import dataclasses

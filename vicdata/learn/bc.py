@@ -1,8 +1,10 @@
 """``vicdata train-bc``: behaviour cloning of the teacher (DESIGN §2), MLP or ridge baseline.
 
-Loss: squared error to the teacher's action. Inputs normalised by the training split's
-statistics (stored in the model), train/validation split by episode, early stopping on the
-validation loss, a learning-curve plot and ``metrics.json`` (losses, R² per action dimension).
+Loss (``BCConfig.loss``) to the teacher's action: squared error (``mse``, the default),
+absolute error (``l1``) or the expectile loss (a tau per gain, optionally another on frames of
+flat walls). Inputs normalised by the training split's statistics (stored in the model),
+train/validation split by episode, early stopping on the validation loss, optional DAgger
+rounds, a learning-curve plot and ``metrics.json`` (losses, R² per action dimension).
 """
 from __future__ import annotations
 
@@ -32,7 +34,7 @@ class BCConfig:
     epochs: int = 200
     lr: float = 3e-3
     loss: str = "mse"
-    """``mse`` (the study's: the conditional mean of the teacher's gains) or ``l1`` (their
+    """``mse`` (the conditional mean of the teacher's gains) or ``l1`` (their
     conditional median: where the inputs cannot tell two situations apart, e.g. a flat wall
     from uneven ground, the median keeps the gain the majority of them wants instead of
     averaging them); ``expectile``: the asymmetric square (weight 2 tau on an under-prediction,
