@@ -97,9 +97,9 @@ def test_killed_run_is_never_complete_and_resume_completes_it(tiny_dataset, tmp_
     # the partial run is not a dataset, for vicdata nor for LeRobot
     with pytest.raises(DatasetError, match="rerun `vicdata generate` with --resume"):
         load_dataset(out)
-    # nothing is published at --out before the run completes, so LeRobot finds no dataset there
-    # and turns to the Hub (offline in the tests); a run that wrote meta/ or data/ into --out
-    # as it went would fail here instead, with LeRobot reading (or tripping over) the partial files
+    # nothing is published at --out before the run completes (a run that wrote into --out as it
+    # went fails the first assertion), so LeRobot finds no local dataset there and turns to the
+    # Hub: offline in the tests, the error names the repo it looked for
     assert not out.exists()
     with pytest.raises(OfflineModeIsEnabled, match="datasets/local/killed"):
         LeRobotDataset("local/killed", root=out)
