@@ -20,10 +20,9 @@ import numpy as np
 from vicdata.config import SimConfig
 from vicdata.control.reward import TERMS
 from vicdata.evaluation.metrics import episode_metrics
-from vicdata.evaluation.run import expand_policies
-from vicdata.policies import parse_policy
-from vicdata.rollout import step_table
+from vicdata.policy_factory import expand_policies, parse_policy
 from vicdata.sim.batched import run_batch
+from vicdata.sim.table import step_table
 from vicdata.surfaces import load_surfaces
 
 KEYS = ("contact_loss_s", "contact_losses", "pitch_rate_rms_dps")

@@ -15,8 +15,8 @@ import numpy as np
 
 from vicdata.config import SimConfig
 from vicdata.evaluation.metrics import episode_metrics
-from vicdata.rollout import step_table
 from vicdata.sim.batched import run_batch
+from vicdata.sim.table import step_table
 from vicdata.surfaces import parse_surfaces
 
 

@@ -73,7 +73,7 @@ def scores(results, sim: SimConfig, family: np.ndarray, n_candidates: int):
         slide = s["t"] >= sim.task.slide_start_s
         ret = s["reward"].sum() - (1e4 if r.terminated else 0.0)
         m = [np.sqrt(s["pos"][slide].mean()), np.degrees(np.sqrt(s["att"][slide].mean())),
-             ((s["gap"] > 0.001) & (s["t"] >= contact)).sum() * sim.task.control_dt]
+             ((s["gap"] > sim.contact.in_contact_gap) & (s["t"] >= contact)).sum() * sim.task.control_dt]
         c, f = divmod(i, n)
         R[c, family[f]] += ret / EPISODES
         M[c, family[f]] += np.array(m) / EPISODES

@@ -30,11 +30,11 @@ from vicdata.control.reward import TERMS
 from vicdata.evaluation.metrics import episode_metrics
 from vicdata.evaluation.paired import paired, verdict, dominated_by
 from vicdata.evaluation.metrics import TRACKING
-from vicdata.policies.base import parse_policy
 from vicdata.policies.constant import ConstantPolicy
 from vicdata.policies.teacher import HandcraftedTeacher
-from vicdata.rollout import step_table
+from vicdata.policy_factory import parse_policy
 from vicdata.sim.batched import run_batch
+from vicdata.sim.table import step_table
 from vicdata.surfaces import parse_surfaces
 
 FAMILIES = {

@@ -7,8 +7,8 @@ from conftest import flat_wall
 
 from vicdata.evaluation.metrics import CONTACT_FLOOR_N, count_intervals, episode_metrics, lost_contact
 from vicdata.policies import ConstantPolicy
-from vicdata.rollout import step_table
 from vicdata.sim.batched import run_batch
+from vicdata.sim.table import step_table
 
 
 def _metrics(policy, wall, cfg, seed=0):

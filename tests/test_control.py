@@ -6,7 +6,8 @@ import pytest
 
 from vicdata.config import ControllerConfig
 from vicdata.control import actuator, gains, impedance, rotations
-from vicdata.policies import HandcraftedTeacher, PolicyError, parse_policy
+from vicdata.policies import HandcraftedTeacher, PolicyError
+from vicdata.policy_factory import parse_policy
 
 
 def test_delay_line_returns_command_from_d_steps_ago_exactly():

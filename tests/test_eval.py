@@ -5,7 +5,8 @@ from typer.testing import CliRunner
 
 from vicdata.cli import app
 from vicdata.data.validate import validate
-from vicdata.evaluation.run import EvalConfig, evaluate, expand_policies
+from vicdata.evaluation.run import EvalConfig, evaluate
+from vicdata.policy_factory import expand_policies
 
 WALL = """name: unseen
 patches:

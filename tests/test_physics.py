@@ -6,8 +6,8 @@ from conftest import flat_wall
 
 from vicdata.config import SimConfig
 from vicdata.policies import ConstantPolicy, HandcraftedTeacher
-from vicdata.rollout import step_table
 from vicdata.sim.batched import run_batch
+from vicdata.sim.table import step_table
 from vicdata.surfaces import load_surfaces, parse_surfaces
 
 

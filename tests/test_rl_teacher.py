@@ -85,7 +85,7 @@ def rl_teacher(tmp_path_factory):
 
 
 def test_rl_teacher_is_a_model_directory_usable_as_a_policy(rl_teacher):
-    from vicdata.policies import parse_policy
+    from vicdata.policy_factory import parse_policy
     from vicdata.sim.batched import run_batch
 
     teacher, out = rl_teacher
@@ -120,7 +120,7 @@ def test_rl_teacher_labels_a_dataset_and_its_weights_define_the_identity(rl_teac
     ds = load_dataset(tmp_path / "d", "all")
     assert ds.provenance["generate"]["teacher"] == str(out)
     assert type(dataset_teacher(ds.provenance, ds.root)).__name__ == "Student"
-    with pytest.raises(VicdataError, match="names no teacher"):
+    with pytest.raises(VicdataError, match="generate.teacher is missing"):
         dataset_teacher({"generate": {}}, "some/dataset")
     with pytest.raises(VicdataError, match="'gone/model' is not here"):
         dataset_teacher({"generate": {"teacher": "gone/model"}}, "some/dataset")

@@ -16,9 +16,10 @@ from vicdata.errors import VicdataError
 from vicdata.learn.bc import BCConfig, train_bc
 from vicdata.learn.data import TrainingDataError
 from vicdata.learn.student import ModelError, Student
-from vicdata.policies import ConstantPolicy, parse_policy
-from vicdata.rollout import step_table
+from vicdata.policies import ConstantPolicy
+from vicdata.policy_factory import parse_policy
 from vicdata.sim.batched import run_batch
+from vicdata.sim.table import step_table
 from vicdata.surfaces import load_surfaces
 
 
@@ -137,6 +138,63 @@ def test_dagger_reports_the_action_gap_per_round(bc_dataset, tmp_path):
     assert [r["round"] for r in rounds] == [1, 2]
     assert all(np.isfinite(r["action_gap"]) and 0 <= r["action_gap"] < 0.5 for r in rounds)
     assert rounds[1]["aggregated"] > rounds[0]["aggregated"] > s.config["metrics"]["train_frames"] - 1 - rounds[1]["frames"] * 2
+
+
+def _without(dataset, tmp_path, field: str):
+    """A copy of ``dataset`` whose provenance lacks ``generate.<field>``."""
+    copy = tmp_path / "copy"
+    shutil.copytree(dataset, copy)
+    meta = copy / "meta" / "vicdata.json"
+    prov = json.loads(meta.read_text())
+    del prov["generate"][field]
+    meta.write_text(json.dumps(prov))
+    return copy
+
+
+@pytest.mark.parametrize("field", ["teacher", "surfaces"])
+def test_dagger_refuses_a_dataset_that_does_not_name_its_teacher_or_surfaces(tiny_dataset, tmp_path, field):
+    """DAgger labels with the dataset's own teacher on its own walls. Breaks if either falls back to
+    a default (the handcrafted teacher, train-flat) or the refusal comes after the first fit."""
+    copy = _without(tiny_dataset, tmp_path, field)
+    with pytest.raises(VicdataError) as err:
+        train_bc(BCConfig(dataset=str(copy), epochs=1, dagger=1, dagger_episodes=1), tmp_path / "m", progress=False)
+    msg = str(err.value)
+    assert "\n" not in msg and str(copy) in msg and f"generate.{field} is missing" in msg
+    assert not (tmp_path / "m").exists()                        # refused before any training
+
+
+def test_dagger_refuses_teachers_and_surfaces_it_cannot_build():
+    """One line naming the dataset and the field for every teacher or wall set vicdata cannot
+    build (breaks if a bad name reaches the rollouts or is replaced by a default)."""
+    from vicdata.learn.dagger import dataset_surfaces, dataset_teacher
+
+    cases = [({}, "generate.teacher is missing"),
+             ({"generate": {"teacher": "no/such/model"}}, "generate.teacher 'no/such/model' is not here"),
+             ({"generate": {"teacher": "lerobot:ckpt"}}, "generate.teacher 'lerobot:ckpt' is not here"),
+             ({"generate": {"teacher": "constant:2"}}, "generate.teacher 'constant:2' cannot be built"),
+             ({"generate": {"teacher": "handcrafted", "teacher_params": {"wobble": 1.0}}},
+              "generate.teacher_params has 'wobble'")]
+    for prov, want in cases:
+        with pytest.raises(VicdataError, match="^data/d: meta/vicdata.json " + want) as err:
+            dataset_teacher(prov, "data/d")
+        assert "\n" not in str(err.value)
+    for gen, want in (({}, "generate.surfaces is missing"),
+                      ({"surfaces": "no-such-suite"}, "generate.surfaces 'no-such-suite' cannot be loaded")):
+        with pytest.raises(VicdataError, match="^data/d: meta/vicdata.json " + want):
+            dataset_surfaces({"generate": gen}, "data/d")
+
+
+def test_dagger_labels_with_the_handcrafted_rule_the_dataset_records():
+    """The rule's parameters come from the provenance (a dataset labelled by a re-tuned teacher is
+    relabelled by that teacher); without them, the current rule."""
+    from vicdata.learn.dagger import dataset_teacher
+    from vicdata.policies.teacher import HandcraftedTeacher
+
+    params = json.loads(json.dumps({**HandcraftedTeacher().params(), "slew": 0.05}))
+    teacher = dataset_teacher({"generate": {"teacher": "handcrafted", "teacher_params": params}}, "d")
+    assert teacher == HandcraftedTeacher(slew=0.05)
+    assert dataset_teacher({"generate": {"teacher": "handcrafted"}}, "d") == HandcraftedTeacher()
+    assert dataset_teacher({"generate": {"teacher": "constant:0.2,0.4"}}, "d").name == ConstantPolicy(0.2, 0.4).name
 
 
 def test_datasets_without_the_features_or_with_nan_are_refused(tiny_dataset, tmp_path):
@@ -280,7 +338,7 @@ def test_l1_loss_clones_the_median_where_inputs_are_ambiguous():
     """Two situations the inputs cannot tell apart (70 % want k_l 0, 30 % want 1): the MSE
     student answers the mean (0.3), the L1 student the median (0)."""
     from vicdata.errors import VicdataError
-    from vicdata.learn.bc import fit_mlp
+    from vicdata.learn.fit import fit_mlp
     from vicdata.learn.data import Frames
 
     rng = np.random.default_rng(0)
@@ -306,7 +364,7 @@ def test_l1_loss_clones_the_median_where_inputs_are_ambiguous():
 
 
 def test_expectile_loss_weights_under_and_over_predictions_by_hand():
-    from vicdata.learn.bc import _loss
+    from vicdata.learn.fit import _loss
 
     err = torch.tensor([[-0.5, 0.2], [0.3, -0.1]])         # prediction - label
     # rows: k_l under (w 1.6), k_a over (w 1.0); k_l over (w 0.4), k_a under (w 1.0)
@@ -318,7 +376,7 @@ def test_expectile_loss_weights_under_and_over_predictions_by_hand():
 def test_expectile_flat_sets_tau_per_frame_from_the_wall():
     """--expectile-flat: frames of flat walls get their own tau; by hand on two frames; the flag
     comes from the wall's geometry (friction changes only: flat)."""
-    from vicdata.learn.bc import _loss, frame_tau
+    from vicdata.learn.fit import _loss, frame_tau
     from vicdata.learn.data import Frames, is_flat
     from vicdata.surfaces import load_surfaces, parse_surfaces
 

@@ -187,6 +187,10 @@ class ContactConfig:
     impratio: float = 100.0
     """MuJoCo's frictional-to-normal impedance ratio (elliptic cones): keeps the friction
     constraint hard while the normal one is a soft spring, so |F_t| = mu F_n while sliding."""
+    in_contact_gap: float = 0.001
+    """The tip counts as in contact while its geometric gap to the surface is below this [m]:
+    the privileged in-contact flag, the rollout table's ``in_contact`` and the evaluation's
+    ``out_of_contact_s`` (a definition, not physics: the contact force follows the spring)."""
 
 
 @dataclass(frozen=True)

@@ -173,7 +173,7 @@ def plot_eval_scatter(table: pd.DataFrame, path: Path) -> Path:
 
 def plot_eval_histories(histories: dict, cfg, path: Path, title: str = "") -> Path:
     """Pitch, gains and the true contact force of one episode for every controller."""
-    from vicdata.rollout import step_table
+    from vicdata.sim.table import step_table
 
     fig, axes = plt.subplots(4, 1, figsize=(9, 9), sharex=True)
     for j, (name, steps) in enumerate(histories.items()):

@@ -8,7 +8,6 @@ frame, so a copy without the raw signals trains several times faster; vicdata st
 from __future__ import annotations
 
 import json
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -16,7 +15,7 @@ import pyarrow.parquet as pq
 
 from vicdata.data.lerobot_v3 import DEFAULT_FEATURES, DatasetFiles, column_matrix
 from vicdata.data.load import check_complete
-from vicdata.data.publish import publish, staging_dir
+from vicdata.data.publish import staged_dataset
 from vicdata.data.schema import ENV_STATE, env_state_feature, env_state_pipeline, signal_columns
 from vicdata.data.provenance import SOURCE
 from vicdata.errors import VicdataError
@@ -70,42 +69,38 @@ def featurize(src: str | Path, pipeline: FeaturePipeline, out: str | Path, overw
     written = {k: v for k, v in feats.items() if k in SLIM} if slim else feats
     ep_meta = pq.read_table(sorted((src / "meta" / "episodes").glob("chunk-*/file-*.parquet"))[0],
                             columns=["episode_index", "tasks"]).to_pylist()
-    staging = staging_dir(out)
-    if staging.exists():
-        shutil.rmtree(staging)
-    files = DatasetFiles(staging / "dataset", written, fps=info["fps"], robot_type=info.get("robot_type"))
-    for path in sorted((src / "data").glob("chunk-*/file-*.parquet")):
-        table = pq.read_table(path)
-        epi = table.column("episode_index").to_numpy()
-        cols_all = {c: column_matrix(table, c) for c in feats if c not in derived}
-        for e in np.unique(epi):
-            if int(e) not in keep:
-                continue
-            m = epi == e
-            cols = {c: v[m] for c, v in cols_all.items()}
-            signals = episode_signals(cols)
-            cols["observation.state"] = pipeline.transform(signals)
-            if with_env:
-                cols[ENV_STATE] = env_pipe.transform(signals)
-            files.add_episode({c: v for c, v in cols.items() if c in written}, task=ep_meta[int(e)]["tasks"][0])
-    files.finish()
-    prov.update({"pipeline": pipeline.to_dict(), "featurized_from": str(src.resolve())})
-    if slim:
-        prov["slim"] = sorted(written)           # the raw signals are not in this copy
-    prov.setdefault("splits", None)
-    if prov["splits"] is None:
-        from vicdata.data.splits import make_splits
-        prov["splits"] = make_splits(info["total_episodes"], 0)
-    if splits is not None:                       # the kept episodes, renumbered in their order
-        new = {old: i for i, old in enumerate(sorted(keep))}
-        prov["splits"] = {k: [new[e] for e in v if e in new] for k, v in prov["splits"].items()}
-        if isinstance(prov.get("episodes"), list):
-            prov["episodes"] = [{**ep, "index": new[ep["index"]], "source_index": ep["index"]}
-                                for ep in prov["episodes"] if ep.get("index") in new]
-        prov["kept_splits"] = list(splits)
-    (staging / "dataset" / "meta" / "vicdata.json").write_text(json.dumps(prov, indent=1, sort_keys=True))
-    publish(staging / "dataset", out)
-    shutil.rmtree(staging, ignore_errors=True)
+    with staged_dataset(out) as final:
+        files = DatasetFiles(final, written, fps=info["fps"], robot_type=info.get("robot_type"))
+        for path in sorted((src / "data").glob("chunk-*/file-*.parquet")):
+            table = pq.read_table(path)
+            epi = table.column("episode_index").to_numpy()
+            cols_all = {c: column_matrix(table, c) for c in feats if c not in derived}
+            for e in np.unique(epi):
+                if int(e) not in keep:
+                    continue
+                m = epi == e
+                cols = {c: v[m] for c, v in cols_all.items()}
+                signals = episode_signals(cols)
+                cols["observation.state"] = pipeline.transform(signals)
+                if with_env:
+                    cols[ENV_STATE] = env_pipe.transform(signals)
+                files.add_episode({c: v for c, v in cols.items() if c in written}, task=ep_meta[int(e)]["tasks"][0])
+        files.finish()
+        prov.update({"pipeline": pipeline.to_dict(), "featurized_from": str(src.resolve())})
+        if slim:
+            prov["slim"] = sorted(written)           # the raw signals are not in this copy
+        prov.setdefault("splits", None)
+        if prov["splits"] is None:
+            from vicdata.data.splits import make_splits
+            prov["splits"] = make_splits(info["total_episodes"], 0)
+        if splits is not None:                       # the kept episodes, renumbered in their order
+            new = {old: i for i, old in enumerate(sorted(keep))}
+            prov["splits"] = {k: [new[e] for e in v if e in new] for k, v in prov["splits"].items()}
+            if isinstance(prov.get("episodes"), list):
+                prov["episodes"] = [{**ep, "index": new[ep["index"]], "source_index": ep["index"]}
+                                    for ep in prov["episodes"] if ep.get("index") in new]
+            prov["kept_splits"] = list(splits)
+        (final / "meta" / "vicdata.json").write_text(json.dumps(prov, indent=1, sort_keys=True))
     return out
 
 

@@ -30,11 +30,12 @@ from vicdata.data.lerobot_v3 import DatasetFiles, column_matrix, data_schema
 from vicdata.data.schema import SCHEMA_VERSION, env_state_pipeline, episode_columns, sim_features
 from vicdata.features.contact import tool_params
 from vicdata.data.provenance import dataset_key, register
-from vicdata.data.publish import publish, staging_dir
+from vicdata.data.publish import staged_dataset, staging_dir
 from vicdata.data.splits import make_splits
 from vicdata.errors import VicdataError
 from vicdata.executor import Executor, TaskError, run_tasks
 from vicdata.features.pipeline import FeaturePipeline
+from vicdata.policy_factory import teacher_policy
 from vicdata.surfaces import load_surfaces
 
 
@@ -77,10 +78,16 @@ class GenerateConfig:
             d["teacher_params"] = json.loads(json.dumps(HandcraftedTeacher().params()))
         elif Path(self.teacher).is_dir():
             # a model directory (an RL teacher): its weights, not its path, define the labels
-            import hashlib
-            files = sorted(p for p in Path(self.teacher).iterdir() if p.name in ("config.json", "model.safetensors"))
-            d["teacher_sha256"] = hashlib.sha256(b"".join(p.read_bytes() for p in files)).hexdigest()
+            d["teacher_sha256"] = model_sha256(self.teacher)
         return d
+
+
+def model_sha256(directory: str | Path) -> str:
+    """SHA-256 of a model directory's ``config.json`` and ``model.safetensors`` (what defines its
+    actions; ``generate.teacher_sha256`` of a dataset it labelled)."""
+    import hashlib
+    files = sorted(p for p in Path(directory).iterdir() if p.name in ("config.json", "model.safetensors"))
+    return hashlib.sha256(b"".join(p.read_bytes() for p in files)).hexdigest()
 
 
 def older_schema(out: str | Path, config: GenerateConfig) -> bool:
@@ -99,11 +106,6 @@ def episode_seed(seed: int, index: int) -> int:
     return int(np.random.SeedSequence([seed, index]).generate_state(1)[0])
 
 
-def _policy(name: str):
-    from vicdata.policies import parse_policy
-    return parse_policy("teacher" if name == "handcrafted" else name)
-
-
 def check(config: GenerateConfig) -> tuple[SimConfig, list, FeaturePipeline]:
     """Validate everything before any episode is stepped."""
     if config.episodes < 1:
@@ -117,7 +119,7 @@ def check(config: GenerateConfig) -> tuple[SimConfig, list, FeaturePipeline]:
     surfaces = load_surfaces(config.surfaces)
     for s in surfaces:
         s.check_travel(sim.task.travel)
-    _policy(config.teacher)
+    teacher_policy(config.teacher)
     pipe = FeaturePipeline.from_arg(config.pipeline, fps=sim.task.control_hz, vehicle=sim.vehicle)
     return sim, surfaces, pipe
 
@@ -244,7 +246,7 @@ def generate(config: GenerateConfig, out: str | Path, resume: bool = False, over
 
     # in-process the batched stepper uses both cores; a worker process or a Ray task one
     nthread = 1 if executor.parallel else 2
-    work = Work(config.seed, sim, surfaces, _policy(config.teacher), pipe,
+    work = Work(config.seed, sim, surfaces, teacher_policy(config.teacher), pipe,
                 env_state_pipeline(tool_params(sim.vehicle), sim.task.control_hz),
                 dataset_key(config.identity()))
     try:
@@ -263,9 +265,12 @@ def generate(config: GenerateConfig, out: str | Path, resume: bool = False, over
 
 
 def _assemble(config, sim, surfaces, pipe, staging: Path, out: Path, plan: dict) -> None:
-    final = staging / "dataset"
-    if final.exists():
-        shutil.rmtree(final)
+    """The dataset from the staged episodes, built beside them and published to ``out``."""
+    with staged_dataset(out, keep_staging=True) as final:
+        _write_dataset(config, sim, surfaces, pipe, staging, final)
+
+
+def _write_dataset(config, sim, surfaces, pipe, staging: Path, final: Path) -> None:
     features = sim_features(pipe.names)
     files = DatasetFiles(final, features, fps=sim.task.control_hz, robot_type="omnidirectional-aerial-vehicle")
     episodes = []
@@ -291,5 +296,3 @@ def _assemble(config, sim, surfaces, pipe, staging: Path, out: Path, plan: dict)
     provenance["key"] = str(key)
     (final / "meta" / "vicdata.json").write_text(json.dumps(provenance, indent=1, sort_keys=True))
     register(key, provenance)          # so that episodes keep their provenance through other tools
-    publish(final, out)
-    shutil.rmtree(staging, ignore_errors=True)

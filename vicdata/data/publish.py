@@ -3,7 +3,9 @@ from __future__ import annotations
 
 import os
 import shutil
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Iterator
 
 
 def staging_dir(out: Path) -> Path:
@@ -22,3 +24,24 @@ def publish(final: Path, out: Path) -> None:
         os.replace(out, old)
     os.replace(final, out)
     shutil.rmtree(old, ignore_errors=True)
+
+
+@contextmanager
+def staged_dataset(out: Path, keep_staging: bool = False) -> Iterator[Path]:
+    """Build a dataset bound for ``out`` and put it in place: the block writes the dataset into
+    the directory this yields (``<staging>/dataset``, not yet created); when the block ends it is
+    published to ``out`` (:func:`publish`) and the staging directory is removed. If the block
+    raises, nothing is published and the staging directory stays as it is.
+
+    Whatever an earlier run left is cleared first: the whole staging directory, or with
+    ``keep_staging`` (it holds the run's own files, e.g. generate's finished episodes) only its
+    ``dataset``."""
+    out = Path(out)
+    staging = staging_dir(out)
+    final = staging / "dataset"
+    stale = final if keep_staging else staging
+    if stale.exists():
+        shutil.rmtree(stale)
+    yield final
+    publish(final, out)
+    shutil.rmtree(staging, ignore_errors=True)

@@ -7,7 +7,8 @@ All tracking metrics are over the sliding phase (after the slide starts), where 
   held on the wall; the reference sits δ behind it by design, so this is how contact is kept);
 * ``attitude_rmse_deg``: RMS attitude error (rotation angle);
 * ``high_friction_pitch_deg``: mean |pitch| on patches with friction >= ``HIGH_FRICTION``;
-* ``out_of_contact_s``: time with the tip's geometric gap > 1 mm once contact is commanded;
+* ``out_of_contact_s``: time with the tip's geometric gap above ``in_contact_gap`` (1 mm,
+  ``ContactConfig``) once contact is commanded;
 * ``contact_loss_s``: time in the contact phase — the slide, through which the study asks the
   contact force to stay positive — with the true tip-wall contact force (simulator truth, mean
   over each control period) <= ``CONTACT_FLOOR_N``;
@@ -22,6 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+
+from vicdata.config import ContactConfig
 
 HIGH_FRICTION = 0.4
 CONTACT_FLOOR_N = 0.2
@@ -44,7 +47,10 @@ def count_intervals(mask: np.ndarray) -> int:
 
 
 def episode_metrics(table: pd.DataFrame, steps: dict, terminated: bool, slide_start_s: float,
-                    contact_start_s: float, dt: float) -> dict:
+                    contact_start_s: float, dt: float,
+                    in_contact_gap: float = ContactConfig.in_contact_gap) -> dict:
+    """The metrics above of one episode from its rollout table and per-step records;
+    ``in_contact_gap``: the simulation's ``contact.in_contact_gap``."""
     t = table["time"].to_numpy()
     slide = t >= slide_start_s
     contact_phase = t >= contact_start_s
@@ -65,7 +71,7 @@ def episode_metrics(table: pd.DataFrame, steps: dict, terminated: bool, slide_st
         "normal_rmse_m": rms(gap[slide]),
         "attitude_rmse_deg": rms(att[slide]),
         "high_friction_pitch_deg": float(np.abs(table["pitch_deg"].to_numpy()[high]).mean()) if high.any() else float("nan"),
-        "out_of_contact_s": float(((gap > 0.001) & contact_phase).sum() * dt),
+        "out_of_contact_s": float(((gap > in_contact_gap) & contact_phase).sum() * dt),
         "contact_loss_s": float(lost.sum() * dt),
         "contact_losses": count_intervals(lost),
         "pitch_rate_rms_dps": rms(table["pitch_rate_dps"].to_numpy()[slide]),

@@ -90,11 +90,10 @@ def write_rollouts(table, results, jobs, cfg, out: Path) -> None:
     """Every evaluation episode as a LeRobot v3.0 dataset in the sim schema; ``action`` is the
     evaluated controller's, ``teacher.action`` the teacher's label of the same states."""
     import json
-    import shutil
 
     from vicdata.config import SimConfig
     from vicdata.data.lerobot_v3 import DatasetFiles
-    from vicdata.data.publish import publish, staging_dir
+    from vicdata.data.publish import staged_dataset
     from dataclasses import asdict
 
     from vicdata.data.provenance import dataset_key, register
@@ -107,26 +106,22 @@ def write_rollouts(table, results, jobs, cfg, out: Path) -> None:
     pipe = FeaturePipeline.named("paper6", fps=sim.task.control_hz, vehicle=sim.vehicle)
     env_pipe = env_state_pipeline(pipe.spec["contact"], sim.task.control_hz)
     teacher = HandcraftedTeacher()
-    staging = staging_dir(out)
-    if staging.exists():
-        shutil.rmtree(staging)
-    files = DatasetFiles(staging / "dataset", sim_features(pipe.names), fps=sim.task.control_hz)
-    index = []
-    key = dataset_key({"evaluation": asdict(cfg)})
-    for (policy, surfaces, *_), r in zip(jobs, results):
-        for e, steps in r["steps"].items():
-            obs = {k: v for k, v in steps.items()}
-            cols = episode_columns(steps, pipe.transform(obs), env_pipe.transform(obs), (key, len(index)))
-            cols["teacher.action"] = teacher.act(obs)
-            row = table[(table["policy_spec"] == policy) & (table["surface_family"] == Path(surfaces).stem if
-                         Path(surfaces).suffix else table["surface_family"] == surfaces) & (table["episode"] == e)]
-            name = row["policy"].iloc[0]
-            files.add_episode(cols, task=f"{name} on {row['surface'].iloc[0]}")
-            index.append({"index": len(index), "policy": name, "surface": row["surface"].iloc[0], "episode": e})
-    files.finish()
-    prov = {"format": "vicdata dataset 1", "source": "evaluation", "key": str(key), "episodes": index,
-            "pipeline": pipe.to_dict(), "splits": make_splits(len(index), 0), "complete": True}
-    (staging / "dataset" / "meta" / "vicdata.json").write_text(json.dumps(prov, indent=1))
-    register(key, prov)
-    publish(staging / "dataset", out)
-    shutil.rmtree(staging, ignore_errors=True)
+    with staged_dataset(out) as final:
+        files = DatasetFiles(final, sim_features(pipe.names), fps=sim.task.control_hz)
+        index = []
+        key = dataset_key({"evaluation": asdict(cfg)})
+        for (policy, surfaces, *_), r in zip(jobs, results):
+            for e, steps in r["steps"].items():
+                obs = {k: v for k, v in steps.items()}
+                cols = episode_columns(steps, pipe.transform(obs), env_pipe.transform(obs), (key, len(index)))
+                cols["teacher.action"] = teacher.act(obs)
+                row = table[(table["policy_spec"] == policy) & (table["surface_family"] == Path(surfaces).stem if
+                             Path(surfaces).suffix else table["surface_family"] == surfaces) & (table["episode"] == e)]
+                name = row["policy"].iloc[0]
+                files.add_episode(cols, task=f"{name} on {row['surface'].iloc[0]}")
+                index.append({"index": len(index), "policy": name, "surface": row["surface"].iloc[0], "episode": e})
+        files.finish()
+        prov = {"format": "vicdata dataset 1", "source": "evaluation", "key": str(key), "episodes": index,
+                "pipeline": pipe.to_dict(), "splits": make_splits(len(index), 0), "complete": True}
+        (final / "meta" / "vicdata.json").write_text(json.dumps(prov, indent=1))
+        register(key, prov)

@@ -20,8 +20,7 @@ from vicdata.config import SimConfig
 from vicdata.errors import VicdataError
 from vicdata.executor import Executor, TaskError, run_tasks
 from vicdata.evaluation.metrics import METRICS, episode_metrics
-
-GRID_LEVELS = {"low": 0.0, "mid": 0.5, "high": 1.0}
+from vicdata.policy_factory import GRID_LEVELS, expand_policies
 
 
 @dataclass(frozen=True)
@@ -38,17 +37,6 @@ class EvalConfig:
     history_episode: int = 0
     rollouts: bool = True
     """Write the evaluation rollouts as a dataset (``rollouts/``)."""
-
-
-def expand_policies(specs) -> list[str]:
-    """``grid`` -> the 3 x 3 constant grid (low/mid/high k_l x low/mid/high k_a)."""
-    out = []
-    for s in specs:
-        if s == "grid":
-            out += [f"constant:{kl:g},{ka:g}" for kl in GRID_LEVELS.values() for ka in GRID_LEVELS.values()]
-        else:
-            out.append(s)
-    return list(dict.fromkeys(out))
 
 
 def label(policy: str) -> str:
@@ -85,7 +73,7 @@ def family(surfaces: str) -> str:
 
 def check(cfg: EvalConfig, out: Path) -> tuple[list[str], dict]:
     """Every input checked before any rollout: policies, surfaces, episodes, output dir."""
-    from vicdata.policies import parse_policy
+    from vicdata.policy_factory import parse_policy
     from vicdata.surfaces import load_surfaces
 
     if cfg.episodes < 1:
@@ -119,7 +107,7 @@ def check(cfg: EvalConfig, out: Path) -> tuple[list[str], dict]:
 
 def _job(policy_spec: str, policy, surfaces_spec: str, surfaces: list, cfg_dict: dict, nthread: int) -> dict:
     """A unit of work: one controller on one surface set, per-episode metrics and per-step records."""
-    from vicdata.rollout import step_table
+    from vicdata.sim.table import step_table
     from vicdata.sim.batched import run_batch
 
     cfg = EvalConfig(**{**cfg_dict, "policies": tuple(cfg_dict["policies"]), "surfaces": tuple(cfg_dict["surfaces"])})
@@ -137,7 +125,8 @@ def _job(policy_spec: str, policy, surfaces_spec: str, surfaces: list, cfg_dict:
     contact = sim.task.hover_s + sim.task.approach_s
     for e, r in enumerate(results):
         table = step_table(r.steps, sim)
-        m = episode_metrics(table, r.steps, r.terminated, sim.task.slide_start_s, contact, sim.task.control_dt)
+        m = episode_metrics(table, r.steps, r.terminated, sim.task.slide_start_s, contact, sim.task.control_dt,
+                            sim.contact.in_contact_gap)
         rows.append({**base, "surface": r.surface.name, "episode": e, "seed": r.seed, "error": "", **m})
         steps[e] = r.steps
     return {"rows": rows, "steps": steps}
@@ -147,7 +136,7 @@ def evaluate(cfg: EvalConfig, out: str | Path, progress: bool = True) -> pd.Data
     out = Path(out)
     policies, families = check(cfg, out)
     cfg_dict = asdict(cfg)
-    from vicdata.policies import parse_policy
+    from vicdata.policy_factory import parse_policy
     from vicdata.surfaces import load_surfaces
 
     # one worker = one core: the in-process path steps on one thread, W workers are W processes

@@ -13,7 +13,6 @@ from __future__ import annotations
 import hashlib
 from concurrent.futures import ThreadPoolExecutor
 import json
-import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -23,7 +22,7 @@ from vicdata import __version__
 from vicdata.control.rotations import (euler_to_quat, mat_to_euler, quat_conj, quat_mul, quat_to_mat,
                                        quat_to_rotvec, rpy_deg_to_mat)
 from vicdata.data.lerobot_v3 import DatasetFiles
-from vicdata.data.publish import publish, staging_dir
+from vicdata.data.publish import staged_dataset
 from vicdata.data.provenance import SOURCE, dataset_key, register, source_columns
 from vicdata.data.schema import ENV_STATE, env_state_pipeline, sim_features
 from vicdata.data.splits import make_splits
@@ -320,41 +319,37 @@ def ingest(logs: list[str | Path], out: str | Path, mapping_path: str | Path | N
     features["flight.dropout"] = {"dtype": "bool", "shape": [len(roles)], "names": roles}
     features["flight.nonfinite"] = {"dtype": "bool", "shape": [len(roles)], "names": roles}
     missing = [k for k in sim_features(pipe.names) if k not in features]
-    staging = staging_dir(out)
-    if staging.exists():
-        shutil.rmtree(staging)
-    files = DatasetFiles(staging / "dataset", features, fps=mapping["fps"], robot_type="omnidirectional-aerial-vehicle")
-    episodes = []
-    for (path, grid, sig, flags, eps), report in zip(per_log, reports):
-        for start, onset, end in eps:
-            sl = slice(start, end)
-            signals = {k: v[sl] for k, v in sig.items()}
-            cols = {f"observation.{k}": v for k, v in signals.items() if f"observation.{k}" in features}
-            cols["observation.state"] = pipe.transform(signals)
-            if with_env:
-                cols[ENV_STATE] = env_pipe.transform(signals)
-            done = np.zeros(end - start, dtype=bool)
-            done[-1] = True
-            cols["next.done"] = done
-            cols[SOURCE] = source_columns(key, len(episodes), end - start)
-            for name in ("dropout", "nonfinite"):
-                cols[f"flight.{name}"] = np.stack(
-                    [flags[name].get(r, np.ones(len(grid), dtype=bool) if name == "dropout"
-                                     else np.zeros(len(grid), dtype=bool))[sl] for r in roles], 1)
-            files.add_episode(cols, task=f"slide the tool up the wall (flight {path.name})")
-            t0 = report["time_origin"]
-            episodes.append({"index": len(episodes), "log": path.name, "start_time": t0 + float(grid[start]),
-                             "contact_onset_time": t0 + float(grid[onset]),
-                             "contact_onset_s": float((onset - start) / mapping["fps"]),
-                             "length": end - start,
-                             "dropout_frames": {r: int(flags["dropout"][r][sl].sum()) for r in flags["dropout"]},
-                             "nonfinite_frames": {r: int(v[sl].sum()) for r, v in flags["nonfinite"].items()}})
-    files.finish()
-    provenance = {"vicdata_version": __version__, "format": "vicdata dataset 1", "source": "flight",
-                  "logs": reports, "mapping": mapping, "pipeline": pipe.to_dict(), "missing": missing,
-                  "episodes": episodes, "splits": make_splits(len(episodes), 0), "complete": True, "key": str(key)}
-    (staging / "dataset" / "meta" / "vicdata.json").write_text(json.dumps(provenance, indent=1, sort_keys=True))
-    register(key, provenance)
-    publish(staging / "dataset", out)
-    shutil.rmtree(staging, ignore_errors=True)
+    with staged_dataset(out) as final:
+        files = DatasetFiles(final, features, fps=mapping["fps"], robot_type="omnidirectional-aerial-vehicle")
+        episodes = []
+        for (path, grid, sig, flags, eps), report in zip(per_log, reports):
+            for start, onset, end in eps:
+                sl = slice(start, end)
+                signals = {k: v[sl] for k, v in sig.items()}
+                cols = {f"observation.{k}": v for k, v in signals.items() if f"observation.{k}" in features}
+                cols["observation.state"] = pipe.transform(signals)
+                if with_env:
+                    cols[ENV_STATE] = env_pipe.transform(signals)
+                done = np.zeros(end - start, dtype=bool)
+                done[-1] = True
+                cols["next.done"] = done
+                cols[SOURCE] = source_columns(key, len(episodes), end - start)
+                for name in ("dropout", "nonfinite"):
+                    cols[f"flight.{name}"] = np.stack(
+                        [flags[name].get(r, np.ones(len(grid), dtype=bool) if name == "dropout"
+                                         else np.zeros(len(grid), dtype=bool))[sl] for r in roles], 1)
+                files.add_episode(cols, task=f"slide the tool up the wall (flight {path.name})")
+                t0 = report["time_origin"]
+                episodes.append({"index": len(episodes), "log": path.name, "start_time": t0 + float(grid[start]),
+                                 "contact_onset_time": t0 + float(grid[onset]),
+                                 "contact_onset_s": float((onset - start) / mapping["fps"]),
+                                 "length": end - start,
+                                 "dropout_frames": {r: int(flags["dropout"][r][sl].sum()) for r in flags["dropout"]},
+                                 "nonfinite_frames": {r: int(v[sl].sum()) for r, v in flags["nonfinite"].items()}})
+        files.finish()
+        provenance = {"vicdata_version": __version__, "format": "vicdata dataset 1", "source": "flight",
+                      "logs": reports, "mapping": mapping, "pipeline": pipe.to_dict(), "missing": missing,
+                      "episodes": episodes, "splits": make_splits(len(episodes), 0), "complete": True, "key": str(key)}
+        (final / "meta" / "vicdata.json").write_text(json.dumps(provenance, indent=1, sort_keys=True))
+        register(key, provenance)
     return provenance

@@ -20,7 +20,7 @@ from vicdata.config import SimConfig
 from vicdata.control.rotations import euler_to_quat, mat_to_euler, quat_mul, quat_to_mat, rpy_deg_to_mat
 from vicdata.flight import ros_messages as ros
 from vicdata.flight.mapping import DATATYPES, DEFAULT
-from vicdata.policies import parse_policy
+from vicdata.policy_factory import parse_policy
 from vicdata.sim.batched import run_batch
 from vicdata.sim.model import sensor_slices
 from vicdata.surfaces import load_surfaces

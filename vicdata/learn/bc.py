@@ -1,6 +1,7 @@
 """``vicdata train-bc``: behaviour cloning of the teacher (DESIGN §2), MLP or ridge baseline.
 
-Loss: squared error to the teacher's action. Inputs normalised by the training split's
+Loss: squared error to the teacher's action (or its L1 / expectile variants: ``BCConfig.loss``;
+the fitting itself is :mod:`vicdata.learn.fit`, shared with DAgger). Inputs normalised by the training split's
 statistics (stored in the model), train/validation split by episode, early stopping on the
 validation loss, a learning-curve plot and ``metrics.json`` (losses, R² per action dimension).
 """
@@ -12,13 +13,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import torch
 
 from vicdata import __version__
 from vicdata.errors import VicdataError
 from vicdata.features.pipeline import FeaturePipeline
-from vicdata.learn.data import Frames, load_frames
-from vicdata.learn.student import MLP, Ridge, Student
+from vicdata.learn.data import load_frames
+from vicdata.learn.fit import LOSSES, fit
+from vicdata.learn.student import Student
 
 
 @dataclass(frozen=True)
@@ -78,91 +79,11 @@ def r2(y: np.ndarray, pred: np.ndarray) -> list[float | None]:
     return [None if t < 1e-12 * len(y) else float(1.0 - r / t) for r, t in zip(ss_res, ss_tot)]
 
 
-LOSSES = ("mse", "l1", "expectile")
-
-
-def _loss(err: torch.Tensor, kind: str, tau=(0.5, 0.5)) -> torch.Tensor:
-    """Batch loss of ``err`` = prediction - label (N, 2); ``tau`` (2,) or one per frame (N, 2)."""
-    if kind == "l1":
-        return err.abs().sum(-1).mean()
-    if kind == "expectile":
-        t = torch.as_tensor(np.asarray(tau), dtype=err.dtype)
-        weight = torch.where(err < 0, 2.0 * t, 2.0 * (1.0 - t))
-        return (weight * err ** 2).sum(-1).mean()
-    return (err ** 2).sum(-1).mean()
-
-
-def frame_tau(frames: Frames, cfg: BCConfig) -> torch.Tensor:
-    """The expectile tau (N, 2) of every frame: ``expectile_flat`` on flat walls, else ``expectile``."""
-    tau = np.tile(np.asarray(cfg.expectile, dtype=np.float32), (len(frames.y), 1))
-    if cfg.expectile_flat is not None:
-        tau[frames.flat] = np.asarray(cfg.expectile_flat, dtype=np.float32)
-    return torch.as_tensor(tau)
-
-
-def fit_mlp(train: Frames, val: Frames, cfg: BCConfig, progress: bool = True) -> tuple[MLP, list[dict]]:
-    torch.manual_seed(cfg.seed)
-    gen = torch.Generator().manual_seed(cfg.seed)
-    model = MLP(train.x.shape[1])
-    model.mean.copy_(torch.as_tensor(train.x.mean(0), dtype=torch.float32))
-    model.std.copy_(torch.as_tensor(np.maximum(train.x.std(0), 1e-6), dtype=torch.float32))
-    opt = torch.optim.Adam(model.parameters(), lr=cfg.lr)
-    xt, yt = torch.as_tensor(train.x, dtype=torch.float32), torch.as_tensor(train.y, dtype=torch.float32)
-    xv, yv = torch.as_tensor(val.x, dtype=torch.float32), torch.as_tensor(val.y, dtype=torch.float32)
-    tt, tv = frame_tau(train, cfg), frame_tau(val, cfg)
-    best, best_state, since, curve = np.inf, None, 0, []
-    from tqdm import tqdm
-    bar = tqdm(range(cfg.epochs), desc="train-bc", unit="epoch", disable=not progress)
-    for epoch in bar:
-        model.train()
-        perm = torch.randperm(len(xt), generator=gen)
-        total = 0.0
-        for k in range(0, len(xt), cfg.batch_size):
-            idx = perm[k:k + cfg.batch_size]
-            loss = _loss(model(xt[idx]) - yt[idx], cfg.loss, tt[idx])
-            opt.zero_grad()
-            loss.backward()
-            opt.step()
-            total += float(loss.detach()) * len(idx)
-        model.eval()
-        with torch.no_grad():
-            val_loss = float(_loss(model(xv) - yv, cfg.loss, tv))
-        curve.append({"epoch": epoch + 1, "train_loss": total / len(xt), "val_loss": val_loss})
-        bar.set_postfix(train=f"{total / len(xt):.4f}", val=f"{val_loss:.4f}")
-        if val_loss < best - 1e-7:
-            best, since = val_loss, 0
-            best_state = {k: v.clone() for k, v in model.state_dict().items()}
-        else:
-            since += 1
-            if since >= cfg.patience:
-                break
-    model.load_state_dict(best_state)
-    return model.eval(), curve
-
-
-def fit_ridge(train: Frames, cfg: BCConfig) -> Ridge:
-    from sklearn.linear_model import Ridge as SkRidge
-    mean, std = train.x.mean(0), np.maximum(train.x.std(0), 1e-6)
-    sk = SkRidge(alpha=1.0, random_state=cfg.seed).fit((train.x - mean) / std, train.y)
-    model = Ridge(train.x.shape[1])
-    model.weight.copy_(torch.as_tensor(sk.coef_, dtype=torch.float32))
-    model.bias.copy_(torch.as_tensor(sk.intercept_, dtype=torch.float32))
-    model.mean.copy_(torch.as_tensor(mean, dtype=torch.float32))
-    model.std.copy_(torch.as_tensor(std, dtype=torch.float32))
-    return model.eval()
-
-
 def architecture(cfg: BCConfig, inputs: int) -> dict:
     if cfg.model == "mlp":
         return {"type": "mlp", "inputs": inputs, "hidden": [32, 32, 32], "outputs": 2,
                 "activation": "leaky_relu", "negative_slope": 0.01, "output": "sigmoid"}
     return {"type": "sklearn-ridge", "inputs": inputs, "outputs": 2, "alpha": 1.0, "output": "clip[0,1]"}
-
-
-def fit(train: Frames, val: Frames, cfg: BCConfig, progress: bool = True):
-    if cfg.model == "mlp":
-        return fit_mlp(train, val, cfg, progress)
-    return fit_ridge(train, cfg), []
 
 
 def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
@@ -182,6 +103,10 @@ def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
     Executor(cfg.executor, cfg.workers, cfg.ray_address)              # checked before any training
     from vicdata.data.load import load_dataset
     ds = load_dataset(cfg.dataset, split="all")
+    setup = None
+    if cfg.dagger:
+        from vicdata.learn.dagger import rollout_setup
+        setup = rollout_setup(ds)                                     # refused before any training
     pipe = FeaturePipeline.from_arg(cfg.features, fps=ds.fps)
     train = load_frames(cfg.dataset, pipe, "train", cfg.frames)
     val = load_frames(cfg.dataset, pipe, "validation", cfg.frames)
@@ -191,7 +116,7 @@ def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
     rounds = []
     if cfg.dagger:
         from vicdata.learn.dagger import dagger
-        student, train, rounds = dagger(student, train, val, cfg, ds, progress)
+        student, train, rounds = dagger(student, train, val, cfg, setup, progress)
         module = student.module
     pred_v, pred_t = student.predict(val.x), student.predict(train.x)
     # the decisions that matter in the task, and that the F/T can explain: in contact, sliding

@@ -1,10 +1,12 @@
 """Training data for students: features from raw signals, teacher actions, episode splits."""
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
+from vicdata.config import TaskConfig
 from vicdata.data.featurize import episode_signals
 from vicdata.data.load import load_dataset
 from vicdata.errors import VicdataError
@@ -50,6 +52,16 @@ def _flat_walls(ds) -> dict[str, bool]:
         return {}
 
 
+def slide_start_s(provenance: dict | None) -> float:
+    """When a dataset's reference starts to slide [s]: ``task.slide_start_s`` of the simulation it
+    was generated in (provenance ``sim.task``), else the config's default (no ``sim``: e.g. flight)."""
+    task = (provenance or {}).get("sim", {}).get("task")
+    if task is None:
+        return TaskConfig().slide_start_s
+    timing = {k: task[k] for k in ("hover_s", "approach_s", "settle_s") if k in task}
+    return dataclasses.replace(TaskConfig(), **timing).slide_start_s
+
+
 def _contact_and_time(cols: dict[str, np.ndarray], fps: int) -> tuple[np.ndarray, np.ndarray]:
     t = np.arange(len(cols["action"])) / fps
     contact = cols["privileged.in_contact"].reshape(-1).astype(bool) if "privileged.in_contact" in cols \
@@ -93,10 +105,7 @@ def load_frames(dataset, pipeline: FeaturePipeline, split: str, frames: str = "o
     if lacking:
         raise TrainingDataError(f"{ds.root}: features {pipeline.spec['name']} need {lacking}; the dataset has "
                                 f"{sorted(c for c in ds.features if c.startswith('observation.'))}")
-    slide_start = 3.5
-    if ds.provenance and "sim" in ds.provenance:
-        t = ds.provenance["sim"]["task"]
-        slide_start = t["hover_s"] + t["approach_s"] + t["settle_s"]
+    slide_start = slide_start_s(ds.provenance)
     xs, ys, es, fs, bad = [], [], [], [], []
     flat_walls = _flat_walls(ds)
     surface_of = {int(ep["index"]): ep.get("surface") for ep in (ds.provenance or {}).get("episodes", [])}

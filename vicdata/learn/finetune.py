@@ -292,13 +292,14 @@ def evaluate(policy, surfaces, seeds, sim: SimConfig) -> dict:
     """Mean episode return, mean time without contact while sliding (``contact_loss_s``, as the
     evaluation counts it) and instability count of a policy on fixed episodes, batched."""
     from vicdata.evaluation.metrics import episode_metrics
-    from vicdata.rollout import step_table
+    from vicdata.sim.table import step_table
     from vicdata.sim.batched import run_batch
 
     res = run_batch(surfaces, seeds, policy, sim)
     returns = [float(r.steps["reward"].sum()) for r in res]
     lost = [episode_metrics(step_table(r.steps, sim), r.steps, r.terminated, sim.task.slide_start_s,
-                            sim.task.contact_start_s, sim.task.control_dt)["contact_loss_s"] for r in res]
+                            sim.task.contact_start_s, sim.task.control_dt, sim.contact.in_contact_gap)["contact_loss_s"]
+            for r in res]
     return {"return": float(np.mean(returns)), "contact_loss_s": float(np.mean(lost)),
             "unstable": int(sum(r.terminated for r in res))}
 

@@ -1,9 +1,10 @@
-"""Policies: ``act(observation) -> action in [0, 1]^2`` on batched observation dicts."""
-from vicdata.policies.base import Policy, PolicyError, parse_policy
+"""Policies: ``act(observation) -> action in [0, 1]^2`` on batched observation dicts (policy
+strings -> policies: :func:`vicdata.policy_factory.parse_policy`)."""
+from vicdata.policies.base import Policy, PolicyError
 from vicdata.policies.constant import ConstantPolicy
 from vicdata.policies.teacher import HandcraftedTeacher
 
-__all__ = ["Policy", "PolicyError", "parse_policy", "ConstantPolicy", "HandcraftedTeacher", "TorchPolicy"]
+__all__ = ["Policy", "PolicyError", "ConstantPolicy", "HandcraftedTeacher", "TorchPolicy"]
 
 
 def __getattr__(name):

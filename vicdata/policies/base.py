@@ -1,4 +1,5 @@
-"""The policy interface and the parser of policy strings used by every command."""
+"""The policy interface: the protocol every controller implements and its error. Policy strings
+are turned into policies by :mod:`vicdata.policy_factory`."""
 from __future__ import annotations
 
 from typing import Protocol, runtime_checkable
@@ -23,35 +24,5 @@ class Policy(Protocol):
 
 
 def batch_size(observation: dict[str, np.ndarray]) -> int:
+    """The batch size B of a batched observation dict."""
     return int(np.asarray(observation["time"]).shape[0])
-
-
-def parse_policy(text: str) -> Policy:
-    """``teacher`` | ``constant:KL,KA`` (KL, KA in [0, 1]) | a model directory (a student) |
-    ``lerobot:CHECKPOINT_DIR`` (a LeRobot pretrained-model directory)."""
-    from vicdata.policies.constant import ConstantPolicy
-    from vicdata.policies.teacher import HandcraftedTeacher
-
-    text = str(text).strip()
-    from pathlib import Path
-    if text.startswith("lerobot:"):
-        from vicdata.policies.lerobot_policy import LeRobotPolicy
-        return LeRobotPolicy(text[len("lerobot:"):])
-    if Path(text).is_dir():
-        from vicdata.learn.student import Student
-        return Student.from_pretrained(text)
-    if text in ("teacher", "handcrafted"):
-        return HandcraftedTeacher()
-    if text.startswith("constant:"):
-        body = text[len("constant:"):]
-        parts = body.split(",")
-        if len(parts) != 2:
-            raise PolicyError(f"policy {text!r}: expected constant:KL,KA with two numbers in [0, 1], "
-                              f"e.g. constant:0.5,0.5")
-        try:
-            kl, ka = (float(p) for p in parts)
-        except ValueError:
-            raise PolicyError(f"policy {text!r}: KL and KA must be numbers in [0, 1]") from None
-        return ConstantPolicy(kl, ka)
-    raise PolicyError(f"policy {text!r}: expected 'teacher', 'constant:KL,KA' (KL, KA in [0, 1]), "
-                      "a model directory or lerobot:CHECKPOINT_DIR")

@@ -37,11 +37,10 @@ PRIVILEGED_KEYS = (
     "privileged_in_contact", "privileged_contact_force", "privileged_friction_ahead",
 )
 """Simulator ground truth for teachers only: friction at the contact point, local surface
-normal, surface heights ahead of the tip, geometric tip gap, in-contact flag (gap < 1 mm), the
-true tip-wall normal contact force [N] (MuJoCo's touch sensor, mean over the period) and the
-friction of the patches at the look-ahead points (0, 2, 5, 10 cm ahead of the tip)."""
-CONTACT_GAP = 0.001
-"""The tip is in contact when its geometric gap to the surface is below this [m]."""
+normal, surface heights ahead of the tip, geometric tip gap, in-contact flag (gap below
+``ContactConfig.in_contact_gap``), the true tip-wall normal contact force [N] (MuJoCo's touch
+sensor, mean over the period) and the friction of the patches at the look-ahead points (0, 2,
+5, 10 cm ahead of the tip)."""
 
 
 @dataclass
@@ -286,7 +285,7 @@ class EpisodeBatch:
             "privileged_heights": self.walls.heights_ahead(ball[:, 2] - task.start_height),
             "privileged_friction_ahead": self.walls.friction_ahead(ball[:, 2] - task.start_height),
             "privileged_gap": gap,
-            "privileged_in_contact": (gap < CONTACT_GAP).astype(np.float64),
+            "privileged_in_contact": (gap < self.cfg.contact.in_contact_gap).astype(np.float64),
             "privileged_contact_force": sensor_mean[:, self._touch].copy(),
         }
         self._ref_acc = ref["acceleration"]

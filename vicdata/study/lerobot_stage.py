@@ -148,7 +148,7 @@ def step_times(spec: str, surface: str = "heldout-flat", seed: int = 0) -> dict:
     policies predict on some steps and pop a queue on the others: the max is a prediction)."""
     import torch
 
-    from vicdata.policies.base import parse_policy
+    from vicdata.policy_factory import parse_policy
     from vicdata.rollout import run_episode
     from vicdata.surfaces import load_surfaces
 

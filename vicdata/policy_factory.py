@@ -1,0 +1,65 @@
+"""Policy strings -> policies: the one factory every command uses.
+
+``teacher`` | ``constant:KL,KA`` | a model directory (a student or an RL teacher) |
+``lerobot:CHECKPOINT_DIR``; ``grid`` expands to the nine grid constants. The interface itself
+(:class:`vicdata.policies.Policy`, :class:`vicdata.policies.PolicyError`) lives in
+:mod:`vicdata.policies`; this module sits above both it and :mod:`vicdata.learn` (a model
+directory is a :class:`vicdata.learn.student.Student`), so neither of them imports the other's
+side for it.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from vicdata.policies.base import Policy, PolicyError
+
+GRID_LEVELS = {"low": 0.0, "mid": 0.5, "high": 1.0}
+"""The grid constants' normalised gain levels (``grid``: every k_l level with every k_a level)."""
+
+
+def expand_policies(specs) -> list[str]:
+    """``grid`` -> the 3 x 3 constant grid (low/mid/high k_l x low/mid/high k_a); other strings
+    kept; repeats dropped, first occurrence kept."""
+    out = []
+    for s in specs:
+        if s == "grid":
+            out += [f"constant:{kl:g},{ka:g}" for kl in GRID_LEVELS.values() for ka in GRID_LEVELS.values()]
+        else:
+            out.append(s)
+    return list(dict.fromkeys(out))
+
+
+def parse_policy(text: str) -> Policy:
+    """``teacher`` | ``constant:KL,KA`` (KL, KA in [0, 1]) | a model directory (a student) |
+    ``lerobot:CHECKPOINT_DIR`` (a LeRobot pretrained-model directory)."""
+    from vicdata.policies.constant import ConstantPolicy
+    from vicdata.policies.teacher import HandcraftedTeacher
+
+    text = str(text).strip()
+    if text.startswith("lerobot:"):
+        from vicdata.policies.lerobot_policy import LeRobotPolicy
+        return LeRobotPolicy(text[len("lerobot:"):])
+    if Path(text).is_dir():
+        from vicdata.learn.student import Student
+        return Student.from_pretrained(text)
+    if text in ("teacher", "handcrafted"):
+        return HandcraftedTeacher()
+    if text.startswith("constant:"):
+        body = text[len("constant:"):]
+        parts = body.split(",")
+        if len(parts) != 2:
+            raise PolicyError(f"policy {text!r}: expected constant:KL,KA with two numbers in [0, 1], "
+                              f"e.g. constant:0.5,0.5")
+        try:
+            kl, ka = (float(p) for p in parts)
+        except ValueError:
+            raise PolicyError(f"policy {text!r}: KL and KA must be numbers in [0, 1]") from None
+        return ConstantPolicy(kl, ka)
+    raise PolicyError(f"policy {text!r}: expected 'teacher', 'constant:KL,KA' (KL, KA in [0, 1]), "
+                      "a model directory or lerobot:CHECKPOINT_DIR")
+
+
+def teacher_policy(name: str) -> Policy:
+    """A dataset's teacher by the name ``vicdata generate`` records (``generate.teacher``):
+    ``handcrafted`` (the handcrafted teacher) or any policy string."""
+    return parse_policy("teacher" if name == "handcrafted" else name)
