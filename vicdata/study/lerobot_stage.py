@@ -182,7 +182,7 @@ def return_by_term(specs: dict[str, str], suites, episodes: int, seed: int = 0) 
     ``episodes`` episodes of each suite (the walls and seeds the evaluation gives them): where a
     return is lost."""
     from vicdata.control.reward import TERMS
-    from vicdata.policies.base import parse_policy
+    from vicdata.policy_factory import parse_policy
     from vicdata.sim.batched import run_batch
     from vicdata.surfaces import load_surfaces
 
