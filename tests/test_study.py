@@ -323,3 +323,29 @@ def test_unknown_frame_rule_is_refused_by_name(tiny_dataset):
 
     with pytest.raises(TrainingDataError, match="frames 'bogus': expected one of sliding, observable, all"):
         load_frames(tiny_dataset, FeaturePipeline.named("paper6"), "train", "bogus")
+
+
+def test_a_cached_evaluation_is_reused_only_for_the_same_weights(tmp_path):
+    """Breaks if the study reuses an evaluation of a model retrained under the same path (the
+    cache compared only the config), or stops reusing one whose weights are unchanged."""
+    import dataclasses
+    import json
+
+    from vicdata.evaluation.run import EvalConfig
+    from vicdata.study.run import STAGE, _same_evaluation, _weights
+
+    model = tmp_path / "bc"
+    model.mkdir()
+    (model / "config.json").write_text("{}")
+    (model / "model.safetensors").write_bytes(b"weights-1")
+    cfg = EvalConfig(policies=("teacher", str(model)), surfaces=("heldout-flat",), episodes=2, seed=0)
+    out = tmp_path / "eval"
+    out.mkdir()
+    (out / "eval.json").write_text(json.dumps({"config": json.loads(json.dumps(dataclasses.asdict(cfg)))}))
+    (out / "metrics.csv").write_text("policy\n")
+    assert _same_evaluation(out, cfg)                               # before weights were recorded: as it is
+    (out / STAGE).write_text(json.dumps({"seconds": 1.0, "weights": _weights(cfg.policies)}))
+    assert list(_weights(cfg.policies)) == [str(model)] and _same_evaluation(out, cfg)
+    (model / "model.safetensors").write_bytes(b"weights-2")          # retrained under the same path
+    assert not _same_evaluation(out, cfg)
+    assert not _same_evaluation(out, dataclasses.replace(cfg, episodes=3))

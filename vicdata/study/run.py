@@ -143,7 +143,8 @@ class Study:
         else:
             t0 = time.perf_counter()
             evaluate(cfg, out, progress=self.progress)
-            (out / STAGE).write_text(json.dumps({"seconds": round(time.perf_counter() - t0, 1)}))
+            (out / STAGE).write_text(json.dumps({"seconds": round(time.perf_counter() - t0, 1),
+                                                 "weights": _weights(cfg.policies)}))
             self.say(f"evaluation {name}: {out} ({time.perf_counter() - t0:.0f} s)")
         return pd.read_csv(out / "metrics.csv", keep_default_na=False, na_values=[""])
 
@@ -272,11 +273,31 @@ def _stage_time(path: Path) -> str:
         return ""
 
 
+def _weights(policies) -> dict[str, str]:
+    """SHA-256 of every model a list of policy strings names (a model directory or ``lerobot:DIR``)."""
+    from vicdata.data.generate import model_sha256
+
+    out = {}
+    for spec in policies:
+        path = Path(spec[len("lerobot:"):] if spec.startswith("lerobot:") else spec)
+        if path.is_dir():
+            out[spec] = model_sha256(path)
+    return out
+
+
 def _same_evaluation(out: Path, cfg) -> bool:
-    """Whether ``out`` holds a finished evaluation of what ``cfg`` asks (how it ran aside)."""
+    """Whether ``out`` holds a finished evaluation of what ``cfg`` asks (how it ran aside), of
+    the same model weights where the run recorded them (a model retrained under the same path
+    is evaluated again; an evaluation from before weights were recorded is taken as it is)."""
     try:
         done = json.loads((out / "eval.json").read_text())["config"]
     except (OSError, ValueError, KeyError):
+        return False
+    try:
+        recorded = json.loads((out / STAGE).read_text()).get("weights")
+    except (OSError, ValueError):
+        recorded = None
+    if recorded is not None and recorded != _weights(cfg.policies):
         return False
     want = json.loads(json.dumps(dataclasses.asdict(cfg)))          # tuples as the JSON lists they were saved as
     return (out / "metrics.csv").is_file() and all(done.get(k) == want[k]
