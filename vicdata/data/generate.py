@@ -111,6 +111,7 @@ def older_schema(out: str | Path, config: GenerateConfig) -> bool:
 
 
 def episode_seed(seed: int, index: int) -> int:
+    """The seed of episode ``index`` of a run seeded ``seed`` (generate, eval, synth-flights: the same draw)."""
     return int(np.random.SeedSequence([seed, index]).generate_state(1)[0])
 
 

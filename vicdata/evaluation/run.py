@@ -113,7 +113,8 @@ def _job(policy_spec: str, policy, surfaces_spec: str, surfaces: list, cfg_dict:
     cfg = EvalConfig(**{**cfg_dict, "policies": tuple(cfg_dict["policies"]), "surfaces": tuple(cfg_dict["surfaces"])})
     sim = SimConfig.from_dict(cfg.sim)
     picks = [surfaces[e % len(surfaces)] for e in range(cfg.episodes)]
-    seeds = [int(np.random.SeedSequence([cfg.seed, e]).generate_state(1)[0]) for e in range(cfg.episodes)]
+    from vicdata.data.generate import episode_seed
+    seeds = [episode_seed(cfg.seed, e) for e in range(cfg.episodes)]
     base = {"policy": label(policy_spec), "policy_spec": policy_spec, "surface_family": family(surfaces_spec)}
     try:
         results = run_batch(picks, seeds, policy, sim, nthread=nthread)

@@ -142,7 +142,8 @@ def synth_flights(out_dir: str | Path, count: int = 3, seed: int = 0, surfaces: 
         captured.append((physics.substep_state.copy(), physics.substep_sensors.copy(), batch.reference(batch.step_index),
                          batch.applied.copy()))
 
-    seeds = [int(np.random.SeedSequence([seed, i]).generate_state(1)[0]) for i in range(count)]
+    from vicdata.data.generate import episode_seed
+    seeds = [episode_seed(seed, i) for i in range(count)]
     picks = [surfs[i % len(surfs)] for i in range(count)]
     results = run_batch(picks, seeds, pol, cfg, on_physics=on_physics)
     truths = []

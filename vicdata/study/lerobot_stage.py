@@ -186,7 +186,9 @@ def return_by_term(specs: dict[str, str], suites, episodes: int, seed: int = 0) 
     from vicdata.sim.batched import run_batch
     from vicdata.surfaces import load_surfaces
 
-    seeds = [int(np.random.SeedSequence([seed, e]).generate_state(1)[0]) for e in range(episodes)]
+    from vicdata.data.generate import episode_seed
+
+    seeds = [episode_seed(seed, e) for e in range(episodes)]   # the evaluation's
     out: dict = {}
     for label, spec in specs.items():
         policy = parse_policy(spec)
