@@ -167,6 +167,37 @@ def test_dagger_reports_the_action_gap_per_round(bc_dataset, tmp_path, monkeypat
     assert metrics["teacher_labelled_steps"] == len(load_dataset(bc_dataset, "all")) + sum(w["labelled"] for w in seen)
 
 
+def test_dagger_rolls_the_student_out_as_deployed(bc_student, monkeypatch):
+    """DAgger visits the states of the student as it flies: the gains its rollouts execute are
+    :meth:`Student.act`'s (through the model's output low-pass), equal step for step to the
+    student run on its own; the frames it keeps are the features it read. Fails if the rollouts
+    execute the network's raw output (sessions 1-12 did: states the deployed student never sees)."""
+    from vicdata.learn import dagger as dagger_module
+    from vicdata.policies.teacher import HandcraftedTeacher
+    from vicdata.sim.batched import run_batch
+    from vicdata.surfaces import load_surfaces
+
+    student = Student.from_pretrained(bc_student[1])
+    assert student.output_alpha < 1.0                       # the shipped recipe's 2 Hz filter is on
+    sim = SimConfig.from_dict({"task": {"duration_s": 6.0}})
+    walls, seeds = load_surfaces("train-flat")[:2], [11, 12]
+    real, runs = dagger_module.run_batch, []
+
+    def watched(*args, **kwargs):
+        runs.append(real(*args, **kwargs))
+        return runs[-1]
+
+    monkeypatch.setattr(dagger_module, "run_batch", watched)
+    frames, labelled = dagger_module._label_episodes(student, HandcraftedTeacher(), walls, seeds, 0, sim, "all")
+    alone = run_batch(walls, seeds, Student.from_pretrained(bc_student[1]), sim)
+    for r, a in zip(runs[0], alone):
+        np.testing.assert_array_equal(r.steps["action"], a.steps["action"])
+        raw = student.predict(r.steps["features"])
+        assert np.abs(raw - r.steps["action"]).max() > 1e-3            # the filter did act
+    np.testing.assert_array_equal(frames.x, np.concatenate([r.steps["features"] for r in runs[0]]))
+    assert labelled == sum(a.length for a in alone)
+
+
 def _without(dataset, tmp_path, field: str):
     """A copy of ``dataset`` whose provenance lacks ``generate.<field>``."""
     copy = tmp_path / "copy"
@@ -419,6 +450,29 @@ def test_expectile_flat_sets_tau_per_frame_from_the_wall():
     assert is_flat(parse_surfaces("name: f\npatches:\n- {length: 1, friction: 0.1}\n- {length: 2, friction: 0.6}\n")[0])
     with pytest.raises(VicdataError, match="--expectile-flat 0.5: expected two values"):
         train_bc(BCConfig(dataset="-", loss="expectile", expectile_flat=(0.5,)), "unused")
+
+
+def test_flat_weight_weights_frames_of_flat_walls_in_the_batch_mean():
+    """--flat-weight: the batch loss is the weighted mean, by hand on three frames; weight 1 is
+    the plain mean (no weights at all, so an unweighted recipe trains as before); a batch of one
+    kind of wall is unchanged by the weight; a weight <= 0 is refused."""
+    from vicdata.learn.fit import _loss, frame_weight
+    from vicdata.learn.data import Frames
+
+    frames = Frames(np.zeros((3, 1)), np.zeros((3, 2)), np.zeros(3), flat=np.array([True, False, False]))
+    w = frame_weight(frames, BCConfig(dataset="-", flat_weight=3.0))
+    np.testing.assert_allclose(w.numpy(), [3.0, 1.0, 1.0])
+    err = torch.tensor([[0.1, 0.0], [0.3, 0.0], [0.0, 0.2]])
+    per_frame = [0.01, 0.09, 0.04]
+    assert float(_loss(err, "mse", weight=w)) == pytest.approx((3 * 0.01 + 0.09 + 0.04) / 5, rel=1e-6)
+    assert frame_weight(frames, BCConfig(dataset="-")) is None
+    one_kind = Frames(np.zeros((2, 1)), np.zeros((2, 2)), np.zeros(2), flat=np.array([True, True]))
+    assert frame_weight(one_kind, BCConfig(dataset="-", flat_weight=3.0)) is None
+    assert float(_loss(err, "mse")) == pytest.approx(sum(per_frame) / 3, rel=1e-6)
+    same = torch.tensor([3.0, 3.0, 3.0])
+    assert float(_loss(err, "l1", weight=same)) == pytest.approx(float(_loss(err, "l1")), rel=1e-6)
+    with pytest.raises(VicdataError, match="--flat-weight 0.0: expected a weight > 0"):
+        train_bc(BCConfig(dataset="-", flat_weight=0.0), "unused")
 
 
 def test_output_filter_is_a_first_order_low_pass_restarted_per_episode(bc_student):

@@ -307,12 +307,14 @@ def train_bc(
     features: str = typer.Option("paper6", help="feature set or pipeline spec file"),
     out: Path = typer.Option(..., help="model directory to write"),
     model: str = typer.Option("mlp", help="mlp | sklearn-ridge"),
+    hidden: str = typer.Option("32,32,32", help="--model mlp: hidden layer widths"),
     epochs: int = typer.Option(200, help="maximum epochs (early stopping on validation loss)"),
     lr: float = typer.Option(3e-3, help="Adam learning rate"),
     loss: str = typer.Option("mse", help="mse (conditional mean of the teacher's gains) | l1 (median) | expectile"),
     expectile: str = typer.Option("0.5,0.5", help="--loss expectile: tau for k_l,k_a (0.5: MSE; > 0.5 leans up)"),
     expectile_flat: str = typer.Option(None, help="--loss expectile: tau for k_l,k_a on frames of flat walls "
                                                    "(default: --expectile everywhere)"),
+    flat_weight: float = typer.Option(1.0, help="loss weight of frames of flat walls (others: 1)"),
     batch_size: int = typer.Option(256, help="minibatch size"),
     patience: int = typer.Option(20, help="stop after this many epochs without a better validation loss"),
     seed: int = typer.Option(0, help="seed (same seed => identical weights)"),
@@ -332,9 +334,13 @@ def train_bc(
         except ValueError:
             raise VicdataError(f"{flag} {text!r}: expected two numbers, e.g. 0.8,0.5") from None
     taus = taus_of("--expectile", expectile)
+    try:
+        widths = tuple(int(v) for v in hidden.split(","))
+    except ValueError:
+        raise VicdataError(f"--hidden {hidden!r}: expected layer widths, e.g. 32,32,32") from None
     flat_taus = taus_of("--expectile-flat", expectile_flat) if expectile_flat else None
-    cfg = BCConfig(dataset=dataset, features=features, model=model, epochs=epochs, lr=lr, loss=loss, expectile=taus,
-                   expectile_flat=flat_taus,
+    cfg = BCConfig(dataset=dataset, features=features, model=model, hidden=widths, epochs=epochs, lr=lr, loss=loss, expectile=taus,
+                   expectile_flat=flat_taus, flat_weight=flat_weight,
                    batch_size=batch_size, patience=patience, seed=seed, dagger=dagger, dagger_episodes=dagger_episodes,
                    output_filter_hz=output_filter_hz, workers=workers, executor=executor, ray_address=ray_address)
     student = run(cfg, out)

@@ -32,6 +32,8 @@ class BCConfig:
     features: str = "paper6"
     model: str = "mlp"
     """``mlp`` (the study's student) or ``sklearn-ridge`` (the linear baseline)."""
+    hidden: tuple = (32, 32, 32)
+    """The MLP's hidden layer widths (the study's student: three of 32)."""
     epochs: int = 200
     lr: float = 3e-3
     loss: str = "mse"
@@ -49,6 +51,11 @@ class BCConfig:
     training, never an input); None: ``expectile`` on every frame. The lean that keeps contact over
     ground falling away is not wanted on a flat wall, where the label's spread comes from friction
     changes the inputs see a moment late."""
+    flat_weight: float = 1.0
+    """Weight of a frame of a flat wall in the loss, relative to the other frames' 1 (the loss of
+    a batch is the weighted mean). Flat walls' labels are small, smooth and predictable, rock's
+    large and noisy: unweighted, the all-families student's fit is spent on rock and it presses
+    harder on flat walls than the teacher does."""
     batch_size: int = 256
     seed: int = 0
     patience: int = 20
@@ -83,7 +90,7 @@ def r2(y: np.ndarray, pred: np.ndarray) -> list[float | None]:
 
 def architecture(cfg: BCConfig, inputs: int) -> dict:
     if cfg.model == "mlp":
-        return {"type": "mlp", "inputs": inputs, "hidden": [32, 32, 32], "outputs": 2,
+        return {"type": "mlp", "inputs": inputs, "hidden": [int(h) for h in cfg.hidden], "outputs": 2,
                 "activation": "leaky_relu", "negative_slope": 0.01, "output": "sigmoid"}
     return {"type": "sklearn-ridge", "inputs": inputs, "outputs": 2, "alpha": 1.0, "output": "clip[0,1]"}
 
@@ -92,12 +99,16 @@ def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
     """Train, evaluate on the validation split, save the model directory at ``out``."""
     if cfg.model not in ("mlp", "sklearn-ridge"):
         raise VicdataError(f"--model {cfg.model!r}: expected 'mlp' or 'sklearn-ridge'")
+    if not cfg.hidden or any(int(h) < 1 for h in cfg.hidden):
+        raise VicdataError(f"--hidden {','.join(map(str, cfg.hidden))}: expected layer widths >= 1, e.g. 32,32,32")
     if cfg.loss not in LOSSES:
         raise VicdataError(f"--loss {cfg.loss!r}: expected one of {', '.join(LOSSES)}")
     for flag, taus in (("--expectile", cfg.expectile), ("--expectile-flat", cfg.expectile_flat)):
         if taus is not None and (len(taus) != 2 or not all(0.0 < float(t) < 1.0 for t in taus)):
             raise VicdataError(f"{flag} {','.join(map(str, taus))}: expected two values in (0, 1) "
                                "(tau for k_l, k_a)")
+    if not cfg.flat_weight > 0.0:
+        raise VicdataError(f"--flat-weight {cfg.flat_weight}: expected a weight > 0")
     for name in ("epochs", "batch_size", "patience"):
         if getattr(cfg, name) < 1:
             raise VicdataError(f"--{name.replace('_', '-')} {getattr(cfg, name)}: must be >= 1")

@@ -135,12 +135,13 @@ def _label_episodes(student, teacher, surfaces, seeds, offset: int, sim: SimConf
     last = {}
 
     class Recording:
-        """The student, keeping the features it acted on for the record below."""
+        """The student as deployed (its output low-pass included), keeping the features it acted
+        on for the record below."""
         name = student.name
 
         def act(self, obs):
-            last["features"] = student.features(obs)
-            return student.predict(last["features"])
+            gains, last["features"] = student.step(obs)
+            return gains
 
     def record(batch, obs, action, terms):
         row = default_record(batch, obs, action, terms)

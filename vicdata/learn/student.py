@@ -101,11 +101,17 @@ class Student:
     def act(self, observation: dict) -> np.ndarray:
         """The network's gains, through the model's output low-pass (state per episode, started
         at the first command; none when ``output_filter`` is absent)."""
-        y = self.predict(self.features(observation))
+        return self.step(observation)[0]
+
+    def step(self, observation: dict) -> tuple[np.ndarray, np.ndarray]:
+        """One control tick: the commanded gains (what :meth:`act` returns) and the features the
+        network read (what DAgger labels)."""
+        x = self.features(observation)
+        y = self.predict(x)
         if self.output_alpha >= 1.0:
-            return y
+            return y, x
         self._out = lowpass.step(self._out, y, self.output_alpha)
-        return self._out.copy()
+        return self._out.copy(), x
 
     # -- checkpoints -------------------------------------------------------------------------
     def save_pretrained(self, directory: str | Path) -> Path:

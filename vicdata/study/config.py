@@ -58,6 +58,8 @@ class StudyConfig:
     bc_expectile: tuple = (0.85, 0.5)
     bc_expectile_flat: tuple | None = (0.7, 0.5)
     """tau (k_l, k_a) on frames of flat walls (``BCConfig.expectile_flat``); None: ``bc_expectile``."""
+    bc_flat_weight: float = 1.0
+    """Loss weight of frames of flat walls (``BCConfig.flat_weight``)."""
     dagger: int = 8
     """DAgger rounds after each student's first fit (the recipe of the shipped student); 0: plain BC."""
     dagger_episodes: int = 19

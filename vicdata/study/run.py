@@ -344,7 +344,8 @@ def _train(cfg: StudyConfig, job: tuple, out: str) -> None:
         train_bc(BCConfig(dataset=dataset, features=features, seed=cfg.seed, epochs=cfg.bc_epochs,
                           batch_size=cfg.bc_batch_size, patience=cfg.bc_patience, loss=cfg.bc_loss,
                           expectile=tuple(cfg.bc_expectile),
-                          expectile_flat=tuple(cfg.bc_expectile_flat) if cfg.bc_expectile_flat else None, dagger=rounds,
+                          expectile_flat=tuple(cfg.bc_expectile_flat) if cfg.bc_expectile_flat else None,
+                          flat_weight=cfg.bc_flat_weight, dagger=rounds,
                           dagger_episodes=cfg.dagger_episodes), out, progress=False)
     elif job[0] == "teacher":
         from vicdata.learn.rl_teacher import TeacherConfig, train_teacher
