@@ -196,6 +196,12 @@ def test_dagger_rolls_the_student_out_as_deployed(bc_student, monkeypatch):
         assert np.abs(raw - r.steps["action"]).max() > 1e-3            # the filter did act
     np.testing.assert_array_equal(frames.x, np.concatenate([r.steps["features"] for r in runs[0]]))
     assert labelled == sum(a.length for a in alone)
+    # --dagger-rollout raw (the shipped student's recipe): the network's output, unfiltered
+    dagger_module._label_episodes(student, HandcraftedTeacher(), walls, seeds, 0, sim, "all", "raw")
+    for r in runs[1]:
+        np.testing.assert_allclose(r.steps["action"], student.predict(r.steps["features"]), rtol=1e-6, atol=1e-7)
+    with pytest.raises(VicdataError, match="--dagger-rollout 'filtered': expected 'deployed' or 'raw'"):
+        train_bc(BCConfig(dataset="-", dagger_rollout="filtered"), "unused")
 
 
 def _without(dataset, tmp_path, field: str):

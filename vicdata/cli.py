@@ -320,6 +320,8 @@ def train_bc(
     seed: int = typer.Option(0, help="seed (same seed => identical weights)"),
     dagger: int = typer.Option(0, help="DAgger rounds after the first fit"),
     dagger_episodes: int = typer.Option(8, help="student rollouts per DAgger round"),
+    dagger_rollout: str = typer.Option("deployed", help="what DAgger's rollouts execute: deployed (through the "
+                                                         "output low-pass, as flown) | raw (the network's output)"),
     output_filter_hz: float = typer.Option(2.0, help="low-pass on the student's commanded gains [Hz], 0: none"),
     workers: int = typer.Option(1, help="DAgger rollouts: worker processes, or CPUs of a local Ray instance"),
     executor: str = typer.Option("local", help="DAgger rollouts: " + EXECUTOR_HELP),
@@ -342,6 +344,7 @@ def train_bc(
     cfg = BCConfig(dataset=dataset, features=features, model=model, hidden=widths, epochs=epochs, lr=lr, loss=loss, expectile=taus,
                    expectile_flat=flat_taus, flat_weight=flat_weight,
                    batch_size=batch_size, patience=patience, seed=seed, dagger=dagger, dagger_episodes=dagger_episodes,
+                   dagger_rollout=dagger_rollout,
                    output_filter_hz=output_filter_hz, workers=workers, executor=executor, ray_address=ray_address)
     student = run(cfg, out)
     m = student.config["metrics"]

@@ -67,6 +67,11 @@ class BCConfig:
     dagger: int = 0
     """DAgger rounds after the first fit (see :mod:`vicdata.learn.dagger`)."""
     dagger_episodes: int = 8
+    dagger_rollout: str = "deployed"
+    """What DAgger's rollouts execute: ``deployed``, the student as it flies (its output low-pass
+    included: the states DAgger should label); ``raw``, the network's output without the
+    low-pass (what every vicdata before session 13 did, and the recipe the shipped student
+    ``models/bc-force-all`` was chosen and trained with)."""
     workers: int = 1
     """Where DAgger's student rollouts run (``executor``, ``workers``, ``ray_address``: one unit of
     work per worker); the labels do not depend on it beyond float rounding of batched MLP calls."""
@@ -74,7 +79,8 @@ class BCConfig:
     ray_address: str | None = None
     output_filter_hz: float = 2.0
     """First-order low-pass on the student's commanded gains [Hz] (0: none), part of the model
-    (``config.json`` ``output_filter``), in the loop from the first DAgger round on. The reward's
+    (``config.json`` ``output_filter``), wherever the student flies (in DAgger's rollouts with
+    ``dagger_rollout="deployed"``). The reward's
     action term prices every turn of the command: unfiltered, a cloned student's jitter cost
     74 / 350 / 160 per episode on the validation walls (flat / rock / step; the teacher 5 / 13 /
     5); through 2 Hz 7 / 23 / 9 at the same contact and tilt (4 Hz: 14 / 54 / 20)."""
@@ -107,6 +113,8 @@ def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
         if taus is not None and (len(taus) != 2 or not all(0.0 < float(t) < 1.0 for t in taus)):
             raise VicdataError(f"{flag} {','.join(map(str, taus))}: expected two values in (0, 1) "
                                "(tau for k_l, k_a)")
+    if cfg.dagger_rollout not in ("deployed", "raw"):
+        raise VicdataError(f"--dagger-rollout {cfg.dagger_rollout!r}: expected 'deployed' or 'raw'")
     if not cfg.flat_weight > 0.0:
         raise VicdataError(f"--flat-weight {cfg.flat_weight}: expected a weight > 0")
     for name in ("epochs", "batch_size", "patience"):

@@ -107,7 +107,7 @@ def rollout_setup(ds) -> RolloutSetup:
 
 
 def student_rollouts(student, surfaces, seeds, sim: SimConfig, frames: str, teacher,
-                     executor: Executor = Executor()) -> tuple[Frames, int]:
+                     executor: Executor = Executor(), rollout: str = "deployed") -> tuple[Frames, int]:
     """The student in the loop; each step records its features and ``teacher``'s label. Returns
     the kept frames and the number of control steps the teacher labelled (all of them, kept or
     not: what a budget counts). In this process the episodes step as one batch; with workers or
@@ -116,7 +116,8 @@ def student_rollouts(student, surfaces, seeds, sim: SimConfig, frames: str, teac
     n = len(surfaces)
     parts = executor.workers if executor.parallel else 1
     bounds = [(n * k) // parts for k in range(parts + 1)]
-    tasks = [(student, teacher, surfaces[a:b], seeds[a:b], a, sim, frames) for a, b in zip(bounds, bounds[1:]) if b > a]
+    tasks = [(student, teacher, surfaces[a:b], seeds[a:b], a, sim, frames, rollout)
+             for a, b in zip(bounds, bounds[1:]) if b > a]
     out = [None] * len(tasks)
     try:
         for i, res in run_tasks(_label_episodes, tasks, executor,
@@ -130,18 +131,20 @@ def student_rollouts(student, surfaces, seeds, sim: SimConfig, frames: str, teac
     return frames_, labelled
 
 
-def _label_episodes(student, teacher, surfaces, seeds, offset: int, sim: SimConfig, frames: str) -> tuple[Frames, int]:
-    """A unit of work: episodes ``offset ...`` of a DAgger round, labelled by the teacher."""
+def _label_episodes(student, teacher, surfaces, seeds, offset: int, sim: SimConfig, frames: str,
+                    rollout: str = "deployed") -> tuple[Frames, int]:
+    """A unit of work: episodes ``offset ...`` of a DAgger round, labelled by the teacher; the
+    student executes its deployed command or its raw output (``BCConfig.dagger_rollout``)."""
     last = {}
 
     class Recording:
-        """The student as deployed (its output low-pass included), keeping the features it acted
-        on for the record below."""
+        """The student as deployed (its output low-pass included) or its raw network output
+        (``rollout``), keeping the features it acted on for the record below."""
         name = student.name
 
         def act(self, obs):
             gains, last["features"] = student.step(obs)
-            return gains
+            return gains if rollout == "deployed" else student.predict(last["features"])
 
     def record(batch, obs, action, terms):
         row = default_record(batch, obs, action, terms)
@@ -173,7 +176,7 @@ def dagger(student, train: Frames, val: Frames, cfg, setup: RolloutSetup, progre
                  for i in range(cfg.dagger_episodes)]
         picks = [surfaces[(k * cfg.dagger_episodes + i) % len(surfaces)] for i in range(cfg.dagger_episodes)]
         visited, labelled = student_rollouts(student, picks, seeds, sim, cfg.frames, teacher,
-                                             Executor(cfg.executor, cfg.workers, cfg.ray_address))
+                                             Executor(cfg.executor, cfg.workers, cfg.ray_address), cfg.dagger_rollout)
         gap = float(np.abs(student.predict(visited.x) - visited.y).mean())
         train = train + visited
         module, _ = fit(train, val, dataclasses.replace(cfg, seed=cfg.seed + k), progress)

@@ -63,6 +63,10 @@ class StudyConfig:
     dagger: int = 8
     """DAgger rounds after each student's first fit (the recipe of the shipped student); 0: plain BC."""
     dagger_episodes: int = 19
+    dagger_rollout: str = "raw"
+    """What DAgger's rollouts execute (``BCConfig.dagger_rollout``): the shipped student's recipe
+    (raw network output; the deployed command was tried on validation walls in session 13 and
+    was not better: eval/README.md)."""
     lerobot_policies: tuple = ("act", "diffusion")
     """LeRobot policy types of (g), trained with ``lerobot-train`` on the MLP's teacher data
     (CPU configurations: ``vicdata.study.lerobot_stage.LEROBOT_ARGS``); empty: no (g)."""

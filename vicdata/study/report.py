@@ -111,7 +111,10 @@ def write_study(main, flight, curves, cfg, figs: Path, out: Path, budget: dict, 
              f"({cfg.episodes} episodes per controller and suite, one wall each, the same seeds for every "
              f"controller). Every student is the study's MLP on `{cfg.features}` inputs (unless its row says "
              f"otherwise), trained by behaviour cloning of the privileged teacher plus {cfg.dagger} DAgger rounds "
-             f"of {cfg.dagger_episodes} episodes on its dataset's surfaces; "
+             f"of {cfg.dagger_episodes} episodes on its dataset's surfaces ("
+             + ("rolled out as deployed, through the output low-pass" if cfg.dagger_rollout == "deployed"
+                else "rolled out with the network's raw output, the output low-pass off: `--dagger-rollout raw`")
+             + "); "
              + (f"'{tuned}' is the fine-tuned student `{cfg.shipped}` (`--shipped`). " if cfg.shipped
                 else f"'{tuned}' fine-tunes 'BC'. ")
              + f"(a) and (b) show '{learned}', the student that ships by the rule of (c). "

@@ -346,7 +346,7 @@ def _train(cfg: StudyConfig, job: tuple, out: str) -> None:
                           expectile=tuple(cfg.bc_expectile),
                           expectile_flat=tuple(cfg.bc_expectile_flat) if cfg.bc_expectile_flat else None,
                           flat_weight=cfg.bc_flat_weight, dagger=rounds,
-                          dagger_episodes=cfg.dagger_episodes), out, progress=False)
+                          dagger_episodes=cfg.dagger_episodes, dagger_rollout=cfg.dagger_rollout), out, progress=False)
     elif job[0] == "teacher":
         from vicdata.learn.rl_teacher import TeacherConfig, train_teacher
         train_teacher(TeacherConfig(surfaces=cfg.ppo_surfaces, steps=job[1], seed=cfg.seed), out,
