@@ -53,9 +53,9 @@ class BCConfig:
     changes the inputs see a moment late."""
     flat_weight: float = 1.0
     """Weight of a frame of a flat wall in the loss, relative to the other frames' 1 (the loss of
-    a batch is the weighted mean). Flat walls' labels are small, smooth and predictable, rock's
-    large and noisy: unweighted, the all-families student's fit is spent on rock and it presses
-    harder on flat walls than the teacher does."""
+    a batch is the weighted mean). Tried in session 13 against the all-families student's
+    over-pressing on high-friction flat walls: 2 and 4 were tied with 1 on the validation walls
+    and broke a rock bar (eval/README.md)."""
     batch_size: int = 256
     seed: int = 0
     patience: int = 20

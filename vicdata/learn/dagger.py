@@ -143,8 +143,11 @@ def _label_episodes(student, teacher, surfaces, seeds, offset: int, sim: SimConf
         name = student.name
 
         def act(self, obs):
+            if rollout == "raw":
+                last["features"] = student.features(obs)
+                return student.predict(last["features"])
             gains, last["features"] = student.step(obs)
-            return gains if rollout == "deployed" else student.predict(last["features"])
+            return gains
 
     def record(batch, obs, action, terms):
         row = default_record(batch, obs, action, terms)
