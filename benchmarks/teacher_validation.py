@@ -42,7 +42,12 @@ FAMILIES = {
     "val-step": "kind: step\n  frictions: [0.15, 0.25, 0.45]\n  steps: [0.01, 0.02]\n  patch_length: [0.6, 1.0]",
     "val-rock": "kind: rock\n  frictions: [0.1, 0.15, 0.45, 0.6, 0.75, 0.9]\n  friction_switch_s: 4.0\n"
                 "  offset_std: 0.01\n  tilt_deg_std: 5.0",
+    "val-flat-hi": "kind: flat\n  frictions: [0.45, 0.55, 0.62]\n  patch_length: [0.3, 0.8]",
 }
+"""``val-flat-hi`` (session 14, not in the default families): flat walls of the training
+frictions' upper half only, the regime where a student's k_l can run away in its own loop
+(``VICDATA_VAL_FAMILIES=val-flat-hi``)."""
+FAMILY_DEFAULT = ("val-flat", "val-step", "val-rock")
 VARIANTS = {
     "teacher": {},
 }
@@ -53,7 +58,7 @@ REWARD_KEY = json.dumps(dataclasses.asdict(RewardConfig()), sort_keys=True)
 
 def walls(family: str, n: int):
     """The first n walls of the package's ``val-*`` suite (n <= 8), or n generated the same way."""
-    if n <= 8:
+    if n <= 8 and family in FAMILY_DEFAULT:
         from vicdata.surfaces import load_surfaces
         return load_surfaces(family)[:n]
     text = "\n---\n".join(f"name: {family}-{i}\nprocedural:\n  {FAMILIES[family]}\n  seed: {300 + i}\n  length: 3.0"
@@ -108,7 +113,7 @@ def main(n: int, variants: list[str]) -> pd.DataFrame:
     if len(done):                                  # episodes scored with other reward weights are stale
         done = done[done.get("reward_cfg", pd.Series("", index=done.index)) == REWARD_KEY]
     have = set(zip(done.policy, done.surface_family)) if len(done) else set()
-    fams = os.environ.get("VICDATA_VAL_FAMILIES", ",".join(FAMILIES)).split(",")
+    fams = os.environ.get("VICDATA_VAL_FAMILIES", ",".join(FAMILY_DEFAULT)).split(",")
     jobs = [(p, f, n) for f in fams for p in variants + consts if (p, f) not in have]
     with Pool(2) as pool:
         t = pd.concat([done, pd.DataFrame([r for rows in pool.map(job, jobs) for r in rows])], ignore_index=True)

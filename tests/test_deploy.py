@@ -35,6 +35,13 @@ EVERY_CONTACT = {
         {"name": "normal_error_hp_sq_slow", "source": "position_error", "index": 0, "highpass_hz": 0.5, "power": 2,
          "cutoff_hz": 0.5},
         {"name": "normal_hp", "source": "contact.normal", "highpass_hz": 2.0},
+        # ratios and logs of filtered values (divide_by, log_floor)
+        {"name": "normal_rel", "source": "contact.normal", "divide_by": "normal_slow", "divide_floor": 0.3},
+        {"name": "normal_slow", "source": "contact.normal", "cutoff_hz": 0.5},
+        {"name": "normal_cv_log", "source": "contact.normal", "power": 2, "cutoff_hz": 0.5, "divide_by": "normal_slow",
+         "divide_power": 2, "divide_floor": 0.3, "log_floor": 1e-3},
+        {"name": "normal_error_var_log", "source": "position_error", "index": 0, "highpass_hz": 0.5, "power": 2,
+         "cutoff_hz": 0.5, "log_floor": 1e-10},
     ],
 }
 
@@ -80,7 +87,12 @@ def test_filtered_student_and_every_contact_component_agree(bc_student, tiny_dat
     torch.manual_seed(3)                                  # a random network over every contact output
     pipe = FeaturePipeline(EVERY_CONTACT, 100.0)
     mlp = MLP(len(pipe.names))
-    mlp.std.copy_(torch.full((len(pipe.names),), 0.7))
+    ds = load_dataset(tiny_dataset, "all")               # normalised by the data's own statistics, so
+    sl = ds.episode_slices()[0]                          # that every feature moves the gains
+    x = pipe.transform({k: ds.numpy(f"observation.{k}")[sl] for k in pipe.sources})
+    assert np.isfinite(x).all() and (x.std(0) > 0).all()
+    mlp.mean.copy_(torch.as_tensor(x.mean(0), dtype=torch.float32))
+    mlp.std.copy_(torch.as_tensor(x.std(0), dtype=torch.float32))
     cfg = {"name": "every", "architecture": {"type": "mlp", "inputs": len(pipe.names), "hidden": [32, 32, 32],
                                              "outputs": 2}, "pipeline": pipe.to_dict(),
            "output_filter": {"cutoff_hz": 2.0}}

@@ -75,3 +75,14 @@ def test_files_and_options(tmp_path):
     with pytest.raises(MyError, match="--sim: neither a readable YAML/JSON file nor inline JSON"):
         documents.load_option("{a", "--sim", MyError)
     assert documents.parse_all("a: 1\n---\n---\nb: 2\n", "s") == [{"a": 1}, {"b": 2}]
+
+
+def test_numbers_are_read_as_json_writes_them(tmp_path):
+    """YAML 1.1 (PyYAML's default) reads 1e-10 as a string; a JSON spec written by json.dump
+    (or a user) must come back as the number it is, and strings that only look alike stay strings."""
+    import json
+    spec = {"floor": 1e-10, "big": 2e3, "neg": -3.5e-4, "int": 7, "text": "1e", "ver": "1.2.3"}
+    (tmp_path / "spec.json").write_text(json.dumps(spec))
+    assert documents.load(tmp_path / "spec.json") == spec
+    assert documents.parse("a: 1E5\nb: .5\nc: 12\n", "s") == {"a": 1e5, "b": 0.5, "c": 12}
+    assert documents.from_dict(Inner, documents.parse("gain: 2e-3", "s"), "s").gain == 2e-3

@@ -161,3 +161,43 @@ def test_normalisation_from_dataset_stats(tiny_dataset):
     assert st["count"] == [len(ds)]
     const = normalize(np.ones((4, 1)), np.ones(1), np.zeros(1))
     assert np.all(np.isfinite(const)) and np.all(const == 0)
+
+
+def test_ratios_and_logs_of_filtered_features_by_hand():
+    """divide_by / divide_power / divide_floor and log_floor, on three rows by hand, the same
+    online (step by step), offline (transform) and memoryless (raw); a ratio of a low-passed
+    force over its own slow mean is 1 at any steady force (gain-invariant) and a bad spec is named."""
+    spec = {"name": "ratios", "version": 1, "contact": {"tool_mass": 0.005, "tool_arm": 0.45},
+            "features": [{"name": "a", "source": "position_error", "index": 0},
+                         {"name": "d", "source": "position_error", "index": 1},
+                         {"name": "r", "source": "position_error", "index": 0, "divide_by": "d",
+                          "divide_power": 2, "divide_floor": 0.5},
+                         {"name": "q", "source": "position_error", "index": 0, "divide_by": "d", "divide_floor": 0.5,
+                          "log_floor": 0.1},
+                         {"name": "l", "source": "position_error", "index": 0, "log_floor": 0.1}]}
+    pipe = FeaturePipeline(spec, 100.0)
+    err = np.array([[1.0, 2.0, 0.0], [4.0, 0.1, 0.0], [0.05, 1.0, 0.0]])
+    want = np.array([[1.0, 2.0, 1.0 / 4.0, math.log(0.5), 0.0],
+                     [4.0, 0.1, 4.0 / 0.25, math.log(8.0), math.log(4.0)],
+                     [0.05, 1.0, 0.05, math.log(0.1), math.log(0.1)]])
+    np.testing.assert_allclose(pipe.transform({"position_error": err}), want, rtol=1e-12)
+    np.testing.assert_allclose(pipe.raw({"position_error": err}), want, rtol=1e-12)
+    state = pipe.start()
+    online = np.concatenate([pipe.step({"position_error": err[k:k + 1]}, state) for k in range(3)])
+    np.testing.assert_allclose(online, want, rtol=1e-12)
+    # gain invariance: a force (any level) over its own 0.5 Hz mean reads 1 once steady
+    rel = {"name": "rel", "version": 1, "contact": {"tool_mass": 0.005, "tool_arm": 0.45},
+           "features": [{"name": "f", "source": "position_error", "index": 0, "cutoff_hz": 5.0},
+                        {"name": "slow", "source": "position_error", "index": 0, "cutoff_hz": 0.5},
+                        {"name": "f_rel", "source": "position_error", "index": 0, "cutoff_hz": 5.0,
+                         "divide_by": "slow", "divide_floor": 0.2}]}
+    for level in (1.5, 4.0):
+        e = np.zeros((1000, 3))
+        e[:, 0] = level
+        np.testing.assert_allclose(FeaturePipeline(rel, 100.0).transform({"position_error": e})[-1, 2], 1.0, rtol=1e-9)
+    bad = {**spec, "features": spec["features"][:2] + [{**spec["features"][2], "divide_by": "nope"}]}
+    with pytest.raises(PipelineError, match=r"features\[2\]\.divide_by: 'nope' is not another feature"):
+        FeaturePipeline(bad)
+    bad = {**spec, "features": spec["features"][:2] + [{**spec["features"][2], "divide_floor": 0.0}]}
+    with pytest.raises(PipelineError, match=r"features\[2\]\.divide_floor: expected a number > 0 with divide_by"):
+        FeaturePipeline(bad)

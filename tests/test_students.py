@@ -514,3 +514,77 @@ def test_output_filter_is_a_first_order_low_pass_restarted_per_episode(bc_studen
     first = len(nets)
     run_batch([load_surfaces("train-flat")[0]] * 2, [0, 1], Both(), cfg_sim)   # a new episode: restarts
     np.testing.assert_allclose(filt[first], nets[first])
+
+
+def test_tower_masks_by_hand():
+    """Two towers over 3 inputs, widths (4, 2): k_l's units read inputs 0 and 2 only, hidden layers
+    are block-diagonal, each output reads its own tower; a width that does not split is refused."""
+    from vicdata.learn.student import tower_masks
+
+    first, second, head = tower_masks(3, (4, 2), 2, [[0, 2], [0, 1, 2]])
+    np.testing.assert_array_equal(first.numpy(), [[1, 0, 1], [1, 0, 1], [1, 1, 1], [1, 1, 1]])
+    np.testing.assert_array_equal(second.numpy(), [[1, 1, 0, 0], [0, 0, 1, 1]])
+    np.testing.assert_array_equal(head.numpy(), [[1, 0], [0, 1]])
+    with pytest.raises(ModelError, match="must split into 2 towers"):
+        tower_masks(3, (5,), 2, [[0], [1]])
+    with pytest.raises(ModelError, match=r"towers\[0\]: expected input columns in \[0, 3\)"):
+        tower_masks(3, (4,), 2, [[3], [1]])
+
+
+def test_k_l_tower_never_reads_the_inputs_it_was_not_given(bc_dataset, tmp_path):
+    """--k-l-inputs: after training (BC and DAgger's refits) k_l does not move when any other
+    feature moves, k_a does; the weights between towers are exactly zero, so the saved model is a
+    plain MLP (a round trip and every export run it as it is); unknown names are refused."""
+    from vicdata.features.pipeline import FeaturePipeline
+
+    names = FeaturePipeline.named("paper6").names
+    keep = ("position_error_slide", "velocity_slide")
+    cfg = BCConfig(dataset=str(bc_dataset), epochs=6, hidden=(16, 16, 16), k_l_inputs=keep, seed=0)
+    student = train_bc(cfg, tmp_path / "towers", progress=False)
+    arch = student.config["architecture"]
+    assert arch["towers"] == [[names.index(k) for k in keep], list(range(len(names)))]
+    x = np.random.default_rng(0).normal(size=(64, len(names))) * np.asarray(student.module.std) + np.asarray(student.module.mean)
+    base = student.predict(x)
+    for j, name in enumerate(names):
+        moved = x.copy()
+        moved[:, j] += 3.0 * float(student.module.std[j])
+        d = np.abs(student.predict(moved) - base).max(0)
+        if name in keep:
+            assert d[0] > 1e-4, name
+        else:
+            assert d[0] == 0.0, name
+    assert sum(np.abs(student.predict(np.where(np.arange(len(names)) == j, x + 3.0, x)) - base).max(0)[1] > 1e-4
+               for j in range(len(names))) >= 4         # k_a reads the other features
+    first = student.module.body[0].weight.detach().numpy()
+    assert np.all(first[:8][:, [j for j in range(len(names)) if names[j] not in keep]] == 0.0)
+    assert np.all(student.module.body[2].weight.detach().numpy()[:8, 8:] == 0.0)
+    again = Student.from_pretrained(tmp_path / "towers")
+    np.testing.assert_array_equal(again.predict(x), base)
+    with pytest.raises(VicdataError, match="--k-l-inputs nope: expected names of the feature set's features"):
+        train_bc(BCConfig(dataset=str(bc_dataset), k_l_inputs=("nope",)), tmp_path / "bad")
+    with pytest.raises(VicdataError, match="must be even"):
+        train_bc(BCConfig(dataset=str(bc_dataset), hidden=(15,), k_l_inputs=keep), tmp_path / "bad")
+
+
+def test_finetuning_a_towered_student_keeps_k_l_off_the_other_inputs(bc_dataset, tmp_path):
+    """PPO from a towered BC student: the actor changes, and its k_l still reads only its tower's
+    inputs (the applied gains PPO adds are k_a's); the saved model says so."""
+    from vicdata.learn.finetune import FinetuneConfig, finetune
+
+    keep = ("position_error_slide", "velocity_slide")
+    bc = train_bc(BCConfig(dataset=str(bc_dataset), epochs=4, hidden=(16, 16, 16), k_l_inputs=keep, seed=0),
+                  tmp_path / "bc", progress=False)
+    cfg = FinetuneConfig(policy=str(tmp_path / "bc"), steps=2000, critic_warmup_steps=0, duration_s=8.0,
+                         envs=2, rollout_steps=500, batch_size=100, keep_best=False)
+    tuned = finetune(cfg, tmp_path / "ft", eval_every=10_000, eval_episodes=1, progress=False)
+    assert not torch.equal(bc.module.body[0].weight, tuned.module.body[0].weight[:, :len(bc.pipeline.names)])
+    names = tuned.pipeline.names
+    k_l_cols = [names.index(k) for k in keep]
+    assert tuned.config["architecture"]["towers"] == [k_l_cols, list(range(len(names)))]
+    x = np.asarray(tuned.module.mean) + np.random.default_rng(1).normal(size=(32, len(names))) * np.asarray(tuned.module.std)
+    base = tuned.predict(x)
+    for j in range(len(names)):
+        moved = x.copy()
+        moved[:, j] += 2.0 * float(tuned.module.std[j])
+        if j not in k_l_cols:
+            assert np.abs(tuned.predict(moved) - base)[:, 0].max() == 0.0, names[j]

@@ -308,6 +308,9 @@ def train_bc(
     out: Path = typer.Option(..., help="model directory to write"),
     model: str = typer.Option("mlp", help="mlp | sklearn-ridge"),
     hidden: str = typer.Option("32,32,32", help="--model mlp: hidden layer widths"),
+    k_l_inputs: str = typer.Option(None, help="--model mlp: features (comma-separated names) the k_l output "
+                                              "reads, in a tower of its own (half of each --hidden width); "
+                                              "k_a reads all (default: one network, all features)"),
     epochs: int = typer.Option(200, help="maximum epochs (early stopping on validation loss)"),
     lr: float = typer.Option(3e-3, help="Adam learning rate"),
     loss: str = typer.Option("mse", help="mse (conditional mean of the teacher's gains) | l1 (median) | expectile"),
@@ -341,7 +344,9 @@ def train_bc(
     except ValueError:
         raise VicdataError(f"--hidden {hidden!r}: expected layer widths, e.g. 32,32,32") from None
     flat_taus = taus_of("--expectile-flat", expectile_flat) if expectile_flat else None
-    cfg = BCConfig(dataset=dataset, features=features, model=model, hidden=widths, epochs=epochs, lr=lr, loss=loss, expectile=taus,
+    k_l_names = tuple(n.strip() for n in k_l_inputs.split(",") if n.strip()) if k_l_inputs is not None else None
+    cfg = BCConfig(dataset=dataset, features=features, model=model, hidden=widths, k_l_inputs=k_l_names,
+                   epochs=epochs, lr=lr, loss=loss, expectile=taus,
                    expectile_flat=flat_taus, flat_weight=flat_weight,
                    batch_size=batch_size, patience=patience, seed=seed, dagger=dagger, dagger_episodes=dagger_episodes,
                    dagger_rollout=dagger_rollout,

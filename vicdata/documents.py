@@ -19,6 +19,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import json
+import re
 import types
 import typing
 from pathlib import Path
@@ -41,6 +42,30 @@ def child(path: str, key: str | int) -> str:
     return f"{path}.{key}" if path else str(key)
 
 
+class _Loader(yaml.SafeLoader):
+    """PyYAML's safe loader with YAML 1.2's floats: ``1e-10`` and ``2E3`` are numbers (YAML 1.1,
+    PyYAML's default, wants a dot and a signed exponent, and reads them as strings), as they are
+    in the JSON documents users write."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+                    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+                    |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+                    |[-+]?\.(?:inf|Inf|INF)
+                    |\.(?:nan|NaN|NAN))$""", re.X),
+    list("-+0123456789."))
+
+
+def _safe_load(text: str):
+    return yaml.load(text, Loader=_Loader)
+
+
+def _safe_load_all(text: str):
+    return yaml.load_all(text, Loader=_Loader)
+
+
 def _first_line(exc: Exception) -> str:
     return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
 
@@ -48,7 +73,7 @@ def _first_line(exc: Exception) -> str:
 def parse(text: str, source: str, error: type[VicdataError] = VicdataError) -> Any:
     """The data of one YAML (or JSON) document in ``text``; ``source`` names it in errors."""
     try:
-        return yaml.safe_load(text)
+        return _safe_load(text)
     except yaml.YAMLError as exc:
         raise error(f"{source}: not valid YAML/JSON: {_first_line(exc)}") from None
 
@@ -56,7 +81,7 @@ def parse(text: str, source: str, error: type[VicdataError] = VicdataError) -> A
 def parse_all(text: str, source: str, error: type[VicdataError] = VicdataError) -> list:
     """The data of every non-empty document of a YAML stream (documents split by ``---``)."""
     try:
-        return [d for d in yaml.safe_load_all(text) if d is not None]
+        return [d for d in _safe_load_all(text) if d is not None]
     except yaml.YAMLError as exc:
         raise error(f"{source}: not valid YAML/JSON: {_first_line(exc)}") from None
 
@@ -80,7 +105,7 @@ def load_option(text: str, option: str, error: type[VicdataError] = VicdataError
     path = Path(text)
     source = str(path) if path.is_file() else option
     try:
-        return (yaml.safe_load(path.read_text()) if path.is_file() else json.loads(text)), source
+        return (_safe_load(path.read_text()) if path.is_file() else json.loads(text)), source
     except (OSError, yaml.YAMLError, json.JSONDecodeError) as exc:
         raise error(f"{source}: neither a readable YAML/JSON file nor inline JSON ({_first_line(exc)})") from None
 

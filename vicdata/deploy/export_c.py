@@ -138,7 +138,18 @@ def source(step: OnboardStep) -> str:
         "    if (s[NF] == 0.0f) {", "        for (j = 0; j < NF; ++j) s[j] = raw[j];", "        s[NF] = 1.0f;",
         "    } else {", "        for (j = 0; j < NF; ++j) s[j] += FEATURE_ALPHA[j] * (raw[j] - s[j]);", "    }",
         "    /* normalisation */",
-        "    { float x[NF];", "      for (j = 0; j < NF; ++j) x[j] = (s[j] - MEAN[j]) / STD[j];"]
+        "    { float x[NF];", "      for (j = 0; j < NF; ++j) x[j] = s[j];"]
+    for j, f in enumerate(step.features):         # ratios and logs of the filtered values
+        expr = None
+        if f.get("divide"):
+            d = f["divide"]
+            den = f"fmaxf(s[{d['by']}], {_f(d['floor'])})"
+            expr = f"s[{j}] / ({den} * {den})" if d["power"] == 2 else f"s[{j}] / {den}"
+        if f.get("log_floor", 0.0) > 0.0:
+            expr = f"logf(fmaxf({expr or f's[{j}]'}, {_f(f['log_floor'])}))"
+        if expr:
+            lines.append(f"      x[{j}] = {expr};   /* {f['name']} */")
+    lines += ["      for (j = 0; j < NF; ++j) x[j] = (x[j] - MEAN[j]) / STD[j];"]
     prev, prev_n = "x", nf
     for k, (W, b) in enumerate(step.layers):
         out = f"h{k + 1}"

@@ -132,8 +132,24 @@ def build(step: OnboardStep) -> onnx.ModelProto:
         raw = g.op("Mul", raw, g.op("Add", g.op("Mul", g.const(square), raw), g.const(1.0 - square)))
 
     fs_new = lowpass(fs, raw, np.array([f["alpha"] for f in step.features]), started)
+    feat = fs_new
+    divs = [(j, f["divide"]) for j, f in enumerate(step.features) if f.get("divide")]
+    if divs:                                  # x / max(D x + c, floor)^p; D picks each divisor, c = 1 elsewhere
+        pick, one, floor, power = np.zeros((nf, nf)), np.ones(nf), np.full(nf, 1.0), np.ones(nf)
+        for j, d in divs:
+            pick[j, d["by"]], one[j], floor[j], power[j] = 1.0, 0.0, d["floor"], d["power"]
+        den = g.op("Max", g.op("Add", g.op("MatMul", g.const(pick), fs_new), g.const(one)), g.const(floor))
+        if (power == 2).any():                # den^p as den * (m den + 1 - m), m = 1 where p = 2
+            m = (power == 2).astype(float)
+            den = g.op("Mul", den, g.op("Add", g.op("Mul", g.const(m), den), g.const(1.0 - m)))
+        feat = g.op("Div", feat, den)
+    logs = np.array([f.get("log_floor", 0.0) > 0.0 for f in step.features], dtype=float)
+    if logs.any():                            # m log(max(x, floor)) + (1 - m) x, floor 1 where unused
+        floor = np.array([f["log_floor"] if f.get("log_floor", 0.0) > 0.0 else 1.0 for f in step.features])
+        logged = g.op("Log", g.op("Max", feat, g.const(floor)))
+        feat = g.op("Add", g.op("Mul", g.const(logs), logged), g.op("Mul", g.const(1.0 - logs), feat))
     # the network, the input normalisation folded into its first layer (W / std, b - W mean / std)
-    h = g.op("Unsqueeze", fs_new, g.const(np.array([0], dtype=np.int64), np.int64))
+    h = g.op("Unsqueeze", feat, g.const(np.array([0], dtype=np.int64), np.int64))
     for k, (W, b) in enumerate(step.layers):
         if k == 0:
             W, b = W / step.std, b - (W / step.std) @ step.mean

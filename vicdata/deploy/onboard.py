@@ -7,7 +7,9 @@ layer ``control.gains.filter_gains``):
    of a signal, or the F/T wrench projected into the contact frame (tool weight removed); for
    a feature with ``highpass_hz``, minus its own first-order low-pass (started at the first
    tick); then the square where ``power`` is 2;
-2. the pipeline's first-order low-pass per feature (started at the first tick);
+2. the pipeline's first-order low-pass per feature (started at the first tick); then, where a
+   feature has ``divide_by``, its filtered value over the divisor's (floored, to ``divide_power``),
+   and where it has ``log_floor``, the log of that (floored);
 3. normalisation by the training data's mean and std, the MLP (or ridge), the sigmoid;
 4. the model's output low-pass on the commanded gains (started at the first command);
 5. the safety layer on the applied gains: a non-finite command holds them, clip to [0, 1],
@@ -64,7 +66,8 @@ class OnboardStep:
     name: str
     inputs: list[dict]                    # [{"signal", "offset", "size", "names", "doc"}]
     features: list[dict]                  # [{"name", "kind": "input"|"contact", "input" | "component", "power",
-                                          #   "alpha", "highpass_alpha" (None: no high-pass)}]
+                                          #   "alpha", "highpass_alpha" (None: no high-pass),
+                                          #   "divide" ({"by", "floor", "power"} | None), "log_floor" (0: none)}]
     mean: np.ndarray
     std: np.ndarray
     model: str                            # "mlp" | "sklearn-ridge"
@@ -162,6 +165,9 @@ def from_student(student, cfg: SimConfig | None = None) -> OnboardStep:
         entry["power"] = int(f.get("power", 1))
         entry["alpha"] = float(a)
         entry["highpass_alpha"] = float(ha) if hp else None
+        entry["divide"] = ({"by": pipe.names.index(f["divide_by"]), "floor": float(f["divide_floor"]),
+                            "power": int(f.get("divide_power", 1))} if f.get("divide_by") else None)
+        entry["log_floor"] = float(f.get("log_floor", 0.0))
         feats.append(entry)
     module = student.module
     arch = student.config["architecture"]

@@ -150,6 +150,27 @@ TERRAIN = {
 TERRAIN_LOWPASS = _paper6_lowpass_twin(TERRAIN)
 NAMED[TERRAIN["name"]] = TERRAIN
 NAMED[TERRAIN_LOWPASS["name"]] = TERRAIN_LOWPASS
+TOWERS = {
+    "name": "paper6-towers", "version": 1,
+    "doc": "paper6-force plus two inputs that do not scale with the normal stiffness: the friction "
+           "ratio F_par / F_perp (the friction coefficient while sliding, 0 while not pressing) and the "
+           "log of the running variance of the normal position error about its 0.5 Hz mean (the "
+           "terrain under the tip: flat walls and rock lie decades apart, at any force). For a student "
+           "whose k_l reads only the gain-invariant inputs (train-bc --k-l-inputs "
+           "position_error_slide,velocity_slide,friction_ratio,normal_error_var_log): every force, and "
+           "the pitch error the friction torque makes, grows with the k_l that causes it, and a k_l "
+           "that reads them runs away on high-friction flat walls (session 14).",
+    "features": FORCE["features"] + [
+        {"name": "friction_ratio", "source": "contact.ratio"},
+        {"name": "normal_error_var_log", "source": "position_error", "index": 0, "highpass_hz": 0.5,
+         "power": 2, "cutoff_hz": 0.5, "log_floor": 1e-10},
+    ],
+}
+TOWERS_K_L = ("position_error_slide", "velocity_slide", "friction_ratio", "normal_error_var_log")
+"""The inputs of the k_l tower of a ``paper6-towers`` student (``train-bc --k-l-inputs``)."""
+TOWERS_LOWPASS = _paper6_lowpass_twin(TOWERS)
+NAMED[TOWERS["name"]] = TOWERS
+NAMED[TOWERS_LOWPASS["name"]] = TOWERS_LOWPASS
 ENV_STATE = {
     "name": "environment-state", "version": 1,
     "doc": "LeRobot's observation.environment_state: what the vehicle feels of the wall and of its "
@@ -178,7 +199,14 @@ square is a running mean square, from which a model can form a running variance.
 ``highpass_hz``: subtract the signal's own first-order low-pass at this cutoff first (its
 deviation from the recent mean; the reference starts at the first sample), so that a low-passed
 square is a running variance about a slow mean that needs no subtraction by the model.
-Order per feature: select, high-pass, power, low-pass."""
+``divide_by`` (another feature's name), ``divide_power`` (1, 2), ``divide_floor`` (> 0): the
+low-passed value divided by that feature's low-passed value (floored, to this power) — a ratio
+of two forces does not scale with the stiffness that makes them (a force over its own slow mean
+reads 1 in steady contact at any gain, 0 when the tool lifts off; a mean square over the squared
+mean is 1 + the squared coefficient of variation).
+``log_floor``: the natural log of the result, floored at this (0: off) — a running mean square
+spans decades between a flat wall and rock, its log does not (and needs no large weights).
+Order per feature: select, high-pass, power, low-pass, divide, log."""
 
 
 @dataclass(frozen=True)
@@ -192,6 +220,10 @@ class FeatureSpec:
     highpass_hz: float = 0.0
     cutoff_hz: float = 0.0
     power: Literal[1, 2] = 1
+    divide_by: str | None = None
+    divide_power: Literal[1, 2] = 1
+    divide_floor: float = 0.0
+    log_floor: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -250,6 +282,10 @@ class FeaturePipeline:
         self.highpass_alphas = np.array([lowpass.alpha(f.get("highpass_hz", 0.0), self.fps)
                                          for f in self.spec["features"]])
         self.square = np.array([f.get("power", 1) == 2 for f in self.spec["features"]])
+        self.log_floor = np.array([float(f.get("log_floor", 0.0)) for f in self.spec["features"]])
+        self.divisions = [(j, self.names.index(f["divide_by"]), float(f["divide_floor"]), int(f.get("divide_power", 1)))
+                          for j, f in enumerate(self.spec["features"]) if f.get("divide_by")]
+        """(feature, divisor feature, floor, power) of every ``divide_by``."""
         contact = self.spec["contact"]
         self._mass, self._arm = float(contact["tool_mass"]), float(contact["tool_arm"])
 
@@ -318,7 +354,18 @@ class FeaturePipeline:
                                 f"({[n for n, h in zip(self.names, self.highpass) if h]}) needs their "
                                 "history: use step() or transform()")
         x = self.selected(signals)
-        return np.where(self.square, x * x, x)
+        return self._post(np.where(self.square, x * x, x))
+
+    def _post(self, x: np.ndarray) -> np.ndarray:
+        """``divide_by`` then ``log_floor`` applied to the filtered features (..., F)."""
+        if self.divisions:
+            out = x.copy()
+            for j, k, floor, power in self.divisions:
+                out[..., j] = x[..., j] / np.maximum(x[..., k], floor) ** power
+            x = out
+        if not (self.log_floor > 0).any():
+            return x
+        return np.where(self.log_floor > 0, np.log(np.maximum(x, np.where(self.log_floor > 0, self.log_floor, 1.0))), x)
 
     # -- online ----------------------------------------------------------------------------
     def start(self) -> FilterState:
@@ -332,7 +379,7 @@ class FeaturePipeline:
             x = np.where(self.highpass, x - state.slow, x)
         x = np.where(self.square, x * x, x)
         state.value = lowpass.step(state.value, x, self.alphas)
-        return state.value.copy()
+        return self._post(state.value.copy())
 
     def restart(self, observation: dict[str, np.ndarray], state: FilterState, rows) -> np.ndarray:
         """Start the filters of ``rows`` again at their observation (``observation`` holds only
@@ -354,7 +401,7 @@ class FeaturePipeline:
             if self.square[j]:
                 col = col * col
             out[:, j] = lowpass.filter_offline(col, float(a))
-        return out
+        return self._post(out)
 
     def to_dict(self) -> dict:
         return copy.deepcopy(self.spec)
@@ -376,9 +423,15 @@ def validate_spec(spec, source: str = "pipeline spec") -> dict:
         if f.name in names:
             raise PipelineError(f"{where}.name: {f.name!r} appears twice")
         names.add(f.name)
-        for key in ("cutoff_hz", "highpass_hz"):
+        for key in ("cutoff_hz", "highpass_hz", "log_floor", "divide_floor"):
             if getattr(f, key) < 0:
                 raise PipelineError(f"{where}.{key}: expected a number >= 0, got {spec['features'][i][key]!r}")
+        if f.divide_by is not None:
+            if f.divide_by not in [g.name for g in parsed.features] or f.divide_by == f.name:
+                raise PipelineError(f"{where}.divide_by: {f.divide_by!r} is not another feature of this pipeline")
+            if not f.divide_floor > 0:
+                raise PipelineError(f"{where}.divide_floor: expected a number > 0 with divide_by "
+                                    f"(the divisor's floor), got {f.divide_floor!r}")
         if f.index < 0:
             raise PipelineError(f"{where}.index: expected an integer >= 0, got {f.index!r}")
     return copy.deepcopy(spec)

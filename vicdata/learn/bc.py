@@ -33,7 +33,12 @@ class BCConfig:
     model: str = "mlp"
     """``mlp`` (the study's student) or ``sklearn-ridge`` (the linear baseline)."""
     hidden: tuple = (32, 32, 32)
-    """The MLP's hidden layer widths (the study's student: three of 32)."""
+    """The MLP's hidden layer widths (the study's student: three of 32); with ``k_l_inputs``, the
+    widths of the whole network, half of each per gain's tower."""
+    k_l_inputs: tuple | None = None
+    """Names of the features the k_l output reads: the MLP becomes one tower per gain (see
+    :class:`vicdata.learn.student.MLP`), k_l's reading only these, k_a's every feature. None:
+    one network reading every feature for both gains."""
     epochs: int = 200
     lr: float = 3e-3
     loss: str = "mse"
@@ -94,10 +99,30 @@ def r2(y: np.ndarray, pred: np.ndarray) -> list[float | None]:
     return [None if t < 1e-12 * len(y) else float(1.0 - r / t) for r, t in zip(ss_res, ss_tot)]
 
 
-def architecture(cfg: BCConfig, inputs: int) -> dict:
+def towers(cfg: BCConfig, names: list[str]) -> list[list[int]] | None:
+    """The input columns of each gain's tower (k_l's: ``cfg.k_l_inputs``; k_a's: all), None
+    without ``k_l_inputs``."""
+    if cfg.k_l_inputs is None:
+        return None
+    unknown = [n for n in cfg.k_l_inputs if n not in names]
+    if unknown or not cfg.k_l_inputs:
+        raise VicdataError(f"--k-l-inputs {','.join(cfg.k_l_inputs)}: expected names of the feature set's "
+                           f"features ({', '.join(names)})" + (f"; unknown: {', '.join(unknown)}" if unknown else ""))
+    if any(int(h) % 2 for h in cfg.hidden):
+        raise VicdataError(f"--hidden {','.join(map(str, cfg.hidden))}: with --k-l-inputs each width is split "
+                           "between two towers and must be even")
+    return [[names.index(n) for n in cfg.k_l_inputs], list(range(len(names)))]
+
+
+def architecture(cfg: BCConfig, names: list[str]) -> dict:
+    inputs = len(names)
     if cfg.model == "mlp":
-        return {"type": "mlp", "inputs": inputs, "hidden": [int(h) for h in cfg.hidden], "outputs": 2,
+        arch = {"type": "mlp", "inputs": inputs, "hidden": [int(h) for h in cfg.hidden], "outputs": 2,
                 "activation": "leaky_relu", "negative_slope": 0.01, "output": "sigmoid"}
+        cols = towers(cfg, names)
+        if cols is not None:
+            arch["towers"] = cols
+        return arch
     return {"type": "sklearn-ridge", "inputs": inputs, "outputs": 2, "alpha": 1.0, "output": "clip[0,1]"}
 
 
@@ -129,9 +154,12 @@ def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
         from vicdata.learn.dagger import rollout_setup
         setup = rollout_setup(ds)                                     # refused before any training
     pipe = FeaturePipeline.from_arg(cfg.features, fps=ds.fps)
+    if cfg.k_l_inputs is not None and cfg.model != "mlp":
+        raise VicdataError("--k-l-inputs: towers are an MLP's (--model mlp)")
+    tower_cols = towers(cfg, pipe.names)                              # refused before any training
     train = load_frames(cfg.dataset, pipe, "train", cfg.frames)
     val = load_frames(cfg.dataset, pipe, "validation", cfg.frames)
-    module, curve = fit(train, val, cfg, progress)
+    module, curve = fit(train, val, cfg, progress, tower_cols)
     out_filter = {"output_filter": {"cutoff_hz": cfg.output_filter_hz}} if cfg.output_filter_hz > 0 else {}
     student = Student(module, pipe, out_filter)
     rounds = []
@@ -158,7 +186,7 @@ def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
                # rollouts (what an "equal budget" comparison with RL counts)
                "teacher_labelled_steps": len(ds) + sum(r["labelled_steps"] for r in rounds)}
     config = {"name": Path(out).name, "vicdata_version": __version__,
-              "architecture": architecture(cfg, len(pipe.names)), "pipeline": pipe.to_dict(),
+              "architecture": architecture(cfg, pipe.names), "pipeline": pipe.to_dict(),
               "normalization": {"mean": module.mean.tolist(), "std": module.std.tolist()},
               "training": {k: v for k, v in dataclasses.asdict(cfg).items()
                            if k not in ("workers", "executor", "ray_address")},   # not what was learnt

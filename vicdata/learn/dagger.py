@@ -182,7 +182,8 @@ def dagger(student, train: Frames, val: Frames, cfg, setup: RolloutSetup, progre
                                              Executor(cfg.executor, cfg.workers, cfg.ray_address), cfg.dagger_rollout)
         gap = float(np.abs(student.predict(visited.x) - visited.y).mean())
         train = train + visited
-        module, _ = fit(train, val, dataclasses.replace(cfg, seed=cfg.seed + k), progress)
+        module, _ = fit(train, val, dataclasses.replace(cfg, seed=cfg.seed + k), progress,
+                        getattr(student.module, "towers", None))
         student = Student(module, student.pipeline, student.config)
         rounds.append({"round": k, "action_gap": gap, "frames": len(visited.y), "labelled_steps": labelled,
                        "aggregated": len(train.y)})

@@ -215,6 +215,27 @@ def load_bc(policy, mlp: MLP) -> None:
             policy.mlp_extractor.policy_net[i].bias.copy_(sd[f"body.{i}.bias"])
         policy.action_net.weight.copy_(sd["head.weight"])
         policy.action_net.bias.copy_(sd["head.bias"])
+    if getattr(mlp, "towers", None) is not None:
+        keep_towers(policy, mlp)
+
+
+def keep_towers(policy, mlp: MLP) -> None:
+    """A towered student's actor stays towered under PPO: the weights between towers are zero
+    and their gradients masked, as in BC (:class:`MLP`). Input columns the student does not have
+    (the applied gains) are k_a's tower's only: k_l's tower reads what it read in BC."""
+    from vicdata.learn.student import tower_masks
+    hidden = tuple(lin.out_features for lin in mlp.body if isinstance(lin, torch.nn.Linear))
+    masks = tower_masks(len(mlp.mean), hidden, 2, mlp.towers)
+    layers = [policy.mlp_extractor.policy_net[i] for i in (0, 2, 4)] + [policy.action_net]
+    first = layers[0].weight
+    if first.shape[1] > masks[0].shape[1]:                        # extra columns: k_a's tower
+        extra = torch.zeros(first.shape[0], first.shape[1] - masks[0].shape[1])
+        extra[hidden[0] // 2:] = 1.0
+        masks[0] = torch.cat([masks[0], extra], 1)
+    for lin, mask in zip(layers, masks):
+        with torch.no_grad():
+            lin.weight.mul_(mask)
+        lin.weight.register_hook(lambda g, m=mask: g * m)
 
 
 def to_student(policy, template: Student, config: dict, pipeline: FeaturePipeline | None = None) -> Student:
@@ -223,7 +244,10 @@ def to_student(policy, template: Student, config: dict, pipeline: FeaturePipelin
     mean, std = actor_inputs(template, pipeline)
     n = len(pipeline.names)
     hidden = tuple(template.config["architecture"]["hidden"])
-    mlp = MLP(n, hidden)
+    cols = template.config["architecture"].get("towers")
+    if cols is not None:                      # k_a's tower reads every input, the extra ones too
+        cols = [list(cols[0]), list(range(n))]
+    mlp = MLP(n, hidden, towers=cols)
     sd = {k: v.clone() for k, v in mlp.state_dict().items()}
     sd["mean"] = torch.as_tensor(mean, dtype=torch.float32)
     sd["std"] = torch.as_tensor(std, dtype=torch.float32)
@@ -235,7 +259,10 @@ def to_student(policy, template: Student, config: dict, pipeline: FeaturePipelin
         sd["head.weight"] = policy.action_net.weight.detach().clone()
         sd["head.bias"] = policy.action_net.bias.detach().clone()
     mlp.load_state_dict(sd)
-    config = {**config, "architecture": {**template.config["architecture"], "inputs": len(pipeline.names)},
+    arch = {**template.config["architecture"], "inputs": len(pipeline.names)}
+    if cols is not None:
+        arch["towers"] = cols
+    config = {**config, "architecture": arch,
               "pipeline": pipeline.to_dict(), "normalization": {"mean": mean.tolist(), "std": std.tolist()}}
     return Student(mlp, pipeline, config)
 

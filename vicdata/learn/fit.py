@@ -50,12 +50,14 @@ def frame_weight(frames: Frames, cfg) -> torch.Tensor | None:
     return torch.as_tensor(w)
 
 
-def fit_mlp(train: Frames, val: Frames, cfg, progress: bool = True) -> tuple[MLP, list[dict]]:
+def fit_mlp(train: Frames, val: Frames, cfg, progress: bool = True,
+            towers: list[list[int]] | None = None) -> tuple[MLP, list[dict]]:
     """The study's MLP fitted to ``train`` (inputs normalised by its statistics), early-stopped on
-    ``val``: the best validation epoch's weights and the learning curve (one row per epoch)."""
+    ``val``: the best validation epoch's weights and the learning curve (one row per epoch).
+    ``towers``: one tower per gain over these input columns (:class:`MLP`)."""
     torch.manual_seed(cfg.seed)
     gen = torch.Generator().manual_seed(cfg.seed)
-    model = MLP(train.x.shape[1], tuple(int(h) for h in cfg.hidden))
+    model = MLP(train.x.shape[1], tuple(int(h) for h in cfg.hidden), towers=towers)
     model.mean.copy_(torch.as_tensor(train.x.mean(0), dtype=torch.float32))
     model.std.copy_(torch.as_tensor(np.maximum(train.x.std(0), 1e-6), dtype=torch.float32))
     opt = torch.optim.Adam(model.parameters(), lr=cfg.lr)
@@ -107,9 +109,9 @@ def fit_ridge(train: Frames, cfg) -> Ridge:
     return model.eval()
 
 
-def fit(train: Frames, val: Frames, cfg, progress: bool = True):
+def fit(train: Frames, val: Frames, cfg, progress: bool = True, towers: list[list[int]] | None = None):
     """The model ``cfg.model`` fitted to ``train``: the module and its learning curve (empty for
-    the ridge baseline)."""
+    the ridge baseline); ``towers`` as in :func:`fit_mlp`."""
     if cfg.model == "mlp":
-        return fit_mlp(train, val, cfg, progress)
+        return fit_mlp(train, val, cfg, progress, towers)
     return fit_ridge(train, cfg), []

@@ -30,9 +30,19 @@ class ModelError(VicdataError):
 
 
 class MLP(torch.nn.Module):
-    """Normalise -> [Linear, LeakyReLU] x len(hidden) -> Linear -> (sigmoid in ``forward``)."""
+    """Normalise -> [Linear, LeakyReLU] x len(hidden) -> Linear -> (sigmoid in ``forward``).
 
-    def __init__(self, inputs: int, hidden=(32, 32, 32), outputs: int = 2, slope: float = 0.01):
+    ``towers`` (optional, one list of input columns per output): the network is one tower per
+    output, each of ``hidden[i] / outputs`` units per layer, that reads only its own input columns
+    and feeds only its own output. It is stored (and exported) as the plain MLP of widths
+    ``hidden`` whose weights between towers are zero: a training step keeps them zero (their
+    gradients are masked, see :func:`tower_masks`), so every consumer of an MLP runs it as it is.
+    Why: a gain must not read the consequences of itself (session 14: k_l reading the normal force
+    and the pitch error it causes ran away to twice the teacher's stiffness on high-friction flat
+    walls)."""
+
+    def __init__(self, inputs: int, hidden=(32, 32, 32), outputs: int = 2, slope: float = 0.01,
+                 towers: list[list[int]] | None = None):
         super().__init__()
         layers, width = [], inputs
         for h in hidden:
@@ -42,12 +52,53 @@ class MLP(torch.nn.Module):
         self.head = torch.nn.Linear(width, outputs)
         self.register_buffer("mean", torch.zeros(inputs))
         self.register_buffer("std", torch.ones(inputs))
+        self.towers = towers
+        if towers is not None:
+            linears = [m for m in self.body if isinstance(m, torch.nn.Linear)] + [self.head]
+            for lin, mask in zip(linears, tower_masks(inputs, tuple(hidden), outputs, towers)):
+                with torch.no_grad():
+                    lin.weight.mul_(mask)
+                lin.weight.register_hook(lambda g, m=mask: g * m)
 
     def logits(self, x: torch.Tensor) -> torch.Tensor:
         return self.head(self.body((x - self.mean) / self.std))
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return torch.sigmoid(self.logits(x))
+
+
+def tower_masks(inputs: int, hidden: tuple, outputs: int, towers) -> list[torch.Tensor]:
+    """The 0/1 masks (out, in) of each Linear of a towered MLP (see :class:`MLP`): the first layer
+    connects tower k's units to its input columns, hidden layers are block-diagonal, the head
+    connects output k to tower k."""
+    if len(towers) != outputs:
+        raise ModelError(f"towers: expected one list of input columns per output ({outputs}), got {len(towers)}")
+    for k, cols in enumerate(towers):
+        if not cols or any(not 0 <= int(c) < inputs for c in cols):
+            raise ModelError(f"towers[{k}]: expected input columns in [0, {inputs}), got {list(cols)}")
+    for h in hidden:
+        if h % outputs:
+            raise ModelError(f"towers: each hidden width must split into {outputs} towers, got {list(hidden)}")
+
+    def blocks(n_out: int, n_in: int | None, cols=None) -> torch.Tensor:
+        m = torch.zeros(n_out, inputs if n_in is None else n_in)
+        a = n_out // outputs
+        for k in range(outputs):
+            rows = slice(k * a, (k + 1) * a)
+            if cols is not None:
+                m[rows, [int(c) for c in cols[k]]] = 1.0
+            else:
+                b = n_in // outputs
+                m[rows, k * b:(k + 1) * b] = 1.0
+        return m
+
+    masks = [blocks(hidden[0], None, towers)]
+    masks += [blocks(hidden[i], hidden[i - 1]) for i in range(1, len(hidden))]
+    head = torch.zeros(outputs, hidden[-1])
+    b = hidden[-1] // outputs
+    for k in range(outputs):
+        head[k, k * b:(k + 1) * b] = 1.0
+    return masks + [head]
 
 
 class Ridge(torch.nn.Module):
@@ -67,7 +118,8 @@ class Ridge(torch.nn.Module):
 def build(arch: dict) -> torch.nn.Module:
     kind = arch.get("type")
     if kind == "mlp":
-        return MLP(arch["inputs"], tuple(arch["hidden"]), arch["outputs"], arch.get("negative_slope", 0.01))
+        return MLP(arch["inputs"], tuple(arch["hidden"]), arch["outputs"], arch.get("negative_slope", 0.01),
+                   arch.get("towers"))
     if kind == "sklearn-ridge":
         return Ridge(arch["inputs"], arch["outputs"])
     raise ModelError(f"architecture type {kind!r}: expected 'mlp' or 'sklearn-ridge'")

@@ -181,7 +181,8 @@ void vicdata_policy_step(const float *in, float *s, float gains[2])
     }
     /* normalisation */
     { float x[NF];
-      for (j = 0; j < NF; ++j) x[j] = (s[j] - MEAN[j]) / STD[j];
+      for (j = 0; j < NF; ++j) x[j] = s[j];
+      for (j = 0; j < NF; ++j) x[j] = (x[j] - MEAN[j]) / STD[j];
       for (i = 0; i < 32; ++i) {
           float a = B0[i];
           for (j = 0; j < 8; ++j) a += W0[i][j] * x[j];
