@@ -73,7 +73,7 @@ def _parity(model_dir, dataset, tmp_path):
 
 
 def test_shipped_student_exports_agree_with_python_at_every_step(tiny_dataset, tmp_path):
-    worst, ref = _parity("models/bc-force-all", tiny_dataset, tmp_path)
+    worst, ref = _parity("models/bc-towers-all", tiny_dataset, tmp_path)
     assert worst["onnx"] <= 1e-4 and worst["c"] <= 1e-4, worst
     # physical units after the safety layer: inside the controller's ranges, and moving
     assert 20 <= ref[:, 0].min() and ref[:, 0].max() <= 150 and 10 <= ref[:, 1].min() <= ref[:, 1].max() <= 24
@@ -110,7 +110,7 @@ def test_ridge_baseline_exports_agree(bc_dataset, tiny_dataset, tmp_path):
 
 
 def test_c_interface_is_c99_with_math_h_only_and_onnx_carries_the_document(tmp_path):
-    doc = export_policy("models/bc-force-all", ["onnx", "c"], tmp_path / "e")
+    doc = export_policy("models/bc-towers-all", ["onnx", "c"], tmp_path / "e")
     h = (tmp_path / "e" / "vicdata_policy.h").read_text()
     c = (tmp_path / "e" / "vicdata_policy.c").read_text()
     assert f"#define VICDATA_POLICY_N_INPUTS {doc['n_inputs']}" in h and f"#define VICDATA_POLICY_N_STATE {doc['n_state']}" in h
@@ -152,14 +152,14 @@ def test_unexportable_inputs_give_one_line(tmp_path, bc_student):
         (["teacher"], "reads privileged simulator state"),
         (["constant:0.5,0.5"], "not a trained model directory"),
         ([str(tmp_path / "none")], "not a model directory"),
-        (["models/bc-force-all", "--format", "tflite"], "--format tflite: expected onnx, c or onnx,c"),
+        (["models/bc-towers-all", "--format", "tflite"], "--format tflite: expected onnx, c or onnx,c"),
     ]:
         res = runner.invoke(app, ["export-policy", *args, "--out", str(tmp_path / "x")])
         assert res.exit_code == 2 and "Traceback" not in res.output, res.output
         assert len(res.output.strip().splitlines()) == 1 and fragment in res.output, res.output
     # unwritable output: a file where the directory should go
     (tmp_path / "file").write_text("x")
-    res = runner.invoke(app, ["export-policy", "models/bc-force-all", "--out", str(tmp_path / "file" / "e")])
+    res = runner.invoke(app, ["export-policy", "models/bc-towers-all", "--out", str(tmp_path / "file" / "e")])
     assert res.exit_code == 2 and "cannot write there" in res.output and len(res.output.strip().splitlines()) == 1
     # a model that reads privileged signals (the simulator's friction) cannot be exported
     _, model_dir = bc_student
@@ -180,8 +180,8 @@ def test_unexportable_inputs_give_one_line(tmp_path, bc_student):
 
 
 def test_replay_tabulates_and_plots_policy_against_applied_gains(tiny_dataset, tmp_path):
-    export_policy("models/bc-force-all", ["c"], tmp_path / "c-only")
-    for policy, engine in (("models/bc-force-all", "python"), (str(tmp_path / "c-only"), "C")):
+    export_policy("models/bc-towers-all", ["c"], tmp_path / "c-only")
+    for policy, engine in (("models/bc-towers-all", "python"), (str(tmp_path / "c-only"), "C")):
         out = tmp_path / engine
         res = CliRunner().invoke(app, ["replay", policy, "--dataset", str(tiny_dataset), "--out", str(out),
                                        "--episodes", "0,2"])
@@ -195,8 +195,8 @@ def test_replay_tabulates_and_plots_policy_against_applied_gains(tiny_dataset, t
 
 
 def test_committed_export_of_the_shipped_student_is_current(tmp_path):
-    export_policy("models/bc-force-all", ["onnx", "c"], tmp_path / "now")
-    shipped = Path("models/bc-force-all/export")
+    export_policy("models/bc-towers-all", ["onnx", "c"], tmp_path / "now")
+    shipped = Path("models/bc-towers-all/export")
     for name in ("vicdata_policy.c", "vicdata_policy.h"):
         assert (tmp_path / "now" / name).read_text() == (shipped / name).read_text(), name
     a = onnx.load(str(tmp_path / "now" / "policy.onnx"))

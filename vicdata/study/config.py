@@ -45,18 +45,25 @@ class StudyConfig:
     all_dataset: str = "train-all"
     noisy_dataset: str = "train-all-noisy"
     family_datasets: dict = field(default_factory=lambda: {f: f"train-{f}" for f in FAMILIES})
-    features: str = "paper6-force"
-    """The shipped student's recipe (eval/README.md): the study's six signals unfiltered plus the
-    two slow flat-vs-uneven statistics of the normal force (session 9; three with the squared
-    pitch rate in session 8), the 0.85-expectile on k_l and 0.7 on frames
-    of flat walls (session 8; 0.8 everywhere in session 7, MSE in session 6; chosen on validation
-    walls), 8 DAgger rounds; the ablation (d) is its low-pass twin."""
+    features: str = "paper6-towers"
+    """The shipped student's recipe (eval/README.md): since session 14 ``paper6-towers`` (the six
+    study signals unfiltered, the normal force's two slow statistics, the friction ratio and the
+    log running variance of the normal position error) in two towers, k_l's reading only
+    ``bc_k_l_inputs``, the 0.85-expectile on k_l and 0.5 on frames of flat walls (session 9-13:
+    ``paper6-force`` in one network, 0.7 on flat; chosen on validation walls), 8 DAgger rounds;
+    the ablation (d) is its low-pass twin."""
+    bc_hidden: tuple = (64, 64, 64)
+    """The MLP's widths (``BCConfig.hidden``): with towers, 32 per gain and layer (as the one
+    network of 32 before session 14)."""
+    bc_k_l_inputs: tuple | None = ("position_error_slide", "velocity_slide", "friction_ratio", "normal_error_var_log")
+    """The features k_l's tower reads (``BCConfig.k_l_inputs``; ``vicdata.features.pipeline.TOWERS_K_L``);
+    None: one network over every feature."""
     bc_epochs: int = 80
     bc_batch_size: int = 1024
     bc_patience: int = 10
     bc_loss: str = "expectile"
     bc_expectile: tuple = (0.85, 0.5)
-    bc_expectile_flat: tuple | None = (0.7, 0.5)
+    bc_expectile_flat: tuple | None = (0.5, 0.5)
     """tau (k_l, k_a) on frames of flat walls (``BCConfig.expectile_flat``); None: ``bc_expectile``."""
     bc_flat_weight: float = 1.0
     """Loss weight of frames of flat walls (``BCConfig.flat_weight``)."""
@@ -70,13 +77,17 @@ class StudyConfig:
     lerobot_policies: tuple = ("act", "diffusion")
     """LeRobot policy types of (g), trained with ``lerobot-train`` on the MLP's teacher data
     (CPU configurations: ``vicdata.study.lerobot_stage.LEROBOT_ARGS``); empty: no (g)."""
+    lerobot_features: str = "paper6-force"
+    """``observation.state`` of (g)'s LeRobot training copy: the inputs of the MLP student they were
+    compared with when they were trained (session 12); the same teacher episodes as the MLP's."""
     lerobot_steps: int = 3000
     lerobot_batch_size: int = 64
     shipped: str = ""
     """A model directory to evaluate as the fine-tuned student instead of training one."""
 
 
-TWINS = {"paper6-rough": "paper6-rough-lowpass", "paper6-force": "paper6-force-lowpass"}
+TWINS = {"paper6-rough": "paper6-rough-lowpass", "paper6-force": "paper6-force-lowpass",
+         "paper6-towers": "paper6-towers-lowpass"}
 """Named twins of the low-pass ablation that do not follow ``X`` <-> ``X-nolowpass``."""
 
 

@@ -274,7 +274,10 @@ def lerobot_section(table: pd.DataFrame, info: dict, cfg, figs: Path, rel) -> li
     samples = cfg.lerobot_steps * cfg.lerobot_batch_size
     lines = ["## (g) LeRobot's ACT and diffusion on the same teacher data", "",
              f"Trained with `lerobot-train` on the teacher data the MLP students learned from: `{cfg.all_dataset}` "
-             f"featurized with `{cfg.features}` (`observation.state` = the MLP's inputs; "
+             f"featurized with `{cfg.lerobot_features}` (`observation.state`"
+             + (" = the MLP's inputs; " if cfg.lerobot_features == cfg.features else
+                f": the inputs of the MLP student they were first compared with, session 12; the MLP now reads "
+                f"`{cfg.features}`; ") +
              "`observation.environment_state` = the contact-frame wrench and the IMU), only the train and "
              "validation episodes the MLP fitted and early-stopped on, and only the columns the policies read "
              f"(`vicdata featurize --slim --split train+validation`). {cfg.lerobot_steps:,} updates at batch "

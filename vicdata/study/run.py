@@ -152,9 +152,9 @@ class Study:
         """(g)'s LeRobot policies: the training copy, then ``lerobot-train`` for each type."""
         cfg = self.cfg
         # absolute: the checkpoints' train_config.json names it, and vicdata finds the pipeline there
-        copy = (self.work / "lerobot" / f"{Path(data_all).name}-{cfg.features}-slim").resolve()
+        copy = (self.work / "lerobot" / f"{Path(data_all).name}-{cfg.lerobot_features}-slim").resolve()
         t0 = time.perf_counter()
-        training_copy(data_all, cfg.features, copy)
+        training_copy(data_all, cfg.lerobot_features, copy)
         self.say(f"LeRobot training copy: {copy} ({time.perf_counter() - t0:.0f} s)")
         return train_all(cfg.lerobot_policies, copy, copy.parent, cfg.lerobot_steps,
                          cfg.lerobot_batch_size, cfg.seed, cfg.workers, self.say)
@@ -342,6 +342,8 @@ def _train(cfg: StudyConfig, job: tuple, out: str) -> None:
         from vicdata.learn.bc import BCConfig, train_bc
         _, dataset, features, rounds = job
         train_bc(BCConfig(dataset=dataset, features=features, seed=cfg.seed, epochs=cfg.bc_epochs,
+                          hidden=tuple(cfg.bc_hidden),
+                          k_l_inputs=tuple(cfg.bc_k_l_inputs) if cfg.bc_k_l_inputs else None,
                           batch_size=cfg.bc_batch_size, patience=cfg.bc_patience, loss=cfg.bc_loss,
                           expectile=tuple(cfg.bc_expectile),
                           expectile_flat=tuple(cfg.bc_expectile_flat) if cfg.bc_expectile_flat else None,
