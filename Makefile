@@ -20,12 +20,11 @@ demo: demo-clock install
 	$(BIN)/vicdata rollout --policy teacher --surfaces eval-3patch --seed 0 --out $(OUT)/teacher
 	$(BIN)/vicdata generate --recipe demo-all --out $(OUT)/datasets/demo-all --workers 2 --overwrite
 	$(BIN)/vicdata validate $(OUT)/datasets/demo-all
-	$(BIN)/vicdata train-bc --dataset $(OUT)/datasets/demo-all --features paper6-towers --hidden 64,64,64 \
-	    --k-l-inputs position_error_slide,velocity_slide,friction_ratio,normal_error_var_log --loss expectile --expectile 0.85,0.5 --expectile-flat 0.5,0.5 \
+	$(BIN)/vicdata train-bc --dataset $(OUT)/datasets/demo-all --features paper6-force --loss expectile --expectile 0.85,0.5 --expectile-flat 0.7,0.5 \
 	    --dagger 2 --dagger-episodes 12 --out $(OUT)/models/bc-demo
 	$(BIN)/vicdata finetune --policy $(OUT)/models/bc-demo --surfaces train-flat+train-step+train-rock \
 	    --steps $(DEMO_PPO_STEPS) --eval-every 8192 --eval-episodes 6 --out $(OUT)/models/ppo-demo
-	$(BIN)/vicdata eval --policies $(OUT)/models/ppo-demo --policies models/bc-towers-all --policies teacher \
+	$(BIN)/vicdata eval --policies $(OUT)/models/ppo-demo --policies models/bc-force-all --policies teacher \
 	    --policies grid --surfaces heldout-rock --episodes 4 --workers 2 --out $(OUT)/eval
 	$(BIN)/vicdata ingest datasets/flights-synthetic/*.mcap --out $(OUT)/datasets/flights-synthetic --overwrite
 	$(BIN)/vicdata generate --recipe sim-eval-3patch --out $(OUT)/datasets/sim-eval-3patch --overwrite

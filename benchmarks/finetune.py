@@ -1,6 +1,6 @@
 """BC vs BC + PPO vs direct RL at an equal environment-step budget (issues 5, 12).
 
-For each training seed: BC + PPO fine-tunes the shipped BC student (``models/bc-towers-all``) and
+For each training seed: BC + PPO fine-tunes the shipped BC student (``models/bc-force-all``) and
 direct RL trains the same network from random weights with its own hyperparameters (larger
 learning rate and clip range, unit action noise), both on the vector environment
 (``--envs``) over the training families, for the same number of environment steps, and both
@@ -33,7 +33,7 @@ from vicdata.sim.batched import run_batch  # noqa: E402
 from vicdata.surfaces import load_surfaces  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-PARENT = ROOT / "models" / "bc-towers-all"
+PARENT = ROOT / "models" / "bc-force-all"
 TRAIN = "train-flat+train-step+train-rock"
 SELECT = "val-flat+val-step+val-rock"
 REPORT = "heldout-flat+heldout-step+heldout-rock"

@@ -70,7 +70,7 @@ def percentiles(samples: list[float]) -> tuple[float, float]:
 ROUNDS = 3
 
 
-def main(model: str = "models/bc-towers-all", calls: int = 10_000, warm: int = 1_000) -> dict:
+def main(model: str = "models/bc-force-all", calls: int = 10_000, warm: int = 1_000) -> dict:
     torch.set_num_threads(1)
     from vicdata.data.load import load_dataset
     from vicdata.data.generate import GenerateConfig, generate
@@ -158,7 +158,7 @@ def main(model: str = "models/bc-towers-all", calls: int = 10_000, warm: int = 1
 
 if __name__ == "__main__":
     args = sys.argv[1:]
-    r = main(args[0] if args else "models/bc-towers-all", int(args[1]) if len(args) > 1 else 10_000)
+    r = main(args[0] if args else "models/bc-force-all", int(args[1]) if len(args) > 1 else 10_000)
     for k in ("python", "torch", "onnx", "c"):
         print(f"{k:7s} p50 {r[f'{k}_p50_us']:9.3f} us   p99 {r[f'{k}_p99_us']:9.3f} us")
     print(f"targets: c_p99_us <= 5 ({r['c_p99_us']}), onnx_p99_us <= 100 ({r['onnx_p99_us']}); "

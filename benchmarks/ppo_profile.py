@@ -44,7 +44,7 @@ def cumulative(stats: pstats.Stats, file: str, func: str) -> float:
 
 def main(steps: int = 40_960, envs: int = 32) -> dict:
     torch.set_num_threads(1)
-    student = Student.from_pretrained(ROOT / "models" / "bc-towers-all")
+    student = Student.from_pretrained(ROOT / "models" / "bc-force-all")
     cfg = FinetuneConfig(policy="-", steps=steps, envs=envs)
     env, model, _ = make_trainer(student, cfg, load_surfaces("train-flat+train-step+train-rock"), SimConfig())
     model.learn(cfg.rollout_steps, progress_bar=False)               # warm-up

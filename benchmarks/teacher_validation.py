@@ -6,7 +6,7 @@ every controller against its closest constant (issue 11: the teacher is tuned he
 the held-out suites).
 
     python benchmarks/teacher_validation.py [N_WALLS] [VARIANT ...]
-    python benchmarks/teacher_validation.py 8 teacher "hold_force_n=3/k_a_step=0.4" models/bc-towers-all
+    python benchmarks/teacher_validation.py 8 teacher "hold_force_n=3/k_a_step=0.4" models/bc-force-all
 
 A variant is ``teacher`` (the defaults), parameters of HandcraftedTeacher written
 ``key=value/key=v1,v2,v3``, or a model directory. VICDATA_VAL_CACHE=FILE.parquet keeps finished

@@ -13,7 +13,7 @@ def test_vicdata_student_is_the_student_class_and_loads_the_shipped_model():
     from vicdata.learn.student import Student
 
     assert vicdata.Student is Student
-    student = vicdata.Student.from_pretrained(ROOT / "models" / "bc-towers-all")
+    student = vicdata.Student.from_pretrained(ROOT / "models" / "bc-force-all")
     assert student.pipeline.spec["name"] == "paper6-force"
     code = "import sys, vicdata; print('torch' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True)

@@ -73,11 +73,21 @@ def _parity(model_dir, dataset, tmp_path):
 
 
 def test_shipped_student_exports_agree_with_python_at_every_step(tiny_dataset, tmp_path):
-    worst, ref = _parity("models/bc-towers-all", tiny_dataset, tmp_path)
+    worst, ref = _parity("models/bc-force-all", tiny_dataset, tmp_path)
     assert worst["onnx"] <= 1e-4 and worst["c"] <= 1e-4, worst
     # physical units after the safety layer: inside the controller's ranges, and moving
     assert 20 <= ref[:, 0].min() and ref[:, 0].max() <= 150 and 10 <= ref[:, 1].min() <= ref[:, 1].max() <= 24
     assert ref[:, 0].std() > 1.0
+
+
+def test_towered_candidate_with_a_logged_variance_exports_and_agrees(tiny_dataset, tmp_path):
+    """models/bc-towers-all (session 14's candidate, not shipped): two towers stored as one MLP
+    of 64, a high-passed square and its log; the exports agree with Python and the C carries the log."""
+    worst, ref = _parity("models/bc-towers-all", tiny_dataset, tmp_path)
+    assert worst["onnx"] <= 1e-4 and worst["c"] <= 1e-4, worst
+    assert ref[:, 0].std() > 1.0
+    c = (tmp_path / "export" / "vicdata_policy.c").read_text()
+    assert "static const float W0[64][10]" in c and "x[9] = logf(fmaxf(s[9], 1.00000001e-10f));" in c
 
 
 def test_filtered_student_and_every_contact_component_agree(bc_student, tiny_dataset, tmp_path):
@@ -110,7 +120,7 @@ def test_ridge_baseline_exports_agree(bc_dataset, tiny_dataset, tmp_path):
 
 
 def test_c_interface_is_c99_with_math_h_only_and_onnx_carries_the_document(tmp_path):
-    doc = export_policy("models/bc-towers-all", ["onnx", "c"], tmp_path / "e")
+    doc = export_policy("models/bc-force-all", ["onnx", "c"], tmp_path / "e")
     h = (tmp_path / "e" / "vicdata_policy.h").read_text()
     c = (tmp_path / "e" / "vicdata_policy.c").read_text()
     assert f"#define VICDATA_POLICY_N_INPUTS {doc['n_inputs']}" in h and f"#define VICDATA_POLICY_N_STATE {doc['n_state']}" in h
@@ -124,7 +134,9 @@ def test_c_interface_is_c99_with_math_h_only_and_onnx_carries_the_document(tmp_p
     props = {p.key: p.value for p in model.metadata_props}
     stored = json.loads((tmp_path / "e" / "policy.json").read_text())
     assert json.loads(props["vicdata_policy"])["inputs"] == stored["inputs"]
-    assert stored["initial_state"][-2:] == [0.5, 0.5] and len(stored["initial_state"]) == stored["n_state"]
+    gains = next(e for e in stored["state"] if e["name"] == "applied_gains")
+    assert stored["initial_state"][gains["offset"]:gains["offset"] + 2] == [0.5, 0.5]
+    assert len(stored["initial_state"]) == stored["n_state"]
     assert [i["signal"] for i in stored["inputs"]] == ["angular_velocity", "attitude_error", "position_error",
                                                      "linear_velocity", "wrench", "quaternion"]
     # a C program of its own: reset, then one tick from the first recorded frame's layout
@@ -152,14 +164,14 @@ def test_unexportable_inputs_give_one_line(tmp_path, bc_student):
         (["teacher"], "reads privileged simulator state"),
         (["constant:0.5,0.5"], "not a trained model directory"),
         ([str(tmp_path / "none")], "not a model directory"),
-        (["models/bc-towers-all", "--format", "tflite"], "--format tflite: expected onnx, c or onnx,c"),
+        (["models/bc-force-all", "--format", "tflite"], "--format tflite: expected onnx, c or onnx,c"),
     ]:
         res = runner.invoke(app, ["export-policy", *args, "--out", str(tmp_path / "x")])
         assert res.exit_code == 2 and "Traceback" not in res.output, res.output
         assert len(res.output.strip().splitlines()) == 1 and fragment in res.output, res.output
     # unwritable output: a file where the directory should go
     (tmp_path / "file").write_text("x")
-    res = runner.invoke(app, ["export-policy", "models/bc-towers-all", "--out", str(tmp_path / "file" / "e")])
+    res = runner.invoke(app, ["export-policy", "models/bc-force-all", "--out", str(tmp_path / "file" / "e")])
     assert res.exit_code == 2 and "cannot write there" in res.output and len(res.output.strip().splitlines()) == 1
     # a model that reads privileged signals (the simulator's friction) cannot be exported
     _, model_dir = bc_student
@@ -180,8 +192,8 @@ def test_unexportable_inputs_give_one_line(tmp_path, bc_student):
 
 
 def test_replay_tabulates_and_plots_policy_against_applied_gains(tiny_dataset, tmp_path):
-    export_policy("models/bc-towers-all", ["c"], tmp_path / "c-only")
-    for policy, engine in (("models/bc-towers-all", "python"), (str(tmp_path / "c-only"), "C")):
+    export_policy("models/bc-force-all", ["c"], tmp_path / "c-only")
+    for policy, engine in (("models/bc-force-all", "python"), (str(tmp_path / "c-only"), "C")):
         out = tmp_path / engine
         res = CliRunner().invoke(app, ["replay", policy, "--dataset", str(tiny_dataset), "--out", str(out),
                                        "--episodes", "0,2"])
@@ -195,8 +207,8 @@ def test_replay_tabulates_and_plots_policy_against_applied_gains(tiny_dataset, t
 
 
 def test_committed_export_of_the_shipped_student_is_current(tmp_path):
-    export_policy("models/bc-towers-all", ["onnx", "c"], tmp_path / "now")
-    shipped = Path("models/bc-towers-all/export")
+    export_policy("models/bc-force-all", ["onnx", "c"], tmp_path / "now")
+    shipped = Path("models/bc-force-all/export")
     for name in ("vicdata_policy.c", "vicdata_policy.h"):
         assert (tmp_path / "now" / name).read_text() == (shipped / name).read_text(), name
     a = onnx.load(str(tmp_path / "now" / "policy.onnx"))

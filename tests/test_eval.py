@@ -18,7 +18,7 @@ patches:
 
 def test_eval_unseen_surfaces_mixed_policies_deterministic_and_worker_independent(tmp_path):
     (tmp_path / "wall.yaml").write_text(WALL)
-    cfg = dict(policies=("models/bc-towers-all", "teacher", "constant:0.5,0.5"),
+    cfg = dict(policies=("models/bc-force-all", "teacher", "constant:0.5,0.5"),
                surfaces=(str(tmp_path / "wall.yaml"), "eval-3patch"), episodes=2, sim={"task": {"duration_s": 8.0}})
     a = evaluate(EvalConfig(**cfg), tmp_path / "a", progress=False)
     b = evaluate(EvalConfig(**cfg, workers=2), tmp_path / "b", progress=False)

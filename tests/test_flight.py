@@ -464,7 +464,7 @@ def test_replay_the_shipped_export_over_an_ingested_flight(rig_b, tmp_path):
 
     out, truth, conv = rig_b
     ingest([truth["file"]], tmp_path / "b", out / "mapping-rig-b.yaml")
-    res = replay("models/bc-towers-all/export", tmp_path / "b", tmp_path / "r")
+    res = replay("models/bc-force-all/export", tmp_path / "b", tmp_path / "r")
     row = res["summary"].iloc[0]
     assert res["engine"] == "onnxruntime" and row["frames"] > 500
     # the flight was flown by the teacher: the student's gains follow what was applied (k_l's

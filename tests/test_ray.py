@@ -121,7 +121,7 @@ def test_every_executor_gives_every_result_and_names_a_failing_task(executor):
 def test_eval_on_ray_gives_the_same_metrics(tmp_path):
     from vicdata.evaluation.run import EvalConfig, evaluate
 
-    cfg = dict(policies=("models/bc-towers-all", "constant:0.5,0.5"), surfaces=("eval-3patch",), episodes=2,
+    cfg = dict(policies=("models/bc-force-all", "constant:0.5,0.5"), surfaces=("eval-3patch",), episodes=2,
                sim={"task": {"duration_s": 6.0}}, rollouts=False)
     evaluate(EvalConfig(**cfg), tmp_path / "local", progress=False)
     evaluate(EvalConfig(**cfg, executor="ray", workers=2), tmp_path / "ray", progress=False)
@@ -150,7 +150,7 @@ def test_dagger_rollouts_on_ray_equal_the_local_ones():
     from vicdata.policies.teacher import HandcraftedTeacher
     from vicdata.surfaces import load_surfaces
 
-    student = Student.from_pretrained("models/bc-towers-all")
+    student = Student.from_pretrained("models/bc-force-all")
     walls = load_surfaces("train-flat+train-rock")
     picks, seeds = [walls[0], walls[-1], walls[1], walls[-2]], [1, 2, 3, 4]
     sim = SimConfig().replace(task=dict(duration_s=5.0))

@@ -178,9 +178,8 @@ def test_study_report_states_every_comparison(tmp_path):
     from vicdata.study import lowpass_twin
     assert lowpass_twin("paper6") == "paper6-nolowpass" and lowpass_twin("paper6-nolowpass") == "paper6"
     assert lowpass_twin("paper6-rough") == "paper6-rough-lowpass" and lowpass_twin("paper6-rough-lowpass") == "paper6-rough"
-    assert lowpass_twin("paper6-force") == "paper6-force-lowpass"
-    assert lowpass_twin("paper6-towers") == "paper6-towers-lowpass"
-    assert "'BC, low-pass inputs' reads `paper6-towers-lowpass`" in text         # (d) names both feature sets
+    assert lowpass_twin("paper6-force") == "paper6-force-lowpass" and lowpass_twin("paper6-towers") == "paper6-towers-lowpass"
+    assert "'BC, low-pass inputs' reads `paper6-force-lowpass`" in text          # (d) names both feature sets
     # the constant "const low k_l / low k_a" has a lower position RMSE, but a worse attitude: not dominated
     assert "dominated by: none" in text and "a higher return than every one" in text
     for png in ("a_high_friction_tilt", "b_scatter", "c_learning_curves", "d_lowpass", "e_flight_like", "f_families"):

@@ -76,7 +76,7 @@ class BCConfig:
     """What DAgger's rollouts execute: ``deployed``, the student as it flies (its output low-pass
     included: the states DAgger should label); ``raw``, the network's output without the
     low-pass (what every vicdata before session 13 did, and the recipe the shipped student
-    ``models/bc-towers-all`` (like ``bc-force-all`` before it) was chosen and trained with)."""
+    ``models/bc-force-all`` was chosen and trained with)."""
     workers: int = 1
     """Where DAgger's student rollouts run (``executor``, ``workers``, ``ray_address``: one unit of
     work per worker); the labels do not depend on it beyond float rounding of batched MLP calls."""

@@ -45,25 +45,24 @@ class StudyConfig:
     all_dataset: str = "train-all"
     noisy_dataset: str = "train-all-noisy"
     family_datasets: dict = field(default_factory=lambda: {f: f"train-{f}" for f in FAMILIES})
-    features: str = "paper6-towers"
-    """The shipped student's recipe (eval/README.md): since session 14 ``paper6-towers`` (the six
-    study signals unfiltered, the normal force's two slow statistics, the friction ratio and the
-    log running variance of the normal position error) in two towers, k_l's reading only
-    ``bc_k_l_inputs``, the 0.85-expectile on k_l and 0.5 on frames of flat walls (session 9-13:
-    ``paper6-force`` in one network, 0.7 on flat; chosen on validation walls), 8 DAgger rounds;
-    the ablation (d) is its low-pass twin."""
-    bc_hidden: tuple = (64, 64, 64)
-    """The MLP's widths (``BCConfig.hidden``): with towers, 32 per gain and layer (as the one
-    network of 32 before session 14)."""
-    bc_k_l_inputs: tuple | None = ("position_error_slide", "velocity_slide", "friction_ratio", "normal_error_var_log")
-    """The features k_l's tower reads (``BCConfig.k_l_inputs``; ``vicdata.features.pipeline.TOWERS_K_L``);
-    None: one network over every feature."""
+    features: str = "paper6-force"
+    """The shipped student's recipe (eval/README.md): the study's six signals unfiltered plus the
+    two slow flat-vs-uneven statistics of the normal force (session 9; three with the squared
+    pitch rate in session 8), the 0.85-expectile on k_l and 0.7 on frames
+    of flat walls (session 8; 0.8 everywhere in session 7, MSE in session 6; chosen on validation
+    walls), 8 DAgger rounds; the ablation (d) is its low-pass twin. (Session 14's candidate,
+    ``paper6-towers`` with ``bc_k_l_inputs`` and 0.5 on flat, was not shipped: eval/README.md.)"""
+    bc_hidden: tuple = (32, 32, 32)
+    """The MLP's widths (``BCConfig.hidden``; with ``bc_k_l_inputs``, half of each per gain)."""
+    bc_k_l_inputs: tuple | None = None
+    """The features k_l's tower reads (``BCConfig.k_l_inputs``; session 14's candidate:
+    ``vicdata.features.pipeline.TOWERS_K_L``); None: one network over every feature (shipped)."""
     bc_epochs: int = 80
     bc_batch_size: int = 1024
     bc_patience: int = 10
     bc_loss: str = "expectile"
     bc_expectile: tuple = (0.85, 0.5)
-    bc_expectile_flat: tuple | None = (0.5, 0.5)
+    bc_expectile_flat: tuple | None = (0.7, 0.5)
     """tau (k_l, k_a) on frames of flat walls (``BCConfig.expectile_flat``); None: ``bc_expectile``."""
     bc_flat_weight: float = 1.0
     """Loss weight of frames of flat walls (``BCConfig.flat_weight``)."""
