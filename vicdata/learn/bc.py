@@ -60,7 +60,9 @@ class BCConfig:
     """Weight of a frame of a flat wall in the loss, relative to the other frames' 1 (the loss of
     a batch is the weighted mean). Tried in session 13 against the all-families student's
     over-pressing on high-friction flat walls: 2 and 4 were tied with 1 on the validation walls
-    and broke a rock bar (eval/README.md)."""
+    and broke a rock bar (eval/README.md). With a k_l tower (``k_l_inputs``, session 14) 2 and 4
+    bring validation flat walls and steps to the teacher's level and lose 0.07-0.12 s more contact
+    on rock."""
     batch_size: int = 256
     seed: int = 0
     patience: int = 20
