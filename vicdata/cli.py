@@ -237,7 +237,7 @@ def synth_flights(
     count: int = typer.Option(3, help="number of logs"),
     seed: int = typer.Option(0, help="seed"),
     surfaces: str = typer.Option("eval-3patch", help="suite name or surface spec file"),
-    policy: str = typer.Option("teacher", help="the controller flown: teacher | constant:KL,KA"),
+    policy: str = typer.Option("teacher", help="the controller flown: teacher | constant:KL,KA | MODEL_DIR (a student)"),
     duration: float = typer.Option(10.0, help="seconds per log"),
     convention: str = typer.Option("vicdata", help="the rig's conventions: vicdata (the default mapping) | rig-b"),
 ):
