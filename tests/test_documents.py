@@ -86,3 +86,8 @@ def test_numbers_are_read_as_json_writes_them(tmp_path):
     assert documents.load(tmp_path / "spec.json") == spec
     assert documents.parse("a: 1E5\nb: .5\nc: 12\n", "s") == {"a": 1e5, "b": 0.5, "c": 12}
     assert documents.from_dict(Inner, documents.parse("gain: 2e-3", "s"), "s").gain == 2e-3
+    # the reader stays a safe one: no Python tags, one document where one is expected
+    with pytest.raises(MyError, match="could not determine a constructor for the tag"):
+        documents.parse('!!python/object/apply:os.system ["echo x"]', "s", MyError)
+    with pytest.raises(MyError, match="expected a single document"):
+        documents.parse("a: 1\n---\nb: 2\n", "s", MyError)

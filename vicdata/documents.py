@@ -59,11 +59,25 @@ _Loader.add_implicit_resolver(
 
 
 def _safe_load(text: str):
-    return yaml.load(text, Loader=_Loader)
+    """One document through ``_Loader`` (a ``SafeLoader``: no Python tags, no code); a stream of
+    several is an error, as in ``yaml.safe_load``."""
+    loader = _Loader(text)
+    try:
+        return loader.get_single_data()
+    finally:
+        loader.dispose()
 
 
-def _safe_load_all(text: str):
-    return yaml.load_all(text, Loader=_Loader)
+def _safe_load_all(text: str) -> list:
+    """Every document of a stream through ``_Loader`` (a ``SafeLoader``)."""
+    loader = _Loader(text)
+    try:
+        out = []
+        while loader.check_data():
+            out.append(loader.get_data())
+        return out
+    finally:
+        loader.dispose()
 
 
 def _first_line(exc: Exception) -> str:

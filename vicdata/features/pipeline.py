@@ -282,7 +282,10 @@ class FeaturePipeline:
         self.highpass_alphas = np.array([lowpass.alpha(f.get("highpass_hz", 0.0), self.fps)
                                          for f in self.spec["features"]])
         self.square = np.array([f.get("power", 1) == 2 for f in self.spec["features"]])
-        self.log_floor = np.array([float(f.get("log_floor", 0.0)) for f in self.spec["features"]])
+        floors = np.array([float(f.get("log_floor", 0.0)) for f in self.spec["features"]])
+        self.logged = floors > 0
+        self.log_floor = np.where(self.logged, floors, 1.0)
+        """Where ``log_floor`` applies, and each feature's floor (1 where it does not: never read)."""
         self.divisions = [(j, self.names.index(f["divide_by"]), float(f["divide_floor"]), int(f.get("divide_power", 1)))
                           for j, f in enumerate(self.spec["features"]) if f.get("divide_by")]
         """(feature, divisor feature, floor, power) of every ``divide_by``."""
@@ -363,9 +366,9 @@ class FeaturePipeline:
             for j, k, floor, power in self.divisions:
                 out[..., j] = x[..., j] / np.maximum(x[..., k], floor) ** power
             x = out
-        if not (self.log_floor > 0).any():
+        if not self.logged.any():
             return x
-        return np.where(self.log_floor > 0, np.log(np.maximum(x, np.where(self.log_floor > 0, self.log_floor, 1.0))), x)
+        return np.where(self.logged, np.log(np.maximum(x, self.log_floor)), x)
 
     # -- online ----------------------------------------------------------------------------
     def start(self) -> FilterState:

@@ -223,7 +223,7 @@ def keep_towers(policy, mlp: MLP) -> None:
     """A towered student's actor stays towered under PPO: the weights between towers are zero
     and their gradients masked, as in BC (:class:`MLP`). Input columns the student does not have
     (the applied gains) are k_a's tower's only: k_l's tower reads what it read in BC."""
-    from vicdata.learn.student import tower_masks
+    from vicdata.learn.student import mask_weights, tower_masks
     hidden = tuple(lin.out_features for lin in mlp.body if isinstance(lin, torch.nn.Linear))
     masks = tower_masks(len(mlp.mean), hidden, 2, mlp.towers)
     layers = [policy.mlp_extractor.policy_net[i] for i in (0, 2, 4)] + [policy.action_net]
@@ -232,10 +232,7 @@ def keep_towers(policy, mlp: MLP) -> None:
         extra = torch.zeros(first.shape[0], first.shape[1] - masks[0].shape[1])
         extra[hidden[0] // 2:] = 1.0
         masks[0] = torch.cat([masks[0], extra], 1)
-    for lin, mask in zip(layers, masks):
-        with torch.no_grad():
-            lin.weight.mul_(mask)
-        lin.weight.register_hook(lambda g, m=mask: g * m)
+    mask_weights(layers, masks)
 
 
 def to_student(policy, template: Student, config: dict, pipeline: FeaturePipeline | None = None) -> Student:

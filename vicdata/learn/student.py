@@ -55,10 +55,7 @@ class MLP(torch.nn.Module):
         self.towers = towers
         if towers is not None:
             linears = [m for m in self.body if isinstance(m, torch.nn.Linear)] + [self.head]
-            for lin, mask in zip(linears, tower_masks(inputs, tuple(hidden), outputs, towers)):
-                with torch.no_grad():
-                    lin.weight.mul_(mask)
-                lin.weight.register_hook(lambda g, m=mask: g * m)
+            mask_weights(linears, tower_masks(inputs, tuple(hidden), outputs, towers))
 
     def logits(self, x: torch.Tensor) -> torch.Tensor:
         return self.head(self.body((x - self.mean) / self.std))
@@ -80,25 +77,26 @@ def tower_masks(inputs: int, hidden: tuple, outputs: int, towers) -> list[torch.
         if h % outputs:
             raise ModelError(f"towers: each hidden width must split into {outputs} towers, got {list(hidden)}")
 
-    def blocks(n_out: int, n_in: int | None, cols=None) -> torch.Tensor:
-        m = torch.zeros(n_out, inputs if n_in is None else n_in)
-        a = n_out // outputs
+    def block_diagonal(n_out: int, n_in: int) -> torch.Tensor:
+        m, a, b = torch.zeros(n_out, n_in), n_out // outputs, n_in // outputs
         for k in range(outputs):
-            rows = slice(k * a, (k + 1) * a)
-            if cols is not None:
-                m[rows, [int(c) for c in cols[k]]] = 1.0
-            else:
-                b = n_in // outputs
-                m[rows, k * b:(k + 1) * b] = 1.0
+            m[k * a:(k + 1) * a, k * b:(k + 1) * b] = 1.0
         return m
 
-    masks = [blocks(hidden[0], None, towers)]
-    masks += [blocks(hidden[i], hidden[i - 1]) for i in range(1, len(hidden))]
-    head = torch.zeros(outputs, hidden[-1])
-    b = hidden[-1] // outputs
-    for k in range(outputs):
-        head[k, k * b:(k + 1) * b] = 1.0
-    return masks + [head]
+    first, a = torch.zeros(hidden[0], inputs), hidden[0] // outputs
+    for k, cols in enumerate(towers):
+        first[k * a:(k + 1) * a, [int(c) for c in cols]] = 1.0
+    return ([first] + [block_diagonal(hidden[i], hidden[i - 1]) for i in range(1, len(hidden))]
+            + [block_diagonal(outputs, hidden[-1])])
+
+
+def mask_weights(linears, masks) -> None:
+    """Zero each Linear's weights outside its mask and keep them zero: their gradients are masked
+    (Adam then moves them by exactly 0)."""
+    for lin, mask in zip(linears, masks):
+        with torch.no_grad():
+            lin.weight.mul_(mask)
+        lin.weight.register_hook(lambda g, m=mask: g * m)
 
 
 class Ridge(torch.nn.Module):
