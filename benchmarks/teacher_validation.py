@@ -43,10 +43,16 @@ FAMILIES = {
     "val-rock": "kind: rock\n  frictions: [0.1, 0.15, 0.45, 0.6, 0.75, 0.9]\n  friction_switch_s: 4.0\n"
                 "  offset_std: 0.01\n  tilt_deg_std: 5.0",
     "val-flat-hi": "kind: flat\n  frictions: [0.45, 0.55, 0.62]\n  patch_length: [0.3, 0.8]",
+    "val-step-down": "kind: step\n  frictions: [0.15, 0.25, 0.45]\n  steps: [0.01, 0.02, -0.01]\n"
+                     "  patch_length: [0.6, 1.0]",
 }
 """``val-flat-hi`` (session 14, not in the default families): flat walls of the training
 frictions' upper half only, the regime where a student's k_l can run away in its own loop
-(``VICDATA_VAL_FAMILIES=val-flat-hi``)."""
+(``VICDATA_VAL_FAMILIES=val-flat-hi``). ``val-step-down`` (session 15, not in the default
+families): steps down as well as up (1 and 2 cm up, 1 cm down; training has 1 and 2 cm up only,
+heldout-step 0.5 / 1.5 cm up and 0.75 cm down): where the wall falls away the tool must follow
+it, which a k_l that reads no force cannot do in time (added after session 15's held-out run
+showed it; no held-out height)."""
 FAMILY_DEFAULT = ("val-flat", "val-step", "val-rock")
 VARIANTS = {
     "teacher": {},

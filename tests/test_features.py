@@ -150,6 +150,28 @@ def test_highpassed_squares_are_running_variances_about_a_slow_mean():
         FeaturePipeline(spec)
 
 
+def test_slow_variance_remembers_rock_across_a_smooth_patch():
+    """paper6-memory: 2 s of rock-like normal error (2 mm RMS) then a flat stretch (0.15 mm): both
+    log variances sit decades above a flat wall's on the rock and decay at their filters' rates
+    after it (log drop per second 2 pi f_c: pi at 0.5 Hz, 0.63 at 0.1 Hz); 2 s into the flat
+    stretch the 0.5 Hz one reads a flat wall, the 0.1 Hz one still reads rock."""
+    from vicdata.features.pipeline import MEMORY_K_L
+    full = FeaturePipeline.named("paper6-memory")
+    assert set(MEMORY_K_L) <= set(full.names) and full.names[:10] == FeaturePipeline.named("paper6-towers").names
+    spec = {"name": "mem", "contact": {"tool_mass": 0.0, "tool_arm": 0.0},
+            "features": [f for f in full.spec["features"] if f["name"].startswith("normal_error_var")]}
+    p = FeaturePipeline(spec, 100.0)
+    rng = np.random.default_rng(0)
+    T, rock = 600, 200
+    sig = lambda x: {"position_error": np.stack([x - 0.07, np.zeros(T), np.zeros(T)], 1)}     # noqa: E731
+    out = p.transform(sig(np.r_[rng.normal(0.0, 2e-3, rock), rng.normal(0.0, 1.5e-4, T - rock)]))
+    flat = p.transform(sig(rng.normal(0.0, 1.5e-4, T)))[-1]
+    assert (out[rock - 1] - flat > 4.5).all()                                   # rock: decades above flat
+    np.testing.assert_allclose(out[rock + 100] - out[rock],
+                               [100 * np.log(1 - lowpass.alpha(f, 100.0)) for f in (0.5, 0.1)], atol=0.2)
+    assert abs(out[rock + 200, 0] - flat[0]) < 0.5 and out[rock + 200, 1] - flat[1] > 3.0
+
+
 def test_normalisation_from_dataset_stats(tiny_dataset):
     from vicdata.features import normalize
 

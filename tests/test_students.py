@@ -588,3 +588,43 @@ def test_finetuning_a_towered_student_keeps_k_l_off_the_other_inputs(bc_dataset,
         moved[:, j] += 2.0 * float(tuned.module.std[j])
         if j not in k_l_cols:
             assert np.abs(tuned.predict(moved) - base)[:, 0].max() == 0.0, names[j]
+
+
+def _card_value(text: str):
+    """A train-bc option value as config.json stores it: numbers, comma lists, names."""
+    def one(v):
+        try:
+            return int(v)
+        except ValueError:
+            try:
+                return float(v)
+            except ValueError:
+                return v
+    return [one(v) for v in text.split(",")] if "," in text else one(text)
+
+
+LEGACY = {"dagger_rollout": "raw"}
+"""Options config.json did not record before they existed (DAgger flew the raw output before
+session 13's ``--dagger-rollout``)."""
+
+
+def test_committed_model_cards_match_their_configs():
+    """Every committed model loads, and its card (YAML front matter) names it, counts its teacher
+    labels and gives the train-bc command whose options are the ones config.json recorded."""
+    import yaml
+    from pathlib import Path
+    models = sorted(p for p in Path("models").iterdir() if (p / "config.json").exists())
+    assert {"bc-force-all", "bc-towers-all", "bc-memory-all"} <= {p.name for p in models}
+    for d in models:
+        Student.from_pretrained(d)
+        front = yaml.safe_load((d / "README.md").read_text().split("---")[1])
+        cfg, metrics = json.loads((d / "config.json").read_text()), json.loads((d / "metrics.json").read_text())
+        assert front["model_name"] == d.name
+        assert front["teacher_labelled_steps"] == metrics["teacher_labelled_steps"]
+        cmd = front["training_command"].split("train-bc", 1)[1].split()
+        opts = dict(zip(cmd[::2], cmd[1::2]))
+        assert opts.pop("--out") == f"models/{d.name}", d.name
+        for flag, value in opts.items():
+            key = flag.removeprefix("--").replace("-", "_")
+            recorded = cfg["training"].get(key, LEGACY.get(key))
+            assert _card_value(value) == recorded, f"{d.name}: {flag} {value} vs {recorded}"

@@ -171,6 +171,25 @@ TOWERS_K_L = ("position_error_slide", "velocity_slide", "friction_ratio", "norma
 TOWERS_LOWPASS = _paper6_lowpass_twin(TOWERS)
 NAMED[TOWERS["name"]] = TOWERS
 NAMED[TOWERS_LOWPASS["name"]] = TOWERS_LOWPASS
+MEMORY = {
+    "name": "paper6-memory", "version": 1,
+    "doc": "paper6-towers plus the same running variance of the normal position error with a slow "
+           "memory (its low-pass at 0.1 Hz, ~1.6 s, instead of 0.5 Hz). Rock is a mosaic of tilted "
+           "flat patches: within a patch the 0.5 Hz variance falls to a flat wall's within a second, "
+           "and a k_l that reads only it eases off on rock between transitions; the slow one stays "
+           "decades above a flat wall's across a rock wall (and for a few seconds after a step). For a "
+           "k_l tower over MEMORY_K_L (no friction ratio: the teacher's k_l does not depend on "
+           "friction; session 15).",
+    "features": TOWERS["features"] + [
+        {"name": "normal_error_var_slow_log", "source": "position_error", "index": 0, "highpass_hz": 0.5,
+         "power": 2, "cutoff_hz": 0.1, "log_floor": 1e-10},
+    ],
+}
+MEMORY_K_L = ("position_error_slide", "velocity_slide", "normal_error_var_log", "normal_error_var_slow_log")
+"""The inputs of the k_l tower of a ``paper6-memory`` student (``train-bc --k-l-inputs``)."""
+MEMORY_LOWPASS = _paper6_lowpass_twin(MEMORY)
+NAMED[MEMORY["name"]] = MEMORY
+NAMED[MEMORY_LOWPASS["name"]] = MEMORY_LOWPASS
 ENV_STATE = {
     "name": "environment-state", "version": 1,
     "doc": "LeRobot's observation.environment_state: what the vehicle feels of the wall and of its "
