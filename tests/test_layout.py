@@ -62,3 +62,12 @@ def test_bc_and_dagger_share_the_fitting_code_without_a_cycle():
     assert "vicdata.learn.dagger" in graph["vicdata.learn.bc"]
     assert not reaches(graph, "vicdata.learn.dagger", "vicdata.learn.bc")
     assert "vicdata.learn.fit" in graph["vicdata.learn.dagger"] and "vicdata.learn.fit" in graph["vicdata.learn.bc"]
+
+
+def test_finetune_and_the_rl_teacher_do_not_import_each_other():
+    """The RL teacher reuses fine-tuning's PPO and evaluation; the feature statistics both
+    normalise with live beside the feature environment. Breaks if finetune (or anything it
+    imports) imports rl_teacher again."""
+    graph = import_graph()
+    assert "vicdata.learn.finetune" in graph["vicdata.learn.rl_teacher"]
+    assert not reaches(graph, "vicdata.learn.finetune", "vicdata.learn.rl_teacher")

@@ -14,6 +14,7 @@ import gymnasium
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnvWrapper
 
+from vicdata.config import SimConfig
 from vicdata.features.pipeline import FeaturePipeline, FilterState
 from vicdata.sim.vec_env import WallSlideVecEnv
 
@@ -22,6 +23,22 @@ LOGIT_LIMIT = 8.0
 
 def sigmoid(x: np.ndarray) -> np.ndarray:
     return 1.0 / (1.0 + np.exp(-np.asarray(x, dtype=np.float64)))
+
+
+def feature_stats(pipeline: FeaturePipeline, surfaces, sim: SimConfig, episodes: int = 6,
+                  seed: int = 20_000) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and std (floored) of ``pipeline``'s features over episodes of the handcrafted teacher,
+    walls evenly spread over ``surfaces``: the normalisation of a network trained from scratch
+    (the RL teacher) and of an asymmetric critic's extra inputs (fine-tuning)."""
+    from vicdata.policies.teacher import HandcraftedTeacher
+    from vicdata.sim.batched import run_batch
+
+    picks = [surfaces[(i * len(surfaces)) // episodes] for i in range(episodes)]
+    filters = pipeline.start()              # one batch: every episode starts at the first call
+    res = run_batch(picks, [seed + i for i in range(episodes)], HandcraftedTeacher(), sim,
+                    record=lambda b, obs, a, t: {"x": pipeline.step(obs, filters)})
+    x = np.concatenate([r.steps["x"] for r in res])
+    return x.mean(0), np.maximum(x.std(0), 1e-3)
 
 
 class FeatureVecEnv(VecEnvWrapper):

@@ -26,7 +26,7 @@ from vicdata.config import SimConfig
 from vicdata.control.reward import TERMS
 from vicdata.errors import VicdataError
 from vicdata.features.pipeline import FeaturePipeline
-from vicdata.learn.feature_vec_env import FeatureVecEnv
+from vicdata.learn.feature_vec_env import FeatureVecEnv, feature_stats
 from vicdata.learn.student import MLP, Student
 from vicdata.sim.vec_env import WallSlideVecEnv
 from vicdata.surfaces import load_surfaces
@@ -349,7 +349,6 @@ def make_trainer(student: Student, cfg: FinetuneConfig, surfaces, sim: SimConfig
     pipeline = with_gains(student.pipeline) if cfg.observe_gains else student.pipeline
     critic, critic_norm = None, None
     if cfg.critic_privileged:
-        from vicdata.learn.rl_teacher import feature_stats
         critic = critic_pipeline()
         critic_norm = feature_stats(critic, surfaces, sim)
     env = make_env(student, pipeline, surfaces, sim, cfg, critic=critic)

@@ -30,7 +30,7 @@ from vicdata import __version__
 from vicdata.config import SimConfig
 from vicdata.errors import VicdataError
 from vicdata.features.pipeline import PAPER6, FeaturePipeline
-from vicdata.learn.feature_vec_env import FeatureVecEnv
+from vicdata.learn.feature_vec_env import FeatureVecEnv, feature_stats
 from vicdata.learn.student import MLP, Student
 from vicdata.sim.vec_env import WallSlideVecEnv
 from vicdata.surfaces import load_surfaces
@@ -88,21 +88,6 @@ class TeacherConfig:
     reward: dict = dataclasses.field(default_factory=dict)
     norm_episodes: int = 6
     from_scratch: bool = True     # for make_ppo: the actor starts from random weights
-
-
-def feature_stats(pipeline: FeaturePipeline, surfaces, sim: SimConfig, episodes: int = 6,
-                  seed: int = 20_000) -> tuple[np.ndarray, np.ndarray]:
-    """Mean and std (floored) of ``pipeline``'s features over episodes of the handcrafted teacher,
-    walls evenly spread over ``surfaces``."""
-    from vicdata.policies.teacher import HandcraftedTeacher
-    from vicdata.sim.batched import run_batch
-
-    picks = [surfaces[(i * len(surfaces)) // episodes] for i in range(episodes)]
-    filters = pipeline.start()              # one batch: every episode starts at the first call
-    res = run_batch(picks, [seed + i for i in range(episodes)], HandcraftedTeacher(), sim,
-                    record=lambda b, obs, a, t: {"x": pipeline.step(obs, filters)})
-    x = np.concatenate([r.steps["x"] for r in res])
-    return x.mean(0), np.maximum(x.std(0), 1e-3)
 
 
 def train_teacher(cfg: TeacherConfig, out: str | Path, eval_every: int = 0, eval_episodes: int = 6,
