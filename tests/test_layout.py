@@ -71,3 +71,12 @@ def test_finetune_and_the_rl_teacher_do_not_import_each_other():
     graph = import_graph()
     assert "vicdata.learn.finetune" in graph["vicdata.learn.rl_teacher"]
     assert not reaches(graph, "vicdata.learn.finetune", "vicdata.learn.rl_teacher")
+
+
+def test_the_dataset_reader_and_provenance_do_not_import_each_other():
+    """Reading a dataset recovers the provenance another tool dropped; provenance needs only the
+    v3.0 layout and vicdata's home. Breaks if provenance (or anything it imports) imports the
+    reader again."""
+    graph = import_graph()
+    assert "vicdata.data.provenance" in graph["vicdata.data.load"]
+    assert not reaches(graph, "vicdata.data.provenance", "vicdata.data.load")

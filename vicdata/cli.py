@@ -89,7 +89,8 @@ def generate(
     """Write a LeRobot v3.0 dataset of teacher rollouts."""
     from vicdata.data.generate import GenerateConfig, generate as run
     from vicdata.data.info import describe
-    from vicdata.data.load import read_recipe, vicdata_home
+    from vicdata.data.home import vicdata_home
+    from vicdata.data.load import read_recipe
 
     if recipe is not None:
         config = read_recipe(recipe)

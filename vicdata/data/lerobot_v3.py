@@ -209,3 +209,15 @@ class DatasetFiles:
         path = self.root / EPISODES_PATH.format(chunk_index=0, file_index=0)
         path.parent.mkdir(parents=True, exist_ok=True)
         pq.write_table(table, path)
+
+
+def episode_ranges(root: Path) -> dict[int, tuple[int, int]]:
+    """Episode -> (first frame, end frame) in file order, from ``meta/episodes`` (LeRobot v3.0's
+    ``dataset_from_index`` / ``dataset_to_index``)."""
+    files = sorted((Path(root) / "meta" / "episodes").glob("chunk-*/file-*.parquet"))
+    out = {}
+    for f in files:
+        t = pq.read_table(f, columns=["episode_index", "dataset_from_index", "dataset_to_index"])
+        for e, a, b in zip(*(t.column(c).to_pylist() for c in t.column_names)):
+            out[int(e)] = (int(a), int(b))
+    return out

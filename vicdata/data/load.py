@@ -22,7 +22,8 @@ import pyarrow.parquet as pq
 import torch
 
 from vicdata import documents
-from vicdata.data.lerobot_v3 import column_matrix
+from vicdata.data.home import vicdata_home
+from vicdata.data.lerobot_v3 import column_matrix, episode_ranges
 from vicdata.data.publish import staging_dir
 from vicdata.data.splits import make_splits, select_episodes
 from vicdata.errors import VicdataError
@@ -30,10 +31,6 @@ from vicdata.errors import VicdataError
 
 class DatasetError(VicdataError):
     """A dataset that cannot be found, is incomplete or does not match the format."""
-
-
-def vicdata_home() -> Path:
-    return Path(os.environ.get("VICDATA_HOME", Path.home() / ".cache" / "vicdata"))
 
 
 def catalogue_dir() -> Path:
@@ -217,18 +214,6 @@ class VicDataset(torch.utils.data.Dataset):
     @property
     def stats(self) -> dict:
         return json.loads((self.root / "meta" / "stats.json").read_text())
-
-
-def episode_ranges(root: Path) -> dict[int, tuple[int, int]]:
-    """Episode -> (first frame, end frame) in file order, from ``meta/episodes`` (LeRobot v3.0's
-    ``dataset_from_index`` / ``dataset_to_index``)."""
-    files = sorted((Path(root) / "meta" / "episodes").glob("chunk-*/file-*.parquet"))
-    out = {}
-    for f in files:
-        t = pq.read_table(f, columns=["episode_index", "dataset_from_index", "dataset_to_index"])
-        for e, a, b in zip(*(t.column(c).to_pylist() for c in t.column_names)):
-            out[int(e)] = (int(a), int(b))
-    return out
 
 
 def frame_files(root: Path) -> list[Path]:

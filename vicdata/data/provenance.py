@@ -36,7 +36,7 @@ def dataset_key(identity: dict) -> int:
 
 
 def registry_dir() -> Path:
-    from vicdata.data.load import vicdata_home
+    from vicdata.data.home import vicdata_home
     return vicdata_home() / "provenance"
 
 
@@ -66,7 +66,7 @@ def recover(root: Path, info: dict) -> dict | None:
     module docstring); None without a ``vicdata.source`` column."""
     import pyarrow.parquet as pq
 
-    from vicdata.data.load import episode_ranges
+    from vicdata.data.lerobot_v3 import episode_ranges
     from vicdata.data.splits import make_splits
 
     if SOURCE not in info.get("features", {}):

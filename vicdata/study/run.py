@@ -86,7 +86,8 @@ class Study:
     def dataset(self, recipe: str) -> str:
         """A catalogue dataset, generated from its recipe unless it already is."""
         from vicdata.data.generate import generate, older_schema
-        from vicdata.data.load import read_recipe, vicdata_home
+        from vicdata.data.home import vicdata_home
+        from vicdata.data.load import read_recipe
 
         path = vicdata_home() / "datasets" / recipe
         config = dataclasses.replace(read_recipe(recipe), workers=self.cfg.workers, executor=self.cfg.executor,
