@@ -150,6 +150,14 @@ TERRAIN = {
 TERRAIN_LOWPASS = _paper6_lowpass_twin(TERRAIN)
 NAMED[TERRAIN["name"]] = TERRAIN
 NAMED[TERRAIN_LOWPASS["name"]] = TERRAIN_LOWPASS
+
+def _normal_error_var_log(name: str, cutoff_hz: float) -> dict:
+    """The log running variance of the normal position error about its 0.5 Hz mean, averaged
+    through a low-pass at ``cutoff_hz`` (its memory)."""
+    return {"name": name, "source": "position_error", "index": 0, "highpass_hz": 0.5, "power": 2,
+            "cutoff_hz": cutoff_hz, "log_floor": 1e-10}
+
+
 TOWERS = {
     "name": "paper6-towers", "version": 1,
     "doc": "paper6-force plus two inputs that do not scale with the normal stiffness: the friction "
@@ -162,8 +170,7 @@ TOWERS = {
            "that reads them runs away on high-friction flat walls (session 14).",
     "features": FORCE["features"] + [
         {"name": "friction_ratio", "source": "contact.ratio"},
-        {"name": "normal_error_var_log", "source": "position_error", "index": 0, "highpass_hz": 0.5,
-         "power": 2, "cutoff_hz": 0.5, "log_floor": 1e-10},
+        _normal_error_var_log("normal_error_var_log", 0.5),
     ],
 }
 TOWERS_K_L = ("position_error_slide", "velocity_slide", "friction_ratio", "normal_error_var_log")
@@ -181,8 +188,7 @@ MEMORY = {
            "k_l tower over MEMORY_K_L (no friction ratio: the teacher's k_l does not depend on "
            "friction; session 15).",
     "features": TOWERS["features"] + [
-        {"name": "normal_error_var_slow_log", "source": "position_error", "index": 0, "highpass_hz": 0.5,
-         "power": 2, "cutoff_hz": 0.1, "log_floor": 1e-10},
+        _normal_error_var_log("normal_error_var_slow_log", 0.1),
     ],
 }
 MEMORY_K_L = ("position_error_slide", "velocity_slide", "normal_error_var_log", "normal_error_var_slow_log")

@@ -27,7 +27,7 @@ from vicdata.control.reward import TERMS
 from vicdata.errors import VicdataError
 from vicdata.features.pipeline import FeaturePipeline
 from vicdata.learn.feature_vec_env import FeatureVecEnv, feature_stats
-from vicdata.learn.student import MLP, Student
+from vicdata.learn.student import MLP, Student, towers_over
 from vicdata.sim.vec_env import WallSlideVecEnv
 from vicdata.surfaces import load_surfaces
 
@@ -225,14 +225,9 @@ def keep_towers(policy, mlp: MLP) -> None:
     (the applied gains) are k_a's tower's only: k_l's tower reads what it read in BC."""
     from vicdata.learn.student import mask_weights, tower_masks
     hidden = tuple(lin.out_features for lin in mlp.body if isinstance(lin, torch.nn.Linear))
-    masks = tower_masks(len(mlp.mean), hidden, 2, mlp.towers)
     layers = [policy.mlp_extractor.policy_net[i] for i in (0, 2, 4)] + [policy.action_net]
-    first = layers[0].weight
-    if first.shape[1] > masks[0].shape[1]:                        # extra columns: k_a's tower
-        extra = torch.zeros(first.shape[0], first.shape[1] - masks[0].shape[1])
-        extra[hidden[0] // 2:] = 1.0
-        masks[0] = torch.cat([masks[0], extra], 1)
-    mask_weights(layers, masks)
+    inputs = layers[0].weight.shape[1]
+    mask_weights(layers, tower_masks(inputs, hidden, 2, towers_over(mlp.towers, inputs)))
 
 
 def to_student(policy, template: Student, config: dict, pipeline: FeaturePipeline | None = None) -> Student:
@@ -242,8 +237,8 @@ def to_student(policy, template: Student, config: dict, pipeline: FeaturePipelin
     n = len(pipeline.names)
     hidden = tuple(template.config["architecture"]["hidden"])
     cols = template.config["architecture"].get("towers")
-    if cols is not None:                      # k_a's tower reads every input, the extra ones too
-        cols = [list(cols[0]), list(range(n))]
+    if cols is not None:
+        cols = towers_over(cols, n)
     mlp = MLP(n, hidden, towers=cols)
     sd = {k: v.clone() for k, v in mlp.state_dict().items()}
     sd["mean"] = torch.as_tensor(mean, dtype=torch.float32)

@@ -90,6 +90,12 @@ def tower_masks(inputs: int, hidden: tuple, outputs: int, towers) -> list[torch.
             + [block_diagonal(outputs, hidden[-1])])
 
 
+def towers_over(towers, inputs: int) -> list[list[int]]:
+    """A student's towers over ``inputs`` columns, the first ones its own: k_l's tower reads what
+    it read, k_a's every column (the extra inputs fine-tuning appends too)."""
+    return [list(towers[0]), list(range(inputs))]
+
+
 def mask_weights(linears, masks) -> None:
     """Zero each Linear's weights outside its mask and keep them zero: their gradients are masked
     (Adam then moves them by exactly 0)."""
