@@ -172,6 +172,36 @@ def test_slow_variance_remembers_rock_across_a_smooth_patch():
     assert abs(out[rock + 200, 0] - flat[0]) < 0.5 and out[rock + 200, 1] - flat[1] > 3.0
 
 
+def test_fast_variance_and_normal_velocity_see_a_wall_fall_away():
+    """paper6-motion: the wall steps 1 cm down under a tip resting on it (the normal error steps by
+    1 cm, the vehicle then moves towards the wall at 0.1 m/s). Both log variances jump by decades
+    above the flat wall's at once; in the first two periods the 5 Hz one reads ~7x (log +1.5) the
+    0.5 Hz one (its low-pass has covered most of its response, the slower one a small part), and a
+    second later it has forgotten the step (log more than 2 below the 0.5 Hz one, which still
+    remembers it). velocity_normal is the world-x velocity as measured."""
+    from vicdata.features.pipeline import MOTION_K_L
+    full = FeaturePipeline.named("paper6-motion")
+    assert set(MOTION_K_L) <= set(full.names)
+    assert full.names[:len(FeaturePipeline.named("paper6-memory").names)] == FeaturePipeline.named("paper6-memory").names
+    keep = ("normal_error_var_log", "normal_error_var_fast_log", "velocity_normal")
+    spec = {"name": "motion", "contact": {"tool_mass": 0.0, "tool_arm": 0.0},
+            "features": [f for f in full.spec["features"] if f["name"] in keep]}
+    p = FeaturePipeline(spec, 100.0)
+    rng = np.random.default_rng(0)
+    T, step = 400, 200
+    err = rng.normal(0.0, 1.5e-4, T)
+    err[step:] += 0.01
+    vel = np.zeros((T, 3))
+    vel[step:, 0] = 0.1
+    out = p.transform({"position_error": np.stack([err, np.zeros(T), np.zeros(T)], 1), "linear_velocity": vel})
+    slow, fast, v = out[:, 0], out[:, 1], out[:, 2]
+    assert abs(fast[step - 1] - slow[step - 1]) < 0.5                  # the flat wall: the same level
+    assert fast[step + 1] - fast[step - 1] > 5.0 and slow[step + 1] - slow[step - 1] > 5.0
+    assert (fast[step + 1:step + 3] - slow[step + 1:step + 3] > 1.5).all()
+    assert slow[step + 100] - fast[step + 100] > 2.0
+    np.testing.assert_allclose(v, vel[:, 0])
+
+
 def test_normalisation_from_dataset_stats(tiny_dataset):
     from vicdata.features import normalize
 

@@ -614,7 +614,7 @@ def test_committed_model_cards_match_their_configs():
     import yaml
     from pathlib import Path
     models = sorted(p for p in Path("models").iterdir() if (p / "config.json").exists())
-    assert {"bc-force-all", "bc-towers-all", "bc-memory-all"} <= {p.name for p in models}
+    assert {"bc-force-all", "bc-towers-all", "bc-memory-all", "bc-motion-all"} <= {p.name for p in models}
     for d in models:
         Student.from_pretrained(d)
         front = yaml.safe_load((d / "README.md").read_text().split("---")[1])

@@ -196,6 +196,26 @@ MEMORY_K_L = ("position_error_slide", "velocity_slide", "normal_error_var_log", 
 MEMORY_LOWPASS = _paper6_lowpass_twin(MEMORY)
 NAMED[MEMORY["name"]] = MEMORY
 NAMED[MEMORY_LOWPASS["name"]] = MEMORY_LOWPASS
+MOTION = {
+    "name": "paper6-motion", "version": 1,
+    "doc": "paper6-memory plus two signals of the tip's motion normal to the wall that react within "
+           "a control period or two and forget within a second: the running variance of the normal "
+           "position error through a 5 Hz low-pass (its log; in the first periods after a step it reads "
+           "~7x the 0.5 Hz one, which then holds the step for seconds) and the vehicle's velocity "
+           "along the wall normal (world x; ~0 while the tip rests on any wall, towards the wall when "
+           "the wall falls away under it). Neither grows with the normal stiffness in steady contact. "
+           "For a k_l tower over MOTION_K_L: a k_l that reads no force could not see the tool leave a "
+           "wall that steps down (session 16).",
+    "features": MEMORY["features"] + [
+        _normal_error_var_log("normal_error_var_fast_log", 5.0),
+        {"name": "velocity_normal", "source": "linear_velocity", "index": 0},
+    ],
+}
+MOTION_K_L = MEMORY_K_L + ("normal_error_var_fast_log", "velocity_normal")
+"""The inputs of the k_l tower of a ``paper6-motion`` student (``train-bc --k-l-inputs``)."""
+MOTION_LOWPASS = _paper6_lowpass_twin(MOTION)
+NAMED[MOTION["name"]] = MOTION
+NAMED[MOTION_LOWPASS["name"]] = MOTION_LOWPASS
 ENV_STATE = {
     "name": "environment-state", "version": 1,
     "doc": "LeRobot's observation.environment_state: what the vehicle feels of the wall and of its "

@@ -87,7 +87,8 @@ class StudyConfig:
 
 
 TWINS = {"paper6-rough": "paper6-rough-lowpass", "paper6-force": "paper6-force-lowpass",
-         "paper6-towers": "paper6-towers-lowpass", "paper6-memory": "paper6-memory-lowpass"}
+         "paper6-towers": "paper6-towers-lowpass", "paper6-memory": "paper6-memory-lowpass",
+         "paper6-motion": "paper6-motion-lowpass"}
 """Named twins of the low-pass ablation that do not follow ``X`` <-> ``X-nolowpass``."""
 
 

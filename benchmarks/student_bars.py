@@ -1,0 +1,75 @@
+"""Issue 11's student bars on the validation families: which ones a model would fail (session 16).
+
+    VICDATA_VAL_CACHE=val.parquet VICDATA_VAL_FAMILIES=val-flat,val-flat-hi,val-step,val-step-down,val-rock \
+        python benchmarks/teacher_validation.py 16 teacher MODEL ...      # fills the cache
+    python benchmarks/student_bars.py val.parquet MODEL ...
+
+Reads the episodes ``benchmarks/teacher_validation.py`` cached (16 walls per family, the nine
+constants, the teacher and each model) and checks, per family, the held-out acceptance of issue
+11 with validation walls in place of the held-out ones: high-friction tilt <= 0.7x constant
+mid/mid; dominated by no constant in (position RMSE, attitude RMSE, contact lost); on flat
+families a return tied or better against every constant and — stricter — dominated by none in
+(position RMSE, attitude RMSE) alone (on validation flat walls the constants lose contact at the
+breakaway, which hides a lean that the held-out flat walls show); elsewhere a return above every
+constant (paired interval above zero) and contact lost <= 1.2x the teacher's + 0.05 s.
+"""
+from __future__ import annotations
+
+import sys
+
+import pandas as pd
+
+from vicdata.evaluation.metrics import TRACKING
+from vicdata.evaluation.paired import dominated_by, paired
+
+LEVELS = ("low", "mid", "high")
+CONSTS = [f"const {a} {b}" for a in LEVELS for b in LEVELS]
+
+
+def bars(table: pd.DataFrame, model: str) -> dict[str, list[str]]:
+    """{family: [failed bar, ...]} of ``model`` over the families it was run on."""
+    out = {}
+    for fam, s in table.groupby("surface_family"):
+        if model not in set(s.policy):
+            continue
+        fails = []
+        tilt = s[s.policy == model].high_friction_pitch_deg.mean() / s[s.policy == "const mid mid"].high_friction_pitch_deg.mean()
+        closest = min(CONSTS, key=lambda c: paired(s, model, c, "reward").mean)
+        d = paired(s, model, closest, "reward")
+        lost = s[s.policy == model].contact_loss_s.mean()
+        bar = 1.2 * s[s.policy == "teacher"].contact_loss_s.mean() + 0.05
+        if tilt > 0.7:
+            fails.append(f"tilt {tilt:.2f}x mid/mid")
+        if dom := dominated_by(s, model, TRACKING, CONSTS):
+            fails.append(f"dominated by {', '.join(dom)}")
+        if fam.startswith("val-flat"):
+            if d.sign() < 0:
+                fails.append(f"return lower than {closest} ({d.text()})")
+            if dom := dominated_by(s, model, TRACKING[:2], CONSTS):
+                fails.append(f"dominated in position and attitude RMSE by {', '.join(dom)}")
+        else:
+            if d.sign() <= 0:
+                fails.append(f"return not above {closest} ({d.text()})")
+            if lost > bar:
+                fails.append(f"contact lost {lost:.3f} s > {bar:.3f} s")
+        out[fam] = fails
+    return out
+
+
+def main(cache: str, models: list[str]) -> dict:
+    t = pd.read_parquet(cache)
+    t = t[t.episode < 16]
+    res = {}
+    for m in models:
+        res[m] = bars(t, m)
+        n = sum(len(v) for v in res[m].values())
+        print(f"{m}: {n} bar(s) failed")
+        for fam, fails in res[m].items():
+            print(f"  {fam}: {'; '.join(fails) if fails else 'all met'}")
+    return res
+
+
+if __name__ == "__main__":
+    if len(sys.argv) < 3:
+        sys.exit(__doc__)
+    main(sys.argv[1], sys.argv[2:])
