@@ -458,6 +458,28 @@ def test_expectile_flat_sets_tau_per_frame_from_the_wall():
         train_bc(BCConfig(dataset="-", loss="expectile", expectile_flat=(0.5,)), "unused")
 
 
+def test_expectile_rough_sets_tau_on_frames_of_tilted_walls_only():
+    """--expectile-rough: frames of walls with tilted patches (rock) get their own tau, flat walls
+    keep --expectile-flat and steps (offsets only) --expectile; by hand on three frames; the
+    flag comes from the wall's geometry; aggregated frames keep it; a bad tau is named."""
+    from vicdata.learn.fit import frame_tau
+    from vicdata.learn.data import Frames, is_rough
+    from vicdata.surfaces import load_surfaces
+
+    frames = Frames(np.zeros((3, 1)), np.zeros((3, 2)), np.zeros(3), flat=np.array([True, False, False]),
+                    rough=np.array([False, False, True]))
+    cfg = BCConfig(dataset="-", loss="expectile", expectile=(0.85, 0.5), expectile_flat=(0.5, 0.5),
+                   expectile_rough=(0.95, 0.6))
+    np.testing.assert_allclose(frame_tau(frames, cfg).numpy(), [[0.5, 0.5], [0.85, 0.5], [0.95, 0.6]], rtol=1e-6)
+    both = frames + frames
+    assert both.rough.tolist() == [False, False, True] * 2
+    assert Frames(np.zeros((2, 1)), np.zeros((2, 2)), np.zeros(2)).rough.tolist() == [False, False]
+    assert all(is_rough(s) for s in load_surfaces("train-rock"))
+    assert not any(is_rough(s) for s in load_surfaces("train-step") + load_surfaces("train-flat"))
+    with pytest.raises(VicdataError, match="--expectile-rough 1.0,0.5: expected two values"):
+        train_bc(BCConfig(dataset="-", loss="expectile", expectile_rough=(1.0, 0.5)), "unused")
+
+
 def test_flat_weight_weights_frames_of_flat_walls_in_the_batch_mean():
     """--flat-weight: the batch loss is the weighted mean, by hand on three frames; weight 1 is
     the plain mean (no weights at all, so an unweighted recipe trains as before); a batch of one

@@ -318,6 +318,8 @@ def train_bc(
     expectile: str = typer.Option("0.5,0.5", help="--loss expectile: tau for k_l,k_a (0.5: MSE; > 0.5 leans up)"),
     expectile_flat: str = typer.Option(None, help="--loss expectile: tau for k_l,k_a on frames of flat walls "
                                                    "(default: --expectile everywhere)"),
+    expectile_rough: str = typer.Option(None, help="--loss expectile: tau for k_l,k_a on frames of walls with "
+                                                    "tilted patches (rock; default: --expectile)"),
     flat_weight: float = typer.Option(1.0, help="loss weight of frames of flat walls (others: 1)"),
     batch_size: int = typer.Option(256, help="minibatch size"),
     patience: int = typer.Option(20, help="stop after this many epochs without a better validation loss"),
@@ -345,10 +347,11 @@ def train_bc(
     except ValueError:
         raise VicdataError(f"--hidden {hidden!r}: expected layer widths, e.g. 32,32,32") from None
     flat_taus = taus_of("--expectile-flat", expectile_flat) if expectile_flat else None
+    rough_taus = taus_of("--expectile-rough", expectile_rough) if expectile_rough else None
     k_l_names = tuple(n.strip() for n in k_l_inputs.split(",") if n.strip()) if k_l_inputs is not None else None
     cfg = BCConfig(dataset=dataset, features=features, model=model, hidden=widths, k_l_inputs=k_l_names,
                    epochs=epochs, lr=lr, loss=loss, expectile=taus,
-                   expectile_flat=flat_taus, flat_weight=flat_weight,
+                   expectile_flat=flat_taus, expectile_rough=rough_taus, flat_weight=flat_weight,
                    batch_size=batch_size, patience=patience, seed=seed, dagger=dagger, dagger_episodes=dagger_episodes,
                    dagger_rollout=dagger_rollout,
                    output_filter_hz=output_filter_hz, workers=workers, executor=executor, ray_address=ray_address)

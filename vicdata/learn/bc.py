@@ -56,6 +56,10 @@ class BCConfig:
     training, never an input); None: ``expectile`` on every frame. The lean that keeps contact over
     ground falling away is not wanted on a flat wall, where the label's spread comes from friction
     changes the inputs see a moment late."""
+    expectile_rough: tuple | None = None
+    """tau (k_l, k_a) for frames recorded on walls with tilted patches (rock-like; known when
+    training, never an input); None: ``expectile``. Session 16: the lean that keeps contact on rock
+    is wanted there and not on steps, whose walls are flat between the steps."""
     flat_weight: float = 1.0
     """Weight of a frame of a flat wall in the loss, relative to the other frames' 1 (the loss of
     a batch is the weighted mean). Tried in session 13 against the all-families student's
@@ -136,7 +140,8 @@ def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
         raise VicdataError(f"--hidden {','.join(map(str, cfg.hidden))}: expected layer widths >= 1, e.g. 32,32,32")
     if cfg.loss not in LOSSES:
         raise VicdataError(f"--loss {cfg.loss!r}: expected one of {', '.join(LOSSES)}")
-    for flag, taus in (("--expectile", cfg.expectile), ("--expectile-flat", cfg.expectile_flat)):
+    for flag, taus in (("--expectile", cfg.expectile), ("--expectile-flat", cfg.expectile_flat),
+                       ("--expectile-rough", cfg.expectile_rough)):
         if taus is not None and (len(taus) != 2 or not all(0.0 < float(t) < 1.0 for t in taus)):
             raise VicdataError(f"{flag} {','.join(map(str, taus))}: expected two values in (0, 1) "
                                "(tau for k_l, k_a)")

@@ -18,7 +18,7 @@ import numpy as np
 from vicdata.config import SimConfig
 from vicdata.errors import VicdataError
 from vicdata.executor import Executor, TaskError, run_tasks
-from vicdata.learn.data import Frames, frame_mask, is_flat
+from vicdata.learn.data import Frames, frame_mask, is_flat, is_rough
 from vicdata.learn.fit import fit
 from vicdata.learn.student import Student
 from vicdata.policies.base import Policy
@@ -156,15 +156,15 @@ def _label_episodes(student, teacher, surfaces, seeds, offset: int, sim: SimConf
         return row
 
     results = run_batch(surfaces, seeds, Recording(), sim, record=record)
-    xs, ys, es, fs = [], [], [], []
+    xs, ys, es, fs, rs = [], [], [], [], []
     slide = sim.task.slide_start_s
     for i, r in enumerate(results):
         cols = {"action": r.steps["teacher"], "privileged.in_contact": r.steps["privileged_in_contact"]}
         m = frame_mask(cols, frames, slide, sim.task.control_hz)
         xs.append(r.steps["features"][m]), ys.append(r.steps["teacher"][m])
         es.append(np.full(int(m.sum()), -1 - offset - i))
-        fs.append(np.full(int(m.sum()), is_flat(surfaces[i])))
-    return (Frames(np.concatenate(xs), np.concatenate(ys), np.concatenate(es), np.concatenate(fs)),
+        fs.append(np.full(int(m.sum()), is_flat(surfaces[i]))), rs.append(np.full(int(m.sum()), is_rough(surfaces[i])))
+    return (Frames(np.concatenate(xs), np.concatenate(ys), np.concatenate(es), np.concatenate(fs), np.concatenate(rs)),
             int(sum(r.length for r in results)))
 
 

@@ -25,14 +25,20 @@ class Frames:
     flat: np.ndarray | None = None
     """(N,) True where the frame's wall is flat (no patch offset or tilt): training-time knowledge
     a loss may use to weight frames (``BCConfig.expectile_flat``), never a student input."""
+    rough: np.ndarray | None = None
+    """(N,) True where the frame's wall has tilted patches (rock-like ground;
+    ``BCConfig.expectile_rough``): training-time knowledge, never a student input."""
 
     def __post_init__(self):
         if self.flat is None:
             self.flat = np.zeros(len(self.y), dtype=bool)
+        if self.rough is None:
+            self.rough = np.zeros(len(self.y), dtype=bool)
 
     def __add__(self, other: "Frames") -> "Frames":
         return Frames(np.concatenate([self.x, other.x]), np.concatenate([self.y, other.y]),
-                      np.concatenate([self.episode, other.episode]), np.concatenate([self.flat, other.flat]))
+                      np.concatenate([self.episode, other.episode]), np.concatenate([self.flat, other.flat]),
+                      np.concatenate([self.rough, other.rough]))
 
 
 def is_flat(surface) -> bool:
@@ -40,14 +46,19 @@ def is_flat(surface) -> bool:
     return all(p.offset == 0.0 and p.tilt_deg == 0.0 for p in surface.patches)
 
 
-def _flat_walls(ds) -> dict[str, bool]:
-    """Surface name -> flat, for the walls a generated dataset's provenance names ({} if none)."""
+def is_rough(surface) -> bool:
+    """A wall with at least one tilted patch (rock-like ground; steps have offsets only)."""
+    return any(p.tilt_deg != 0.0 for p in surface.patches)
+
+
+def _wall_kinds(ds) -> dict[str, tuple[bool, bool]]:
+    """Surface name -> (flat, rough), for the walls a generated dataset's provenance names ({} if none)."""
     gen = (ds.provenance or {}).get("generate", {})
     if "surfaces" not in gen:
         return {}
     from vicdata.surfaces import load_surfaces
     try:
-        return {s.name: is_flat(s) for s in load_surfaces(gen["surfaces"])}
+        return {s.name: (is_flat(s), is_rough(s)) for s in load_surfaces(gen["surfaces"])}
     except VicdataError:
         return {}
 
@@ -106,8 +117,8 @@ def load_frames(dataset, pipeline: FeaturePipeline, split: str, frames: str = "o
         raise TrainingDataError(f"{ds.root}: features {pipeline.spec['name']} need {lacking}; the dataset has "
                                 f"{sorted(c for c in ds.features if c.startswith('observation.'))}")
     slide_start = slide_start_s(ds.provenance)
-    xs, ys, es, fs, bad = [], [], [], [], []
-    flat_walls = _flat_walls(ds)
+    xs, ys, es, fs, rs, bad = [], [], [], [], [], []
+    kinds = _wall_kinds(ds)
     surface_of = {int(ep["index"]): ep.get("surface") for ep in (ds.provenance or {}).get("episodes", [])}
     for e in ds.episodes:
         cols = ds.episode_frames(e)
@@ -121,9 +132,10 @@ def load_frames(dataset, pipeline: FeaturePipeline, split: str, frames: str = "o
             continue
         m = frame_mask(cols, frames, slide_start, ds.fps)
         xs.append(x[m]), ys.append(y[m]), es.append(np.full(int(m.sum()), e))
-        fs.append(np.full(int(m.sum()), flat_walls.get(surface_of.get(int(e)), False)))
+        flat, rough = kinds.get(surface_of.get(int(e)), (False, False))
+        fs.append(np.full(int(m.sum()), flat)), rs.append(np.full(int(m.sum()), rough))
     if bad:
         raise TrainingDataError(f"{ds.root}: NaN or inf in the training data of episode(s) {bad}")
     if not xs or sum(len(x) for x in xs) == 0:
         raise TrainingDataError(f"{ds.root}: split {split!r} has no training frames")
-    return Frames(np.concatenate(xs), np.concatenate(ys), np.concatenate(es), np.concatenate(fs))
+    return Frames(np.concatenate(xs), np.concatenate(ys), np.concatenate(es), np.concatenate(fs), np.concatenate(rs))

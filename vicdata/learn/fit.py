@@ -32,10 +32,13 @@ def _loss(err: torch.Tensor, kind: str, tau=(0.5, 0.5), weight: torch.Tensor | N
 
 
 def frame_tau(frames: Frames, cfg) -> torch.Tensor:
-    """The expectile tau (N, 2) of every frame: ``expectile_flat`` on flat walls, else ``expectile``."""
+    """The expectile tau (N, 2) of every frame: ``expectile_flat`` on flat walls,
+    ``expectile_rough`` on walls with tilted patches, else ``expectile``."""
     tau = np.tile(np.asarray(cfg.expectile, dtype=np.float32), (len(frames.y), 1))
     if cfg.expectile_flat is not None:
         tau[frames.flat] = np.asarray(cfg.expectile_flat, dtype=np.float32)
+    if getattr(cfg, "expectile_rough", None) is not None:
+        tau[frames.rough] = np.asarray(cfg.expectile_rough, dtype=np.float32)
     return torch.as_tensor(tau)
 
 

@@ -51,8 +51,9 @@ class StudyConfig:
     pitch rate in session 8), the 0.85-expectile on k_l and 0.7 on frames
     of flat walls (session 8; 0.8 everywhere in session 7, MSE in session 6; chosen on validation
     walls), 8 DAgger rounds; the ablation (d) is its low-pass twin. (Session 14's candidate,
-    ``paper6-towers`` with ``bc_k_l_inputs`` and 0.5 on flat, and session 15's, ``paper6-memory``
-    with ``MEMORY_K_L`` and flat weight 2, were not shipped: eval/README.md.)"""
+    ``paper6-towers`` with ``bc_k_l_inputs`` and 0.5 on flat, session 15's, ``paper6-memory``
+    with ``MEMORY_K_L`` and flat weight 2, and session 16's, ``paper6-motion`` with ``MOTION_K_L``
+    and flat weight 4, were not shipped: eval/README.md.)"""
     bc_hidden: tuple = (32, 32, 32)
     """The MLP's widths (``BCConfig.hidden``; with ``bc_k_l_inputs``, half of each per gain)."""
     bc_k_l_inputs: tuple | None = None
