@@ -6,7 +6,7 @@
 Flies each policy on the 16 validation walls of FAMILY (the walls and episode seeds of
 ``benchmarks/teacher_validation.py``) twice: as it is, and with an ideal, privileged reflex on
 top — whenever the true tip gap exceeds GAP_M while sliding, the commanded k_l is at least K_L
-(normalised), from the very period the gap opens. The reflex is the upper bound of anything a
+(normalised), from the first period in which it does. The reflex is the upper bound of anything a
 reactive student could do after the tool has left the wall: the command still passes the
 controller's 2 Hz gain filter. Prints contact loss, the d^2 (distance) and contact reward terms
 and the paired difference the reflex makes.

@@ -11,16 +11,23 @@ mid/mid; dominated by no constant in (position RMSE, attitude RMSE, contact lost
 families a return tied or better against every constant and — stricter — dominated by none in
 (position RMSE, attitude RMSE) alone (on validation flat walls the constants lose contact at the
 breakaway, which hides a lean that the held-out flat walls show); elsewhere a return above every
-constant (paired interval above zero) and contact lost <= 1.2x the teacher's + 0.05 s.
+constant (paired interval above zero); everywhere contact lost <= 1.2x the teacher's + 0.05 s.
+Episodes scored with other reward weights than today's are left out, as in teacher_validation.
 """
 from __future__ import annotations
 
 import sys
 
+import sys as _sys
+from pathlib import Path
+
 import pandas as pd
 
 from vicdata.evaluation.metrics import TRACKING
 from vicdata.evaluation.paired import dominated_by, paired
+
+_sys.path.insert(0, str(Path(__file__).parent))
+from teacher_validation import REWARD_KEY  # noqa: E402
 
 LEVELS = ("low", "mid", "high")
 CONSTS = [f"const {a} {b}" for a in LEVELS for b in LEVELS]
@@ -32,6 +39,9 @@ def bars(table: pd.DataFrame, model: str) -> dict[str, list[str]]:
     for fam, s in table.groupby("surface_family"):
         if model not in set(s.policy):
             continue
+        missing = [p for p in ["teacher", *CONSTS] if p not in set(s.policy)]
+        if missing:
+            raise SystemExit(f"{fam}: the cache lacks {missing}; run benchmarks/teacher_validation.py on it first")
         fails = []
         tilt = s[s.policy == model].high_friction_pitch_deg.mean() / s[s.policy == "const mid mid"].high_friction_pitch_deg.mean()
         closest = min(CONSTS, key=lambda c: paired(s, model, c, "reward").mean)
@@ -47,18 +57,19 @@ def bars(table: pd.DataFrame, model: str) -> dict[str, list[str]]:
                 fails.append(f"return lower than {closest} ({d.text()})")
             if dom := dominated_by(s, model, TRACKING[:2], CONSTS):
                 fails.append(f"dominated in position and attitude RMSE by {', '.join(dom)}")
-        else:
-            if d.sign() <= 0:
-                fails.append(f"return not above {closest} ({d.text()})")
-            if lost > bar:
-                fails.append(f"contact lost {lost:.3f} s > {bar:.3f} s")
+        elif d.sign() <= 0:
+            fails.append(f"return not above {closest} ({d.text()})")
+        if lost > bar:
+            fails.append(f"contact lost {lost:.3f} s > {bar:.3f} s")
         out[fam] = fails
+    if not out:
+        raise SystemExit(f"{model}: not in the cache (its policy name is the path it was run with)")
     return out
 
 
 def main(cache: str, models: list[str]) -> dict:
     t = pd.read_parquet(cache)
-    t = t[t.episode < 16]
+    t = t[(t.episode < 16) & (t.get("reward_cfg", pd.Series(REWARD_KEY, index=t.index)) == REWARD_KEY)]
     res = {}
     for m in models:
         res[m] = bars(t, m)

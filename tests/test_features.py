@@ -175,14 +175,19 @@ def test_slow_variance_remembers_rock_across_a_smooth_patch():
 def test_fast_variance_and_normal_velocity_see_a_wall_fall_away():
     """paper6-motion: the wall steps 1 cm down under a tip resting on it (the normal error steps by
     1 cm, the vehicle then moves towards the wall at 0.1 m/s). Both log variances jump by decades
-    above the flat wall's at once; in the first two periods the 5 Hz one reads ~7x (log +1.5) the
-    0.5 Hz one (its low-pass has covered most of its response, the slower one a small part), and a
-    second later it has forgotten the step (log more than 2 below the 0.5 Hz one, which still
-    remembers it). velocity_normal is the world-x velocity as measured."""
+    above the flat wall's at once; in the first two periods the 5 Hz one reads ~7x the 0.5 Hz one
+    (log about +2, asserted > 1.5: its low-pass has covered most of its response, the slower one a
+    small part), and a second later it is far below the 0.5 Hz one (log more than 2 lower: it
+    follows the 0.5 Hz high-passed error as that decays, back at the flat level within ~2 s,
+    while the slow one still remembers the step). velocity_normal is the world-x velocity as measured."""
     from vicdata.features.pipeline import MOTION_K_L
     full = FeaturePipeline.named("paper6-motion")
     assert set(MOTION_K_L) <= set(full.names)
     assert full.names[:len(FeaturePipeline.named("paper6-memory").names)] == FeaturePipeline.named("paper6-memory").names
+    spec_of = {f["name"]: f for f in full.spec["features"]}
+    assert spec_of["normal_error_var_fast_log"] == {**spec_of["normal_error_var_log"], "name": "normal_error_var_fast_log",
+                                                    "cutoff_hz": 5.0}
+    assert spec_of["velocity_normal"] == {"name": "velocity_normal", "source": "linear_velocity", "index": 0}
     keep = ("normal_error_var_log", "normal_error_var_fast_log", "velocity_normal")
     spec = {"name": "motion", "contact": {"tool_mass": 0.0, "tool_arm": 0.0},
             "features": [f for f in full.spec["features"] if f["name"] in keep]}

@@ -159,6 +159,8 @@ def test_dagger_rollouts_on_ray_equal_the_local_ones():
     assert na == nb == 4 * 500
     np.testing.assert_array_equal(a.episode, b.episode)
     np.testing.assert_array_equal(a.flat, b.flat)
+    np.testing.assert_array_equal(a.rough, b.rough)
+    assert a.flat.any() and a.rough.any() and not (a.flat & a.rough).any()      # train-flat and train-rock walls
     assert sorted(set(a.episode)) == [-4, -3, -2, -1]
     np.testing.assert_allclose(a.x, b.x, rtol=1e-5, atol=1e-6)
     np.testing.assert_allclose(a.y, b.y, rtol=1e-5, atol=1e-6)

@@ -476,8 +476,27 @@ def test_expectile_rough_sets_tau_on_frames_of_tilted_walls_only():
     assert Frames(np.zeros((2, 1)), np.zeros((2, 2)), np.zeros(2)).rough.tolist() == [False, False]
     assert all(is_rough(s) for s in load_surfaces("train-rock"))
     assert not any(is_rough(s) for s in load_surfaces("train-step") + load_surfaces("train-flat"))
+    from types import SimpleNamespace
+    from vicdata.learn.data import _wall_kinds
+    kinds = _wall_kinds(SimpleNamespace(provenance={"generate": {"surfaces": "train-flat+train-step+train-rock"}}))
+    for suite, want in (("train-flat", (True, False)), ("train-step", (False, False)), ("train-rock", (False, True))):
+        assert all(kinds[s.name] == want for s in load_surfaces(suite)), suite
+    assert _wall_kinds(SimpleNamespace(provenance=None)) == {}
     with pytest.raises(VicdataError, match="--expectile-rough 1.0,0.5: expected two values"):
         train_bc(BCConfig(dataset="-", loss="expectile", expectile_rough=(1.0, 0.5)), "unused")
+
+
+def test_a_per_kind_option_that_changes_nothing_says_so(bc_dataset, tmp_path):
+    """bc_dataset is train-flat only: --expectile-rough (no rock frame) warns that it changes
+    nothing, naming the dataset; --expectile-flat (every frame flat) does not warn."""
+    import warnings as w
+    with pytest.warns(UserWarning, match=r"--expectile-rough: .*bc-flat has no training frame of walls with tilted"):
+        train_bc(BCConfig(dataset=str(bc_dataset), loss="expectile", expectile_rough=(0.9, 0.5), epochs=1),
+                 tmp_path / "a", progress=False)
+    with w.catch_warnings():
+        w.simplefilter("error")
+        train_bc(BCConfig(dataset=str(bc_dataset), loss="expectile", expectile_flat=(0.6, 0.5), epochs=1),
+                 tmp_path / "b", progress=False)
 
 
 def test_flat_weight_weights_frames_of_flat_walls_in_the_batch_mean():

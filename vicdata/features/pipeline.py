@@ -199,11 +199,11 @@ NAMED[MEMORY_LOWPASS["name"]] = MEMORY_LOWPASS
 MOTION = {
     "name": "paper6-motion", "version": 1,
     "doc": "paper6-memory plus two signals of the tip's motion normal to the wall that react within "
-           "a control period or two and forget within a second: the running variance of the normal "
+           "a control period or two and let go of a step sooner: the running variance of the normal "
            "position error through a 5 Hz low-pass (its log; in the first periods after a step it reads "
            "~7x the 0.5 Hz one, which then holds the step for seconds) and the vehicle's velocity "
-           "along the wall normal (world x; ~0 while the tip rests on any wall, towards the wall when "
-           "the wall falls away under it). Neither grows with the normal stiffness in steady contact. "
+           "along the wall normal (world x; ~0 on a flat wall and between steps, a few cm/s on rock, "
+           "towards the wall when the wall falls away under it). Neither grows with the normal stiffness in steady contact. "
            "For a k_l tower over MOTION_K_L: a k_l that reads no force could not see the tool leave a "
            "wall that steps down (session 16).",
     "features": MEMORY["features"] + [

@@ -9,6 +9,8 @@ and ``metrics.json`` (losses, R² per action dimension).
 """
 from __future__ import annotations
 
+import warnings
+
 import dataclasses
 import json
 from dataclasses import dataclass
@@ -166,6 +168,12 @@ def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
     tower_cols = towers(cfg, pipe.names)                              # refused before any training
     train = load_frames(cfg.dataset, pipe, "train", cfg.frames)
     val = load_frames(cfg.dataset, pipe, "validation", cfg.frames)
+    for flag, set_, mask, kind in (("--expectile-flat", cfg.expectile_flat, train.flat, "flat walls"),
+                                   ("--flat-weight", cfg.flat_weight != 1.0, train.flat, "flat walls"),
+                                   ("--expectile-rough", cfg.expectile_rough, train.rough, "walls with tilted patches")):
+        if set_ and not mask.any():
+            warnings.warn(f"{flag}: {cfg.dataset} has no training frame of {kind} (or its provenance names no "
+                          "surfaces), so it changes nothing", stacklevel=2)
     module, curve = fit(train, val, cfg, progress, tower_cols)
     out_filter = {"output_filter": {"cutoff_hz": cfg.output_filter_hz}} if cfg.output_filter_hz > 0 else {}
     student = Student(module, pipe, out_filter)

@@ -37,7 +37,7 @@ def frame_tau(frames: Frames, cfg) -> torch.Tensor:
     tau = np.tile(np.asarray(cfg.expectile, dtype=np.float32), (len(frames.y), 1))
     if cfg.expectile_flat is not None:
         tau[frames.flat] = np.asarray(cfg.expectile_flat, dtype=np.float32)
-    if getattr(cfg, "expectile_rough", None) is not None:
+    if cfg.expectile_rough is not None:
         tau[frames.rough] = np.asarray(cfg.expectile_rough, dtype=np.float32)
     return torch.as_tensor(tau)
 
