@@ -20,14 +20,10 @@ import numpy as np
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).parent))
-from teacher_validation import policy, walls  # noqa: E402
+from teacher_validation import episodes, policy  # noqa: E402
 
 from vicdata.config import SimConfig  # noqa: E402
-from vicdata.control.reward import TERMS  # noqa: E402
-from vicdata.evaluation.metrics import episode_metrics  # noqa: E402
 from vicdata.evaluation.paired import paired  # noqa: E402
-from vicdata.sim.batched import run_batch  # noqa: E402
-from vicdata.sim.table import step_table  # noqa: E402
 
 N_WALLS = 16
 
@@ -47,26 +43,12 @@ class Reflex:
         return a
 
 
-def run(pol, family: str, label: str) -> list[dict]:
-    cfg = SimConfig()
-    ws = walls(family, N_WALLS)
-    res = run_batch(ws, [7000 + i for i in range(N_WALLS)], pol, cfg, nthread=1)
-    rows = []
-    for i, r in enumerate(res):
-        m = episode_metrics(step_table(r.steps, cfg), r.steps, r.terminated, cfg.task.slide_start_s,
-                            cfg.task.contact_start_s, cfg.task.control_dt)
-        m.update({t: float(np.sum(r.steps[t])) for t in TERMS})
-        m.update(policy=label, surface_family=family, surface=ws[i].name, episode=i)
-        rows.append(m)
-    return rows
-
-
 def main(family: str, gap: float, k_l: float, names: list[str]) -> pd.DataFrame:
     t0 = SimConfig().task.slide_start_s
     rows = []
     for name in names:
-        rows += run(policy(name), family, name)
-        rows += run(Reflex(policy(name), gap, k_l, t0), family, f"{name} + reflex")
+        rows += episodes(policy(name), family, N_WALLS, name)
+        rows += episodes(Reflex(policy(name), gap, k_l, t0), family, N_WALLS, f"{name} + reflex")
     t = pd.DataFrame(rows)
     cols = ["contact_loss_s", "contact_losses", "high_friction_pitch_deg", "reward", "r_distance", "r_contact", "r_action"]
     pd.set_option("display.width", 200)

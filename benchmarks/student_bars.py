@@ -17,8 +17,6 @@ Episodes scored with other reward weights than today's are left out, as in teach
 from __future__ import annotations
 
 import sys
-
-import sys as _sys
 from pathlib import Path
 
 import pandas as pd
@@ -26,11 +24,8 @@ import pandas as pd
 from vicdata.evaluation.metrics import TRACKING
 from vicdata.evaluation.paired import dominated_by, paired
 
-_sys.path.insert(0, str(Path(__file__).parent))
-from teacher_validation import REWARD_KEY  # noqa: E402
-
-LEVELS = ("low", "mid", "high")
-CONSTS = [f"const {a} {b}" for a in LEVELS for b in LEVELS]
+sys.path.insert(0, str(Path(__file__).parent))
+from teacher_validation import CONSTS, REWARD_KEY  # noqa: E402
 
 
 def bars(table: pd.DataFrame, model: str) -> dict[str, list[str]]:

@@ -59,6 +59,8 @@ VARIANTS = {
 }
 """Named variants (``teacher``: today's defaults); any other name is read as parameters."""
 LEVELS = {"low": 0.0, "mid": 0.5, "high": 1.0}
+CONSTS = [f"const {a} {b}" for a in LEVELS for b in LEVELS]
+"""The nine constant gains every variant is compared with (``policy`` flies each)."""
 REWARD_KEY = json.dumps(dataclasses.asdict(RewardConfig()), sort_keys=True)
 
 
@@ -96,24 +98,30 @@ def policy(name: str):
     return HandcraftedTeacher(**variant(name))
 
 
-def job(args):
-    name, family, n = args
+def episodes(pol, family: str, n: int, label: str) -> list[dict]:
+    """One row of metrics and summed reward terms per validation wall of ``family`` (the first
+    ``n``, episode seeds 7000+) flown by the policy object ``pol``, labelled ``label``."""
     cfg = SimConfig()
     ws = walls(family, n)
-    res = run_batch(ws, [7000 + i for i in range(n)], policy(name), cfg, nthread=1)
+    res = run_batch(ws, [7000 + i for i in range(n)], pol, cfg, nthread=1)
     rows = []
     for i, r in enumerate(res):
         tab = step_table(r.steps, cfg)
         m = episode_metrics(tab, r.steps, r.terminated, cfg.task.slide_start_s, cfg.task.contact_start_s,
                             cfg.task.control_dt)
         m.update({t: float(np.sum(r.steps[t])) for t in TERMS})
-        m.update(policy=name, surface_family=family, surface=ws[i].name, episode=i, reward_cfg=REWARD_KEY)
+        m.update(policy=label, surface_family=family, surface=ws[i].name, episode=i, reward_cfg=REWARD_KEY)
         rows.append(m)
     return rows
 
 
+def job(args):
+    name, family, n = args
+    return episodes(policy(name), family, n, name)
+
+
 def main(n: int, variants: list[str]) -> pd.DataFrame:
-    consts = [f"const {a} {b}" for a in LEVELS for b in LEVELS]
+    consts = CONSTS
     cache = Path(os.environ.get("VICDATA_VAL_CACHE", "")) if os.environ.get("VICDATA_VAL_CACHE") else None
     done = pd.read_parquet(cache) if cache is not None and cache.exists() else pd.DataFrame()
     if len(done):                                  # episodes scored with other reward weights are stale

@@ -9,10 +9,9 @@ and ``metrics.json`` (losses, R² per action dimension).
 """
 from __future__ import annotations
 
-import warnings
-
 import dataclasses
 import json
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 

@@ -163,7 +163,8 @@ def _label_episodes(student, teacher, surfaces, seeds, offset: int, sim: SimConf
         m = frame_mask(cols, frames, slide, sim.task.control_hz)
         xs.append(r.steps["features"][m]), ys.append(r.steps["teacher"][m])
         es.append(np.full(int(m.sum()), -1 - offset - i))
-        fs.append(np.full(int(m.sum()), is_flat(surfaces[i]))), rs.append(np.full(int(m.sum()), is_rough(surfaces[i])))
+        fs.append(np.full(int(m.sum()), is_flat(surfaces[i])))
+        rs.append(np.full(int(m.sum()), is_rough(surfaces[i])))
     return (Frames(np.concatenate(xs), np.concatenate(ys), np.concatenate(es), np.concatenate(fs), np.concatenate(rs)),
             int(sum(r.length for r in results)))
 
