@@ -200,6 +200,17 @@ def test_teacher_flat_floor_per_friction_and_flat_vs_uneven_pitch_knots():
     one = dataclasses.replace(t, hold_force_n=2.0).act(obs)
     np.testing.assert_allclose(one[:5, 0], floor(2.0), atol=1e-12)
     np.testing.assert_allclose(HandcraftedTeacher(slew=0.0).act(obs)[:5, 0], floor(1.55), atol=1e-12)
+    # the rough floor per friction knot too (7 / 5.5 / 4 N): uneven ground at mu 0.05 / 0.25 /
+    # 0.55 / 0.9 gets 7, 6.25, 4.75 and 4 N (plus the rough term); flat ground keeps its own floor
+    knots = dataclasses.replace(t, hold_force_rough_n=(7.0, 5.5, 4.0))
+    mu4 = np.array([[0.05], [0.25], [0.55], [0.9], [0.25]])
+    uneven = {"privileged_friction": mu4, "privileged_gap": np.zeros((5, 1)), "time": np.zeros((5, 1)),
+              "privileged_heights": np.array([rough] * 4 + [[0.0] * 4])}
+    r = knots.act(uneven)[:, 0]
+    bump = 0.11 * 0.001 / 0.0047
+    np.testing.assert_allclose(r[:4], [floor(7.0) + bump, floor(6.25) + bump, floor(4.75) + bump, floor(4.0) + bump],
+                               atol=1e-12)
+    assert r[4] == pytest.approx(floor(2.0))
 
 def test_teacher_slew_spreads_a_switch_and_restarts_with_each_episode():
     t = HandcraftedTeacher(slew=0.02)

@@ -8,6 +8,12 @@ import numpy as np
 from vicdata.config import ContactConfig, ControllerConfig, TaskConfig
 
 
+def _by_friction(value, s1, s2):
+    """One value, or one per friction knot interpolated with the ramps ``s1``, ``s2`` (B,)."""
+    v = np.broadcast_to(np.asarray(value, dtype=float), (3,))
+    return v[0] + (v[1] - v[0]) * s1 + (v[2] - v[1]) * s2
+
+
 def _ramp(x, lo, hi):
     return np.minimum(np.maximum((x - lo) / (hi - lo), 0.0), 1.0)
 
@@ -30,7 +36,7 @@ class HandcraftedTeacher:
       ``hold_force_n`` on flat ground ahead (one value, or one per friction knot),
       ``hold_force_onset_n`` on flat ground around the start of the slide (the breakaway from
       static friction), ``hold_force_rough_n`` where the ground within the look-ahead is uneven
-      (height range > ``flat_tol``) and ``hold_force_step_n`` while a step is passed and for
+      (height range > ``flat_tol``; one value, or one per friction knot) and ``hold_force_step_n`` while a step is passed and for
       ``step_hold_s`` after it (F = k_l delta in series with the tip's compliance).
     * uneven surface: ``k_l`` is raised by ``k_l_rough * clip(r / rough_scale, 0, 1)``, r the
       height range of the surface within the look-ahead.
@@ -83,6 +89,14 @@ class HandcraftedTeacher:
       significant), position RMSE tied with it. (1.4 N instead of 1.55: tilt 0.19x, return
       -51.2 / -91.3, the reward's 1 N force floor is crossed more often.)
 
+    * session 17: the rough floor per friction knot, 5.5 / 2.7 / 2.7 N (or 4 / 2.7 / 2.7) — more
+      force on slippery rock, where it costs little tilt — leaves rock contact and high-friction
+      tilt where they were (0.120 / 0.114 s against 0.116; 0.61x) and lowers the return (-398 /
+      -381 against -360; 16 walls per family, other families unchanged), and students trained on
+      its labels lose no less contact on rock (0.22-0.37 s, four models): not adopted. Without the
+      look-ahead (``recede`` out of reach) the same rule loses 0.55 s on rock
+      (``benchmarks/reactive_frontier.py``): the look-ahead is what keeps it on.
+
     Earlier sessions' choices kept: the rough term
     (``benchmarks/teacher_search.py`` on the training suites), ``step_rise`` 8 mm. A feedback
     term on the true contact force (raise k_l when it drops) was tried in session 4 and changed
@@ -99,8 +113,9 @@ class HandcraftedTeacher:
     hold_force_n: float | tuple[float, float, float] = 1.55
     """Steady normal force [N] that the contact floor guarantees on flat ground ahead (one value,
     or one per friction knot, piecewise linear in mu between them)."""
-    hold_force_rough_n: float = 2.7
-    """Steady normal force [N] of the floor where the ground ahead is uneven."""
+    hold_force_rough_n: float | tuple[float, float, float] = 2.7
+    """Steady normal force [N] of the floor where the ground ahead is uneven (one value, or one
+    per friction knot, piecewise linear in mu between them)."""
     hold_force_step_n: float = 2.0
     """Steady normal force [N] of the floor while a step ahead is passed."""
     hold_force_onset_n: float = 2.0
@@ -198,13 +213,13 @@ class HandcraftedTeacher:
         uneven = span > self.flat_tol
         ka = np.where(uneven[:, None], np.asarray(ka), np.asarray(self.k_a_flat_knots))
         k_a = ka[:, 0] + (ka[:, 1] - ka[:, 0]) * s1 + (ka[:, 2] - ka[:, 1]) * s2
-        hf = np.broadcast_to(np.asarray(self.hold_force_n, dtype=float), (3,))
-        flat_force = hf[0] + (hf[1] - hf[0]) * s1 + (hf[2] - hf[1]) * s2
+        flat_force = _by_friction(self.hold_force_n, s1, s2)
+        rough_force = _by_friction(self.hold_force_rough_n, s1, s2)
         if self.hold_force_onset_n > 0.0:
             t = np.asarray(observation["time"], dtype=float).reshape(-1) - self.slide_start_s
             onset = (t >= self.onset_window_s[0]) & (t < self.onset_window_s[1])
             flat_force = np.where(onset, np.maximum(flat_force, self.hold_force_onset_n), flat_force)
-        floor = np.where(uneven, self.contact_floor(self.hold_force_rough_n), self.contact_floor(flat_force))
+        floor = np.where(uneven, self.contact_floor(rough_force), self.contact_floor(flat_force))
         k_l = np.maximum(k_l, floor)
         k_l = np.minimum(k_l + self.k_l_rough * _ramp(span, 0.0, self.rough_scale), 1.0)
         free = np.asarray(observation["privileged_gap"])[:, 0] > self.contact_gap
