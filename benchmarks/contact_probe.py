@@ -8,7 +8,9 @@ Flies each policy on the 16 validation walls of FAMILY (the walls and episode se
 same observations (it reads them, it does not fly). Prints, over the slide (t >= 4.5 s), the
 policy's k_l action and the teacher's label (normalised, 0..1), the same in the 0.3 s before
 each contact loss (the true contact force falling to 0.2 N or below) and during the losses,
-the time lost and the mean normal force.
+the time lost and the mean normal force; then, over the sliding phase of the contact metrics
+(t > ``slide_start_s``, the window of ``contact_loss_s``), the time lost and the mean true contact
+force on slippery (mu < 0.4) and on grippy ground (session 17).
 """
 from __future__ import annotations
 
@@ -26,6 +28,8 @@ from vicdata.sim.table import step_table  # noqa: E402
 
 SLIDE_S = 4.5
 BEFORE_S = 0.3
+GRIPPY_MU = 0.4
+"""Friction from which ground counts as grippy (the high-friction tilt's threshold)."""
 N_WALLS = 16
 
 
@@ -47,7 +51,8 @@ def probe(name: str, family: str, cfg: SimConfig) -> dict:
     labels = np.stack(flier.labels, 1)[..., 0]                       # (B, T) teacher's k_l
     before = int(round(BEFORE_S / cfg.task.control_dt))
     out = {k: [] for k in ("own", "label", "own_before", "label_before", "own_lost", "label_lost",
-                           "lost_s", "force_n")}
+                           "lost_s", "force_n", "lost_slippery_s", "lost_grippy_s", "force_slippery_n",
+                           "force_grippy_n")}
     for i, r in enumerate(res):
         tab = step_table(r.steps, cfg)
         own, label = tab.action_k_l.to_numpy(), labels[i, :len(tab)]
@@ -60,6 +65,13 @@ def probe(name: str, family: str, cfg: SimConfig) -> dict:
         if lost.any():
             out["own_lost"].append(own[lost].mean())
             out["label_lost"].append(label[lost].mean())
+        sliding = tab.time.to_numpy() > cfg.task.slide_start_s
+        off = (tab.contact_force_n.to_numpy() <= 0.2) & sliding
+        for band, mask in (("slippery", tab.friction_true.to_numpy() < GRIPPY_MU),
+                           ("grippy", tab.friction_true.to_numpy() >= GRIPPY_MU)):
+            out[f"lost_{band}_s"].append((off & mask).sum() * cfg.task.control_dt)
+            if (sliding & mask).any():
+                out[f"force_{band}_n"].append(tab.contact_force_n.to_numpy()[sliding & mask].mean())
         for k in np.flatnonzero(lost[1:] & ~lost[:-1]) + 1:
             out["own_before"].append(own[max(0, k - before):k].mean())
             out["label_before"].append(label[max(0, k - before):k].mean())
@@ -76,6 +88,9 @@ def main(family: str, names: list[str]) -> None:
               f"{s['losses']} contact losses, {BEFORE_S} s before them {s['own_before']:.3f} "
               f"(label {s['label_before']:.3f}), during them {s['own_lost']:.3f} (label {s['label_lost']:.3f}); "
               f"lost {s['lost_s']:.3f} s per episode; normal force {s['force_n']:.2f} N")
+        print(f"  sliding phase: lost {s['lost_slippery_s']:.3f} s on slippery ground (mu < {GRIPPY_MU}) and "
+              f"{s['lost_grippy_s']:.3f} s on grippy ground per episode; true contact force "
+              f"{s['force_slippery_n']:.2f} / {s['force_grippy_n']:.2f} N")
 
 
 if __name__ == "__main__":
