@@ -9,7 +9,7 @@ same observations (it reads them, it does not fly). Prints, over the slide (t >=
 policy's k_l action and the teacher's label (normalised, 0..1), the same in the 0.3 s before
 each contact loss (the true contact force falling to 0.2 N or below) and during the losses,
 the time lost and the mean normal force; then, over the sliding phase of the contact metrics
-(t > ``slide_start_s``, the window of ``contact_loss_s``), the time lost and the mean true contact
+(t >= ``slide_start_s``, the window of ``contact_loss_s``), the time lost and the mean true contact
 force on slippery (mu < 0.4) and on grippy ground (session 17).
 """
 from __future__ import annotations
@@ -65,7 +65,7 @@ def probe(name: str, family: str, cfg: SimConfig) -> dict:
         if lost.any():
             out["own_lost"].append(own[lost].mean())
             out["label_lost"].append(label[lost].mean())
-        sliding = tab.time.to_numpy() > cfg.task.slide_start_s
+        sliding = tab.time.to_numpy() >= cfg.task.slide_start_s
         off = (tab.contact_force_n.to_numpy() <= 0.2) & sliding
         for band, mask in (("slippery", tab.friction_true.to_numpy() < GRIPPY_MU),
                            ("grippy", tab.friction_true.to_numpy() >= GRIPPY_MU)):

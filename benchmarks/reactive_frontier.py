@@ -1,24 +1,26 @@
-"""What the teacher's look-ahead is worth on rock: the contact-tilt frontier of rules that do
-not see the ground ahead (session 17, validation walls only).
+"""What the teacher's look-ahead is worth on rock: the contact-tilt curves of the teacher's rule
+without the part that sees the ground falling away ahead (session 17, validation walls only).
 
     python benchmarks/reactive_frontier.py [--plot PNG] [--cache PARQUET] [FAMILY] [N_WALLS] [MODEL ...]
     python benchmarks/reactive_frontier.py --plot eval/rock-frontier.png val-rock 16 models/bc-force-all
 
 Flies, on the validation walls of FAMILY (those of ``benchmarks/teacher_validation.py``, episode
-seeds 7000+): the teacher; the teacher with its look-ahead rule off (``recede`` out of reach: it
-stiffens before the ground falls away within 5 cm ahead, which no deployable input shows) at four
-rough-ground force floors — a reactive rule that buys contact on rock the only way left to it, by
-pressing harder everywhere there; the teacher with its look-ahead fed the ground it has already
-traced, extrapolated ahead (``Hindsight``: the same rule on the information a perfect reactive
-estimate of the local slope would have), at the same floors; the rule without look-ahead with
-a floor per friction knot (``FLOORS_MU_N``: hard where friction is low); constant mid/mid (the tilt reference); and any model
-directories given. Prints contact lost, contact losses, high-friction tilt as a multiple of
-mid/mid's and the return per policy, issue 11's student bars on this family (contact <= 1.2x the
-teacher's + 0.05 s, tilt <= 0.7x mid/mid), and, for each reactive rule, the contact it loses
-at the tilt bar and the tilt it needs at the contact bar (interpolated between its floors).
-``--cache`` adds, as small points, every other model in a ``teacher_validation.py`` cache that
-was flown on FAMILY (its tilt taken against the cache's own mid/mid). The reactive rules still read the roughness of the ground ahead (the teacher's ``span``: rough
-or flat, and how rough) and the true friction: they are an optimistic bound of a reactive rule.
+seeds 7000+): the teacher; the teacher without its recede rule (``recede`` out of reach: the rule
+stiffens before the ground within 5 cm ahead falls away, which no deployable input shows) at four
+rough-ground force floors — buying contact on rock by pressing harder everywhere there; the
+teacher fed, in place of the ground ahead, the ground it has already traced (``Hindsight``:
+backward differences over the look-ahead distances, mirrored ahead; its roughness and step checks
+read the traced ground too), at the same floors; the teacher without the recede rule with a floor
+per friction knot (``FLOORS_MU_N``: hard where friction is low); constant mid/mid (the tilt
+reference); and any model directories given. Prints contact lost, contact losses, high-friction
+tilt as a multiple of mid/mid's and the return per policy, issue 11's student bars on this family
+(contact <= 1.2x the teacher's + 0.05 s, tilt <= 0.7x mid/mid), and, for each rule, the contact it
+loses at the tilt bar and the tilt it needs at the contact bar (interpolated between its two
+floors around the bar). ``--cache`` adds, as small points, every other model in a
+``teacher_validation.py`` cache flown on the first N_WALLS walls of FAMILY (tilt against the
+cache's own mid/mid). The rules without the recede rule still read the true friction and the
+roughness and steps ahead: they are hand-made rules, not a bound on every policy that does not
+see the ground ahead.
 """
 from __future__ import annotations
 
@@ -36,7 +38,8 @@ from vicdata.sim.walls import LOOKAHEAD  # noqa: E402
 
 FLOORS_N = (2.7, 4.0, 5.5, 7.0)
 """Rough-ground force floors of the reactive rules (2.7 N: the teacher's own)."""
-FLOORS_MU_N = ((7.0, 4.0, 2.7), (8.0, 5.0, 3.0), (7.0, 4.0, 4.0), (7.0, 5.5, 4.0), (8.5, 7.0, 5.5))
+FLOORS_MU_N = ((7.0, 4.0, 2.7), (8.0, 5.0, 3.0), (7.0, 4.0, 4.0), (7.0, 5.5, 4.0), (10.0, 5.5, 4.0), (8.0, 6.0, 4.0),
+               (8.5, 7.0, 5.5))
 """Rough-ground floors per friction knot (mu 0.1 / 0.4 / 0.7) of the third reactive rule: press
 hard where friction is low and pressing costs little tilt (the friction torque is mu F_perp l)."""
 NO_LOOKAHEAD = 1.0
@@ -78,9 +81,9 @@ def _n(f) -> str:
 
 
 RULES = {
-    "no look-ahead": (lambda f: HandcraftedTeacher(recede=NO_LOOKAHEAD, hold_force_rough_n=f), FLOORS_N),
-    "look-ahead on traced ground": (lambda f: Hindsight(HandcraftedTeacher(hold_force_rough_n=f)), FLOORS_N),
-    "no look-ahead, floor by friction": (lambda f: HandcraftedTeacher(recede=NO_LOOKAHEAD, hold_force_rough_n=f),
+    "no recede rule": (lambda f: HandcraftedTeacher(recede=NO_LOOKAHEAD, hold_force_rough_n=f), FLOORS_N),
+    "traced ground": (lambda f: Hindsight(HandcraftedTeacher(hold_force_rough_n=f)), FLOORS_N),
+    "no recede rule, floor by friction": (lambda f: HandcraftedTeacher(recede=NO_LOOKAHEAD, hold_force_rough_n=f),
                                          FLOORS_MU_N),
 }
 """The reactive rules: how each is built from a floor, and the floors it is flown at."""
@@ -104,10 +107,10 @@ def frontier(family: str, n: int, models: list[str]) -> pd.DataFrame:
     return g
 
 
-def cached_models(cache: Path, family: str, shown) -> pd.DataFrame:
+def cached_models(cache: Path, family: str, n: int, shown) -> pd.DataFrame:
     """(contact lost, tilt / mid/mid) of every model directory in the cache flown on ``family``."""
     t = pd.read_parquet(cache)
-    t = t[t["surface_family"] == family]
+    t = t[(t["surface_family"] == family) & (t["episode"] < n)]
     mm = t.loc[t["policy"] == "const mid mid", "high_friction_pitch_deg"].mean()
     models = t[t["policy"].map(lambda p: Path(p).is_dir() and p not in shown)]
     g = models.groupby("policy")[["contact_loss_s", "high_friction_pitch_deg"]].mean()
@@ -116,7 +119,7 @@ def cached_models(cache: Path, family: str, shown) -> pd.DataFrame:
 
 
 def plot(g: pd.DataFrame, bar_c: float, family: str, n: int, path: Path, others: pd.DataFrame | None = None) -> Path:
-    """Contact lost against tilt: the two reactive rules as curves over their floors, every other
+    """Contact lost against tilt: the three reactive rules as curves over their floors, every other
     policy as a point, the student bars as the box they leave open."""
     from vicdata.plotting import _save, plt
     fig, ax = plt.subplots(figsize=(7, 5))
@@ -158,13 +161,15 @@ def main(family: str = "val-rock", n: int = 16, models: list[str] = (), png: Pat
         if x[0] <= 0.7 <= x[-1] and y.min() <= bar_c <= y.max() and np.all(np.diff(y) < 0):
             print(f"{rule}: at the tilt bar (0.70x) contact lost {np.interp(0.7, x, y):.3f} s, at the contact "
                   f"bar tilt {np.interp(-bar_c, -y, x):.2f}x (interpolated between floors)")
+        else:
+            print(f"{rule}: its floors do not straddle both bars with contact falling as tilt rises: no interpolation")
     for m in models:
         ok = g.loc[m, "contact_loss_s"] <= bar_c and g.loc[m, "tilt_x_mid_mid"] <= 0.7
         print(f"{m}: contact {g.loc[m, 'contact_loss_s']:.3f} s, tilt {g.loc[m, 'tilt_x_mid_mid']:.2f}x -> "
               f"{'both bars met' if ok else 'not both bars'}")
     others = None
     if cache is not None:
-        others = cached_models(cache, family, set(models))
+        others = cached_models(cache, family, n, set(models))
         inside = others[(others["contact_loss_s"] <= bar_c) & (others["tilt_x_mid_mid"] <= 0.7)]
         print(f"{len(others)} other models in {cache}: {len(inside)} meet both bars here")
     if png is not None:

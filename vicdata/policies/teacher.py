@@ -92,10 +92,11 @@ class HandcraftedTeacher:
     * session 17: the rough floor per friction knot, 5.5 / 2.7 / 2.7 N (or 4 / 2.7 / 2.7) — more
       force on slippery rock, where it costs little tilt — leaves rock contact and high-friction
       tilt where they were (0.120 / 0.114 s against 0.116; 0.61x) and lowers the return (-398 /
-      -381 against -360; 16 walls per family, other families unchanged), and students trained on
-      its labels lose no less contact on rock (0.22-0.37 s, four models): not adopted. Without the
-      look-ahead (``recede`` out of reach) the same rule loses 0.55 s on rock
-      (``benchmarks/reactive_frontier.py``): the look-ahead is what keeps it on.
+      -381 against -360; 16 walls per family; flat walls and up steps unchanged, down steps 0.122
+      / 0.115 s against 0.121), and students trained on its labels lose no less contact on rock
+      (0.22-0.37 s, four models): not adopted. Without the recede rule (``recede`` out of reach)
+      the same rule loses 0.55 s on rock (``benchmarks/reactive_frontier.py``): seeing the ground
+      fall away ahead is what keeps it on.
 
     Earlier sessions' choices kept: the rough term
     (``benchmarks/teacher_search.py`` on the training suites), ``step_rise`` 8 mm. A feedback
