@@ -470,7 +470,7 @@ def study_cmd(
 @app.command("eval")
 @user_errors
 def eval_cmd(
-    policies: list[str] = typer.Option(None, help="model dir | teacher | constant:KL,KA | grid (repeatable)"),
+    policies: list[str] = typer.Option(None, help="model dir | teacher | constant:KL,KA | lerobot:CHECKPOINT_DIR | grid (repeatable)"),
     surfaces: list[str] = typer.Option(None, help="suite name or surface spec file (repeatable)"),
     episodes: int = typer.Option(None, help="episodes per controller and surface set (default 4; study 16)"),
     seed: int = typer.Option(0, help="seed of the episodes (the same for every controller)"),
