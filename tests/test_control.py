@@ -27,7 +27,10 @@ def test_saturation_clips_force_and_torque_axes_to_their_limits():
     np.testing.assert_array_equal(actuator.saturate(w, limits), [[30.0, -30.0, 5.0, 5.0, -0.5, -5.0]])
 
 
-def test_gain_filter_respects_bounds_slew_rate_and_first_order_response():
+def test_gain_filter_respects_bounds_and_slew_rate():
+    """Random commands (NaN included) move each gain by at most the slew limit per period and keep
+    it in [0, 1] and the physical gains in their ranges. Fails if the filter's clip, NaN guard or
+    slew limit break (its first-order response: the next test)."""
     cfg = ControllerConfig()
     dt = 0.01
     rng = np.random.default_rng(1)

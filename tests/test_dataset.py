@@ -78,6 +78,10 @@ def test_same_seed_same_tables_and_workers_do_not_matter(tiny_dataset, tmp_path)
 
 
 def test_killed_run_is_never_complete_and_resume_completes_it(tiny_dataset, tmp_path):
+    """A `generate` killed after two episodes leaves nothing at --out (neither vicdata nor LeRobot
+    finds a dataset there), a rerun without --resume refuses, and --resume completes it to the
+    same table as an uninterrupted run. Fails if generation writes into --out as it goes, if the
+    staging is published before the last episode, or if --resume re-plans other episodes."""
     from huggingface_hub.errors import OfflineModeIsEnabled
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
@@ -217,6 +221,10 @@ def test_validate_accepts_the_generated_dataset(tiny_dataset):
 
 
 def test_splits_slices_dataloader_hf_and_lerobot_handles(tiny_dataset):
+    """Splits partition the episodes deterministically, slices cut them, an unknown split gets the
+    exact one-line error that lists the known ones, and a DataLoader, `batch`, `hf_dataset` and
+    `to_lerobot` see the same frames. Fails if the split permutation, the slice syntax, the
+    error text or any of the handles' frame order changes."""
     train = load_dataset(tiny_dataset, "train")
     val, test = load_dataset(tiny_dataset, "validation"), load_dataset(tiny_dataset, "test")
     eps = [set(d.episodes) for d in (train, val, test)]

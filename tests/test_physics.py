@@ -144,6 +144,10 @@ def test_friction_damps_the_stiffest_pitch_gain_in_contact(nominal, limit_cycle)
     assert math.sqrt(2) * swing_low > 0.5 * limit_cycle
 @pytest.mark.parametrize("pi_l", [0.0, 0.5, 1.0])
 def test_steady_contact_normal_force_is_k_delta(nominal, pi_l):
+    """A held press on a flat wall settles at the series-spring force k_l k_c / (k_l + k_c) delta
+    to 1 %, the F/T sensor reads the true contact force and the tip sinks F / k_c into the wall.
+    Fails if the impedance law, the tip's contact stiffness (its mapping to MuJoCo's solref) or
+    the sensor's contact-frame projection change."""
     cfg = nominal.replace(task=dict(duration_s=8.0, settle_s=10.0))     # contact, no sliding
     (r,), (tab,) = run(ConstantPolicy(pi_l, 0.5), [flat_wall(0.4)], [0], cfg)
     k_l = cfg.controller.k_l_range[0] + pi_l * (cfg.controller.k_l_range[1] - cfg.controller.k_l_range[0])
@@ -212,6 +216,10 @@ def _patch_windows(surface, margin_in=0.1, margin_out=0.03):
 
 
 def test_teacher_halves_tilt_on_high_friction_without_oscillation(limit_cycle):
+    """On eval-3patch's high-friction patch the teacher's mean |pitch| is at most half constant
+    mid/mid's (the task's tilt criterion), and on no patch does its pitch ring at more than a tenth
+    of k_a max's free-flight limit cycle. Fails if the teacher's friction schedule stops raising
+    k_a with friction, or raises it past what the contact's friction damps."""
     cfg = SimConfig()
     surface = load_surfaces("eval-3patch")[0]
     seeds = [0, 1, 2, 3]
@@ -239,6 +247,10 @@ def test_teacher_halves_tilt_on_high_friction_without_oscillation(limit_cycle):
 
 
 def test_sharp_2cm_step_is_climbed_under_the_teacher(nominal):
+    """A 2 cm step is climbed: no termination, a pitch transient inside torque saturation, the tip
+    held at the edge no longer than the reference takes to cross the map's blend, and sliding on
+    beyond 1.5 m. Fails if the teacher's step mode, the map's blend of steps or the pitch loop's
+    saturation margin break."""
     step = parse_surfaces("name: step2\npatches:\n- {length: 0.8, friction: 0.3}\n"
                           "- {length: 2.2, friction: 0.3, offset: 0.02}\n")[0]
     (r,), (tab,) = run(HandcraftedTeacher(), [step], [0], nominal)
