@@ -32,7 +32,8 @@ os.environ.setdefault("HF_HUB_OFFLINE", "1")
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
-from vicdata.data.generate import GenerateConfig, _policy, episode_seed, generate  # noqa: E402
+from vicdata.data.generate import GenerateConfig, episode_seed, generate  # noqa: E402
+from vicdata.policy_factory import teacher_policy  # noqa: E402
 from vicdata.data.lerobot_v3 import DEFAULT_FEATURES, DatasetFiles  # noqa: E402
 from vicdata.data.load import load_dataset  # noqa: E402
 from vicdata.config import SimConfig  # noqa: E402
@@ -57,7 +58,7 @@ def main(episodes: int = 16, seconds: float = 10.0, batches: int = 30, big_targe
     picks = [surfaces[i % len(surfaces)] for i in range(episodes)]
     seeds = [episode_seed(config.seed, i) for i in range(episodes)]
     t0 = time.perf_counter()
-    results = run_batch(picks, seeds, _policy(config.teacher), sim, nthread=2)
+    results = run_batch(picks, seeds, teacher_policy(config.teacher), sim, nthread=2)
     stepper_fps = sum(r.length for r in results) / (time.perf_counter() - t0)
     t0 = time.perf_counter()
     generate(config, tmp / "gen", progress=False)
