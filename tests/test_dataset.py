@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pyarrow.parquet as pq
@@ -363,9 +364,11 @@ def test_a_dataset_of_an_older_schema_is_named_as_such(tiny_dataset, tmp_path):
 
 
 def test_provenance_survives_lerobots_edit_tools(tmp_path, monkeypatch):
-    """lerobot-edit-dataset drops meta/vicdata.json; the per-frame vicdata.source column and the
-    local registry still say where every episode came from (and what is no longer true is dropped)."""
-    from lerobot.datasets.dataset_tools import delete_episodes, merge_datasets
+    """lerobot-edit-dataset (delete, split, merge) drops meta/vicdata.json; the per-frame
+    vicdata.source column and the local registry still say where every episode came from (and what
+    is no longer true is dropped). Fails if the source column is not written per frame, or if the
+    recovery maps an edited dataset's episodes to the wrong runs or episodes."""
+    from lerobot.datasets.dataset_tools import delete_episodes, merge_datasets, split_dataset
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
     from vicdata.data.info import describe
@@ -386,6 +389,16 @@ def test_provenance_survives_lerobots_edit_tools(tmp_path, monkeypatch):
     assert sorted(sum(prov["splits"].values(), [])) == [0, 1, 2, 3]             # drawn again for 4 episodes
     text = describe(tmp_path / "del")
     assert "recovered from the vicdata.source column" in text and "1<-2" in text
+
+    # split: each part keeps its own episodes' sources, renumbered from 0
+    parts = split_dataset(LeRobotDataset("local/first", root=first), {"a": [0, 3], "b": [1, 2, 4]},
+                          output_dir=tmp_path / "split")
+    for name, picked in (("a", [0, 3]), ("b", [1, 2, 4])):
+        root = Path(parts[name].root)
+        assert not (root / "meta" / "vicdata.json").exists()
+        prov = load_dataset(root, "all").provenance
+        assert prov["recovered"] and [e["source_episode"] for e in prov["episodes"]] == picked
+        assert [e["seed"] for e in prov["episodes"]] == [a["episodes"][i]["seed"] for i in picked]
 
     merge_datasets([LeRobotDataset("local/first", root=first), LeRobotDataset("local/other", root=other)],
                    output_repo_id="local/merged", output_dir=tmp_path / "merged")
