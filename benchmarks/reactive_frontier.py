@@ -102,8 +102,15 @@ def frontier(family: str, n: int, models: list[str]) -> pd.DataFrame:
     for name, pol in flown:
         rows += episodes(pol, family, n, name)
     t = pd.DataFrame(rows)
-    g = t.groupby("policy", sort=False)[["contact_loss_s", "contact_losses", "high_friction_pitch_deg", "reward"]].mean()
-    g["tilt_x_mid_mid"] = g["high_friction_pitch_deg"] / g.loc["const mid mid", "high_friction_pitch_deg"]
+    return per_policy(t, t.loc[t["policy"] == "const mid mid", "high_friction_pitch_deg"].mean())
+
+
+def per_policy(t: pd.DataFrame, mid_mid_tilt: float) -> pd.DataFrame:
+    """Mean contact lost, losses, tilt and return per policy (in order), tilt also as a multiple of
+    constant mid/mid's."""
+    cols = ["contact_loss_s", "contact_losses", "high_friction_pitch_deg", "reward"]
+    g = t.groupby("policy", sort=False)[cols].mean()
+    g["tilt_x_mid_mid"] = g["high_friction_pitch_deg"] / mid_mid_tilt
     return g
 
 
@@ -112,10 +119,7 @@ def cached_models(cache: Path, family: str, n: int, shown) -> pd.DataFrame:
     t = pd.read_parquet(cache)
     t = t[(t["surface_family"] == family) & (t["episode"] < n)]
     mm = t.loc[t["policy"] == "const mid mid", "high_friction_pitch_deg"].mean()
-    models = t[t["policy"].map(lambda p: Path(p).is_dir() and p not in shown)]
-    g = models.groupby("policy")[["contact_loss_s", "high_friction_pitch_deg"]].mean()
-    g["tilt_x_mid_mid"] = g["high_friction_pitch_deg"] / mm
-    return g
+    return per_policy(t[t["policy"].map(lambda p: Path(p).is_dir() and p not in shown)], mm)
 
 
 def plot(g: pd.DataFrame, bar_c: float, family: str, n: int, path: Path, others: pd.DataFrame | None = None) -> Path:

@@ -9,9 +9,11 @@ from vicdata.config import ContactConfig, ControllerConfig, TaskConfig
 
 
 def _by_friction(value, s1, s2):
-    """One value, or one per friction knot interpolated with the ramps ``s1``, ``s2`` (B,)."""
-    v = np.broadcast_to(np.asarray(value, dtype=float), (3,))
-    return v[0] + (v[1] - v[0]) * s1 + (v[2] - v[1]) * s2
+    """One value, or one per friction knot (last axis; (B, 3) for one set per episode),
+    piecewise linear in mu through the ramps ``s1``, ``s2`` (B,)."""
+    v = np.asarray(value, dtype=float)
+    v = np.broadcast_to(v, v.shape[:-1] + (3,) if v.ndim else (3,))
+    return v[..., 0] + (v[..., 1] - v[..., 0]) * s1 + (v[..., 2] - v[..., 1]) * s2
 
 
 def _ramp(x, lo, hi):
@@ -206,14 +208,14 @@ class HandcraftedTeacher:
         """The gains the rule asks for at this observation; ``after_step`` (B,) bool marks the
         episodes within ``step_hold_s`` of a step (the only history the rule reads)."""
         mu = np.asarray(observation["privileged_friction"])[:, 0]
-        m, kl, ka = self.mu_knots, self.k_l_knots, self.k_a_knots
+        m = self.mu_knots
         s1, s2 = _ramp(mu, m[0], m[1]), _ramp(mu, m[1], m[2])
-        k_l = kl[0] + (kl[1] - kl[0]) * s1 + (kl[2] - kl[1]) * s2
+        k_l = _by_friction(self.k_l_knots, s1, s2)
         heights = np.asarray(observation["privileged_heights"])
         span = heights.max(axis=1) - heights.min(axis=1)
         uneven = span > self.flat_tol
-        ka = np.where(uneven[:, None], np.asarray(ka), np.asarray(self.k_a_flat_knots))
-        k_a = ka[:, 0] + (ka[:, 1] - ka[:, 0]) * s1 + (ka[:, 2] - ka[:, 1]) * s2
+        ka = np.where(uneven[:, None], np.asarray(self.k_a_knots), np.asarray(self.k_a_flat_knots))
+        k_a = _by_friction(ka, s1, s2)
         flat_force = _by_friction(self.hold_force_n, s1, s2)
         rough_force = _by_friction(self.hold_force_rough_n, s1, s2)
         if self.hold_force_onset_n > 0.0:
