@@ -14,7 +14,7 @@ export MUJOCO_GL := egl
 install:
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	@$(BIN)/python -m pip install -q --upgrade "pip>=24"
-	$(BIN)/python -m pip install -q -e ".[dev]"
+	$(BIN)/python -m pip install -q -e ".[all,dev]"
 
 demo: demo-clock install
 	$(BIN)/vicdata rollout --policy teacher --surfaces eval-3patch --seed 0 --out $(OUT)/teacher
@@ -24,7 +24,7 @@ demo: demo-clock install
 	    --dagger 2 --dagger-episodes 12 --out $(OUT)/models/bc-demo
 	$(BIN)/vicdata finetune --policy $(OUT)/models/bc-demo --surfaces train-flat+train-step+train-rock \
 	    --steps $(DEMO_PPO_STEPS) --eval-every 8192 --eval-episodes 6 --out $(OUT)/models/ppo-demo
-	$(BIN)/vicdata eval --policies $(OUT)/models/ppo-demo --policies models/bc-force-all --policies teacher \
+	$(BIN)/vicdata eval --policies $(OUT)/models/ppo-demo --policies bc-force-all --policies teacher \
 	    --policies grid --surfaces heldout-rock --episodes 4 --workers 2 --out $(OUT)/eval
 	$(BIN)/vicdata ingest datasets/flights-synthetic/*.mcap --out $(OUT)/datasets/flights-synthetic --overwrite
 	$(BIN)/vicdata generate --recipe sim-eval-3patch --out $(OUT)/datasets/sim-eval-3patch --overwrite
@@ -50,6 +50,7 @@ bench: install
 	$(BIN)/python benchmarks/ingest.py
 	$(BIN)/python benchmarks/eval_throughput.py
 	$(BIN)/python benchmarks/policy_latency.py
+	$(BIN)/python benchmarks/quickstart.py
 
 clean:
 	rm -rf $(OUT) .pytest_cache

@@ -1,4 +1,4 @@
-"""Dataset I/O, measured in one run on the same frames (issue 3).
+"""Dataset I/O, measured in one run on the same frames.
 
 * write: vicdata's pyarrow writer vs LeRobot's own create/add_frame/save_episode/finalize;
 * read: random training minibatches (256 frames) from vicdata's loader vs
@@ -8,7 +8,7 @@
   cache) and again (both caches exist);
 * generate: end-to-end ``generate`` frames/s (stepping, online features, staging, assembly)
   vs the batched stepper alone on the same episodes;
-* memory (issue 15): a dataset of >= 1 M frames (the generated episodes written again and again
+* memory: a dataset of >= 1 M frames (the generated episodes written again and again
   with vicdata's writer) opened in a fresh process (after opening a small one, so imports are
   not counted): RSS growth per million frames of ``load_dataset(..., "all")`` plus one 256-frame
   minibatch of every column, the first time (the column files are converted from the parquet,

@@ -1,4 +1,4 @@
-"""Evaluation throughput with 1 and 2 workers, measured in one run (issue 6).
+"""Evaluation throughput with 1 and 2 workers, measured in one run.
 
 The same evaluation (teacher + the 3 x 3 constant grid on ``heldout-flat``, 2 episodes each: 20
 episodes of 15 s) runs with ``--workers 1`` and ``--workers 2``, interleaved, best of two rounds

@@ -1,5 +1,5 @@
-"""MCAP ingestion throughput (issue 4): ``ingest`` messages/s vs merely iterating the decoded
-messages with the mcap reader, same file, same run; and (issue 13) the cost of a camera in the
+"""MCAP ingestion throughput: ``ingest`` messages/s vs merely iterating the decoded
+messages with the mcap reader, same file, same run; and the cost of a camera in the
 bag: the same log with an added 30 Hz 640x480 rgb8 ``sensor_msgs/Image`` topic (incompressible
 pixels, 0.9 MB a frame), ingest time with it over without (``ingest_with_images_vs_without``,
 target <= 2: only the mapped channels are decoded). Prints one JSON object as its last line."""

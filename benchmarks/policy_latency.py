@@ -1,4 +1,4 @@
-"""Per-call latency of one control tick at batch 1 on one thread (issue 14): the Python student
+"""Per-call latency of one control tick at batch 1 on one thread: the Python student
 (``Student.act`` + the safety layer), torch eager (the MLP alone), the ONNX export under
 onnxruntime, and the compiled C export (timed in C with clock_gettime by a small program).
 Inputs are recorded frames of a dataset, replayed in order; 10 000 timed calls after 1 000 of

@@ -1,4 +1,4 @@
-"""Where a PPO environment step goes (issue 12): the fine-tuning recipe (``FinetuneConfig``'s
+"""Where a PPO environment step goes: the fine-tuning recipe (``FinetuneConfig``'s
 defaults, asymmetric critic included) from the shipped student on the vector environment, under
 ``cProfile``; the time of each stage per vector step of N episodes, its share, and the ceiling
 the physics alone puts on the env steps/s. Prints one JSON object as its last line.

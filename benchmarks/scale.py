@@ -1,4 +1,4 @@
-"""Generation on Ray against local worker processes, in one run (issue 15).
+"""Generation on Ray against local worker processes, in one run.
 
 The same 64 planned episodes (the three training families, 15 s each) generated with ``--workers 2`` and with
 ``--executor ray`` on a local Ray instance of 2 CPUs; the two datasets are checked equal byte for

@@ -1,4 +1,4 @@
-"""Simulation throughput, measured in one run (issue 2).
+"""Simulation throughput, measured in one run.
 
 * raw: the same compiled model, single thread, ``mj_step(nstep=10)`` per control period on a
   twin MjData fed the environment's controls, timed period by period alternately with the
@@ -6,9 +6,9 @@
 * env: the dm_control environment with the teacher in the loop (controller, actuator,
   sensors, reward, teacher all included);
 * batched: the batched stepper, 64 episodes on 2 threads, same teacher;
-* raw_vs_one_patch (issue 12): raw, against each period replayed from the same start state on
+* raw_vs_one_patch: raw, against each period replayed from the same start state on
   the same vehicle with a single patch body (the one under the tip), and on the whole wall
-  with one body per patch (the model before issue 12), timed in the same loop.
+  with one body per patch (``NEAR_PATCHES = MAX_PATCHES``), timed in the same loop.
 
 Each is the best of three interleaved rounds.
 

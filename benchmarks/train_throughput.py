@@ -1,4 +1,4 @@
-"""Training throughput (issues 5, 12): BC training frames/s, and PPO environment steps/s with one
+"""Training throughput: BC training frames/s, and PPO environment steps/s with one
 environment and with the vector environment over the batched stepper (``--envs 32``), as a
 ratio in the same run. Prints one JSON object as its last line.
 

@@ -1,4 +1,4 @@
-"""The tip's contact as a physical spring-damper (issue 11): stiffness in N/m, convergence in
+"""The tip's contact as a physical spring-damper: stiffness in N/m, convergence in
 the time step, and the contact metrics (hand-built tables, and rollouts that chatter or hold)."""
 import numpy as np
 import pandas as pd

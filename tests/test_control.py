@@ -181,7 +181,7 @@ def test_teacher_rule():
 
 
 def test_teacher_flat_floor_per_friction_and_flat_vs_uneven_pitch_knots():
-    # a floor per friction knot (2.0 / 2.0 / 1.6 N at mu 0.1 / 0.4 / 0.7, session 6's) and k_a
+    # a floor per friction knot (2.0 / 2.0 / 1.6 N at mu 0.1 / 0.4 / 0.7) and k_a
     # following k_a_flat_knots (0.5, 0.8, 1.0) on flat ground; on uneven ground the 2.7 N floor
     # and k_a_knots
     t = HandcraftedTeacher(slew=0.0, hold_force_n=(2.0, 2.0, 1.6))

@@ -81,9 +81,9 @@ def test_shipped_student_exports_agree_with_python_at_every_step(tiny_dataset, t
 
 
 def test_motion_candidate_exports_agree_with_python_at_every_step(tiny_dataset, tmp_path):
-    """models/bc-motion-all (session 16's candidate, not shipped): two towers stored as one MLP of
+    """research/candidates/bc-motion-all (a candidate, not shipped): two towers stored as one MLP of
     64 over 13 inputs, three logged variances (0.5, 0.1 and 5 Hz) and the normal velocity as measured."""
-    worst, ref = _parity("models/bc-motion-all", tiny_dataset, tmp_path)
+    worst, ref = _parity("research/candidates/bc-motion-all", tiny_dataset, tmp_path)
     assert worst["onnx"] <= 1e-4 and worst["c"] <= 1e-4, worst
     assert 20 <= ref[:, 0].min() and ref[:, 0].max() <= 150 and ref[:, 0].std() > 1.0
     c = (tmp_path / "export" / "vicdata_policy.c").read_text()
@@ -92,9 +92,9 @@ def test_motion_candidate_exports_agree_with_python_at_every_step(tiny_dataset, 
 
 
 def test_towered_candidate_with_a_logged_variance_exports_and_agrees(tiny_dataset, tmp_path):
-    """models/bc-towers-all (session 14's candidate, not shipped): two towers stored as one MLP
+    """research/candidates/bc-towers-all (a candidate, not shipped): two towers stored as one MLP
     of 64, a high-passed square and its log; the exports agree with Python and the C carries the log."""
-    worst, ref = _parity("models/bc-towers-all", tiny_dataset, tmp_path)
+    worst, ref = _parity("research/candidates/bc-towers-all", tiny_dataset, tmp_path)
     assert worst["onnx"] <= 1e-4 and worst["c"] <= 1e-4, worst
     assert ref[:, 0].std() > 1.0
     c = (tmp_path / "export" / "vicdata_policy.c").read_text()

@@ -287,7 +287,7 @@ def _merge_logs(paths, out):
         w.finish()
 
 
-# -- logs from another rig's conventions (issue 13) -------------------------------------------
+# -- logs from another rig's conventions ------------------------------------------------------
 
 @pytest.fixture(scope="module")
 def rig_b(tmp_path_factory):
@@ -384,7 +384,7 @@ def test_rig_b_log_with_a_wrong_mount_is_refused_in_one_line_or_forced(rig_b, tm
 
 
 def test_ft_bias_is_tared_before_contact_detection(tmp_path):
-    """The issue's second failure: an untared bias crosses the contact threshold in free flight."""
+    """Untared, an F/T bias crosses the contact threshold in free flight; ingest tares it first."""
     import dataclasses
 
     from vicdata.flight import synth
@@ -469,6 +469,6 @@ def test_replay_the_shipped_export_over_an_ingested_flight(rig_b, tmp_path):
     assert res["engine"] == "onnxruntime" and row["frames"] > 500
     # the flight was flown by the teacher: the student's gains follow what was applied (k_l's
     # shape; k_a within 1.5 N m/rad, ~10 % of its range, and its shape). bc-force-all: k_l corr
-    # 0.70, k_a MAE 1.12, k_a corr 0.53 (session 8's bc-rough-all: 0.66 / 1.19 / 0.21, its
+    # 0.70, k_a MAE 1.12, k_a corr 0.53 (a student on paper6-rough: 0.66 / 1.19 / 0.21, its
     # squared pitch rate held the impact's transient and lifted k_a for ~0.5 s after contact)
     assert row["k_l_corr"] > 0.5 and row["k_a_mae"] < 1.5 and row["k_a_corr"] > 0.4

@@ -1,4 +1,4 @@
-"""The RL teacher (issue 12): the privileged observation, the asymmetric critic, training, use."""
+"""The RL teacher: the privileged observation, the asymmetric critic, training, use."""
 import json
 
 import numpy as np

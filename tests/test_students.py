@@ -171,7 +171,7 @@ def test_dagger_rolls_the_student_out_as_deployed(bc_student, monkeypatch):
     """DAgger visits the states of the student as it flies: the gains its rollouts execute are
     :meth:`Student.act`'s (through the model's output low-pass), equal step for step to the
     student run on its own; the frames it keeps are the features it read. Fails if the rollouts
-    execute the network's raw output (sessions 1-12 did: states the deployed student never sees)."""
+    execute the network's raw output (states the deployed student never sees)."""
     from vicdata.learn import dagger as dagger_module
     from vicdata.policies.teacher import HandcraftedTeacher
     from vicdata.sim.batched import run_batch
@@ -292,7 +292,7 @@ def test_datasets_without_the_features_or_with_nan_are_refused(tiny_dataset, tmp
     assert not (tmp_path / "m2").exists()
 
 
-def test_short_finetune_changes_the_actor_and_logs_every_reward_term(bc_student, tmp_path):
+def test_short_finetune_changes_the_actor_and_logs_every_reward_term(bc_student, tmp_path, capsys):
     import pandas as pd
 
     from vicdata.learn.finetune import TERMS, FinetuneConfig, finetune
@@ -300,7 +300,10 @@ def test_short_finetune_changes_the_actor_and_logs_every_reward_term(bc_student,
     student, out = bc_student
     cfg = FinetuneConfig(policy=str(out), steps=3200, critic_warmup_steps=1500, duration_s=8.0,
                          envs=2, rollout_steps=500, batch_size=100, keep_best=False)
-    tuned = finetune(cfg, tmp_path / "ft", eval_every=1500, eval_episodes=2, progress=False)
+    tuned = finetune(cfg, tmp_path / "ft", eval_every=1500, eval_episodes=2, progress=True)
+    bar = capsys.readouterr().err.split("\r")
+    # a progress bar in environment steps, moved during training, with the last evaluation on it
+    assert sum("finetune:" in b for b in bar) >= 4 and "ret=" in bar[-1] and "lost=" in bar[-1]
     before, after = student.module.state_dict(), tuned.module.state_dict()
     changed = [k for k in before if not torch.equal(before[k], after[k])]
     assert any(k.startswith("body.") for k in changed) and "head.weight" in changed
@@ -645,8 +648,8 @@ def _card_value(text: str):
 
 
 LEGACY = {"dagger_rollout": "raw"}
-"""Options config.json did not record before they existed (DAgger flew the raw output before
-session 13's ``--dagger-rollout``)."""
+"""Options config.json did not record before they existed (DAgger flew the raw network
+output, as older models were trained: ``--dagger-rollout raw``)."""
 
 
 def test_committed_model_cards_match_their_configs():
@@ -654,8 +657,10 @@ def test_committed_model_cards_match_their_configs():
     labels and gives the train-bc command whose options are the ones config.json recorded."""
     import yaml
     from pathlib import Path
-    models = sorted(p for p in Path("models").iterdir() if (p / "config.json").exists())
+    models = sorted(p for folder in ("models", "research/candidates") for p in Path(folder).iterdir()
+                    if (p / "config.json").exists())
     assert {"bc-force-all", "bc-towers-all", "bc-memory-all", "bc-motion-all"} <= {p.name for p in models}
+    assert [p.name for p in Path("models").iterdir() if (p / "config.json").exists()] == ["bc-force-all"]
     for d in models:
         Student.from_pretrained(d)
         front = yaml.safe_load((d / "README.md").read_text().split("---")[1])
@@ -664,7 +669,7 @@ def test_committed_model_cards_match_their_configs():
         assert front["teacher_labelled_steps"] == metrics["teacher_labelled_steps"]
         cmd = front["training_command"].split("train-bc", 1)[1].split()
         opts = dict(zip(cmd[::2], cmd[1::2]))
-        assert opts.pop("--out") == f"models/{d.name}", d.name
+        assert opts.pop("--out") == str(d), d.name
         for flag, value in opts.items():
             key = flag.removeprefix("--").replace("-", "_")
             recorded = cfg["training"].get(key, LEGACY.get(key))

@@ -130,7 +130,7 @@ def test_domination_rule_is_judged_on_paired_intervals():
 
 
 def test_shipping_rule_needs_five_percent_on_two_suites_and_no_suite_lower():
-    """Issue 12's rule, from hand-built returns: BC -100 on every episode; the fine-tuned +8 %
+    """The shipping rule, from hand-built returns: BC -100 on every episode; the fine-tuned +8 %
     on a and b (consistent), +20 % but noisy (tied) on c -> may replace; +4 % on b -> not met
     (one suite); -3 on c consistently -> not met (a suite lower)."""
     from vicdata.study.report import shipping_verdict
@@ -300,7 +300,7 @@ def test_study_report_numbers_match_a_hand_built_table(tmp_path):
     ]
     missing = [e for e in expected if e not in lines]
     assert not missing, "\n".join(missing)
-    assert ("Shipping rule (issue 12: ≥ 5% higher, interval above zero, on ≥ 2 suites; no suite lower): met on "
+    assert ("Shipping rule (≥ 5% higher, interval above zero, on ≥ 2 suites; no suite lower): met on "
             "heldout-flat, heldout-step, heldout-rock → BC + PPO may replace BC.") in text
 
 

@@ -4,7 +4,7 @@ import os as _os
 # dm_control picks a rendering backend at import; this package never needs a window.
 _os.environ.setdefault("MUJOCO_GL", "egl")
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 
 def _register_gym() -> None:
@@ -19,11 +19,27 @@ def _register_gym() -> None:
 _register_gym()
 
 
-def load_dataset(name_or_path, split: str = "train", columns=None):
+def load_dataset(name_or_path, split: str = "train", columns=None, generate: bool = True):
     """Load a vicdata (or any LeRobot v3.0) dataset by catalogue name or path; see
-    :func:`vicdata.data.load.load_dataset`."""
-    from vicdata.data.load import load_dataset as _load
-    return _load(name_or_path, split=split, columns=columns)
+    :func:`vicdata.data.load.load_dataset`.
+
+    A catalogue dataset that is not on this machine yet is generated from its recipe first
+    (as ``vicdata generate --recipe NAME`` would, with a progress bar; the simulation is
+    deterministic, so every machine gets the same frames); ``generate=False`` raises instead."""
+    from vicdata.data.load import NotGenerated, load_dataset as _load
+    try:
+        return _load(name_or_path, split=split, columns=columns)
+    except NotGenerated as missing:
+        if not generate:
+            raise
+        import sys
+        from vicdata.data.generate import generate as _generate
+        from vicdata.data.load import read_recipe
+        recipe = read_recipe(missing.name)
+        print(f"vicdata: generating the catalogue dataset {missing.name!r} ({recipe.episodes} episodes) "
+              f"into {missing.path}", file=sys.stderr)
+        _generate(recipe, missing.path)
+        return _load(name_or_path, split=split, columns=columns)
 
 
 def __getattr__(name):

@@ -14,6 +14,19 @@ from vicdata.errors import VicdataError
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   help="vicdata: learn variable impedance control for aerial sliding from data.")
 
+def _version(value: bool) -> None:
+    if value:
+        from vicdata import __version__
+        typer.echo(f"vicdata {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                       help="print the version and exit")) -> None:
+    """vicdata: learn variable impedance control for aerial sliding from data."""
+
+
 USER_ERRORS = (VicdataError, FileExistsError, FileNotFoundError, NotADirectoryError, PermissionError)
 
 
@@ -36,7 +49,7 @@ RAY_ADDRESS_HELP = "Ray cluster address for --executor ray (default $RAY_ADDRESS
 @app.command()
 @user_errors
 def rollout(
-    policy: str = typer.Option(..., help="teacher | constant:KL,KA (KL, KA in [0, 1]) | MODEL_DIR | lerobot:CHECKPOINT_DIR"),
+    policy: str = typer.Option(..., help="teacher | constant:KL,KA (KL, KA in [0, 1]) | MODEL_DIR or a shipped model's name | lerobot:CHECKPOINT_DIR"),
     surfaces: str = typer.Option("eval-3patch", help="suite name or surface spec file"),
     seed: int = typer.Option(0, help="episode seed (randomisation)"),
     surface_index: int = typer.Option(0, help="which surface of the suite or file"),
@@ -72,7 +85,7 @@ def surfaces_cmd(spec: str = typer.Argument(None, help="suite name or spec file 
 @user_errors
 def generate(
     surfaces: str = typer.Option(None, help="suite name or surface spec file"),
-    teacher: str = typer.Option("handcrafted", help="handcrafted | constant:KL,KA | a model directory (RL teacher)"),
+    teacher: str = typer.Option("handcrafted", help="handcrafted (alias: teacher) | constant:KL,KA | a model directory (RL teacher)"),
     episodes: int = typer.Option(None, help="number of episodes"),
     seed: int = typer.Option(0, help="dataset seed (each episode's seed derives from it)"),
     workers: int = typer.Option(1, help="worker processes, or CPUs of a local Ray instance (the data does not depend on it)"),
@@ -98,6 +111,7 @@ def generate(
     else:
         if surfaces is None or episodes is None or out is None:
             raise typer.BadParameter("give --surfaces, --episodes and --out, or --recipe NAME")
+        teacher = "handcrafted" if teacher.strip() == "teacher" else teacher   # one name in the provenance
         config = GenerateConfig(surfaces=surfaces, episodes=episodes, seed=seed, teacher=teacher, pipeline=pipeline,
                                 sim={} if duration is None else {"task": {"duration_s": duration}})
     config = dataclasses.replace(config, workers=workers, batch_size=batch_size, executor=executor,
@@ -371,7 +385,7 @@ def train_bc(
 @app.command()
 @user_errors
 def finetune(
-    policy: Path = typer.Option(..., help="the BC student's model directory"),
+    policy: Path = typer.Option(..., help="the BC student: a model directory or a shipped model's name"),
     surfaces: str = typer.Option("train-flat", help="suite name or surface spec file"),
     steps: int = typer.Option(30_000, help="environment steps (critic warm-up included)"),
     out: Path = typer.Option(..., help="model directory to write"),
@@ -470,7 +484,7 @@ def study_cmd(
 @app.command("eval")
 @user_errors
 def eval_cmd(
-    policies: list[str] = typer.Option(None, help="model dir | teacher | constant:KL,KA | lerobot:CHECKPOINT_DIR | grid (repeatable)"),
+    policies: list[str] = typer.Option(None, help="model dir or shipped model's name | teacher | constant:KL,KA | lerobot:CHECKPOINT_DIR | grid (repeatable)"),
     surfaces: list[str] = typer.Option(None, help="suite name or surface spec file (repeatable)"),
     episodes: int = typer.Option(None, help="episodes per controller and surface set (default 4; study 16)"),
     seed: int = typer.Option(0, help="seed of the episodes (the same for every controller)"),

@@ -1,4 +1,4 @@
-"""Physical and numerical constants of the simulation, in one place (DESIGN §1).
+"""Physical and numerical constants of the simulation, in one place.
 
 Every number the simulator, controller or actuator uses lives in one of these
 frozen dataclasses; code never carries physical literals. ``SimConfig.to_dict`` /
@@ -39,7 +39,7 @@ class VehicleConfig:
 
 @dataclass(frozen=True)
 class ControllerConfig:
-    """Impedance controller (DESIGN §1): K = K_min + (K_max - K_min) diag(pi)."""
+    """Impedance controller: K = K_min + (K_max - K_min) diag(pi)."""
 
     k_l_range: tuple[float, float] = (20.0, 150.0)
     """Linear stiffness along the surface normal [N/m], learned (action 0)."""
@@ -93,7 +93,7 @@ class TaskConfig:
     physics_dt: float = 0.0005
     """Physics time step [s]. 0.5 ms: with the compliant tip the contact numbers agree with
     those at 0.25 ms (at 1 ms the pitch-rate RMS of a k_a-max limit cycle on a low-friction
-    wall was 35.6 vs 26.3 deg/s; ``benchmarks/contact_convergence.py``)."""
+    wall was 35.6 vs 26.3 deg/s; ``research/probes/contact_convergence.py``)."""
     control_hz: int = 100
     duration_s: float = 15.0
     hover_s: float = 0.5
@@ -106,7 +106,7 @@ class TaskConfig:
     """After the approach has brought the tip to the mapped surface at rest, the set point is
     pressed ``penetration`` into the wall over this time (quintic), so the tip lands softly
     rather than hitting the wall at the approach's speed (a compliant, lightly damped tip
-    bounces off: issue 11)."""
+    bounces off)."""
     slide_ramp_s: float = 0.5
     """Smooth ramp of the sliding speed from 0 to ``slide_speed``."""
     slide_speed: float = 0.2
@@ -124,7 +124,7 @@ class TaskConfig:
     map_blend: float = 0.04
     """Length over which the mapped surface is blended across patch boundaries [m]."""
     ft_noise: tuple[float, float] = (0.0, 0.0)
-    """Std of white noise on F/T force [N] and torque [N m] (off by default: DESIGN §1)."""
+    """Std of white noise on F/T force [N] and torque [N m] (off by default)."""
     imu_noise: tuple[float, float] = (0.0, 0.0)
     """Std of white noise on accelerometer [m/s^2] and gyro [rad/s]."""
     vibration_hz: float = 87.0
@@ -167,7 +167,7 @@ class TaskConfig:
 
 @dataclass(frozen=True)
 class ContactConfig:
-    """The tip's contact with the wall as a physical spring-damper (issue 11).
+    """The tip's contact with the wall as a physical spring-damper.
 
     The real tool is a ping-pong ball on a pole: its compliance along the surface normal is a
     physical quantity (pole bending + ball shell, order 1e3 N/m, lightly damped). MuJoCo's
@@ -176,7 +176,7 @@ class ContactConfig:
     that the constraint force is the penalty force ``max(0, k p + b dp/dt)`` of the penetration
     p to within ~``impedance``. The contact numbers (losses, force variation) then depend on
     these two physical values, not on a numerical time constant, and converge with the time step
-    (``tests/test_contact.py``, ``benchmarks/contact_convergence.py``)."""
+    (``tests/test_contact.py``, ``research/probes/contact_convergence.py``)."""
 
     stiffness: float = 1000.0
     """Normal stiffness of pole + ball [N/m]; 1.4 N (k_l min * delta) compresses it 1.4 mm."""
@@ -240,25 +240,22 @@ class RewardConfig:
     """Weights of r = -l_R|e_R|^2 - l_p|e_p|^2 - l_d d^2 - l_w|w|^2 - l_a|a/|a| - a_/|a_||^2
     - l_c (max(0, F_min - F)/F_min)^2.
 
-    The terms are put on the same order of magnitude (DESIGN §2), measured with the compliant
+    The terms are put on the same order of magnitude, measured with the compliant
     tip as the mean |term| per control period on the three training families
-    (``benchmarks/contact_convergence.py``): over the teacher and the nine grid constants the
+    (``research/probes/contact_convergence.py``): over the teacher and the nine grid constants the
     five state terms are within 10x of each other (attitude 0.27 ... position 0.028 on the
-    validation walls of ``benchmarks/teacher_validation.py``), and for the teacher all six are
+    validation walls of ``research/probes/teacher_validation.py``), and for the teacher all six are
     (attitude 0.046 ... rate and action 0.0048). The action term is exactly 0 for a constant (it
-    never turns its gains), so it cannot be put on the order of the others over the constants;
-    until issue 11's fix of the first step, every constant paid it once for differing from the
-    0.5/0.5 start, which is what made it look comparable before (spread 7.6x, session 4). l_a
-    and l_w were then raised 150 -> 200 and 0.1 -> 0.13 to bring the teacher's smallest terms
-    within 10x of its largest. With the earlier weights (l_p 100, l_a 1, l_c 1) the action term
-    was 1100x below the attitude term and the contact and position terms 12x and 10x below.
-    Session 7: l_d 200 000 -> 250 000 because the session-6 teacher's distance term had fallen
-    to 1/12 of its attitude term (it presses harder and hops less); at 250 000 it is ~1/10.
+    never turns its gains), so it cannot be put on the order of the others over the constants
+    (the first action has no predecessor: the term starts at the second). l_a
+    200 and l_w 0.13 bring the teacher's smallest terms within 10x of its largest. With l_p 100,
+    l_a 1, l_c 1 the action term is 1100x below the attitude term and the contact and position
+    terms 12x and 10x below. l_d 250 000 puts the teacher's distance term at ~1/10 of its
+    attitude term (at 200 000 it is 1/12: the teacher presses hard and hops little).
     Per step: 1 mm of gap costs as much as 6.4 deg of attitude error (l_d / l_R = 1.25e4), 1 cm of
     tangential tracking error as much as 1.6 deg, 1 rad/s of body rate as much as 4.6 deg, a
-    period with the tool off the wall (F = 0) as much as 18 deg. With the first weights of
-    issue 6 (l_d 2000, l_w 2) losing contact was free and the minimum normal stiffness won on
-    every family."""
+    period with the tool off the wall (F = 0) as much as 18 deg. With l_d 2000 and l_w 2,
+    losing contact is free and the minimum normal stiffness wins on every family."""
 
     attitude: float = 20.0
     position: float = 150.0

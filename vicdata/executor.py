@@ -1,5 +1,5 @@
 """Where units of work run: ``--executor local`` (this process or W spawned processes) or
-``--executor ray`` (Ray tasks on a cluster, DESIGN §6: an existing distributed engine, never a
+``--executor ray`` (Ray tasks on a cluster: an existing distributed engine, never a
 home-made scheduler).
 
 A unit of work is a plain module-level function and its argument tuple (for ``generate`` a
@@ -50,6 +50,9 @@ class Executor:
             raise VicdataError(f"--workers {self.workers}: must be >= 1")
         if self.address and self.kind != "ray":
             raise VicdataError(f"--ray-address {self.address}: needs --executor ray")
+        if self.kind == "ray":
+            from vicdata.extras import require
+            require("ray", "--executor ray")           # before any work, not in the middle of it
 
     @property
     def parallel(self) -> bool:
@@ -101,7 +104,8 @@ def _pool(fn, tasks, workers, describe):
 def ray_init(executor: Executor) -> bool:
     """Connect to the cluster (or start a local one) unless Ray is up already; returns whether
     this call started it (and so should shut it down)."""
-    import ray
+    from vicdata.extras import require
+    ray = require("ray", "--executor ray")
 
     if ray.is_initialized():
         return False

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from vicdata.data.home import resolve_model
 from vicdata.policies.base import Policy, PolicyError
 
 GRID_LEVELS = {"low": 0.0, "mid": 0.5, "high": 1.0}
@@ -39,7 +40,7 @@ def parse_policy(text: str) -> Policy:
     if text.startswith("lerobot:"):
         from vicdata.policies.lerobot_policy import LeRobotPolicy
         return LeRobotPolicy(text[len("lerobot:"):])
-    if Path(text).is_dir():
+    if resolve_model(text).is_dir():
         from vicdata.learn.student import Student
         return Student.from_pretrained(text)
     if text in ("teacher", "handcrafted"):
@@ -55,8 +56,16 @@ def parse_policy(text: str) -> Policy:
         except ValueError:
             raise PolicyError(f"policy {text!r}: KL and KA must be numbers in [0, 1]") from None
         return ConstantPolicy(kl, ka)
-    raise PolicyError(f"policy {text!r}: expected 'teacher', 'constant:KL,KA' (KL, KA in [0, 1]), "
-                      "a model directory or lerobot:CHECKPOINT_DIR")
+    raise PolicyError(f"policy {text!r}: expected 'teacher', 'constant:KL,KA' (KL, KA in [0, 1]), a model "
+                      "directory, a shipped model's name or lerobot:CHECKPOINT_DIR ('handcrafted' is an alias "
+                      "of 'teacher')" + _did_you_mean(text))
+
+
+def _did_you_mean(text: str) -> str:
+    import difflib
+    from vicdata.data.home import shipped_models
+    close = difflib.get_close_matches(text, ["teacher", "handcrafted", "grid", *shipped_models()], n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 def teacher_policy(name: str) -> Policy:

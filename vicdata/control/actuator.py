@@ -1,4 +1,4 @@
-"""Simplified actuator (DESIGN §1): per-axis wrench saturation + a fixed delay, batch-first."""
+"""Simplified actuator: per-axis wrench saturation + a fixed delay, batch-first."""
 from __future__ import annotations
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Safety layers on the policy output (DESIGN §1): low-pass, then slew-rate limit, then bounds."""
+"""Safety layers on the policy output: low-pass, then slew-rate limit, then bounds."""
 from __future__ import annotations
 
 import math

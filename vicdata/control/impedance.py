@@ -1,4 +1,4 @@
-"""The variable impedance law of DESIGN §1, batch-first.
+"""The variable impedance law, batch-first.
 
     w_act = M a_ref - D e_v - K(pi) e_s + C v + g,   K(pi) = K_min + (K_max - K_min) diag(pi)
 

@@ -1,4 +1,4 @@
-"""The fine-tuning reward of DESIGN §2, batch-first, with each term reported."""
+"""The fine-tuning reward, batch-first, with each term reported."""
 from __future__ import annotations
 
 import numpy as np

@@ -26,6 +26,7 @@ import pyarrow.parquet as pq
 
 from vicdata import __version__
 from vicdata.config import SimConfig
+from vicdata.data.home import resolve_model
 from vicdata.data.lerobot_v3 import DatasetFiles, column_matrix, data_schema
 from vicdata.data.schema import SCHEMA_VERSION, env_state_pipeline, episode_columns, sim_features
 from vicdata.features.contact import tool_params
@@ -76,9 +77,9 @@ class GenerateConfig:
             # the rule's parameters too: a re-tuned teacher is a different dataset, never reused
             from vicdata.policies.teacher import HandcraftedTeacher
             d["teacher_params"] = json.loads(json.dumps(HandcraftedTeacher().params()))
-        elif Path(self.teacher).is_dir():
+        elif resolve_model(self.teacher).is_dir():
             # a model directory (an RL teacher): its weights, not its path, define the labels
-            d["teacher_sha256"] = model_sha256(self.teacher)
+            d["teacher_sha256"] = model_sha256(resolve_model(self.teacher))
         return d
 
 

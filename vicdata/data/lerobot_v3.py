@@ -1,4 +1,4 @@
-"""Writing the LeRobot dataset format, codebase v3.0, with pyarrow (REFERENCE §A).
+"""Writing the LeRobot dataset format, codebase v3.0, with pyarrow.
 
 Layout: ``meta/info.json``, ``meta/stats.json``, ``meta/tasks.parquet``,
 ``meta/episodes/chunk-000/file-000.parquet``, ``data/chunk-XXX/file-YYY.parquet`` with one

@@ -33,6 +33,15 @@ class DatasetError(VicdataError):
     """A dataset that cannot be found, is incomplete or does not match the format."""
 
 
+class NotGenerated(DatasetError):
+    """A catalogue dataset whose recipe has not been run on this machine yet."""
+
+    def __init__(self, name: str, path: Path):
+        super().__init__(f"dataset {name!r} is in the catalogue but not generated yet: "
+                         f"run `vicdata generate --recipe {name}` (writes {path})")
+        self.name, self.path = name, path
+
+
 def catalogue_dir() -> Path:
     """The ``datasets/`` catalogue: ``$VICDATA_CATALOGUE`` or the one beside the package."""
     env = os.environ.get("VICDATA_CATALOGUE")
@@ -74,8 +83,7 @@ def resolve(name_or_path: str | Path) -> Path:
     if name in catalogue():
         cached = vicdata_home() / "datasets" / name
         if not (cached / "meta" / "info.json").exists():
-            raise DatasetError(f"dataset {name!r} is in the catalogue but not generated yet: "
-                               f"run `vicdata generate --recipe {name}` (writes {cached})")
+            raise NotGenerated(name, cached)
         return cached
     raise DatasetError(f"{name_or_path}: no such directory and not a catalogue dataset "
                        f"(catalogue: {', '.join(catalogue()) or 'empty'})")
@@ -200,7 +208,8 @@ class VicDataset(torch.utils.data.Dataset):
 
     @property
     def hf_dataset(self):
-        import datasets
+        from vicdata.extras import require
+        datasets = require("datasets", "VicDataset.hf_dataset")
         files = [str(p) for p in sorted((self.root / "data").glob("chunk-*/file-*.parquet"))]
         ds = datasets.load_dataset("parquet", data_files=files, split="train")
         keep = set(self.episodes)
@@ -208,7 +217,8 @@ class VicDataset(torch.utils.data.Dataset):
             len(keep) < self.info["total_episodes"] else ds
 
     def to_lerobot(self, **kwargs):
-        from lerobot.datasets.lerobot_dataset import LeRobotDataset
+        from vicdata.extras import require
+        LeRobotDataset = require("lerobot.datasets.lerobot_dataset", "VicDataset.to_lerobot").LeRobotDataset
         return LeRobotDataset(f"local/{self.root.name}", root=self.root, episodes=self.episodes, **kwargs)
 
     @property

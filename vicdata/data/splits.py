@@ -38,4 +38,9 @@ def select_episodes(split: str, splits: dict[str, list[int]], n: int) -> list[in
         if text.endswith("%"):
             return int(round(len(eps) * int(text[:-1]) / 100))
         return int(text)
-    return eps[bound(m["a"], 0):bound(m["b"], len(eps))]
+    chosen = eps[bound(m["a"], 0):bound(m["b"], len(eps))]
+    if not chosen and split.strip() != m["name"]:
+        # a slice that selects nothing is a mistake, never an empty dataset
+        raise VicdataError(f"split {split!r}: selects no episode ({m['name']} has {len(eps)} episode"
+                           f"{'' if len(eps) == 1 else 's'}); widen the slice or use {m['name']!r}")
+    return chosen

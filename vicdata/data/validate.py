@@ -1,5 +1,6 @@
 """``vicdata validate``: check any LeRobot v3.0 dataset against the format, listing each problem
-with its file (every trap of DESIGN §8, index continuity, episode bounds, stats shape,
+with its file (codebase version, task strings as the pandas index, no '/' in feature names,
+column order and types as in info.json, index continuity, episode bounds, stats shape,
 timestamps vs fps)."""
 from __future__ import annotations
 

@@ -46,6 +46,8 @@ def export_policy(model: str | Path, formats: list[str], out: str | Path) -> dic
         doc = step.document()
         doc["files"] = []
         if "onnx" in formats:
+            from vicdata.extras import require
+            require("onnx", "--format onnx")
             from vicdata.deploy.export_onnx import write_onnx
             doc["files"].append(write_onnx(step, staging).name)
         if "c" in formats:
@@ -76,7 +78,8 @@ class OnnxRunner:
     numpy buffers (``run_with_iobinding``: a third less call overhead than ``run``)."""
 
     def __init__(self, directory: str | Path):
-        import onnxruntime as ort
+        from vicdata.extras import require
+        ort = require("onnxruntime", "running an ONNX export")
 
         self.doc = read_export(directory)
         opts = ort.SessionOptions()

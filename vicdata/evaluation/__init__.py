@@ -1,1 +1,1 @@
-"""Evaluation of controllers on (held-out) surfaces: metrics, tables, plots (DESIGN §5)."""
+"""Evaluation of controllers on (held-out) surfaces: metrics, tables, plots."""

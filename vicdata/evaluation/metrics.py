@@ -1,4 +1,4 @@
-"""Per-episode metrics (DESIGN §5), computed from the rollout table of an episode.
+"""Per-episode metrics, computed from the rollout table of an episode.
 
 All tracking metrics are over the sliding phase (after the slide starts), where the gains act:
 
@@ -13,11 +13,11 @@ All tracking metrics are over the sliding phase (after the slide starts), where 
   contact force to stay positive — with the true tip-wall contact force (simulator truth, mean
   over each control period) <= ``CONTACT_FLOOR_N``;
   ``contact_losses``: the number of separate such intervals. Sub-millimetre hops that the 1 mm
-  gap cannot see show here (issue 11);
+  gap cannot see show here;
 * ``pitch_rate_rms_dps``: RMS pitch rate while sliding; ``normal_force_mean_n`` and
   ``normal_force_cv`` (std / mean): the true contact force while sliding;
 * ``peak_pitch_rate_dps``; ``gain_smoothness``: mean |change of the applied normalised gains|
-  per second; ``reward``: the episode's return (DESIGN §2); ``unstable``: terminated early.
+  per second; ``reward``: the episode's return (``RewardConfig``); ``unstable``: terminated early.
 """
 from __future__ import annotations
 

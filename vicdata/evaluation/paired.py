@@ -4,7 +4,7 @@ Two controllers evaluated by ``vicdata eval`` saw the same walls with the same p
 seeds, so episode e of one pairs with episode e of the other. A claim ("higher return",
 "beats", "dominated") is the mean of the paired differences with its 95 % interval
 (Student t), and the words are generated from it: where the interval holds zero the text says
-"tied" (issue 11).
+"tied".
 """
 from __future__ import annotations
 

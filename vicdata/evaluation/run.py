@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 
 from vicdata.config import SimConfig
+from vicdata.data.home import resolve_model
 from vicdata.errors import VicdataError
 from vicdata.executor import Executor, TaskError, run_tasks
 from vicdata.evaluation.metrics import METRICS, episode_metrics
@@ -48,8 +49,8 @@ def label(policy: str) -> str:
     if policy.startswith("lerobot:"):
         from vicdata.policies.lerobot_policy import lerobot_label
         return lerobot_label(policy[len("lerobot:"):])
-    if Path(policy).is_dir():
-        return model_label(Path(policy))
+    if resolve_model(policy).is_dir():
+        return model_label(resolve_model(policy))
     return policy
 
 
@@ -84,9 +85,9 @@ def check(cfg: EvalConfig, out: Path) -> tuple[list[str], dict]:
     policies = expand_policies(cfg.policies)
     for p in policies:
         if not (p in ("teacher", "handcrafted") or p.startswith("constant:") or p.startswith("lerobot:")
-                or Path(p).is_dir()):
-            raise VicdataError(f"policy {p!r}: not a model directory, 'teacher', 'constant:KL,KA', 'grid' or "
-                               "lerobot:CHECKPOINT_DIR")
+                or resolve_model(p).is_dir()):
+            raise VicdataError(f"policy {p!r}: not a model directory or a shipped model's name, 'teacher', "
+                               "'constant:KL,KA', 'grid' or lerobot:CHECKPOINT_DIR")
         parse_policy(p)
     sim = SimConfig.from_dict(cfg.sim)
     families = {}

@@ -1,5 +1,5 @@
 """Force-torque sensor processing, batch-first: tool-gravity compensation and projection of the
-measured wrench into the contact frame T (DESIGN §3).
+measured wrench into the contact frame T.
 
 MuJoCo's ``force``/``torque`` sensors at the pole root report the wrench the
 vehicle body exerts on the pole, in the sensor frame (= body axes). With the

@@ -1,9 +1,9 @@
-"""The feature pipeline (DESIGN §3): contact-frame projection, selection, low-pass, scaling.
+"""The feature pipeline: contact-frame projection, selection, low-pass, scaling.
 
 A pipeline is data — a JSON-able spec saved with every dataset and model — and one object
 runs it both ways:
 
-* online, inside the control loop: ``state = pipe.start(B)``, then ``pipe.step(obs, state)``
+* online, inside the control loop: ``state = pipe.start()``, then ``pipe.step(obs, state)``
   once per control step on batched observation dicts;
 * offline, over recorded episodes: ``pipe.transform(signals)`` on (T, ...) arrays.
 
@@ -128,7 +128,7 @@ FORCE = {
     "doc": "paper6 unfiltered plus the two slow statistics of the normal force (its 0.5 Hz low-pass "
            "and that of its square: mean and variance over the last ~0.3 s) that tell a flat wall "
            "from uneven ground; paper6-rough without the squared pitch rate, which grows with friction "
-           "on a flat wall as it does on rock (session 9: the shipped student's inputs).",
+           "on a flat wall as it does on rock (the shipped student's inputs).",
     "features": ROUGH["features"][:len(PAPER6["features"]) + 2],
 }
 FORCE_LOWPASS = _paper6_lowpass_twin(FORCE)
@@ -141,7 +141,7 @@ TERRAIN = {
            "a plane and the normal error stays put (train-all, teacher: median 0.15 mm) whatever "
            "force the policy holds; on rock it follows the ground (median 2.0 mm). The force's "
            "statistics cannot tell the two apart once a student presses harder than its teacher: "
-           "its own chatter raises them (session 10).",
+           "its own chatter raises them.",
     "features": FORCE["features"] + [
         {"name": "normal_error_hp_sq_slow", "source": "position_error", "index": 0, "highpass_hz": 0.5,
          "power": 2, "cutoff_hz": 0.5},
@@ -167,7 +167,7 @@ TOWERS = {
            "whose k_l reads only the gain-invariant inputs (train-bc --k-l-inputs "
            "position_error_slide,velocity_slide,friction_ratio,normal_error_var_log): every force, and "
            "the pitch error the friction torque makes, grows with the k_l that causes it, and a k_l "
-           "that reads them runs away on high-friction flat walls (session 14).",
+           "that reads them runs away on high-friction flat walls.",
     "features": FORCE["features"] + [
         {"name": "friction_ratio", "source": "contact.ratio"},
         _normal_error_var_log("normal_error_var_log", 0.5),
@@ -186,7 +186,7 @@ MEMORY = {
            "and a k_l that reads only it eases off on rock between transitions; the slow one stays "
            "decades above a flat wall's across a rock wall (and for a few seconds after a step). For a "
            "k_l tower over MEMORY_K_L (no friction ratio: the teacher's k_l does not depend on "
-           "friction; session 15).",
+           "friction).",
     "features": TOWERS["features"] + [
         _normal_error_var_log("normal_error_var_slow_log", 0.1),
     ],
@@ -205,7 +205,7 @@ MOTION = {
            "along the wall normal (world x; ~0 on a flat wall and between steps, a few cm/s on rock, "
            "towards the wall when the wall falls away under it). Neither grows with the normal stiffness in steady contact. "
            "For a k_l tower over MOTION_K_L: a k_l that reads no force could not see the tool leave a "
-           "wall that steps down (session 16).",
+           "wall that steps down.",
     "features": MEMORY["features"] + [
         _normal_error_var_log("normal_error_var_fast_log", 5.0),
         {"name": "velocity_normal", "source": "linear_velocity", "index": 0},

@@ -2,7 +2,7 @@
 
 Files are read with the non-seeking reader (``log_time_order=False``): it yields every message
 before a damaged region, then raises; a truncated file defeats the indexed reader before the
-first message (DESIGN §8). The one boundary catches broadly and reports the byte offset.
+first message. The one boundary catches broadly and reports the byte offset.
 """
 from __future__ import annotations
 
@@ -113,7 +113,7 @@ def _indexed(topics: set[str] | None):
 
 
 def _streamed(topics: set[str] | None):
-    """Records read one after another: every message before a damaged region (DESIGN §8)."""
+    """Records read one after another: every message before a damaged region."""
     def records(stream):
         reader = NonSeekingReader(stream, decoder_factories=_factories())
         return reader.iter_decoded_messages(topics=_topic_list(topics), log_time_order=False)
@@ -124,7 +124,7 @@ def read_log(path: str | Path, topics: set[str] | None = None) -> LogRead:
     """All decoded messages (of ``topics``, or all) in ``path``; damage is reported, not raised.
 
     An intact file is read through its index (only the chunks of ``topics``); a damaged or
-    unindexed one is streamed record by record up to the damage (DESIGN §8)."""
+    unindexed one is streamed record by record up to the damage."""
     path = Path(path)
     if not path.is_file():
         raise LogError(f"{path}: cannot open (No such file or directory)")

@@ -1,4 +1,4 @@
-"""``vicdata train-bc``: behaviour cloning of the teacher (DESIGN §2), MLP or ridge baseline.
+"""``vicdata train-bc``: behaviour cloning of the teacher, MLP or ridge baseline.
 
 Loss (``BCConfig.loss``) to the teacher's action: squared error (``mse``, the default),
 absolute error (``l1``) or the expectile loss (a tau per gain, optionally another on frames of
@@ -59,13 +59,13 @@ class BCConfig:
     changes the inputs see a moment late."""
     expectile_rough: tuple | None = None
     """tau (k_l, k_a) for frames recorded on walls with tilted patches (rock-like; known when
-    training, never an input); None: ``expectile``. Session 16: the lean that keeps contact on rock
+    training, never an input); None: ``expectile``. The lean that keeps contact on rock
     is wanted there and not on steps, whose walls are flat between the steps."""
     flat_weight: float = 1.0
     """Weight of a frame of a flat wall in the loss, relative to the other frames' 1 (the loss of
-    a batch is the weighted mean). Tried in session 13 against the all-families student's
-    over-pressing on high-friction flat walls: 2 and 4 were tied with 1 on the validation walls
-    and broke a rock bar (eval/README.md). With a k_l tower (``k_l_inputs``, session 14) 2 and 4
+    a batch is the weighted mean). Against the all-families student's over-pressing on
+    high-friction flat walls, 2 and 4 are tied with 1 on the validation walls and break a rock bar
+    (research/README.md). With a k_l tower (``k_l_inputs``) 2 and 4
     bring validation flat walls and steps to the teacher's level and lose 0.07-0.12 s more contact
     on rock."""
     batch_size: int = 256
@@ -82,8 +82,8 @@ class BCConfig:
     dagger_rollout: str = "deployed"
     """What DAgger's rollouts execute: ``deployed``, the student as it flies (its output low-pass
     included: the states DAgger should label); ``raw``, the network's output without the
-    low-pass (what every vicdata before session 13 did, and the recipe the shipped student
-    ``models/bc-force-all`` was chosen and trained with)."""
+    low-pass (as older models were trained, among them the shipped student
+    ``models/bc-force-all``)."""
     workers: int = 1
     """Where DAgger's student rollouts run (``executor``, ``workers``, ``ray_address``: one unit of
     work per worker); the labels do not depend on it beyond float rounding of batched MLP calls."""

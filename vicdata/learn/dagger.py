@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from vicdata.config import SimConfig
+from vicdata.data.home import resolve_model
 from vicdata.errors import VicdataError
 from vicdata.executor import Executor, TaskError, run_tasks
 from vicdata.learn.data import Frames, frame_mask, is_flat, is_rough
@@ -53,12 +54,12 @@ def dataset_teacher(prov: dict | None, root) -> Policy:
         raise _refuse(root, "generate.teacher", "is missing" if name is None else f"is not a policy string: {name!r}")
     if name == "handcrafted":
         return _handcrafted(gen.get("teacher_params"), root)
-    if not name.startswith("constant:") and not Path(name).is_dir():
+    if not name.startswith("constant:") and not resolve_model(name).is_dir():
         raise _refuse(root, "generate.teacher", f"{name!r} is not here (a model directory) or not a teacher "
                       "vicdata can build ('handcrafted', 'constant:KL,KA' or a model directory)")
     if "teacher_sha256" in gen:
         from vicdata.data.generate import model_sha256
-        if model_sha256(name) != gen["teacher_sha256"]:
+        if model_sha256(resolve_model(name)) != gen["teacher_sha256"]:
             raise _refuse(root, "generate.teacher_sha256", f"differs from {name}'s weights now: not the model "
                           "that labelled the data")
     try:

@@ -3,7 +3,8 @@
 The actor is the student's MLP (its hidden layers are SB3's ``policy_net``, its output layer
 ``action_net``: logits on a symmetric Box, the sigmoid applied in the gain map), so loading the
 BC weights reproduces the BC policy exactly. Guards against the known collapse at the start of
-fine-tuning from a behaviour-cloned actor (SB3 issue #543): the critic is warmed up with the
+fine-tuning from a behaviour-cloned actor
+(https://github.com/DLR-RM/stable-baselines3/issues/543): the critic is warmed up with the
 actor frozen, the action noise starts moderate (``log_std`` -1 on the logits, annealed to -2.5),
 the BC input normalisation is kept fixed, the learning rate is small and ``target_kl`` stops
 runaway updates. The defaults of :class:`FinetuneConfig` are the fine-tuning recipe;
@@ -57,7 +58,7 @@ class FinetuneConfig:
     batch_size: int = 1024
     """Four minibatches per epoch of a 32-episode rollout (as vectorised PPO does: the minibatch
     grows with the rollout). With 32 episodes this runs 3 410 env steps/s where a 1 536-step
-    rollout in minibatches of 256 runs 2 848 (session 10, same machine, same run of probes)."""
+    rollout in minibatches of 256 runs 2 848 (same machine, same run)."""
     n_epochs: int = 5
     gamma: float = 0.99
     gae_lambda: float = 0.95
@@ -85,7 +86,7 @@ class FinetuneConfig:
     """Keep-best only among checkpoints that hold contact: mean ``contact_loss_s`` on the
     selection episodes at most the start's plus this (the start is always eligible); None: by
     return alone. The task has three criteria and the return alone can buy tilt with contact
-    (session 10: three 3e6-step fine-tunes selected by return raised heldout-rock's contact loss
+    (three 3e6-step fine-tunes selected by return raised heldout-rock's contact loss
     by 0.07-0.12 s while their return was tied)."""
 
 
@@ -189,7 +190,7 @@ def make_ppo(student: Student, env, cfg, pipeline: FeaturePipeline | None = None
                      "log_std_init": log_std_init if log_std_init is not None else
                      (0.0 if cfg.from_scratch else cfg.log_std_init), "ortho_init": True,
                      # one multi-tensor Adam step instead of a Python loop over 20 small tensors: +6 %
-                     # env steps/s at 32 episodes (session 10)
+                     # env steps/s at 32 episodes
                      "optimizer_kwargs": {"eps": 1e-5, "foreach": True}}
     model = PPO("MlpPolicy", env, learning_rate=cfg.learning_rate, n_steps=n_steps, batch_size=cfg.batch_size,
                 n_epochs=cfg.n_epochs, gamma=cfg.gamma, gae_lambda=cfg.gae_lambda, clip_range=cfg.clip_range,
@@ -307,6 +308,17 @@ def _annealer(cfg: FinetuneConfig, start: int, total: int):
     return Anneal()
 
 
+def progress_callback(bar):
+    """An SB3 callback that moves a tqdm bar to the model's environment-step count."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class Progress(BaseCallback):
+        def _on_step(self) -> bool:
+            bar.update(self.model.num_timesteps - bar.n)
+            return True
+    return Progress()
+
+
 def evaluate(policy, surfaces, seeds, sim: SimConfig) -> dict:
     """Mean episode return, mean time without contact while sliding (``contact_loss_s``, as the
     evaluation counts it) and instability count of a policy on fixed episodes, batched."""
@@ -365,6 +377,10 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
                                                     else surfaces, eval_episodes)
     curve = []
     kept = {}
+    from stable_baselines3.common.callbacks import CallbackList
+    from tqdm import tqdm
+    bar = tqdm(total=cfg.steps, desc="finetune", unit="step", unit_scale=True, disable=not progress)
+    shown = progress_callback(bar)
 
     def checkpoint(label):
         if eval_every:
@@ -376,17 +392,19 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
                      curve[-1]["contact_loss_s"] <= curve[0]["contact_loss_s"] + cfg.contact_margin_s)
             if cfg.keep_best and holds and curve[-1]["return"] > kept.get("return", -np.inf):
                 kept.update(curve[-1], state={k: v.detach().clone() for k, v in model.policy.state_dict().items()})
+            bar.set_postfix(ret=f"{curve[-1]['return']:.1f}", lost=f"{curve[-1]['contact_loss_s']:.3f}s",
+                            best=f"{kept.get('return', float('nan')):.1f}")
 
     warm = 0 if cfg.from_scratch else min(cfg.critic_warmup_steps, cfg.steps)
     checkpoint("start")
     if warm:
         _set_actor_trainable(model.policy, False)
-        model.learn(warm, progress_bar=False)
+        model.learn(warm, progress_bar=False, callback=shown)
         _set_actor_trainable(model.policy, True, learn_std=not anneal)
         checkpoint("after critic warm-up")
     elif anneal:
         model.policy.log_std.requires_grad_(False)
-    callback = _annealer(cfg, warm, cfg.steps) if anneal else None
+    callback = CallbackList([_annealer(cfg, warm, cfg.steps), shown]) if anneal else shown
     done = warm
     chunk = max(eval_every, cfg.rollout_steps) if eval_every else cfg.steps - warm
     while done < cfg.steps:
@@ -394,6 +412,7 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
         model.learn(n, reset_num_timesteps=False, progress_bar=False, callback=callback)
         done += n
         checkpoint("fine-tune")
+    bar.close()
     if kept:
         model.policy.load_state_dict(kept["state"])
     if kept:
@@ -414,7 +433,7 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
                                     f"start's + {cfg.contact_margin_s:g} s")
                                  if kept else "the last update")})
     result = to_student(model.policy, student, config, pipeline)
-    # a fine-tuning that kept its start is its parent, and is labelled so (issue 11)
+    # a fine-tuning that kept its start is its parent, and is labelled so
     same = same_policy(result, student)
     result.config["same_weights_as_parent"] = bool(same and not cfg.from_scratch)
     out = Path(out)

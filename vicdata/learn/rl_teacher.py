@@ -92,7 +92,7 @@ class TeacherConfig:
 
 def train_teacher(cfg: TeacherConfig, out: str | Path, eval_every: int = 0, eval_episodes: int = 6,
                   progress: bool = True) -> Student:
-    from vicdata.learn.finetune import evaluate, evaluation_episodes, make_ppo, to_student
+    from vicdata.learn.finetune import evaluate, evaluation_episodes, make_ppo, progress_callback, to_student
 
     if cfg.envs < 1:
         raise VicdataError(f"--envs {cfg.envs}: must be >= 1")
@@ -134,8 +134,7 @@ def train_teacher(cfg: TeacherConfig, out: str | Path, eval_every: int = 0, eval
         while model.num_timesteps < goal:
             before = model.num_timesteps
             n = min(eval_every or goal, goal - before)
-            model.learn(n, reset_num_timesteps=False, progress_bar=False)
-            bar.update(model.num_timesteps - before)
+            model.learn(n, reset_num_timesteps=False, progress_bar=False, callback=progress_callback(bar))
             if eval_every:
                 s = to_student(model.policy, template, dict(out_filter), pipe)
                 curve.append({"timesteps": int(model.num_timesteps), "stage": k, **evaluate(s, eval_surfaces, eval_seeds, sim)})

@@ -1,4 +1,4 @@
-"""The deployable student (DESIGN §2) and its HuggingFace-style checkpoints.
+"""The deployable student and its HuggingFace-style checkpoints.
 
 An MLP with three hidden layers of 32, leaky ReLU and a sigmoid output (bounded gains),
 fed the feature pipeline's output normalised by the training data's statistics. A model
@@ -17,6 +17,7 @@ import numpy as np
 import torch
 from safetensors.torch import load_file, save_file
 
+from vicdata.data.home import resolve_model, shipped_models
 from vicdata.errors import VicdataError
 from vicdata.features import lowpass
 from vicdata.features.pipeline import FeaturePipeline
@@ -37,8 +38,8 @@ class MLP(torch.nn.Module):
     and feeds only its own output. It is stored (and exported) as the plain MLP of widths
     ``hidden`` whose weights between towers are zero: a training step keeps them zero (their
     gradients are masked, see :func:`tower_masks`), so every consumer of an MLP runs it as it is.
-    Why: a gain must not read the consequences of itself (session 14: k_l reading the normal force
-    and the pitch error it causes ran away to twice the teacher's stiffness on high-friction flat
+    Why: a gain must not read the consequences of itself (a k_l reading the normal force
+    and the pitch error it causes runs away to twice the teacher's stiffness on high-friction flat
     walls)."""
 
     def __init__(self, inputs: int, hidden=(32, 32, 32), outputs: int = 2, slope: float = 0.01,
@@ -156,7 +157,13 @@ class Student:
 
     def act(self, observation: dict) -> np.ndarray:
         """The network's gains, through the model's output low-pass (state per episode, started
-        at the first command; none when ``output_filter`` is absent)."""
+        at the first command; none when ``output_filter`` is absent).
+
+        ``observation``: a batched dict (every value ``(B, ...)``, ``time`` ``(B, 1)``) -> ``(B, 2)``;
+        or one environment's own observation (``env.reset().observation`` of the dm_control
+        environment, ``time`` of shape ``(1,)``) -> ``(2,)``."""
+        if _unbatched(observation):
+            return self.step({k: np.asarray(v)[None] for k, v in observation.items()})[0][0]
         return self.step(observation)[0]
 
     def step(self, observation: dict) -> tuple[np.ndarray, np.ndarray]:
@@ -180,9 +187,11 @@ class Student:
 
     @classmethod
     def from_pretrained(cls, directory: str | Path) -> "Student":
-        directory = Path(directory)
+        """A model directory, or the name of a shipped model (``"bc-force-all"``) from anywhere."""
+        directory = resolve_model(directory)
         if not directory.is_dir():
-            raise ModelError(f"{directory}: not a model directory")
+            raise ModelError(f"{directory}: not a model directory (shipped models: "
+                             f"{', '.join(shipped_models()) or 'none'})")
         for name in (CONFIG, WEIGHTS):
             if not (directory / name).is_file():
                 raise ModelError(f"{directory / name}: missing (a model directory holds {CONFIG} and {WEIGHTS})")
@@ -213,5 +222,11 @@ class Student:
 
 
 def is_model_dir(text: str) -> bool:
-    p = Path(text)
+    """A model directory, or the name of a shipped model."""
+    p = resolve_model(text)
     return p.is_dir() and ((p / CONFIG).exists() or (p / WEIGHTS).exists())
+
+
+def _unbatched(observation: dict) -> bool:
+    """One environment's observation: ``time`` is a scalar or of shape ``(1,)`` (batched: ``(B, 1)``)."""
+    return np.ndim(observation["time"]) < 2

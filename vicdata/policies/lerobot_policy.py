@@ -95,6 +95,8 @@ class LeRobotPolicy:
 
     def _load(self):
         import torch
+        from vicdata.extras import require
+        require("lerobot", "a lerobot: policy")
         from lerobot.configs.policies import PreTrainedConfig
         from lerobot.policies.factory import get_policy_class, make_pre_post_processors
 

@@ -1,4 +1,4 @@
-"""The handcrafted privileged teacher (DESIGN §2)."""
+"""The handcrafted privileged teacher."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
@@ -26,7 +26,7 @@ class HandcraftedTeacher:
 
     Rule (normalised gains, 0 = K_min, 1 = K_max), applied in this order. The study's task
     has three criteria (track, keep the contact force positive, stay stable): the rule meets
-    the second first and spends what is left on the lowest tilt (issue 11).
+    the second first and spends what is left on the lowest tilt.
 
     * friction schedule (in contact): piecewise linear in mu, the true friction at the contact
       point, through ``k_l_knots`` and ``k_a_flat_knots`` (flat ground ahead) or ``k_a_knots``
@@ -57,53 +57,53 @@ class HandcraftedTeacher:
       one jump: the gains reach the controller through its 2 Hz filter anyway, and the reward's
       action term (and a student imitating the labels) sees a smooth command.
 
-    Tuned on validation walls only (``benchmarks/teacher_validation.py``: fresh procedural walls
+    Tuned on validation walls only (``research/probes/teacher_validation.py``: fresh procedural walls
     drawn with the training families' frictions and step heights, terrain seeds 300-307, episode
-    seeds 7000+; no held-out wall, friction or step height), with the reward of issue 11, against
-    the nine constants, for contact first, then tilt, then return, and so that no constant
+    seeds 7000+; no held-out wall, friction or step height), with the reward (``RewardConfig``),
+    against the nine constants, for contact first, then tilt, then return, and so that no constant
     dominates it in (position RMSE, attitude RMSE, contact lost). Measured there (8 walls per
-    family, ``benchmarks/teacher_validation.log``, flat / step / rock):
+    family, ``research/README.md``, flat / step / rock), each choice against its alternative:
 
-    * session 5: flat floor 2 N instead of 3 N: high-friction tilt 2.1 -> 1.7 deg at 0.016 s of
+    * flat floor 2 N instead of 3 N: high-friction tilt 2.1 -> 1.7 deg at 0.016 s of
       lost contact (1 N: 0.10-0.15 s, the k_a-vs-k_l limit cycle); step floor 2 N and k_a_step
       1.0 instead of 3 N and 0.4: contact lost on stepped walls 0.22 -> 0.10 s; steps as a
-      neighbouring-point rise: the step mode stopped firing on rock slopes; ``contact_gap`` 2 mm
-      -> 1 cm and the slew: action term (at l_a 150) -25 / -46 / -113 -> -4 / -4 / -10.
-    * session 6: the session-5 teacher was dominated on flat walls by constant low k_l / mid
+      neighbouring-point rise: the step mode does not fire on rock slopes; ``contact_gap`` 1 cm
+      instead of 2 mm, and the slew: action term (at l_a 150) -25 / -46 / -113 -> -4 / -4 / -10.
+    * a 2 N flat floor everywhere is dominated on flat walls by constant low k_l / mid
       k_a (attitude RMSE 1.54 vs 1.39 deg, contact lost 0.016 vs 0.094 s, that difference not
-      significant): it paid for 2 N everywhere. The flat floor per friction knot (2.0, 2.0,
+      significant): it pays for 2 N everywhere. The flat floor per friction knot (2.0, 2.0,
       1.6 N) with ``k_a_flat_knots`` (0.5, 0.8, 1.0): flat tilt 1.69 -> 1.47 deg (const low/mid
       1.48), attitude RMSE 1.41, contact lost 0.032 s, dominated by none; step 0.104 -> 0.114 s
-      (1.8 N everywhere: 0.156 s; 1.4 N: 0.098 s lost on flat). The recede rule k_l 0.5 at a
-      5.3 mm fall within 10 cm -> k_l 0.8 at 3 mm within 5 cm and the rough floor 3 -> 2.7 N:
-      rock contact lost 0.279 -> 0.215 s (const mid/mid 0.184 s) at 4.59 -> 4.62 deg
+      (1.8 N everywhere: 0.156 s; 1.4 N: 0.098 s lost on flat). The recede rule k_l 0.8 at 3 mm
+      within 5 cm instead of k_l 0.5 at a 5.3 mm fall within 10 cm, and the rough floor 2.7 N
+      instead of 3 N: rock contact lost 0.279 -> 0.215 s (const mid/mid 0.184 s) at 4.59 -> 4.62 deg
       high-friction tilt (0.57x mid/mid) and a higher return (-413 -> -377; the recede rule
       alone: 0.175 s but 0.61x).
-    * session 9: on the held-out flat walls the constant low k_l / mid k_a (1.4 N) held contact
-      and dominated the 2 N teacher (position RMSE). On val-flat a 1.4 N hold loses contact only
+    * on the held-out flat walls the constant low k_l / mid k_a (1.4 N) holds contact
+      and dominates a 2 N teacher (position RMSE). On val-flat a 1.4 N hold loses contact only
       at the breakaway from static friction (the first 1.1 s of the slide, patches of mu >= 0.55),
       and on val-step within 0.5 s after a step, as the vehicle rebounds. So the flat floor is
       1.55 N at every friction, lifted to ``hold_force_onset_n`` 2 N from 1 s before to 1.5 s
-      after the slide starts and to the step floor for ``step_hold_s`` 0.5 s after a step. Flat /
-      step / rock: contact lost 0.032 / 0.114 / 0.215 -> 0.016 / 0.108 / 0.194 s, high-friction
+      after the slide starts and to the step floor for ``step_hold_s`` 0.5 s after a step. Against
+      the floor per friction knot, flat / step / rock: contact lost 0.032 / 0.114 / 0.215 ->
+      0.016 / 0.108 / 0.194 s, high-friction
       tilt 0.24 / 0.20 / 0.57 -> 0.21 / 0.17 / 0.57x mid/mid, return -48.6 / -87.9 / -394.0 ->
       -45.5 / -71.1 / -387.8; attitude RMSE on val-flat 0.11 deg below low/mid's (paired,
       significant), position RMSE tied with it. (1.4 N instead of 1.55: tilt 0.19x, return
       -51.2 / -91.3, the reward's 1 N force floor is crossed more often.)
 
-    * session 17: the rough floor per friction knot, 5.5 / 2.7 / 2.7 N (or 4 / 2.7 / 2.7) — more
+    * a rough floor per friction knot, 5.5 / 2.7 / 2.7 N (or 4 / 2.7 / 2.7) — more
       force on slippery rock, where it costs little tilt — leaves rock contact and high-friction
       tilt where they were (0.120 / 0.114 s against 0.116; 0.61x) and lowers the return (-398 /
       -381 against -360; 16 walls per family; flat walls and up steps unchanged, down steps 0.122
       / 0.115 s against 0.121), and students trained on its labels lose no less contact on rock
       (0.22-0.37 s, four models): not adopted. Without the recede rule (``recede`` out of reach)
-      the same rule loses 0.55 s on rock (``benchmarks/reactive_frontier.py``): seeing the ground
+      the same rule loses 0.55 s on rock (``research/probes/reactive_frontier.py``): seeing the ground
       fall away ahead is what keeps it on.
 
-    Earlier sessions' choices kept: the rough term
-    (``benchmarks/teacher_search.py`` on the training suites), ``step_rise`` 8 mm. A feedback
-    term on the true contact force (raise k_l when it drops) was tried in session 4 and changed
-    nothing measurable: the 2 Hz gain filter is slower than a stick-slip hop.
+    The rough term was chosen on the training suites (``research/probes/teacher_search.py``);
+    ``step_rise`` is 8 mm. A feedback term on the true contact force (raise k_l when it drops)
+    changes nothing measurable: the 2 Hz gain filter is slower than a stick-slip hop.
     """
 
     mu_knots: tuple[float, float, float] = (0.1, 0.4, 0.7)

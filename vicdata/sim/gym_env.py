@@ -47,6 +47,8 @@ class WallSlideEnv(gymnasium.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         if seed is not None:
+            # the unseeded resets after this one continue from the seed (gymnasium's contract)
+            self.env.task.random.seed(seed)
             self.env.task.set_next_episode(seed, (options or {}).get("surface_index", 0))
         elif options and "episode_seed" in options:
             self.env.task.set_next_episode(options["episode_seed"], options.get("surface_index", 0))

@@ -1,4 +1,4 @@
-"""MJCF of the vehicle and of a wall built from a surface (DESIGN §1, §8).
+"""MJCF of the vehicle and of a wall built from a surface.
 
 World frame: z up (gravity -z), the nominal wall surface is the plane x = 0 and
 the vehicle flies at x < 0 with its body x axis (the pole) pointing at the wall.
@@ -68,7 +68,7 @@ NEAR_PATCHES = 3
 wall's patch under the tip and its two neighbours into them (patch k in body k mod 3); the tip,
 a 2 cm ball moving at most a few millimetres per period, cannot reach any other patch (the
 shortest patch of any suite is 8 cm). Each body costs a physics step as much as its box: with
-one body per patch the step's cost grew with the patch count (issue 12). ``NEAR_PATCHES =
+one body per patch the step's cost grows with the patch count (``benchmarks/sim_throughput.py``). ``NEAR_PATCHES =
 MAX_PATCHES`` builds the whole wall, every patch in its own body (the reference the near-tip
 model is tested against)."""
 _PARK = (50.0, 0.0, -50.0)

@@ -1,7 +1,7 @@
 """Advancing MuJoCo by one control period, single or batched, with sensors averaged.
 
 The force-torque and IMU readings are averaged over the physics substeps of each
-control period (DESIGN §8: while sliding, MuJoCo's soft contact is active in only
+control period (while sliding, MuJoCo's soft contact is active in only
 a fraction of the steps; the mean force is right, the instantaneous one is not).
 
 Both paths start every control period with a zero constraint warm-start, so a

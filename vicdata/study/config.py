@@ -28,7 +28,7 @@ class StudyConfig:
     not depend on it."""
     ray_address: str | None = None
     ppo_steps: int = 3_000_000
-    """RL environment steps of BC + PPO (issue 12's budget: >= 3e6). Direct RL gets these plus
+    """RL environment steps of BC + PPO (the fine-tuning budget: >= 3e6). Direct RL gets these plus
     every step the teacher labelled for BC + PPO's parent (its dataset and DAgger rollouts): the
     equal budget of (c), in simulator steps."""
     eval_every: int = 500_000
@@ -46,18 +46,18 @@ class StudyConfig:
     noisy_dataset: str = "train-all-noisy"
     family_datasets: dict = field(default_factory=lambda: {f: f"train-{f}" for f in FAMILIES})
     features: str = "paper6-force"
-    """The shipped student's recipe (eval/README.md): the study's six signals unfiltered plus the
-    two slow flat-vs-uneven statistics of the normal force (session 9; three with the squared
-    pitch rate in session 8), the 0.85-expectile on k_l and 0.7 on frames
-    of flat walls (session 8; 0.8 everywhere in session 7, MSE in session 6; chosen on validation
-    walls), 8 DAgger rounds; the ablation (d) is its low-pass twin. (Session 14's candidate,
-    ``paper6-towers`` with ``bc_k_l_inputs`` and 0.5 on flat, session 15's, ``paper6-memory``
-    with ``MEMORY_K_L`` and flat weight 2, and session 16's, ``paper6-motion`` with ``MOTION_K_L``
-    and flat weight 4, were not shipped: eval/README.md.)"""
+    """The shipped student's recipe (``models/bc-force-all/README.md``): the study's six signals
+    unfiltered plus the two slow flat-vs-uneven statistics of the normal force (``paper6-rough``
+    adds a third, the squared pitch rate), the 0.85-expectile on k_l and 0.7 on frames
+    of flat walls (chosen on validation walls over 0.8 everywhere and over MSE), 8 DAgger rounds;
+    the ablation (d) is its low-pass twin. (The candidates ``paper6-towers`` with
+    ``bc_k_l_inputs`` and 0.5 on flat, ``paper6-memory`` with ``MEMORY_K_L`` and flat weight 2,
+    and ``paper6-motion`` with ``MOTION_K_L`` and flat weight 4 do not ship:
+    ``research/candidates/``.)"""
     bc_hidden: tuple = (32, 32, 32)
     """The MLP's widths (``BCConfig.hidden``; with ``bc_k_l_inputs``, half of each per gain)."""
     bc_k_l_inputs: tuple | None = None
-    """The features k_l's tower reads (``BCConfig.k_l_inputs``; session 14's candidate:
+    """The features k_l's tower reads (``BCConfig.k_l_inputs``; the ``paper6-towers`` candidate's:
     ``vicdata.features.pipeline.TOWERS_K_L``); None: one network over every feature (shipped)."""
     bc_epochs: int = 80
     bc_batch_size: int = 1024
@@ -73,14 +73,14 @@ class StudyConfig:
     dagger_episodes: int = 19
     dagger_rollout: str = "raw"
     """What DAgger's rollouts execute (``BCConfig.dagger_rollout``): the shipped student's recipe
-    (raw network output; the deployed command was tried on validation walls in session 13 and
-    was not better: eval/README.md)."""
+    (raw network output; the deployed command, tried on validation walls, is not better:
+    research/README.md)."""
     lerobot_policies: tuple = ("act", "diffusion")
     """LeRobot policy types of (g), trained with ``lerobot-train`` on the MLP's teacher data
     (CPU configurations: ``vicdata.study.lerobot_stage.LEROBOT_ARGS``); empty: no (g)."""
     lerobot_features: str = "paper6-force"
     """``observation.state`` of (g)'s LeRobot training copy: the inputs of the MLP student they were
-    compared with when they were trained (session 12); the same teacher episodes as the MLP's."""
+    compared with when they were trained; the same teacher episodes as the MLP's."""
     lerobot_steps: int = 3000
     lerobot_batch_size: int = 64
     shipped: str = ""

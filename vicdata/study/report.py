@@ -48,7 +48,7 @@ def claim(table: pd.DataFrame, a: str, b: str, metric: str, higher_is_better: bo
 
 
 SHIP_GAIN = 0.05
-"""Issue 12's rule for shipping a fine-tuned student over its BC parent: a return at least 5 %
+"""The rule for shipping a fine-tuned student over its BC parent: a return at least 5 %
 higher with the paired interval above zero on at least two held-out suites, and no suite lower."""
 
 
@@ -74,7 +74,7 @@ def _shipping(table: pd.DataFrame, tuned: str, parent: str, suites) -> tuple[boo
         if d.n and d.high < 0:
             worse.append(fam)
     ok = len(gains) >= 2 and not worse
-    return ok, (f"Shipping rule (issue 12: ≥ {SHIP_GAIN:.0%} higher, interval above zero, on ≥ 2 suites; no suite "
+    return ok, (f"Shipping rule (≥ {SHIP_GAIN:.0%} higher, interval above zero, on ≥ 2 suites; no suite "
             f"lower): met on {', '.join(gains) or 'no suite'}"
             + (f", lower on {', '.join(worse)}" if worse else "")
             + (f" → {tuned} may replace {parent}." if ok else f" → not met: the shipped student is {parent}'s "
@@ -100,7 +100,7 @@ def write_study(main, flight, curves, cfg, figs: Path, out: Path, budget: dict, 
     controllers = list(dict.fromkeys(main["controller"]))
     consts = [c for c in controllers if c.startswith("const")]
     tuned = next((c for c in controllers if c.startswith("BC + PPO")), "BC + PPO")
-    # (a) and (b) show the student that ships: the fine-tuned one only where issue 12's rule says so
+    # (a) and (b) show the student that ships: the fine-tuned one only where the shipping rule says so
     learned = tuned if tuned in controllers and shipping_ok(main, tuned, "BC", HELDOUT) else "BC"
     m = _means(main, KEYS)
     lines = ["# The study, reproduced", "",
@@ -192,11 +192,11 @@ def write_study(main, flight, curves, cfg, figs: Path, out: Path, budget: dict, 
             parts.append("contact lost " + claim(rows, "RL teacher", "teacher", "contact_loss_s", False, ("less", "more")))
         lines.append(f"- {fam}: " + "; ".join(parts) + ".")
     lines += ["", shipping_verdict(main, tuned, "BC", HELDOUT)
-              + " One training seed here; issue 12's rule asks each of three (`benchmarks/finetune.py`).", ""]
+              + " One training seed here; the rule asks each of three (`research/probes/finetune.py`).", ""]
     if "RL teacher" in controllers:
         lines += ["The RL teacher is PPO on privileged inputs (true friction at and ahead of the tip, the surface "
                   "ahead, the applied gains) plus the student's features: a teacher, not deployable. Which teacher "
-                  "labels the catalogue is decided on the validation walls (issue 12: a higher return on every "
+                  "labels the catalogue is decided on the validation walls (a higher return on every "
                   "family, paired), not on these held-out suites:", ""]
         if validation is not None and "RL teacher" in set(validation["controller"]):
             wins = []
@@ -276,7 +276,7 @@ def lerobot_section(table: pd.DataFrame, info: dict, cfg, figs: Path, rel) -> li
              f"Trained with `lerobot-train` on the teacher data the MLP students learned from: `{cfg.all_dataset}` "
              f"featurized with `{cfg.lerobot_features}` (`observation.state`"
              + (" = the MLP's inputs; " if cfg.lerobot_features == cfg.features else
-                f": the inputs of the MLP student they were first compared with, session 12; the MLP now reads "
+                f": the inputs of the MLP student they were first compared with; the MLP now reads "
                 f"`{cfg.features}`; ") +
              "`observation.environment_state` = the contact-frame wrench and the IMU), only the train and "
              "validation episodes the MLP fitted and early-stopped on, and only the columns the policies read "

@@ -229,7 +229,7 @@ class Study:
                              + [str(p) for p in fam.values()] + rl_teacher)
         flight = self.evaluate("heldout-flight-like", [str(bc_all), str(noisy), str(twin), "constant:0,0.5"],
                                sim=FLIGHT_LIKE)
-        # the RL teacher against the handcrafted one where issue 12 decides: the validation walls
+        # the RL teacher against the handcrafted one where the choice of teacher is made: the validation walls
         validation = self.evaluate("validation-teachers", ["teacher"] + rl_teacher, surfaces=VALIDATION,
                                    episodes=VALIDATION_EPISODES) if rl_teacher else None
         # (g): its own evaluation of the same episodes (seeds depend on suite and episode only), paired with main

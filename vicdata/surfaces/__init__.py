@@ -1,4 +1,4 @@
-"""Wall surfaces: the YAML spec of DESIGN §7, procedural terrain and named suites."""
+"""Wall surfaces: the YAML spec, procedural terrain and named suites."""
 from vicdata.surfaces.spec import Patch, Surface, SurfaceError, parse_surfaces, load_surfaces_file
 from vicdata.surfaces.suites import SUITES, load_surfaces, suite_names
 

@@ -1,4 +1,4 @@
-"""The user's surface spec (DESIGN §7): patches along the sliding path, or procedural terrain.
+"""The user's surface spec: patches along the sliding path, or procedural terrain.
 
 A surface is a list of patches concatenated along the sliding direction from
 the start of contact. Each patch is a planar face with its own Coulomb

@@ -1,6 +1,6 @@
 # Validation walls (val-step): the training family's frictions and step heights, new terrain seeds
 # 300-307 (no held-out wall, friction or step height). Used to choose teachers, students and
-# checkpoints (benchmarks/teacher_validation.py, finetune --select-surfaces); never reported as
+# checkpoints (research/probes/teacher_validation.py, finetune --select-surfaces); never reported as
 # held-out results.
 name: val-step-0
 procedural:
