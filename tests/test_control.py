@@ -300,3 +300,25 @@ def test_reward_terms_match_the_formula_term_by_term():
     np.testing.assert_allclose(tc["r_contact"], [-4.0, -4.0 * 0.75 ** 2, 0.0, 0.0, 0.0])
     np.testing.assert_allclose(tc["reward"], sum(tc[k] for k in tc if k != "reward"))
     assert (reward_terms(e_r, e_p, gap, omega, a, a_prev, wc)["r_contact"] == 0).all()   # no force given
+
+
+def test_the_reactive_teacher_is_the_teacher_on_flat_ground_ahead_whatever_the_ground():
+    """``teacher:reactive`` reads no ground ahead: on any heights it asks for exactly what the
+    full teacher asks for on flat ground at the same friction, gap and time; the full teacher
+    differs from it where the ground recedes, steps or is uneven."""
+    from vicdata.policy_factory import parse_policy
+
+    rng = np.random.default_rng(4)
+    n = 400
+    obs = {"privileged_friction": rng.uniform(0.03, 0.95, (n, 1)),
+           "privileged_heights": np.concatenate([np.zeros((n, 1)), rng.normal(0, 0.006, (n, 3))], axis=1),
+           "privileged_gap": np.where(rng.random((n, 1)) < 0.1, 0.05, 0.0),
+           "time": np.full((n, 1), 4.0)}
+    reactive, full = parse_policy("teacher:reactive"), HandcraftedTeacher()
+    assert reactive.name == "teacher:reactive"
+    flat = {**obs, "privileged_heights": np.zeros((n, 4))}
+    held = np.ones(n, dtype=bool)                  # even a step hold does not reach it: no step is seen
+    np.testing.assert_array_equal(reactive.rule(obs, after_step=~held), full.rule(flat, after_step=~held))
+    np.testing.assert_array_equal(reactive.step_ahead(obs), np.zeros(n, dtype=bool))
+    differs = np.abs(full.rule(obs) - reactive.rule(obs)).max(axis=1) > 1e-9
+    assert differs.mean() > 0.5                    # the look-ahead matters on most of these grounds

@@ -75,3 +75,24 @@ def test_a_crashing_controller_is_recorded_and_the_others_go_on(tmp_path, monkey
     assert crashed["unstable"].all() and crashed["error"].str.contains("actuator fault").all()
     assert pd.notna(table[table["policy"] == "teacher"]["reward"]).all()
     assert "actuator fault" in (tmp_path / "x" / "summary.md").read_text()
+
+
+def test_paired_differences_in_the_summary_are_in_the_columns_units():
+    """Position RMSE is stored in metres and shown in millimetres: its paired difference too."""
+    import types
+
+    import pandas as pd
+
+    from vicdata.evaluation.metrics import METRICS
+    from vicdata.evaluation.report import summary_markdown
+
+    rows = []
+    for pol, extra in (("student", 2.0 ** -7), ("const low k_l / mid k_a", 0.0)):     # 7.8125 mm, exactly
+        for e in range(6):
+            row = {m: 1.0 for m in METRICS}
+            row.update(policy=pol, surface_family="walls", surface=f"w{e}", episode=e, seed=e, unstable=False,
+                       error="", position_rmse_m=0.0625 * (e + 1) + extra, reward=-10.0 - e)
+            rows.append(row)
+    text = summary_markdown(pd.DataFrame(rows), types.SimpleNamespace(episodes=6, seed=0))
+    line = next(x for x in text.splitlines() if x.strip().startswith("- pos. RMSE [mm]"))
+    assert "student − const low k_l / mid k_a: +7.81 ± 0 (paired, n = 6)" in line, line

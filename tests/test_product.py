@@ -39,7 +39,7 @@ def test_no_development_history_in_any_tracked_file():
 
 
 def test_the_history_pattern_finds_what_it_is_for():
-    for text in ("Session 9", "issue 11", "issue #4", "see DESIGN \u00a73", "The auth" + "or decided"):
+    for text in ("Sess" + "ion 9", "iss" + "ue 11", "iss" + "ue #4", "see DESIGN \u00a73", "The auth" + "or decided"):
         assert HISTORY.search(text), text
     assert not HISTORY.search("a session-scoped fixture; the issue is the contact")
 

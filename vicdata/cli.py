@@ -53,7 +53,7 @@ def rollout(
     surfaces: str = typer.Option("eval-3patch", help="suite name or surface spec file"),
     seed: int = typer.Option(0, help="episode seed (randomisation)"),
     surface_index: int = typer.Option(0, help="which surface of the suite or file"),
-    out: Path = typer.Option(..., help="output directory (rollout.parquet, rollout.png)"),
+    out: Path = typer.Option(..., help="output directory (rollout.parquet, rollout.png, rollout.json)"),
 ):
     """Run one episode and write DIR/rollout.parquet and DIR/rollout.png."""
     from vicdata.rollout import RolloutConfig, rollout as run

@@ -31,8 +31,9 @@ def expand_policies(specs) -> list[str]:
 
 
 def parse_policy(text: str) -> Policy:
-    """``teacher`` | ``constant:KL,KA`` (KL, KA in [0, 1]) | a model directory (a student) |
-    ``lerobot:CHECKPOINT_DIR`` (a LeRobot pretrained-model directory)."""
+    """``teacher`` | ``teacher:reactive`` | ``constant:KL,KA`` (KL, KA in [0, 1]) | a model
+    directory or a shipped model's name (a student) | ``lerobot:CHECKPOINT_DIR`` (a LeRobot
+    pretrained-model directory)."""
     from vicdata.policies.constant import ConstantPolicy
     from vicdata.policies.teacher import HandcraftedTeacher
 
@@ -45,6 +46,8 @@ def parse_policy(text: str) -> Policy:
         return Student.from_pretrained(text)
     if text in ("teacher", "handcrafted"):
         return HandcraftedTeacher()
+    if text == "teacher:reactive":
+        return HandcraftedTeacher.reactive()
     if text.startswith("constant:"):
         body = text[len("constant:"):]
         parts = body.split(",")
@@ -56,15 +59,16 @@ def parse_policy(text: str) -> Policy:
         except ValueError:
             raise PolicyError(f"policy {text!r}: KL and KA must be numbers in [0, 1]") from None
         return ConstantPolicy(kl, ka)
-    raise PolicyError(f"policy {text!r}: expected 'teacher', 'constant:KL,KA' (KL, KA in [0, 1]), a model "
-                      "directory, a shipped model's name or lerobot:CHECKPOINT_DIR ('handcrafted' is an alias "
-                      "of 'teacher')" + _did_you_mean(text))
+    raise PolicyError(f"policy {text!r}: expected 'teacher', 'constant:KL,KA' (KL, KA in [0, 1]), "
+                      "'teacher:reactive', a model directory, a shipped model's name or lerobot:CHECKPOINT_DIR "
+                      "('handcrafted' is an alias of 'teacher')" + _did_you_mean(text))
 
 
 def _did_you_mean(text: str) -> str:
     import difflib
     from vicdata.data.home import shipped_models
-    close = difflib.get_close_matches(text, ["teacher", "handcrafted", "grid", *shipped_models()], n=1, cutoff=0.6)
+    close = difflib.get_close_matches(text, ["teacher", "teacher:reactive", "handcrafted", "grid", *shipped_models()],
+                                      n=1, cutoff=0.6)
     return f" (did you mean {close[0]!r}?)" if close else ""
 
 

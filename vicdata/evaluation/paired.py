@@ -45,6 +45,10 @@ class Paired:
             return -1
         return 0
 
+    def scaled(self, factor: float) -> "Paired":
+        """The same difference in other units (e.g. metres to millimetres)."""
+        return Paired(self.mean * factor, self.half * factor, self.n)
+
     def text(self, fmt: str = "{:+.3g}") -> str:
         h = f" ± {self.half:.2g}" if np.isfinite(self.half) else ""
         return f"{fmt.format(self.mean)}{h} (paired, n = {self.n})"

@@ -52,10 +52,10 @@ def summary_markdown(table: pd.DataFrame, cfg) -> str:
             lines.append(f"- *{who}*: {return_sentence(sub, who, consts)}; dominated in "
                          f"(position RMSE, attitude RMSE, contact lost) by "
                          f"{', '.join(by) if by else 'no constant controller'}.")
-            for key, name, _, better in SHOWN:
+            for key, name, scale, better in SHOWN:
                 if better == "none" or key == "reward":
                     continue
-                diffs = {c: paired(sub, who, c, key) for c in consts}
+                diffs = {c: paired(sub, who, c, key).scaled(scale) for c in consts}   # in the column's units
                 wins = [c for c, d in diffs.items() if verdict(d, better == "high") == "worse"]
                 if wins:
                     lines.append(f"  - {name}: significantly better than *{who}*: " + ", ".join(

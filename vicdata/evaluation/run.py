@@ -84,7 +84,7 @@ def check(cfg: EvalConfig, out: Path) -> tuple[list[str], dict]:
         raise VicdataError("give at least one --policies and one --surfaces")
     policies = expand_policies(cfg.policies)
     for p in policies:
-        if not (p in ("teacher", "handcrafted") or p.startswith("constant:") or p.startswith("lerobot:")
+        if not (p in ("teacher", "handcrafted", "teacher:reactive") or p.startswith("constant:") or p.startswith("lerobot:")
                 or resolve_model(p).is_dir()):
             raise VicdataError(f"policy {p!r}: not a model directory or a shipped model's name, 'teacher', "
                                "'constant:KL,KA', 'grid' or lerobot:CHECKPOINT_DIR")

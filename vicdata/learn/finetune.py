@@ -25,6 +25,7 @@ import torch
 from vicdata import __version__
 from vicdata.config import SimConfig
 from vicdata.control.reward import TERMS
+from vicdata.data.home import resolve_model
 from vicdata.errors import VicdataError
 from vicdata.features.pipeline import FeaturePipeline
 from vicdata.learn.feature_vec_env import FeatureVecEnv, feature_stats
@@ -422,7 +423,7 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
     config = dict(student.config)
     config.update({"name": Path(out).name, "kept_checkpoint": chosen, "vicdata_version": __version__,
                    "finetune": dataclasses.asdict(cfg), "finetune_sim": sim.to_dict(),
-                   "parent": str(cfg.policy), "parent_resolved": str(Path(cfg.policy).resolve()),
+                   "parent": str(cfg.policy), "parent_resolved": str(resolve_model(cfg.policy).resolve()),
                    "budget": {"env_steps": int(model.num_timesteps), "critic_warmup_steps": warm,
                               "parent_teacher_labelled_steps":
                               (student.config.get("metrics") or {}).get("teacher_labelled_steps")},

@@ -161,6 +161,16 @@ class HandcraftedTeacher:
     name: str = "teacher"
     _state: dict = field(default_factory=dict, init=False, compare=False, repr=False)
 
+    @classmethod
+    def reactive(cls) -> "HandcraftedTeacher":
+        """The teacher with every rule that reads the ground ahead switched off (``teacher:reactive``):
+        the ground always counts as flat (no rough floor, no rough k_l, the flat pitch knots), no
+        recede rule, no step rule and so no step hold. It still reads the true friction at the
+        contact point and the tip gap: a reference for what a policy without preview can do, not
+        a deployable one."""
+        return cls(flat_tol=float("inf"), k_l_rough=0.0, recede=float("inf"), step_rise=float("inf"),
+                   name="teacher:reactive")
+
     def params(self) -> dict:
         """The rule's parameters (what a dataset's provenance records)."""
         return {f.name: getattr(self, f.name) for f in fields(self) if not f.name.startswith("_")}

@@ -142,7 +142,7 @@ def write_study(main, flight, curves, cfg, figs: Path, out: Path, budget: dict, 
                          f"({a.loc[MID, fam]:.2f}°); "
                          + claim(rows, learned, MID, "high_friction_pitch_deg", False, ("lower", "higher")) + "; contact lost "
                          + claim(rows, learned, MID, "contact_loss_s", False, ("less", "more")) + ".")
-    lines += ["", "(The study: 1.3° learned vs 4.9° baseline.) A low tilt bought by leaving the wall is no "
+    lines += ["", "(Zhang et al., RA-L 2022, report 1.3° for their learned policy against 4.9° for their constant baseline.) A low tilt bought by leaving the wall is no "
               "win: read it beside the contact table.", ""]
 
     # (b) rock: learned vs the nine constants

@@ -1,0 +1,74 @@
+"""The student selection rule: contact non-inferior to mid/mid and to the teacher without preview
+(margin: 2 % of the slide), dominated by no constant, then the highest paired return summed over
+the families. Checked on tables whose answers are known by construction."""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from vicdata.errors import VicdataError
+from vicdata.evaluation.selection import MID_MID, REACTIVE, SelectionRule, judge, select
+
+EPISODES = 8
+
+
+def table(candidates: dict) -> pd.DataFrame:
+    """Two families, the references and two constants; ``candidates`` maps a name to per-family
+    offsets (return, contact lost [s], position RMSE [m]) from mid/mid, the same on every episode
+    but for a small wobble (so intervals are narrow and finite)."""
+    wobble = np.linspace(-1, 1, EPISODES)
+    base = {MID_MID: (0.0, 0.10, 0.010), REACTIVE: (40.0, 0.30, 0.008),
+            "const low k_l / mid k_a": (10.0, 0.12, 0.009), "const high k_l / high k_a": (-200.0, 0.05, 0.020)}
+    rows = []
+    for family in ("val-flat", "val-rock"):
+        for name, off in {**base, **{k: v[family] for k, v in candidates.items()}}.items():
+            ret, lost, pos = off if name not in candidates else (off[0], 0.10 + off[1], 0.010 + off[2])
+            for e in range(EPISODES):
+                rows.append({"policy": name, "surface_family": family, "surface": f"{family}-{e}", "episode": e,
+                             "seed": e, "reward": -100.0 + ret + wobble[e], "contact_loss_s": lost + 0.001 * wobble[e],
+                             "position_rmse_m": pos + 1e-5 * wobble[e], "attitude_rmse_deg": 2.0 + 0.01 * wobble[e]})
+    return pd.DataFrame(rows)
+
+
+def test_the_margin_is_two_percent_of_the_slide():
+    assert SelectionRule().margin_s == pytest.approx(0.23)
+
+
+def test_the_rule_picks_the_best_return_among_those_that_hold_contact_and_are_not_dominated():
+    t = table({
+        # the best return, but 0.3 s more contact lost than mid/mid on rock: out
+        "greedy": {"val-flat": (60.0, 0.0, 0.0), "val-rock": (90.0, 0.30, 0.0)},
+        # holds contact, but a constant is better in tracking and no worse in anything: out
+        "dominated": {"val-flat": (30.0, 0.02, 0.003), "val-rock": (30.0, 0.0, 0.0)},
+        # eligible, summed paired return 20 + 25 = 45
+        "steady": {"val-flat": (20.0, 0.0, -0.002), "val-rock": (25.0, 0.1, -0.002)},
+        # eligible, summed 40 + 0 = 40
+        "flat-only": {"val-flat": (40.0, 0.0, -0.002), "val-rock": (0.0, 0.0, -0.002)},
+    })
+    pick, verdicts = select(t, ["greedy", "dominated", "steady", "flat-only"])
+    assert pick == "steady"
+    why = verdicts.set_index(["candidate", "family"])["reason"]
+    assert why["greedy", "val-rock"].startswith(f"contact not within 0.230 s of {MID_MID} (+0.300")
+    assert why["greedy", "val-flat"] == ""
+    assert "dominated by const low k_l / mid k_a" in why["dominated", "val-flat"]
+    steady = verdicts[verdicts["candidate"] == "steady"]
+    np.testing.assert_allclose(steady["return_vs_ref"].sum(), 45.0, atol=1e-9)
+
+
+def test_contact_within_the_margin_of_the_reactive_teacher_but_not_of_mid_mid_fails():
+    t = table({"x": {"val-flat": (50.0, 0.2, -0.002), "val-rock": (50.0, 0.2, -0.002)}})
+    # 0.2 s more than mid/mid (a constant difference: its interval is a point) and as much as the reactive
+    # teacher: inside the 0.23 s margin of both
+    pick, _ = select(t, ["x"])
+    assert pick == "x"
+    strict = SelectionRule(contact_margin_share=0.01)            # 0.115 s
+    pick, verdicts = select(t, ["x"], strict)
+    assert pick is None and (~verdicts["passes"]).all()
+
+
+def test_nothing_is_picked_when_no_candidate_passes_and_a_missing_reference_is_an_error():
+    t = table({"bad": {"val-flat": (5.0, 0.5, 0.0), "val-rock": (5.0, 0.5, 0.0)}})
+    assert select(t, ["bad"])[0] is None
+    with pytest.raises(VicdataError, match="no episodes of \\['teacher:reactive'\\]"):
+        judge(t[t["policy"] != REACTIVE], "bad")
