@@ -72,3 +72,20 @@ def test_nothing_is_picked_when_no_candidate_passes_and_a_missing_reference_is_a
     assert select(t, ["bad"])[0] is None
     with pytest.raises(VicdataError, match="no episodes of \\['teacher:reactive'\\]"):
         judge(t[t["policy"] != REACTIVE], "bad")
+
+
+def test_the_committed_validation_finding_is_what_the_rule_says_of_its_table():
+    """research/selection-on-validation.md prints the rule's verdicts on the committed table."""
+    import importlib.util
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location("selection_probe", root / "research" / "probes" / "selection.py")
+    probe = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(probe)
+    t = pd.read_csv(root / "research" / "selection" / "metrics.csv")
+    pick, verdicts = select(t, list(probe.CANDIDATES))
+    page = (root / "research" / "selection-on-validation.md").read_text()
+    assert pick is None and "**Pick: none.**" in page
+    assert probe.verdict_table(verdicts, SelectionRule()).split("\n\n")[0] in page
+    assert all(row in page for row in probe.gap_table(t, probe.CANDIDATES).splitlines()[2:])
