@@ -21,12 +21,17 @@ def models_dir() -> Path:
     return Path(env) if env else Path(__file__).resolve().parents[2] / "models"
 
 
-def shipped_models() -> dict[str, Path]:
-    """Shipped model directories by name (a folder of :func:`models_dir` with a ``config.json``)."""
-    root = models_dir()
+def named_folders(root: Path, marker: str) -> dict[str, Path]:
+    """The folders of ``root`` that hold a file ``marker``, by name (none if ``root`` is missing):
+    the dataset catalogue (``recipe.yaml``) and the shipped models (``config.json``)."""
     if not root.is_dir():
         return {}
-    return {p.name: p for p in sorted(root.iterdir()) if (p / "config.json").is_file()}
+    return {p.name: p for p in sorted(root.iterdir()) if (p / marker).is_file()}
+
+
+def shipped_models() -> dict[str, Path]:
+    """Shipped model directories by name (a folder of :func:`models_dir` with a ``config.json``)."""
+    return named_folders(models_dir(), "config.json")
 
 
 def resolve_model(name_or_path: str | Path) -> Path:

@@ -22,7 +22,7 @@ import pyarrow.parquet as pq
 import torch
 
 from vicdata import documents
-from vicdata.data.home import vicdata_home
+from vicdata.data.home import named_folders, vicdata_home
 from vicdata.data.lerobot_v3 import column_matrix, episode_ranges
 from vicdata.data.publish import staging_dir
 from vicdata.data.splits import make_splits, select_episodes
@@ -49,10 +49,7 @@ def catalogue_dir() -> Path:
 
 
 def catalogue() -> dict[str, Path]:
-    root = catalogue_dir()
-    if not root.is_dir():
-        return {}
-    return {p.name: p for p in sorted(root.iterdir()) if (p / "recipe.yaml").is_file()}
+    return named_folders(catalogue_dir(), "recipe.yaml")
 
 
 def read_recipe(name: str):

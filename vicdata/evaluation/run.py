@@ -49,8 +49,9 @@ def label(policy: str) -> str:
     if policy.startswith("lerobot:"):
         from vicdata.policies.lerobot_policy import lerobot_label
         return lerobot_label(policy[len("lerobot:"):])
-    if resolve_model(policy).is_dir():
-        return model_label(resolve_model(policy))
+    directory = resolve_model(policy)
+    if directory.is_dir():
+        return model_label(directory)
     return policy
 
 
