@@ -227,3 +227,33 @@ def test_committed_export_of_the_shipped_student_is_current(tmp_path):
     assert [n.op_type for n in a.graph.node] == [n.op_type for n in b.graph.node]
     for x, y in zip(a.graph.initializer, b.graph.initializer):
         np.testing.assert_array_equal(onnx.numpy_helper.to_array(x), onnx.numpy_helper.to_array(y))
+
+
+def test_history_window_student_exports_agree_over_whole_episodes(tiny_dataset, tmp_path):
+    """A student with memory (``paper6-force-window``: 8 features now and 0.1 ... 1.0 s ago, 88
+    network inputs): its C and ONNX exports carry the window's delay line in the state and equal
+    the Python student at every tick of whole episodes (relative 1e-5 on the physical gains)."""
+    torch.manual_seed(5)
+    pipe = FeaturePipeline.named("paper6-force-window")
+    assert pipe.history == (11, 10) and len(pipe.names) == 88
+    mlp = MLP(len(pipe.names))
+    ds = load_dataset(tiny_dataset, "all")
+    sl = ds.episode_slices()[0]
+    x = pipe.transform({k: ds.numpy(f"observation.{k}")[sl] for k in pipe.sources})
+    mlp.mean.copy_(torch.as_tensor(x.mean(0), dtype=torch.float32))
+    mlp.std.copy_(torch.as_tensor(np.maximum(x.std(0), 1e-3), dtype=torch.float32))
+    with torch.no_grad():                                  # the past taps alone move the gains
+        mlp.body[0].weight[:, :8] = 0.0
+        mlp.body[0].weight[:, 8:] *= 4.0
+    cfg = {"name": "window", "architecture": {"type": "mlp", "inputs": 88, "hidden": [32, 32, 32], "outputs": 2},
+           "pipeline": pipe.to_dict(), "output_filter": {"cutoff_hz": 2.0}}
+    Student(mlp, pipe, cfg).save_pretrained(tmp_path / "window")
+    worst, ref = _parity(tmp_path / "window", tiny_dataset, tmp_path)
+    assert worst["onnx"] <= 1e-5 and worst["c"] <= 1e-5, worst
+    assert ref[:, 0].std() > 0.5                          # the gains move with the past
+    doc = json.loads((tmp_path / "export" / "policy.json").read_text())
+    step = from_student(load_student(tmp_path / "window"))
+    line = next(s for s in doc["state"] if s["name"] == "history_line")
+    assert doc["history_window"] == {"taps": 11, "stride": 10, "spacing_s": 0.1}
+    assert line["size"] == 100 * 8 and line["offset"] + line["size"] == doc["n_state"] == step.n_state == 8 + 6 + 800
+    assert "static const float W0[32][88]" in (tmp_path / "export" / "vicdata_policy.c").read_text()

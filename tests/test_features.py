@@ -258,3 +258,53 @@ def test_ratios_and_logs_of_filtered_features_by_hand():
     bad = {**spec, "features": spec["features"][:2] + [{**spec["features"][2], "divide_floor": 0.0}]}
     with pytest.raises(PipelineError, match=r"features\[2\]\.divide_floor: expected a number > 0 with divide_by"):
         FeaturePipeline(bad)
+
+
+def test_history_window_lags_by_hand_and_online_equals_offline(tiny_dataset):
+    """A window of 3 taps 2 ticks apart over a ramp reads t, t - 2, t - 4, held at tick 0 before
+    the episode started; online step by step equals offline on recorded episodes; a restart
+    refills the window with the new episode's first value."""
+    from vicdata.features import history
+
+    ramp = np.arange(6, dtype=float)[:, None] * np.array([[1.0, 10.0]])          # (T, F=2)
+    off = history.offline(ramp, taps=3, stride=2)
+    np.testing.assert_array_equal(off[:, :2], ramp)
+    np.testing.assert_array_equal(off[:, 2], [0, 0, 0, 1, 2, 3])                   # feature 0, 2 ticks ago
+    np.testing.assert_array_equal(off[:, 5], [0, 0, 0, 0, 0, 10])                  # feature 1, 4 ticks ago
+    line, on = None, []
+    for t in range(6):
+        w, line = history.step(line, ramp[t:t + 1], 3, 2)
+        on.append(w[0])
+    np.testing.assert_array_equal(np.array(on), off)
+    assert history.names(["a", "b"], 3, 0.02) == ["a", "b", "a@-0.02s", "b@-0.02s", "a@-0.04s", "b@-0.04s"]
+
+    ds = load_dataset(tiny_dataset, split="all")
+    spec = {**ds.provenance["pipeline"], "history": {"window_s": 0.3, "spacing_s": 0.1}}
+    pipe = FeaturePipeline(spec)
+    base = FeaturePipeline(ds.provenance["pipeline"])
+    assert pipe.history == (4, 10) and len(pipe.names) == 4 * len(base.names) and pipe.base_names == base.names
+    state = None
+    for e, sl in list(ds.episode_slices().items())[:2]:
+        cols = {c: ds.numpy(c)[sl] for c in ds.columns}
+        signals = episode_signals(cols)
+        if state is None:                        # the second episode restarts a running state
+            state = pipe.start()
+            pipe.step({k: v[5:6] for k, v in signals.items()}, state)
+        offline = pipe.transform(signals)
+        np.testing.assert_allclose(offline[:, :len(base.names)], base.transform(signals), atol=0)
+        np.testing.assert_allclose(offline[30, -len(base.names):], offline[0, :len(base.names)], atol=0)
+        online = [pipe.restart({k: v[:1] for k, v in signals.items()}, state, [0])[0]]
+        online += [pipe.step({k: v[t:t + 1] for k, v in signals.items()}, state)[0] for t in range(1, 80)]
+        assert np.abs(np.array(online) - offline[:80]).max() <= 1e-9
+
+
+def test_history_spec_errors():
+    spec = dict(FeaturePipeline.named("paper6").spec)
+    with pytest.raises(PipelineError, match=r"history.spacing_s: expected a multiple of the control period \(1/100 s\), got 0.015"):
+        FeaturePipeline({**spec, "history": {"window_s": 0.3, "spacing_s": 0.015}})
+    with pytest.raises(PipelineError, match="history.window_s: expected a positive multiple of spacing_s"):
+        FeaturePipeline({**spec, "history": {"window_s": 0.25, "spacing_s": 0.1}})
+    with pytest.raises(PipelineError, match="unknown key 'taps'"):
+        FeaturePipeline({**spec, "history": {"window_s": 0.3, "spacing_s": 0.1, "taps": 4}})
+    with pytest.raises(PipelineError, match="raw\\(\\) of a history window"):
+        FeaturePipeline.named("paper6-force-window").raw({})

@@ -88,4 +88,51 @@ def test_the_committed_validation_finding_is_what_the_rule_says_of_its_table():
     page = (root / "research" / "selection-on-validation.md").read_text()
     assert pick is None and "**Pick: none.**" in page
     assert probe.verdict_table(verdicts, SelectionRule()).split("\n\n")[0] in page
-    assert all(row in page for row in probe.gap_table(t, probe.CANDIDATES).splitlines()[2:])
+    from vicdata.evaluation.selection import gap_markdown, preview_gap
+    assert all(row in page for row in gap_markdown(preview_gap(t, list(probe.CANDIDATES))).splitlines()[2:])
+
+
+def test_the_preview_gap_is_paired_per_family_and_sums():
+    """teacher − reactive and reactive − student add up to teacher − student, per family, with the
+    walls' own effect cancelled by pairing; a missing controller is named."""
+    from vicdata.evaluation.selection import gap_markdown, preview_gap
+
+    wall = np.linspace(-50, 50, EPISODES)                 # cancelled by pairing
+    rows = []
+    for family, (t, r, s) in {"val-flat": ((0, 0.0), (0, 0.0), (-10, 0.0)),
+                              "val-rock": ((0, 0.1), (-900, 1.7), (-300, 0.2))}.items():
+        for name, (ret, lost) in (("teacher", t), (REACTIVE, r), ("student", s)):
+            for e in range(EPISODES):
+                rows.append({"policy": name, "surface_family": family, "surface": f"{family}-{e}", "episode": e,
+                             "seed": e, "reward": ret + wall[e], "contact_loss_s": lost + 0.01 * (e % 2)})
+    gap = preview_gap(pd.DataFrame(rows), ["student"]).set_index(["a", "b", "family"])
+    assert gap.loc[("teacher", REACTIVE, "val-rock"), "return"] == pytest.approx(900.0)
+    assert gap.loc[(REACTIVE, "student", "val-rock"), "contact_loss_s"] == pytest.approx(1.5)
+    assert gap.loc[("teacher", "student", "val-flat"), "return"] == pytest.approx(10.0)
+    assert gap["return_half"].max() == pytest.approx(0.0, abs=1e-9)
+    assert (gap.loc[("teacher", "student"), "return"].to_numpy()
+            == pytest.approx(gap.loc[("teacher", REACTIVE), "return"].to_numpy()
+                             + gap.loc[(REACTIVE, "student"), "return"].to_numpy()))
+    md = gap_markdown(preview_gap(pd.DataFrame(rows), ["student"]))
+    assert "| teacher − teacher:reactive | +0.0 ± 0.0 / +0.000 ± 0.000 | +900.0 ± 0.0 / -1.600 ± 0.000 |" in md
+    with pytest.raises(VicdataError, match="no paired episodes of 'teacher:reactive' and 'nobody'"):
+        preview_gap(pd.DataFrame(rows), ["nobody"])
+
+
+def test_tables_of_the_same_episodes_join_and_pair(tmp_path):
+    """A candidate evaluated later joins the first evaluation's references: its episodes pair with
+    theirs; a controller in both keeps the first table's rows; other families are dropped."""
+    from vicdata.evaluation.paired import join_tables, paired
+
+    first = table({})
+    first["policy_spec"] = first["policy"]
+    later = table({"late": {"val-flat": (7.0, 0.0, 0.0), "val-rock": (3.0, 0.0, 0.0)}})
+    later["policy_spec"] = later["policy"]
+    later.loc[later.policy == MID_MID, "reward"] += 1000.0           # must not replace the first's
+    later = pd.concat([later, later[later.surface_family == "val-rock"].assign(surface_family="val-step")])
+    first.to_csv(tmp_path / "a.csv", index=False)
+    later.to_csv(tmp_path / "b.csv", index=False)
+    joined = join_tables([tmp_path / "a.csv", tmp_path / "b.csv"])
+    assert set(joined.surface_family) == {"val-flat", "val-rock"}
+    assert len(joined[joined.policy == MID_MID]) == 2 * EPISODES
+    assert paired(joined, "late", MID_MID, "reward").mean == pytest.approx(7.0 / 2 + 3.0 / 2)

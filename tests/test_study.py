@@ -165,6 +165,7 @@ def test_study_report_states_every_comparison(tmp_path):
                        minutes=1.0, log=["x"])
     for head in ("## (a)", "## (b)", "## (c)", "## (d)", "## (e)", "## (f)"):
         assert head in text
+    assert "## The price of no preview" not in text              # no teacher:reactive in this table
     assert "vicdata study --out eval" in text
     # budgets in the same units on every side of (c)
     assert "- BC: 1,000 teacher-labelled + 0 RL = 1,000 simulator steps" in text
@@ -229,7 +230,8 @@ def _hand_table():
     ctrls = {"BC + PPO": (0.010, 2.0, 0.1, -50), "teacher": (0.010, 1.9, 0.1, -48), "BC": (0.011, 2.2, 0.1, -60),
              "direct RL": (0.02, 8.0, 0.5, -400), "RL teacher": (0.010, 1.8, 0.2, -45),
              "BC, low-pass inputs": (0.011, 2.5, 0.1, -70), "BC, flat only": (0.011, 2.4, 0.3, -80),
-             "BC, step only": (0.011, 2.6, 0.2, -90), "BC, rock only": (0.011, 2.3, 0.1, -65)}
+             "BC, step only": (0.011, 2.6, 0.2, -90), "BC, rock only": (0.011, 2.3, 0.1, -65),
+             "teacher:reactive": (0.010, 2.0, 0.4, -52)}
     levels = ("low", "mid", "high")
     for i, kl in enumerate(levels):
         for k, ka in enumerate(levels):
@@ -297,6 +299,10 @@ def test_study_report_numbers_match_a_hand_built_table(tmp_path):
         "| heldout-step | BC, step only | -90.0 | 2.60 | 0.200 | 0.00 |",
         "- heldout-flat: BC, flat only − BC: -20 ± 3.7 (paired, n = 3) → **lower**.",
         "- heldout-rock: BC, rock only − BC: -5 ± 3.7 (paired, n = 3) → **lower**.",
+        # the price of no preview: teacher -48, reactive -52 (contact 0.4), the shipped BC + PPO -50
+        "| teacher − teacher:reactive | " + " | ".join(["+4.0 ± 0.0 / -0.300 ± 0.000"] * 3) + " |",
+        "| teacher:reactive − BC + PPO | " + " | ".join(["-2.0 ± 0.0 / +0.300 ± 0.000"] * 3) + " |",
+        "| teacher − BC + PPO | " + " | ".join(["+2.0 ± 0.0 / +0.000 ± 0.000"] * 3) + " |",
     ]
     missing = [e for e in expected if e not in lines]
     assert not missing, "\n".join(missing)

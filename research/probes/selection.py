@@ -7,7 +7,11 @@ each candidate), all paired, from one evaluation table.
         --policies teacher --policies teacher:reactive --policies grid \\
         --surfaces val-flat --surfaces val-step --surfaces val-rock --episodes 16 --seed 0 --workers 2 \\
         --no-rollouts --out VAL_DIR
-    python research/probes/selection.py VAL_DIR/metrics.csv [CANDIDATE ...]
+    python research/probes/selection.py VAL_DIR/metrics.csv[,MORE_DIR/metrics.csv ...] [CANDIDATE ...]
+
+Several tables (comma-separated) of the same suites, episodes and seed are joined
+(:func:`vicdata.evaluation.paired.join_tables`): a candidate evaluated later pairs with the
+references and constants of the first.
 
 Prints Markdown tables: each candidate's verdict per family (contact against mid/mid and the
 reactive teacher, the dominating constants, the paired return against mid/mid), the pick, and
@@ -19,8 +23,8 @@ import sys
 
 import pandas as pd
 
-from vicdata.evaluation.paired import paired
-from vicdata.evaluation.selection import REACTIVE, SelectionRule, select
+from vicdata.evaluation.paired import join_tables
+from vicdata.evaluation.selection import SelectionRule, gap_markdown, preview_gap, select
 
 CANDIDATES = ("bc-force-all", "bc-towers-all", "bc-memory-all", "bc-motion-all")
 
@@ -37,29 +41,13 @@ def verdict_table(verdicts: pd.DataFrame, rule: SelectionRule) -> str:
     return "\n".join(lines)
 
 
-def gap_table(table: pd.DataFrame, candidates) -> str:
-    """Paired return and contact lost: teacher − reactive teacher, reactive teacher − each candidate."""
-    pairs = [("teacher", REACTIVE)] + [(REACTIVE, c) for c in candidates]
-    families = list(dict.fromkeys(table["surface_family"]))
-    lines = ["| pair (a − b) | " + " | ".join(f"{f}: return / contact lost [s]" for f in families) + " |",
-             "|---|" + "---|" * len(families)]
-    for a, b in pairs:
-        cells = []
-        for f in families:
-            sub = table[table["surface_family"] == f]
-            r, c = paired(sub, a, b, "reward"), paired(sub, a, b, "contact_loss_s")
-            cells.append(f"{r.mean:+.1f} ± {r.half:.1f} / {c.mean:+.3f} ± {c.half:.3f}")
-        lines.append(f"| {a} − {b} | " + " | ".join(cells) + " |")
-    return "\n".join(lines)
-
-
-def main(path: str, candidates=CANDIDATES) -> None:
-    table = pd.read_csv(path)
+def main(paths: str, candidates=CANDIDATES) -> None:
+    table = join_tables(paths.split(","))
     rule = SelectionRule()
     pick, verdicts = select(table, list(candidates), rule)
     print(verdict_table(verdicts, rule))
     print(f"\nPick: {pick or 'none (no candidate passes on every family)'}\n")
-    print(gap_table(table, candidates))
+    print(gap_markdown(preview_gap(table, list(candidates))))
 
 
 if __name__ == "__main__":

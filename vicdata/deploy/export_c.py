@@ -109,6 +109,8 @@ def source(step: OnboardStep) -> str:
     for k, n in enumerate(widths):
         lines.append(f"    float h{k + 1}[{n}];")
     lines += ["    float cmd[2];", "    int i, j;"]
+    if step.window:
+        lines += ["    const int first = s[NF] == 0.0f;   /* the first tick of an episode */"]
     if step.highpassed:
         lines.append("    float v;")
     if uses_contact:
@@ -149,8 +151,23 @@ def source(step: OnboardStep) -> str:
             expr = f"logf(fmaxf({expr or f's[{j}]'}, {_f(f['log_floor'])}))"
         if expr:
             lines.append(f"      x[{j}] = {expr};   /* {f['name']} */")
-    lines += ["      for (j = 0; j < NF; ++j) x[j] = (x[j] - MEAN[j]) / STD[j];"]
     prev, prev_n = "x", nf
+    if step.window:
+        taps, stride, n_line, off = step.window["taps"], step.window["stride"], step.line_length, step.line_offset
+        nin = step.n_network_inputs
+        lines += [f"      /* the history window: now and {stride}, ..., {(taps - 1) * stride} ticks ago, from the delay",
+                  f"         line s[{off}..] of the last {n_line} feature vectors, newest first */",
+                  f"      float xin[{nin}], *line = s + {off};",
+                  "      int k;",
+                  f"      if (first) for (k = 0; k < {n_line}; ++k) for (j = 0; j < NF; ++j) line[k * NF + j] = x[j];",
+                  "      for (j = 0; j < NF; ++j) xin[j] = x[j];",
+                  f"      for (k = 1; k < {taps}; ++k) for (j = 0; j < NF; ++j) xin[k * NF + j] = line[(k * {stride} - 1) * NF + j];",
+                  f"      for (k = {n_line} - 1; k > 0; --k) for (j = 0; j < NF; ++j) line[k * NF + j] = line[(k - 1) * NF + j];",
+                  "      for (j = 0; j < NF; ++j) line[j] = x[j];",
+                  f"      for (j = 0; j < {nin}; ++j) xin[j] = (xin[j] - MEAN[j]) / STD[j];"]
+        prev, prev_n = "xin", nin
+    else:
+        lines += ["      for (j = 0; j < NF; ++j) x[j] = (x[j] - MEAN[j]) / STD[j];"]
     for k, (W, b) in enumerate(step.layers):
         out = f"h{k + 1}"
         last = k == len(step.layers) - 1

@@ -114,6 +114,10 @@ def build(step: OnboardStep) -> onnx.ModelProto:
     if hp:
         sizes.append(len(hp))
         outs.append(hs)
+    line = "state_line"
+    if step.window:
+        sizes.append(step.line_length * nf)
+        outs.append(line)
     g.nodes.append(helper.make_node("Split", [state, g.const(np.array(sizes, dtype=np.int64), np.int64)],
                                     outs, axis=0))
 
@@ -148,6 +152,14 @@ def build(step: OnboardStep) -> onnx.ModelProto:
         floor = np.array([f["log_floor"] if f.get("log_floor", 0.0) > 0.0 else 1.0 for f in step.features])
         logged = g.op("Log", g.op("Max", feat, g.const(floor)))
         feat = g.op("Add", g.op("Mul", g.const(logs), logged), g.op("Mul", g.const(1.0 - logs), feat))
+    if step.window:                           # the history window from the delay line (newest first)
+        n_line = step.line_length
+        fresh = g.op("Tile", feat, g.const(np.array([n_line], dtype=np.int64), np.int64))
+        past = g.op("Add", g.op("Mul", line, started), g.op("Mul", fresh, g.op("Sub", g.const([1.0]), started)))
+        full = g.op("Concat", feat, past, axis=0)            # full[m F + j]: feature j, m ticks ago
+        lags = [k * step.window["stride"] for k in range(step.window["taps"])]
+        line_new = g.take(full, list(range(n_line * nf)))
+        feat = g.take(full, [m * nf + j for m in lags for j in range(nf)])
     # the network, the input normalisation folded into its first layer (W / std, b - W mean / std)
     h = g.op("Unsqueeze", feat, g.const(np.array([0], dtype=np.int64), np.int64))
     for k, (W, b) in enumerate(step.layers):
@@ -168,7 +180,8 @@ def build(step: OnboardStep) -> onnx.ModelProto:
     g.nodes.append(helper.make_node("Add", [g.const(step.gain_low),
                                             g.op("Mul", applied, g.const(step.gain_high - step.gain_low))], ["gains"]))
     one = g.const([1.0])
-    g.nodes.append(helper.make_node("Concat", [fs_new, one, cmd, one, applied] + ([hs_new] if hp else []),
+    g.nodes.append(helper.make_node("Concat", [fs_new, one, cmd, one, applied] + ([hs_new] if hp else [])
+                                    + ([line_new] if step.window else []),
                                     ["state_out"], axis=0))
     graph = helper.make_graph(
         g.nodes, f"vicdata_policy_{step.name}",

@@ -10,7 +10,10 @@ layer ``control.gains.filter_gains``):
 2. the pipeline's first-order low-pass per feature (started at the first tick); then, where a
    feature has ``divide_by``, its filtered value over the divisor's (floored, to ``divide_power``),
    and where it has ``log_floor``, the log of that (floored);
-3. normalisation by the training data's mean and std, the MLP (or ridge), the sigmoid;
+3. with a history window (``window``: taps, stride), the features now and at the window's past
+   taps from a delay line of the last ``(taps - 1) stride`` feature vectors (filled with the first
+   tick's at the start of an episode);
+   then normalisation by the training data's mean and std, the MLP (or ridge), the sigmoid;
 4. the model's output low-pass on the commanded gains (started at the first command);
 5. the safety layer on the applied gains: a non-finite command holds them, clip to [0, 1],
    a first-order low-pass (``gain_cutoff_hz``), a slew limit (``gain_slew_per_s``);
@@ -18,7 +21,8 @@ layer ``control.gains.filter_gains``):
 
 State (``N_STATE`` floats): the feature filter (F), its started flag, the output filter (2), its
 started flag, the applied normalised gains (2), then the high-pass references of the H
-high-passed features (none for most pipelines; they share the feature filter's flag).
+high-passed features (none for most pipelines; they share the feature filter's flag), then the
+history window's delay line (L x F, newest first; none without a window).
 ``initial_state``: zeros, the applied gains at the simulator's start (0.5, 0.5).
 """
 from __future__ import annotations
@@ -83,6 +87,8 @@ class OnboardStep:
     tool_arm: float
     fps: float
     provenance: dict = field(default_factory=dict)
+    window: dict | None = None
+    """The history window: ``{"taps", "stride", "spacing_s"}`` (None: the features of one tick)."""
 
     @property
     def n_inputs(self) -> int:
@@ -98,8 +104,22 @@ class OnboardStep:
         return [j for j, f in enumerate(self.features) if f.get("highpass_alpha") is not None]
 
     @property
-    def n_state(self) -> int:
+    def n_network_inputs(self) -> int:
+        """What the network reads: the features, times the window's taps."""
+        return self.n_features * (self.window["taps"] if self.window else 1)
+
+    @property
+    def line_length(self) -> int:
+        """Feature vectors the history window's delay line keeps (0 without a window)."""
+        return (self.window["taps"] - 1) * self.window["stride"] if self.window else 0
+
+    @property
+    def line_offset(self) -> int:
         return self.n_features + 6 + len(self.highpassed)
+
+    @property
+    def n_state(self) -> int:
+        return self.line_offset + self.line_length * self.n_features
 
     def initial_state(self) -> np.ndarray:
         s = np.zeros(self.n_state)
@@ -118,13 +138,19 @@ class OnboardStep:
                 [{"name": "highpass_reference", "offset": f + 6, "size": len(self.highpassed),
                   "doc": "the slow mean subtracted from each high-passed feature, in feature order "
                          f"(features {self.highpassed}; started with feature_filter_started)"}]
-                if self.highpassed else [])
+                if self.highpassed else []) + (
+                [{"name": "history_line", "offset": self.line_offset, "size": self.line_length * f,
+                  "doc": f"the feature vectors of the last {self.line_length} ticks, newest first "
+                         f"({f} each; filled with the first tick's when feature_filter_started is 0); "
+                         f"the network reads ticks {[k * self.window['stride'] for k in range(self.window['taps'])]} "
+                         "ago, tap-major"}] if self.window else [])
 
     def document(self) -> dict:
         """``policy.json``: inputs, outputs, state, initial state, fps, gain ranges, provenance."""
         return {
             "format": "vicdata policy export 1", "name": self.name, "vicdata_version": __version__,
             "fps": self.fps, "n_inputs": self.n_inputs, "n_state": self.n_state,
+            "history_window": self.window,
             "inputs": [{k: v for k, v in i.items()} for i in self.inputs],
             "outputs": {"gains": [{"name": "k_l", "unit": "N/m", "range": [float(self.gain_low[0]), float(self.gain_high[0])]},
                                   {"name": "k_a", "unit": "N m/rad", "range": [float(self.gain_low[1]), float(self.gain_high[1])]}],
@@ -165,7 +191,7 @@ def from_student(student, cfg: SimConfig | None = None) -> OnboardStep:
         entry["power"] = int(f.get("power", 1))
         entry["alpha"] = float(a)
         entry["highpass_alpha"] = float(ha) if hp else None
-        entry["divide"] = ({"by": pipe.names.index(f["divide_by"]), "floor": float(f["divide_floor"]),
+        entry["divide"] = ({"by": pipe.base_names.index(f["divide_by"]), "floor": float(f["divide_floor"]),
                             "power": int(f.get("divide_power", 1))} if f.get("divide_by") else None)
         entry["log_floor"] = float(f.get("log_floor", 0.0))
         feats.append(entry)
@@ -197,6 +223,8 @@ def from_student(student, cfg: SimConfig | None = None) -> OnboardStep:
         initial_gains=np.array([0.5, 0.5]),
         tool_mass=float(pipe.spec["contact"]["tool_mass"]), tool_arm=float(pipe.spec["contact"]["tool_arm"]),
         fps=float(pipe.fps),
+        window=({"taps": pipe.history[0], "stride": pipe.history[1], "spacing_s": pipe.spec["history"]["spacing_s"]}
+                if pipe.history else None),
         provenance={"model": student.name, "training": student.config.get("training"),
                     "dataset": student.config.get("dataset"), "pipeline": pipe.to_dict(),
                     "gravity": GRAVITY})

@@ -54,6 +54,21 @@ class Paired:
         return f"{fmt.format(self.mean)}{h} (paired, n = {self.n})"
 
 
+def join_tables(paths, families=None) -> pd.DataFrame:
+    """One table from the ``metrics.csv`` of several evaluations of the same suites, episodes and
+    seed (an episode's seed depends on suite, episode and seed only, so their episodes pair). A
+    controller (``policy_spec``) in more than one keeps the first table's rows; only the surface
+    families ``families`` (default: the first table's) are kept."""
+    tables, seen = [], set()
+    for path in paths:
+        t = pd.read_csv(path)
+        families = set(t["surface_family"]) if families is None else set(families)
+        t = t[~t["policy_spec"].isin(seen) & t["surface_family"].isin(families)]
+        seen |= set(t["policy_spec"])
+        tables.append(t)
+    return pd.concat(tables, ignore_index=True)
+
+
 def paired(table: pd.DataFrame, a: str, b: str, metric: str, by: str = "policy") -> Paired:
     """Paired difference ``a - b`` of ``metric`` between the rows whose ``by`` column is ``a``
     and those where it is ``b`` (same wall, same episode seed). Unpaired rows are left out;

@@ -84,3 +84,36 @@ def select(table: pd.DataFrame, candidates, rule: SelectionRule = SelectionRule(
     eligible = summary[summary["passes"]]
     pick = None if eligible.empty else str(eligible["return_sum"].idxmax())
     return pick, verdicts
+
+
+TEACHER = "teacher"
+
+
+def preview_gap(table: pd.DataFrame, students, teacher: str = TEACHER, reactive: str = REACTIVE,
+                by: str = "policy") -> pd.DataFrame:
+    """The price of no preview, paired per surface family, in return and contact lost: the full
+    teacher − the teacher without its look-ahead rules (what preview buys a teacher), then the
+    reactive teacher − each student (what a student without preview still leaves), then the full
+    teacher − each student (the sum). One row per (pair, family): mean and 95 % half-width of each."""
+    pairs = [(teacher, reactive)] + [(reactive, s) for s in students] + [(teacher, s) for s in students]
+    rows = []
+    for family, sub in table.groupby("surface_family", sort=False):
+        for a, b in pairs:
+            r, c = paired(sub, a, b, "reward", by), paired(sub, a, b, "contact_loss_s", by)
+            if r.n == 0:
+                raise VicdataError(f"preview gap on {family}: no paired episodes of {a!r} and {b!r}")
+            rows.append({"a": a, "b": b, "family": family, "n": r.n, "return": r.mean, "return_half": r.half,
+                         "contact_loss_s": c.mean, "contact_loss_half_s": c.half})
+    return pd.DataFrame(rows)
+
+
+def gap_markdown(gap: pd.DataFrame) -> str:
+    """:func:`preview_gap` as one Markdown table: a row per pair, a column per family."""
+    families = list(dict.fromkeys(gap["family"]))
+    lines = ["| pair (a − b), paired | " + " | ".join(f"{f}: return / contact lost [s]" for f in families) + " |",
+             "|---|" + "---|" * len(families)]
+    for (a, b), rows in gap.groupby(["a", "b"], sort=False):
+        cells = {r.family: f"{r['return']:+.1f} ± {r.return_half:.1f} / {r.contact_loss_s:+.3f} ± "
+                           f"{r.contact_loss_half_s:.3f}" for _, r in rows.iterrows()}
+        lines.append(f"| {a} − {b} | " + " | ".join(cells[f] for f in families) + " |")
+    return "\n".join(lines)

@@ -7,6 +7,9 @@ runs it both ways:
   once per control step on batched observation dicts;
 * offline, over recorded episodes: ``pipe.transform(signals)`` on (T, ...) arrays.
 
+A spec with ``history`` adds the features' own past: the network then reads a window of the
+last ``window_s`` seconds, one tap every ``spacing_s`` (:mod:`vicdata.features.history`).
+
 Both compute the same per-row raw features (batch-first: rows are episodes online, time
 offline) and the same first-order filter, so they agree to float precision (tested).
 Normalisation is separate (``normalize``): it needs dataset statistics.
@@ -21,7 +24,7 @@ import numpy as np
 
 from vicdata import documents
 from vicdata.errors import VicdataError
-from vicdata.features import lowpass
+from vicdata.features import history, lowpass
 from vicdata.features.contact import contact_frame_wrench, tool_params
 
 CONTACT_SOURCES = ("contact.normal", "contact.friction", "contact.lateral", "contact.moment", "contact.ratio")
@@ -216,6 +219,16 @@ MOTION_K_L = MEMORY_K_L + ("normal_error_var_fast_log", "velocity_normal")
 MOTION_LOWPASS = _paper6_lowpass_twin(MOTION)
 NAMED[MOTION["name"]] = MOTION
 NAMED[MOTION_LOWPASS["name"]] = MOTION_LOWPASS
+WINDOW = {
+    "name": "paper6-force-window", "version": 1,
+    "doc": "paper6-force with its own last second: the eight features now and 0.1, 0.2, ..., 1.0 s "
+           "ago (88 inputs, tap-major). The friction under the tip and the wall's unevenness show in "
+           "how the forces and errors moved over the last second, not in one instant; the network's "
+           "first layer over the window is a 1-D convolution whose kernel spans it.",
+    "features": FORCE["features"],
+    "history": {"window_s": 1.0, "spacing_s": 0.1},
+}
+NAMED[WINDOW["name"]] = WINDOW
 ENV_STATE = {
     "name": "environment-state", "version": 1,
     "doc": "LeRobot's observation.environment_state: what the vehicle feels of the wall and of its "
@@ -280,6 +293,15 @@ class ToolSpec:
 
 
 @dataclass(frozen=True)
+class HistorySpec:
+    """A window over the features' own past: taps ``spacing_s`` apart over the last ``window_s``
+    seconds (both multiples of the control period; ``window_s`` a multiple of ``spacing_s``)."""
+
+    window_s: float
+    spacing_s: float
+
+
+@dataclass(frozen=True)
 class PipelineSpec:
     """The keys of a pipeline spec (``FeaturePipeline`` keeps the spec itself as the dict it was)."""
 
@@ -289,6 +311,7 @@ class PipelineSpec:
     version: int = 1
     doc: str = ""
     fps: float | None = None
+    history: HistorySpec | None = None
 
 
 class PipelineError(VicdataError):
@@ -297,22 +320,25 @@ class PipelineError(VicdataError):
 
 @dataclass
 class FilterState:
-    """Per-episode state of the online filters: the low-pass outputs (B, F) and the high-pass
-    references (B, F; columns without ``highpass_hz`` unused), None before the first step."""
+    """Per-episode state of the online filters: the low-pass outputs (B, F), the high-pass
+    references (B, F; columns without ``highpass_hz`` unused) and the history window's delay line
+    (B, L, F; pipelines with ``history``), None before the first step."""
 
     value: np.ndarray | None = None
     slow: np.ndarray | None = None
+    line: np.ndarray | None = None
 
     def take(self, rows) -> "FilterState":
         """A copy of the state of ``rows``."""
-        return FilterState(None if self.value is None else self.value[rows].copy(),
-                           None if self.slow is None else self.slow[rows].copy())
+        return FilterState(*(None if a is None else a[rows].copy() for a in (self.value, self.slow, self.line)))
 
     def put(self, rows, other: "FilterState") -> None:
         """Overwrite the state of ``rows`` with ``other`` (as many rows)."""
         self.value[rows] = other.value
         if self.slow is not None:
             self.slow[rows] = other.slow
+        if self.line is not None:
+            self.line[rows] = other.line
 
 
 class FeaturePipeline:
@@ -320,7 +346,13 @@ class FeaturePipeline:
         self.spec = validate_spec(spec, source)
         self.spec.setdefault("fps", fps)
         self.fps = float(self.spec["fps"])
-        self.names = [f["name"] for f in self.spec["features"]]
+        self.base_names = [f["name"] for f in self.spec["features"]]
+        """The features of one instant (what ``history`` stacks)."""
+        self.history = _history(self.spec.get("history"), self.fps, source)
+        """(taps, stride in control periods) of the history window, or None."""
+        self.names = (history.names(self.base_names, self.history[0], self.spec["history"]["spacing_s"])
+                      if self.history else list(self.base_names))
+        """What the network reads: the features, then their past taps (with ``history``)."""
         self.alphas = np.array([lowpass.alpha(f.get("cutoff_hz", 0.0), self.fps)
                                 for f in self.spec["features"]])
         self.highpass = np.array([f.get("highpass_hz", 0.0) > 0 for f in self.spec["features"]])
@@ -331,7 +363,7 @@ class FeaturePipeline:
         self.logged = floors > 0
         self.log_floor = np.where(self.logged, floors, 1.0)
         """Where ``log_floor`` applies, and each feature's floor (1 where it does not: never read)."""
-        self.divisions = [(j, self.names.index(f["divide_by"]), float(f["divide_floor"]), int(f.get("divide_power", 1)))
+        self.divisions = [(j, self.base_names.index(f["divide_by"]), float(f["divide_floor"]), int(f.get("divide_power", 1)))
                           for j, f in enumerate(self.spec["features"]) if f.get("divide_by")]
         """(feature, divisor feature, floor, power) of every ``divide_by``."""
         contact = self.spec["contact"]
@@ -397,9 +429,12 @@ class FeaturePipeline:
     def raw(self, signals: dict[str, np.ndarray]) -> np.ndarray:
         """Unfiltered features (N, F) of a memoryless pipeline (no ``highpass_hz``): selected,
         then the power. A high-passed feature has no value without its history."""
+        if self.history:
+            raise PipelineError(f"pipeline {self.spec['name']}: raw() of a history window needs the "
+                                "episode's past: use step() or transform()")
         if self.highpass.any():
             raise PipelineError(f"pipeline {self.spec['name']}: raw() of high-passed features "
-                                f"({[n for n, h in zip(self.names, self.highpass) if h]}) needs their "
+                                f"({[n for n, h in zip(self.base_names, self.highpass) if h]}) needs their "
                                 "history: use step() or transform()")
         x = self.selected(signals)
         return self._post(np.where(self.square, x * x, x))
@@ -427,7 +462,10 @@ class FeaturePipeline:
             x = np.where(self.highpass, x - state.slow, x)
         x = np.where(self.square, x * x, x)
         state.value = lowpass.step(state.value, x, self.alphas)
-        return self._post(state.value.copy())
+        out = self._post(state.value.copy())
+        if self.history:
+            out, state.line = history.step(state.line, out, *self.history)
+        return out
 
     def restart(self, observation: dict[str, np.ndarray], state: FilterState, rows) -> np.ndarray:
         """Start the filters of ``rows`` again at their observation (``observation`` holds only
@@ -449,10 +487,27 @@ class FeaturePipeline:
             if self.square[j]:
                 col = col * col
             out[:, j] = lowpass.filter_offline(col, float(a))
-        return self._post(out)
+        out = self._post(out)
+        return history.offline(out, *self.history) if self.history else out
 
     def to_dict(self) -> dict:
         return copy.deepcopy(self.spec)
+
+
+def _history(spec: dict | None, fps: float, source: str) -> tuple[int, int] | None:
+    """(taps, stride) of a ``history`` spec at ``fps``, checked; None without one."""
+    if spec is None:
+        return None
+    window, spacing = float(spec["window_s"]), float(spec["spacing_s"])
+    stride = round(spacing * fps)
+    if not spacing > 0 or stride < 1 or abs(stride - spacing * fps) > 1e-6:
+        raise PipelineError(f"{source}: history.spacing_s: expected a multiple of the control period "
+                            f"(1/{fps:g} s), got {spec['spacing_s']!r}")
+    taps = round(window / spacing)
+    if not window > 0 or abs(taps * spacing - window) > 1e-9 * max(1.0, window):
+        raise PipelineError(f"{source}: history.window_s: expected a positive multiple of spacing_s "
+                            f"({spacing:g} s), got {spec['window_s']!r}")
+    return taps + 1, stride
 
 
 def normalize(x: np.ndarray, mean: np.ndarray, std: np.ndarray, eps: float = 1e-6) -> np.ndarray:

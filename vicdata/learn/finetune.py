@@ -370,6 +370,10 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
     if cfg.steps < cfg.rollout_steps:
         raise VicdataError(f"--steps {cfg.steps}: must be at least one rollout ({cfg.rollout_steps} steps)")
     student = Student.from_pretrained(cfg.policy)
+    if student.pipeline.history:
+        raise VicdataError(f"--policy {cfg.policy}: a student with a history window ({student.pipeline.spec['name']}) "
+                           "cannot be fine-tuned yet (PPO's actor reads the features of one tick plus the applied "
+                           "gains); fine-tune a student without one")
     sim = training_sim(student, cfg)
     surfaces = load_surfaces(cfg.surfaces)
     env, model, pipeline = make_trainer(student, cfg, surfaces, sim)

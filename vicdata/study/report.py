@@ -14,6 +14,7 @@ from pathlib import Path
 import pandas as pd
 
 from vicdata.evaluation.metrics import CONTACT_FLOOR_N, TRACKING
+from vicdata.evaluation.selection import REACTIVE, gap_markdown, preview_gap
 from vicdata.evaluation.paired import dominated_by, paired, return_sentence, verdict
 from vicdata.study.config import FAMILIES, FLIGHT_LIKE, HELDOUT, lowpass_twin, twin_label
 from vicdata.study import figures
@@ -162,6 +163,7 @@ def write_study(main, flight, curves, cfg, figs: Path, out: Path, budget: dict, 
                      f"{', '.join(d) or 'none'}; unstable episodes: "
                      f"{int(rows[rows.controller == learned].unstable.sum())}.")
     lines.append("")
+    lines += preview_section(main, learned)
 
     # (c) BC vs BC + PPO vs direct RL at an equal budget, and the RL teacher
     offsets = {k: (budget.get("BC + PPO", {}).get("labelled") or 0) if k.startswith("BC + PPO") else 0 for k in curves}
@@ -258,6 +260,21 @@ def write_study(main, flight, curves, cfg, figs: Path, out: Path, budget: dict, 
         lines += [""] + lerobot_section(pd.concat([main, lerobot[0]], ignore_index=True), lerobot[1], cfg, figs, rel)
     lines += ["", "## Log", ""] + [f"- {t}" for t in log] + [""]
     return "\n".join(lines)
+
+
+def preview_section(main: pd.DataFrame, learned: str) -> list[str]:
+    """The price of no preview on every held-out suite: the teacher, the teacher without its
+    look-ahead rules (``teacher:reactive``) and the student, paired (nothing when the evaluation
+    has no reactive teacher)."""
+    if REACTIVE not in set(main["controller"]):
+        return []
+    gap = preview_gap(main, [learned], by="controller")
+    return ["## The price of no preview", "",
+            "The handcrafted teacher reads the ground ahead of the tool (its step, rough-ground and recede "
+            f"rules); `{REACTIVE}` is the same rule with all of them switched off, and no deployable student "
+            "reads what they read. The gap is reported, not used as a bar (the student's contact is held to "
+            "constant mid/mid and to the reactive teacher by the selection rule, docs/evaluation.md).", "",
+            gap_markdown(gap), ""]
 
 
 def lerobot_section(table: pd.DataFrame, info: dict, cfg, figs: Path, rel) -> list[str]:

@@ -224,7 +224,7 @@ class Study:
                  **{p: "RL teacher" for p in rl_teacher},
                  str(plain): "BC, no DAgger", str(twin): twin_label(cfg), str(noisy): "BC, noisy training",
                  **{str(p): f"BC, {f} only" for f, p in fam.items()}}
-        main = self.evaluate("heldout", ["grid", "teacher", str(ppo_all), str(bc_all), str(plain), str(scratch),
+        main = self.evaluate("heldout", ["grid", "teacher", "teacher:reactive", str(ppo_all), str(bc_all), str(plain), str(scratch),
                                          str(twin)]
                              + [str(p) for p in fam.values()] + rl_teacher)
         flight = self.evaluate("heldout-flight-like", [str(bc_all), str(noisy), str(twin), "constant:0,0.5"],
