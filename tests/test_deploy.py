@@ -91,6 +91,15 @@ def test_motion_candidate_exports_agree_with_python_at_every_step(tiny_dataset, 
     assert "raw[12] = in[9];   /* velocity_normal */" in c
 
 
+def test_trained_history_window_candidate_exports_agree_over_whole_episodes(tiny_dataset, tmp_path):
+    """research/candidates/bc-window-all-s0 (the student with memory, trained by DAgger; not
+    shipped): 88 inputs over the last second, its exports equal Python to 1e-5 relative."""
+    worst, ref = _parity("research/candidates/bc-window-all-s0", tiny_dataset, tmp_path)
+    assert worst["onnx"] <= 1e-5 and worst["c"] <= 1e-5, worst
+    assert ref[:, 0].std() > 1.0
+    assert json.loads((tmp_path / "export" / "policy.json").read_text())["n_state"] == 8 + 6 + 800
+
+
 def test_towered_candidate_with_a_logged_variance_exports_and_agrees(tiny_dataset, tmp_path):
     """research/candidates/bc-towers-all (a candidate, not shipped): two towers stored as one MLP
     of 64, a high-passed square and its log; the exports agree with Python and the C carries the log."""

@@ -136,3 +136,26 @@ def test_tables_of_the_same_episodes_join_and_pair(tmp_path):
     assert set(joined.surface_family) == {"val-flat", "val-rock"}
     assert len(joined[joined.policy == MID_MID]) == 2 * EPISODES
     assert paired(joined, "late", MID_MID, "reward").mean == pytest.approx(7.0 / 2 + 3.0 / 2)
+
+
+def test_the_committed_memory_and_seed_finding_is_what_the_rule_says_of_its_tables():
+    """research/student-with-memory.md: the rule over the window students and the shipped recipe's
+    three seeds, from the committed validation tables, picks none and prints the page's table."""
+    import importlib.util
+    from pathlib import Path
+
+    from vicdata.evaluation.paired import join_tables
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location("selection_probe", root / "research" / "probes" / "selection.py")
+    probe = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(probe)
+    t = join_tables([root / "research" / "selection" / "metrics.csv", root / "research" / "selection" / "more" / "metrics.csv"])
+    candidates = ["bc-force-all", "bc-force-all-s1", "bc-force-all-s2", "bc-window-all-s0", "bc-window-all-s1",
+                  "bc-window-all-s2", "bc-window-flat4-s0"]
+    pick, verdicts = select(t, candidates)
+    page = (root / "research" / "student-with-memory.md").read_text()
+    assert pick is None and "**Pick: none.**" in page
+    assert probe.verdict_table(verdicts, SelectionRule()).split("\n\n")[0] in page
+    assert (verdicts[verdicts.family == "val-flat"]["dominated_by"] != "").all()
+    assert verdicts[verdicts.family != "val-flat"]["passes"].all()

@@ -166,6 +166,8 @@ def test_study_report_states_every_comparison(tmp_path):
     for head in ("## (a)", "## (b)", "## (c)", "## (d)", "## (e)", "## (f)"):
         assert head in text
     assert "## The price of no preview" not in text              # no teacher:reactive in this table
+    from vicdata.study.report import NOT_PAIRED                  # every table of means says it is not paired
+    assert text.count("\n|---") == text.count(NOT_PAIRED) == 8
     assert "vicdata study --out eval" in text
     # budgets in the same units on every side of (c)
     assert "- BC: 1,000 teacher-labelled + 0 RL = 1,000 simulator steps" in text

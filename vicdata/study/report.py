@@ -31,13 +31,18 @@ def _means(table: pd.DataFrame, cols) -> pd.DataFrame:
     return table.groupby(["surface_family", "controller"], sort=False)[list(cols)].mean()
 
 
+NOT_PAIRED = "*Means over the episodes, not paired; the paired differences are in the lines below the table.*"
+"""The caption under every table of means (the paired tables say so in their header)."""
+
+
 def _md(df: pd.DataFrame, fmt: dict) -> str:
+    """A table of means, with its caption (:data:`NOT_PAIRED`)."""
     cols = list(df.columns)
     lines = ["| " + " | ".join([df.index.name or ""] + cols) + " |", "|---" * (len(cols) + 1) + "|"]
     for idx, row in df.iterrows():
         cells = [v if isinstance(v, str) else fmt.get(c, "{:.3g}").format(v) for c, v in row.items()]
         lines.append("| " + " | ".join([str(idx)] + cells) + " |")
-    return "\n".join(lines)
+    return "\n".join(lines + ["", NOT_PAIRED])
 
 
 def claim(table: pd.DataFrame, a: str, b: str, metric: str, higher_is_better: bool, words=("better", "worse")) -> str:
