@@ -1,4 +1,5 @@
 """Students: BC quality, closed loop, checkpoints, the ridge baseline, DAgger, refusals."""
+import dataclasses
 import json
 import shutil
 
@@ -674,3 +675,47 @@ def test_committed_model_cards_match_their_configs():
             key = flag.removeprefix("--").replace("-", "_")
             recorded = cfg["training"].get(key, LEGACY.get(key))
             assert _card_value(value) == recorded, f"{d.name}: {flag} {value} vs {recorded}"
+
+
+def test_a_killed_finetune_resumes_to_the_weights_of_an_uninterrupted_run(bc_student, tmp_path, monkeypatch):
+    """Killed right after its second checkpoint, a fine-tuning resumed with ``resume=True`` ends
+    with exactly the weights, learning curve and episodes of the same run left alone; the
+    checkpoint is gone at the end; a resume with other options, or with nothing to resume, is
+    refused in one line."""
+    import pandas as pd
+
+    from vicdata.learn import finetune as ft
+
+    _, parent = bc_student
+    cfg = ft.FinetuneConfig(policy=str(parent), steps=2000, critic_warmup_steps=500, duration_s=8.0, envs=2,
+                            rollout_steps=500, batch_size=100)
+    whole = ft.finetune(cfg, tmp_path / "whole", eval_every=500, eval_episodes=1, progress=False)
+    assert not (tmp_path / "whole" / ft.RESUME).exists()
+
+    class Killed(Exception):
+        pass
+
+    save, calls = ft._save_resume, []
+
+    def save_then_die(out, state):
+        save(out, state)
+        calls.append(state["done"])
+        if len(calls) == 2:                      # after the first fine-tuning chunk (1000 steps)
+            raise Killed
+
+    monkeypatch.setattr(ft, "_save_resume", save_then_die)
+    with pytest.raises(Killed):
+        ft.finetune(cfg, tmp_path / "killed", eval_every=500, eval_episodes=1, progress=False)
+    monkeypatch.setattr(ft, "_save_resume", save)
+    assert calls == [500, 1000] and (tmp_path / "killed" / ft.RESUME).is_file()
+    with pytest.raises(VicdataError, match=r"was started with seed = 0, this run has 1"):
+        ft.finetune(dataclasses.replace(cfg, seed=1), tmp_path / "killed", eval_every=500, eval_episodes=1,
+                    progress=False, resume=True)
+    resumed = ft.finetune(cfg, tmp_path / "killed", eval_every=500, eval_episodes=1, progress=False, resume=True)
+    a, b = whole.module.state_dict(), resumed.module.state_dict()
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    for name in ("learning_curve.csv", "episodes.csv"):
+        pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "whole" / name), pd.read_csv(tmp_path / "killed" / name))
+    assert not (tmp_path / "killed" / ft.RESUME).exists()
+    with pytest.raises(VicdataError, match="nothing to resume"):
+        ft.finetune(cfg, tmp_path / "killed", eval_every=500, eval_episodes=1, progress=False, resume=True)

@@ -405,6 +405,8 @@ def finetune(
     contact_margin: float = typer.Option(0.02, help="keep-best only among checkpoints whose mean contact loss [s] "
                                                     "on the selection episodes is at most the start's + this "
                                                     "(negative: by return alone)"),
+    resume: bool = typer.Option(False, help="continue a killed run in --out from its last evaluation (same "
+                                            "options); it ends with the weights of an uninterrupted run"),
 ):
     """PPO fine-tuning in simulation, initialised from the BC student."""
     from vicdata.learn.finetune import FinetuneConfig, direct_rl, finetune as run
@@ -413,7 +415,8 @@ def finetune(
                          critic_warmup_steps=warmup, keep_best=keep_best, select_surfaces=select_surfaces,
                          critic_privileged=critic_privileged, log_std_final=log_std_final,
                          contact_margin_s=contact_margin if contact_margin >= 0 else None)
-    res = run(direct_rl(cfg) if from_scratch else cfg, out, eval_every=eval_every, eval_episodes=eval_episodes)
+    res = run(direct_rl(cfg) if from_scratch else cfg, out, eval_every=eval_every, eval_episodes=eval_episodes,
+              resume=resume)
     metrics = __import__("json").loads((out / "metrics.json").read_text())
     for e in metrics["evaluations"]:
         typer.echo(f"  {e['timesteps']:>7d} steps ({e['phase']}): evaluation return {e['return']:.2f}, "

@@ -60,6 +60,16 @@ class FeatureVecEnv(VecEnvWrapper):
         self.episodes: list[dict] = []
         self._acc: dict[str, np.ndarray] = {}
 
+    def __getstate__(self) -> dict:
+        """Picklable (a resumable fine-tuning saves it mid-episode): SB3's wrapper keeps a view of
+        its class's attributes, made anew on load."""
+        return {k: v for k, v in self.__dict__.items() if k != "class_attributes"}
+
+    def __setstate__(self, state: dict) -> None:
+        import inspect
+        self.__dict__.update(state)
+        self.class_attributes = dict(inspect.getmembers(self.__class__))
+
     def reset(self) -> np.ndarray:
         self.venv.reset()
         obs = self.venv.obs_dicts

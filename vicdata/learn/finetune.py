@@ -363,8 +363,76 @@ def make_trainer(student: Student, cfg: FinetuneConfig, surfaces, sim: SimConfig
     return env, make_ppo(student, env, cfg, pipeline, critic_norm), pipeline
 
 
+RESUME = ".resume.pkl"
+"""The resume checkpoint a running fine-tuning keeps in its output directory (removed at the end)."""
+SB3_STATE = ("num_timesteps", "_last_obs", "_last_episode_starts", "_last_original_obs", "_n_updates",
+             "ep_info_buffer", "ep_success_buffer", "_episode_num", "_current_progress_remaining")
+"""What SB3's PPO carries from one ``learn`` call to the next beside its weights and optimiser."""
+
+
+def _save_resume(out: Path, state: dict) -> None:
+    """Write the resume checkpoint atomically: a run killed while writing keeps the previous one."""
+    import os
+    import pickle
+
+    out.mkdir(parents=True, exist_ok=True)
+    tmp = out / (RESUME + ".tmp")
+    with open(tmp, "wb") as f:
+        pickle.dump(state, f, protocol=pickle.HIGHEST_PROTOCOL)
+    os.replace(tmp, out / RESUME)
+
+
+def _resume_state(model, env, cfg, run: dict, done: int, curve, kept) -> dict:
+    import random
+    return {"config": dataclasses.asdict(cfg), "run": run, "done": done, "curve": curve, "kept": kept, "env": env,
+            "policy": model.policy.state_dict(), "optimizer": model.policy.optimizer.state_dict(),
+            "sb3": {k: getattr(model, k) for k in SB3_STATE},
+            "rng": {"torch": torch.get_rng_state(), "numpy": np.random.get_state(), "python": random.getstate()}}
+
+
+def _load_resume(out: Path, cfg, run: dict) -> dict:
+    """The resume checkpoint of ``out``, checked against this run's configuration."""
+    import pickle
+
+    path = out / RESUME
+    if not path.is_file():
+        raise VicdataError(f"{out}: nothing to resume (no {RESUME}: the run finished, or never reached its first "
+                           "checkpoint); start it again without --resume")
+    try:
+        with open(path, "rb") as f:
+            state = pickle.load(f)
+    except Exception as exc:  # noqa: BLE001 - any unpickling failure is a damaged checkpoint
+        raise VicdataError(f"{path}: cannot be read ({type(exc).__name__}); start again without --resume") from None
+    mine = {**dataclasses.asdict(cfg), **run}
+    theirs = {**state["config"], **state["run"]}
+    diff = [k for k in mine if mine[k] != theirs.get(k)]
+    if diff:
+        k = diff[0]
+        raise VicdataError(f"{path}: was started with {k} = {theirs.get(k)!r}, this run has {mine[k]!r}; resume "
+                           "with the options it was started with")
+    return state
+
+
+def _restore(model, state: dict) -> None:
+    import random
+    model.set_env(state["env"], force_reset=False)
+    model.policy.load_state_dict(state["policy"])
+    model.policy.optimizer.load_state_dict(state["optimizer"])
+    for k, v in state["sb3"].items():
+        setattr(model, k, v)
+    torch.set_rng_state(state["rng"]["torch"])
+    np.random.set_state(state["rng"]["numpy"])
+    random.setstate(state["rng"]["python"])
+
+
 def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_episodes: int = 4,
-             progress: bool = True) -> Student:
+             progress: bool = True, resume: bool = False) -> Student:
+    """PPO from the BC student ``cfg.policy``; the model directory ``out``.
+
+    After every evaluation (``eval_every`` steps) the run's whole state — weights, optimiser, SB3's
+    rollout state, the environments mid-episode, every random generator, the learning curve — is
+    kept in ``out/.resume.pkl``; ``resume=True`` continues a killed run from there and ends with
+    the weights an uninterrupted run ends with (same thread counts)."""
     if cfg.envs < 1:
         raise VicdataError(f"--envs {cfg.envs}: must be >= 1")
     if cfg.steps < cfg.rollout_steps:
@@ -377,6 +445,9 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
     sim = training_sim(student, cfg)
     surfaces = load_surfaces(cfg.surfaces)
     env, model, pipeline = make_trainer(student, cfg, surfaces, sim)
+    out = Path(out)
+    run = {"eval_every": eval_every, "eval_episodes": eval_episodes}
+    saved = _load_resume(out, cfg, run) if resume else None
     anneal = cfg.log_std_final is not None
     eval_surfaces, eval_seeds = evaluation_episodes(load_surfaces(cfg.select_surfaces) if cfg.select_surfaces
                                                     else surfaces, eval_episodes)
@@ -384,7 +455,8 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
     kept = {}
     from stable_baselines3.common.callbacks import CallbackList
     from tqdm import tqdm
-    bar = tqdm(total=cfg.steps, desc="finetune", unit="step", unit_scale=True, disable=not progress)
+    bar = tqdm(total=cfg.steps, desc="finetune", unit="step", unit_scale=True, disable=not progress,
+               initial=saved["done"] if saved else 0)
     shown = progress_callback(bar)
 
     def checkpoint(label):
@@ -401,22 +473,37 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
                             best=f"{kept.get('return', float('nan')):.1f}")
 
     warm = 0 if cfg.from_scratch else min(cfg.critic_warmup_steps, cfg.steps)
-    checkpoint("start")
-    if warm:
-        _set_actor_trainable(model.policy, False)
-        model.learn(warm, progress_bar=False, callback=shown)
-        _set_actor_trainable(model.policy, True, learn_std=not anneal)
-        checkpoint("after critic warm-up")
-    elif anneal:
-        model.policy.log_std.requires_grad_(False)
+    if saved:                                   # a killed run, from its last checkpoint
+        env.close()
+        env = saved["env"]
+        _restore(model, saved)
+        curve[:], done = saved["curve"], saved["done"]
+        kept.update(saved["kept"])
+        if warm:
+            _set_actor_trainable(model.policy, True, learn_std=not anneal)
+        elif anneal:
+            model.policy.log_std.requires_grad_(False)
+    else:
+        checkpoint("start")
+        if warm:
+            _set_actor_trainable(model.policy, False)
+            model.learn(warm, progress_bar=False, callback=shown)
+            _set_actor_trainable(model.policy, True, learn_std=not anneal)
+            checkpoint("after critic warm-up")
+        elif anneal:
+            model.policy.log_std.requires_grad_(False)
+        done = warm
+        if eval_every:
+            _save_resume(out, _resume_state(model, env, cfg, run, done, curve, kept))
     callback = CallbackList([_annealer(cfg, warm, cfg.steps), shown]) if anneal else shown
-    done = warm
     chunk = max(eval_every, cfg.rollout_steps) if eval_every else cfg.steps - warm
     while done < cfg.steps:
         n = min(chunk, cfg.steps - done)
         model.learn(n, reset_num_timesteps=False, progress_bar=False, callback=callback)
         done += n
         checkpoint("fine-tune")
+        if eval_every and done < cfg.steps:
+            _save_resume(out, _resume_state(model, env, cfg, run, done, curve, kept))
     bar.close()
     if kept:
         model.policy.load_state_dict(kept["state"])
@@ -441,7 +528,6 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
     # a fine-tuning that kept its start is its parent, and is labelled so
     same = same_policy(result, student)
     result.config["same_weights_as_parent"] = bool(same and not cfg.from_scratch)
-    out = Path(out)
     result.save_pretrained(out)
     import pandas as pd
     env.close()
@@ -453,6 +539,7 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
     from vicdata.plotting import plot_finetune
     plot_finetune(episodes, curve, out / "learning_curve.png",
                   title=f"PPO {'from scratch' if cfg.from_scratch else 'from BC'} on {cfg.surfaces}")
+    (out / RESUME).unlink(missing_ok=True)
     (out / "metrics.json").write_text(json.dumps({"episodes": len(episodes), "env_steps": int(model.num_timesteps),
                                                   "evaluations": curve, "kept_checkpoint": config["kept_checkpoint"],
                                                   "mean_terms_last_10": episodes.tail(10)[list(TERMS) + ["reward"]].mean().to_dict()
