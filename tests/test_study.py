@@ -129,28 +129,42 @@ def test_domination_rule_is_judged_on_paired_intervals():
     assert verdict(d, higher_is_better=False) == "tied"
 
 
-def test_shipping_rule_needs_five_percent_on_two_suites_and_no_suite_lower():
-    """The shipping rule, from hand-built returns: BC -100 on every episode; the fine-tuned +8 %
-    on a and b (consistent), +20 % but noisy (tied) on c -> may replace; +4 % on b -> not met
-    (one suite); -3 on c consistently -> not met (a suite lower)."""
+def test_fine_tuning_rule_needs_three_seeds_each_higher_on_two_suites_none_lower_contact_held():
+    """The fine-tuning rule, from hand-built returns: BC -100 on every episode; a seed +8 on a and
+    b (consistent) and noisy (tied) on c passes; +0 on b fails (one suite); -3 on c fails (a suite
+    lower); 0.2 s more contact lost on a fails (margin 0.115 s); three passing seeds ship, two do not."""
+    from vicdata.evaluation.selection import FinetuneRule, finetune_ships, judge_finetune
     from vicdata.study.report import shipping_verdict
 
-    def table(gain_a, gain_b, c_values):
+    def rows_of(name, gain_a, gain_b, c_values, lost_a=0.0):
         rows = []
         for fam, tuned in (("a", [-100 + gain_a] * 8), ("b", [-100 + gain_b] * 8), ("c", c_values)):
             for e, r in enumerate(tuned):
                 base = {"surface_family": fam, "surface": f"{fam}{e}", "episode": e, "seed": e}
-                rows += [{**base, "controller": "BC", "reward": -100.0 + 0.01 * e},
-                         {**base, "controller": "BC + PPO", "reward": r + 0.01 * e + 0.001 * (-1) ** e}]
-        return pd.DataFrame(rows)
+                rows += [{**base, "controller": name, "reward": r + 0.01 * e + 0.001 * (-1) ** e,
+                          "contact_loss_s": 0.1 + (lost_a if fam == "a" else 0.0) + 0.001 * (-1) ** e}]
+        return rows
 
     noisy = [-100 + 20 + 60 * (-1) ** e for e in range(8)]
-    ok = shipping_verdict(table(8, 8, noisy), "BC + PPO", "BC", ["a", "b", "c"])
-    assert "met on a, b → BC + PPO may replace BC." in ok
-    one = shipping_verdict(table(8, 4, noisy), "BC + PPO", "BC", ["a", "b", "c"])
-    assert "met on a →" in one and "not met" in one
-    lower = shipping_verdict(table(8, 8, [-103] * 8), "BC + PPO", "BC", ["a", "b", "c"])
-    assert "lower on c" in lower and "not met" in lower
+    parent = [{"surface_family": f, "surface": f"{f}{e}", "episode": e, "seed": e, "controller": "BC",
+               "reward": -100.0 + 0.01 * e, "contact_loss_s": 0.1} for f in "abc" for e in range(8)]
+    t = pd.DataFrame(parent + rows_of("s0", 8, 8, noisy) + rows_of("s1", 8, 0, noisy) + rows_of("s2", 8, 8, [-103] * 8)
+                     + rows_of("s3", 8, 8, noisy, lost_a=0.2) + rows_of("s4", 9, 7, noisy) + rows_of("s5", 6, 6, noisy))
+    assert FinetuneRule().margin_s == pytest.approx(0.115)
+    ok, rows = judge_finetune(t, "s0", "BC", by="controller")
+    assert ok and list(rows.verdict) == ["higher", "higher", "tied"] and rows.contact_ok.all()
+    assert not judge_finetune(t, "s1", "BC", by="controller")[0]
+    assert not judge_finetune(t, "s2", "BC", by="controller")[0]
+    ok3, rows3 = judge_finetune(t, "s3", "BC", by="controller")
+    assert not ok3 and list(rows3.contact_ok) == [False, True, True]
+    ships, text = finetune_ships(t, ["s0", "s4", "s5"], "BC", by="controller")
+    assert ships and text.endswith("→ the fine-tuned student replaces BC.")
+    ships, text = finetune_ships(t, ["s0", "s4"], "BC", by="controller")
+    assert not ships and "(2 of the 3 seeds it needs)" in text
+    ships, text = finetune_ships(t, ["s0", "s2", "s3"], "BC", by="controller")
+    assert not ships and "s2: higher on a, b, lower on c (fails)" in text
+    assert "s3: higher on a, b, contact not within 0.115 s of BC on a (fails)" in text
+    assert "(1 of the 3 seeds it needs)" in shipping_verdict(t, "s0", "BC", ["a", "b", "c"])
 
 
 def test_study_report_states_every_comparison(tmp_path):
@@ -174,7 +188,7 @@ def test_study_report_states_every_comparison(tmp_path):
     assert "- direct RL: 0 teacher-labelled + 1,200 RL = 1,200 simulator steps" in text
     assert "- RL teacher: 0 teacher-labelled + 200 RL = 200 simulator steps" in text
     assert "RL teacher − teacher: +" in text                    # -45 vs -48: higher, paired
-    assert "(a) and (b) show 'BC + PPO'" in text                # +10 on every suite: the rule is met
+    assert "(a) and (b) show 'BC'" in text                      # +10 on every suite, but one seed of three
     # claims are paired differences with their interval and a generated verdict
     assert "BC + PPO − BC: +" in text and "(paired, n = 3) → **higher**" in text
     assert "BC, low-pass inputs − BC: -" in text and "→ **lower**" in text
@@ -274,18 +288,19 @@ def test_study_report_numbers_match_a_hand_built_table(tmp_path):
     consts = [f"const {a} k_l / {b} k_a" for a in ("low", "mid", "high") for b in ("low", "mid", "high")]
     lines = set(text.splitlines())
     expected = [
-        # (a): the shipped student (the rule of (c) is met), the teacher, the nine constants
-        "| mean |pitch| [deg] | BC + PPO | teacher | " + " | ".join(consts) + " |",
-        "| heldout-flat | 2.40 | 2.28 | 1.80 | 1.80 | 1.80 | 7.80 | 7.80 | 7.80 | 13.80 | 13.80 | 13.80 |",
+        # (a): the shipped student (BC: one fine-tuned seed cannot meet the three-seed rule of (c)),
+        # the teacher, the nine constants
+        "| mean |pitch| [deg] | BC | teacher | " + " | ".join(consts) + " |",
+        "| heldout-flat | 2.64 | 2.28 | 1.80 | 1.80 | 1.80 | 7.80 | 7.80 | 7.80 | 13.80 | 13.80 | 13.80 |",
         "| heldout-rock | 0.100 | 0.100 | " + " | ".join(["0.500"] * 9) + " |",
-        "- heldout-step: BC + PPO tilt 2.40° = 0.31× mid/mid (7.80°); BC + PPO − const mid k_l / mid k_a: -5.4 ± 1.2 "
-        "(paired, n = 3) → **lower**; contact lost BC + PPO − const mid k_l / mid k_a: -0.4 ± 0.12 (paired, n = 3) → **less**.",
+        "- heldout-step: BC tilt 2.64° = 0.34× mid/mid (7.80°); BC − const mid k_l / mid k_a: -5.16 ± 1.2 "
+        "(paired, n = 3) → **lower**; contact lost BC − const mid k_l / mid k_a: -0.4 ± 0.12 (paired, n = 3) → **less**.",
         # (b): means on heldout-rock, the closest constant by return (low/low, -100) and domination
-        "| BC + PPO | -50.0 | 0.0100 | 2.00 | 2.40 | 0.100 | 1.0 | 5.0 | 0.100 | 0.00 |",
+        "| BC | -60.0 | 0.0110 | 2.20 | 2.64 | 0.100 | 1.0 | 5.0 | 0.100 | 0.00 |",
         "| const mid k_l / high k_a | -105.0 | 0.0180 | 6.50 | 7.80 | 0.500 | 5.0 | 5.0 | 0.100 | 0.00 |",
-        "- heldout-flat: a higher return than every one; against the closest (const low k_l / low k_a): +50 ± 0 "
+        "- heldout-flat: a higher return than every one; against the closest (const low k_l / low k_a): +40 ± 3.7 "
         "(paired, n = 3) [higher]; dominated by: none; unstable episodes: 0.",
-        # (c): returns, the paired claims and the shipping rule (+10 >= 5 % of 60, interval 6.3 to 13.7)
+        # (c): returns, the paired claims (+10, interval 6.3 to 13.7: higher on every suite)
         "| BC | -60.0 | -60.0 | -60.0 |", "| direct RL | -400.0 | -400.0 | -400.0 |", "| RL teacher | -45.0 | -45.0 | -45.0 |",
         "| RL teacher | 0.200 | 0.200 | 0.200 |",
         "- heldout-rock: BC + PPO − BC: +10 ± 3.7 (paired, n = 3) → **higher**; direct RL − BC + PPO: -350 ± 0 "
@@ -301,15 +316,16 @@ def test_study_report_numbers_match_a_hand_built_table(tmp_path):
         "| heldout-step | BC, step only | -90.0 | 2.60 | 0.200 | 0.00 |",
         "- heldout-flat: BC, flat only − BC: -20 ± 3.7 (paired, n = 3) → **lower**.",
         "- heldout-rock: BC, rock only − BC: -5 ± 3.7 (paired, n = 3) → **lower**.",
-        # the price of no preview: teacher -48, reactive -52 (contact 0.4), the shipped BC + PPO -50
+        # the price of no preview: teacher -48, reactive -52 (contact 0.4), the shipped BC -60 (+1.5 j)
         "| teacher − teacher:reactive | " + " | ".join(["+4.0 ± 0.0 / -0.300 ± 0.000"] * 3) + " |",
-        "| teacher:reactive − BC + PPO | " + " | ".join(["-2.0 ± 0.0 / +0.300 ± 0.000"] * 3) + " |",
-        "| teacher − BC + PPO | " + " | ".join(["+2.0 ± 0.0 / +0.000 ± 0.000"] * 3) + " |",
+        "| teacher:reactive − BC | " + " | ".join(["+8.0 ± 3.7 / +0.300 ± 0.000"] * 3) + " |",
+        "| teacher − BC | " + " | ".join(["+12.0 ± 3.7 / +0.000 ± 0.000"] * 3) + " |",
     ]
     missing = [e for e in expected if e not in lines]
     assert not missing, "\n".join(missing)
-    assert ("Shipping rule (≥ 5% higher, interval above zero, on ≥ 2 suites; no suite lower): met on "
-            "heldout-flat, heldout-step, heldout-rock → BC + PPO may replace BC.") in text
+    assert ("Fine-tuning rule (over 3 training seeds, each higher than BC on ≥ 2 held-out suites, lower on none, "
+            "contact within 0.115 s): BC + PPO: higher on heldout-flat, heldout-step, heldout-rock (passes). → not met "
+            "(1 of the 3 seeds it needs): BC stays.") in text
 
 
 def test_friction_ratio_source_is_friction_over_normal_while_pressing():

@@ -117,3 +117,62 @@ def gap_markdown(gap: pd.DataFrame) -> str:
                            f"{r.contact_loss_half_s:.3f}" for _, r in rows.iterrows()}
         lines.append(f"| {a} − {b} | " + " | ".join(cells[f] for f in families) + " |")
     return "\n".join(lines)
+
+
+@dataclass(frozen=True)
+class FinetuneRule:
+    """When a fine-tuned student replaces its BC parent, fixed before any fine-tuning is scored:
+    over ``seeds`` training seeds, each seed's checkpoint (chosen on the validation suites) is
+    **higher** in return than the parent (paired 95 % interval above zero) on at least
+    ``suites_higher`` held-out suites and **lower** on none, and **contact non-inferior** to the
+    parent on every suite (upper end of the paired interval of ``contact_loss_s`` below
+    ``contact_margin_share`` of the sliding time: 0.115 s of an 11.5 s slide)."""
+
+    seeds: int = 3
+    suites_higher: int = 2
+    contact_margin_share: float = 0.01
+    sliding_s: float = TaskConfig().duration_s - TaskConfig().slide_start_s
+
+    @property
+    def margin_s(self) -> float:
+        return self.contact_margin_share * self.sliding_s
+
+
+def judge_finetune(table: pd.DataFrame, tuned: str, parent: str, rule: FinetuneRule = FinetuneRule(),
+                   by: str = "policy") -> tuple[bool, pd.DataFrame]:
+    """One seed: whether ``tuned`` passes against ``parent``, and one row per held-out suite (the
+    paired return and contact differences and their verdicts)."""
+    rows = []
+    for family, sub in table.groupby("surface_family", sort=False):
+        r, c = paired(sub, tuned, parent, "reward", by), paired(sub, tuned, parent, "contact_loss_s", by)
+        if r.n == 0:
+            raise VicdataError(f"fine-tuning rule on {family}: no paired episodes of {tuned!r} and {parent!r}")
+        rows.append({"family": family, "tuned": tuned, "n": r.n, "return": r.mean, "return_half": r.half,
+                     "verdict": "higher" if r.sign() > 0 else "lower" if r.sign() < 0 else "tied",
+                     "contact_loss_s": c.mean, "contact_high_s": c.high, "contact_ok": bool(c.high < rule.margin_s)})
+    out = pd.DataFrame(rows)
+    ok = ((out["verdict"] == "higher").sum() >= rule.suites_higher and not (out["verdict"] == "lower").any()
+          and bool(out["contact_ok"].all()))
+    return ok, out
+
+
+def finetune_ships(table: pd.DataFrame, seeds, parent: str, rule: FinetuneRule = FinetuneRule(),
+                   by: str = "policy") -> tuple[bool, str]:
+    """Whether the fine-tuned students ``seeds`` (one per training seed) replace ``parent``, and
+    the sentence that says why."""
+    verdicts = [(s, *judge_finetune(table, s, parent, rule, by)) for s in seeds]
+    parts = []
+    for s, ok, rows in verdicts:
+        higher = ", ".join(rows.loc[rows.verdict == "higher", "family"]) or "no suite"
+        lower = ", ".join(rows.loc[rows.verdict == "lower", "family"])
+        contact = ", ".join(rows.loc[~rows.contact_ok, "family"])
+        parts.append(f"{s}: higher on {higher}" + (f", lower on {lower}" if lower else "")
+                     + (f", contact not within {rule.margin_s:.3f} s of {parent} on {contact}" if contact else "")
+                     + (" (passes)" if ok else " (fails)"))
+    ships = len(verdicts) >= rule.seeds and all(ok for _, ok, _ in verdicts)
+    head = (f"Fine-tuning rule (over {rule.seeds} training seeds, each higher than {parent} on ≥ "
+            f"{rule.suites_higher} held-out suites, lower on none, contact within {rule.margin_s:.3f} s): ")
+    tail = (f" → the fine-tuned student replaces {parent}." if ships else
+            f" → not met{f' ({len(verdicts)} of the {rule.seeds} seeds it needs)' if len(verdicts) < rule.seeds else ''}: "
+            f"{parent} stays.")
+    return ships, head + "; ".join(parts) + "." + tail

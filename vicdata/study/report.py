@@ -14,7 +14,7 @@ from pathlib import Path
 import pandas as pd
 
 from vicdata.evaluation.metrics import CONTACT_FLOOR_N, TRACKING
-from vicdata.evaluation.selection import REACTIVE, gap_markdown, preview_gap
+from vicdata.evaluation.selection import REACTIVE, finetune_ships, gap_markdown, preview_gap
 from vicdata.evaluation.paired import dominated_by, paired, return_sentence, verdict
 from vicdata.study.config import FAMILIES, FLIGHT_LIKE, HELDOUT, lowpass_twin, twin_label
 from vicdata.study import figures
@@ -53,14 +53,10 @@ def claim(table: pd.DataFrame, a: str, b: str, metric: str, higher_is_better: bo
     return f"{a} − {b}: {d.text()} → **{verdict(d, higher_is_better, *words)}**"
 
 
-SHIP_GAIN = 0.05
-"""The rule for shipping a fine-tuned student over its BC parent: a return at least 5 %
-higher with the paired interval above zero on at least two held-out suites, and no suite lower."""
-
-
 def shipping_verdict(table: pd.DataFrame, tuned: str, parent: str, suites) -> str:
-    """Whether ``tuned`` may replace ``parent`` by :data:`SHIP_GAIN`'s rule, as a sentence built
-    from the paired differences (one training seed: the study's)."""
+    """Whether ``tuned`` may replace ``parent`` by the fine-tuning rule
+    (:class:`vicdata.evaluation.selection.FinetuneRule`), as a sentence built from the paired
+    differences on ``suites``; ``tuned`` is one controller or a list of them (one per training seed)."""
     return _shipping(table, tuned, parent, suites)[1]
 
 
@@ -69,22 +65,11 @@ def shipping_ok(table: pd.DataFrame, tuned: str, parent: str, suites) -> bool:
     return _shipping(table, tuned, parent, suites)[0]
 
 
-def _shipping(table: pd.DataFrame, tuned: str, parent: str, suites) -> tuple[bool, str]:
-    gains, worse = [], []
-    for fam in suites:
-        rows = _suite(table, fam)
-        d = paired(rows, tuned, parent, "reward", by="controller")
-        base = abs(float(rows[rows.controller == parent].reward.mean()))
-        if d.n and d.low > 0 and d.mean >= SHIP_GAIN * base:
-            gains.append(fam)
-        if d.n and d.high < 0:
-            worse.append(fam)
-    ok = len(gains) >= 2 and not worse
-    return ok, (f"Shipping rule (≥ {SHIP_GAIN:.0%} higher, interval above zero, on ≥ 2 suites; no suite "
-            f"lower): met on {', '.join(gains) or 'no suite'}"
-            + (f", lower on {', '.join(worse)}" if worse else "")
-            + (f" → {tuned} may replace {parent}." if ok else f" → not met: the shipped student is {parent}'s "
-               "recipe (BC), not the fine-tuned one."))
+def _shipping(table: pd.DataFrame, tuned, parent: str, suites) -> tuple[bool, str]:
+    seeds = [tuned] if isinstance(tuned, str) else list(tuned)
+    if not all(s in set(table["controller"]) for s in seeds):
+        return False, f"Fine-tuning rule: no episodes of {', '.join(seeds)} → {parent} stays."
+    return finetune_ships(table[table["surface_family"].isin(list(suites))], seeds, parent, by="controller")
 
 
 def _suite(table: pd.DataFrame, fam: str) -> pd.DataFrame:
@@ -199,7 +184,7 @@ def write_study(main, flight, curves, cfg, figs: Path, out: Path, budget: dict, 
             parts.append("contact lost " + claim(rows, "RL teacher", "teacher", "contact_loss_s", False, ("less", "more")))
         lines.append(f"- {fam}: " + "; ".join(parts) + ".")
     lines += ["", shipping_verdict(main, tuned, "BC", HELDOUT)
-              + " One training seed here; the rule asks each of three (`research/probes/finetune.py`).", ""]
+              + " This study fine-tunes one training seed (`research/probes/finetune.py` trains three).", ""]
     if "RL teacher" in controllers:
         lines += ["The RL teacher is PPO on privileged inputs (true friction at and ahead of the tip, the surface "
                   "ahead, the applied gains) plus the student's features: a teacher, not deployable. Which teacher "
