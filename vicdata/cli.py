@@ -422,7 +422,8 @@ def finetune(
         typer.echo(f"  {e['timesteps']:>7d} steps ({e['phase']}): evaluation return {e['return']:.2f}, "
                    f"contact lost {e['contact_loss_s']:.3f} s")
     k = metrics["kept_checkpoint"]
-    typer.echo(f"kept the checkpoint at {k['timesteps']} steps ({k['phase']})")
+    typer.echo(f"kept the checkpoint at {k['timesteps']} steps ({k['phase']}); {metrics['env_steps']:,} env steps "
+               f"in {metrics['wall_time_s'] / 60:.1f} min (a resumed run counts the time before it was killed)")
     typer.echo(f"wrote {out} ({res.name}): config.json, model.safetensors, episodes.csv, learning_curve.png")
 
 

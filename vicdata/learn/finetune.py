@@ -382,9 +382,10 @@ def _save_resume(out: Path, state: dict) -> None:
     os.replace(tmp, out / RESUME)
 
 
-def _resume_state(model, env, cfg, run: dict, done: int, curve, kept) -> dict:
+def _resume_state(model, env, cfg, run: dict, done: int, curve, kept, wall_s: float) -> dict:
     import random
     return {"config": dataclasses.asdict(cfg), "run": run, "done": done, "curve": curve, "kept": kept, "env": env,
+            "wall_s": wall_s,
             "policy": model.policy.state_dict(), "optimizer": model.policy.optimizer.state_dict(),
             "sb3": {k: getattr(model, k) for k in SB3_STATE},
             "rng": {"torch": torch.get_rng_state(), "numpy": np.random.get_state(), "python": random.getstate()}}
@@ -437,6 +438,8 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
         raise VicdataError(f"--envs {cfg.envs}: must be >= 1")
     if cfg.steps < cfg.rollout_steps:
         raise VicdataError(f"--steps {cfg.steps}: must be at least one rollout ({cfg.rollout_steps} steps)")
+    import time
+    started = time.perf_counter()
     student = Student.from_pretrained(cfg.policy)
     if student.pipeline.history:
         raise VicdataError(f"--policy {cfg.policy}: a student with a history window ({student.pipeline.spec['name']}) "
@@ -478,6 +481,7 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
         env = saved["env"]
         _restore(model, saved)
         curve[:], done = saved["curve"], saved["done"]
+        started -= saved.get("wall_s", 0.0)
         kept.update(saved["kept"])
         if warm:
             _set_actor_trainable(model.policy, True, learn_std=not anneal)
@@ -494,7 +498,7 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
             model.policy.log_std.requires_grad_(False)
         done = warm
         if eval_every:
-            _save_resume(out, _resume_state(model, env, cfg, run, done, curve, kept))
+            _save_resume(out, _resume_state(model, env, cfg, run, done, curve, kept, time.perf_counter() - started))
     callback = CallbackList([_annealer(cfg, warm, cfg.steps), shown]) if anneal else shown
     chunk = max(eval_every, cfg.rollout_steps) if eval_every else cfg.steps - warm
     while done < cfg.steps:
@@ -503,7 +507,7 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
         done += n
         checkpoint("fine-tune")
         if eval_every and done < cfg.steps:
-            _save_resume(out, _resume_state(model, env, cfg, run, done, curve, kept))
+            _save_resume(out, _resume_state(model, env, cfg, run, done, curve, kept, time.perf_counter() - started))
     bar.close()
     if kept:
         model.policy.load_state_dict(kept["state"])
@@ -541,6 +545,7 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
                   title=f"PPO {'from scratch' if cfg.from_scratch else 'from BC'} on {cfg.surfaces}")
     (out / RESUME).unlink(missing_ok=True)
     (out / "metrics.json").write_text(json.dumps({"episodes": len(episodes), "env_steps": int(model.num_timesteps),
+                                                  "wall_time_s": round(time.perf_counter() - started, 1),
                                                   "evaluations": curve, "kept_checkpoint": config["kept_checkpoint"],
                                                   "mean_terms_last_10": episodes.tail(10)[list(TERMS) + ["reward"]].mean().to_dict()
                                                   if len(episodes) else {}}, indent=1))
