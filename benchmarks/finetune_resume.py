@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import json
 import os
-import pickle
 import signal
 import subprocess
 import sys
@@ -24,7 +23,9 @@ from pathlib import Path
 
 from safetensors.numpy import load_file
 
-RESUME = ".resume.pkl"
+from vicdata.errors import VicdataError
+from vicdata.learn import resume_file
+from vicdata.learn.finetune import RESUME
 
 
 def command(out: Path, steps: int) -> list[str]:
@@ -36,9 +37,8 @@ def command(out: Path, steps: int) -> list[str]:
 def checkpoint_steps(out: Path) -> int:
     """Steps done at the resume checkpoint in ``out`` (0 when there is none yet)."""
     try:
-        with open(out / RESUME, "rb") as f:
-            return int(pickle.load(f)["done"])
-    except (OSError, EOFError, pickle.UnpicklingError):
+        return int(resume_file.read(out / RESUME)[0]["done"])
+    except (OSError, VicdataError):
         return 0
 
 

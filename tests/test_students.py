@@ -719,3 +719,29 @@ def test_a_killed_finetune_resumes_to_the_weights_of_an_uninterrupted_run(bc_stu
     assert not (tmp_path / "killed" / ft.RESUME).exists()
     with pytest.raises(VicdataError, match="nothing to resume"):
         ft.finetune(cfg, tmp_path / "killed", eval_every=500, eval_episodes=1, progress=False, resume=True)
+
+
+def test_a_resume_checkpoint_builds_only_what_a_checkpoint_holds(tmp_path):
+    """A file that would run a command when unpickled is refused by name, nothing is run; a
+    checkpoint's own kinds of objects (numpy arrays and generators, vicdata classes, tensors) load."""
+    import os
+    import pickle
+
+    import numpy as np
+
+    from vicdata.learn import resume_file
+
+    class Evil:
+        def __reduce__(self):
+            return (os.system, (f"touch {tmp_path / 'ran'}",))
+
+    path = tmp_path / "r.pkl"
+    path.write_bytes(pickle.dumps({"_torch": b"", "x": Evil()}))
+    with pytest.raises(VicdataError, match=r"r.pkl: cannot be read .*refuses to build (posix|os)\.system"):
+        resume_file.read(path)
+    assert not (tmp_path / "ran").exists()
+    state = {"rng": np.random.RandomState(3), "a": np.arange(4.0), "cfg": SimConfig()}
+    resume_file.write(path, state, {"w": torch.ones(2)})
+    back, tensors = resume_file.read(path)
+    assert back["rng"].randint(1000) == np.random.RandomState(3).randint(1000) and back["cfg"] == SimConfig()
+    assert torch.equal(tensors["w"], torch.ones(2)) and np.array_equal(back["a"], np.arange(4.0))

@@ -370,40 +370,38 @@ SB3_STATE = ("num_timesteps", "_last_obs", "_last_episode_starts", "_last_origin
 """What SB3's PPO carries from one ``learn`` call to the next beside its weights and optimiser."""
 
 
+TORCH_STATE = ("policy", "optimizer", "kept_state", "torch_rng")
+"""The parts of a resume checkpoint that are tensors (``torch.save``, read with ``weights_only``)."""
+
+
 def _save_resume(out: Path, state: dict) -> None:
     """Write the resume checkpoint atomically: a run killed while writing keeps the previous one."""
-    import os
-    import pickle
+    from vicdata.learn import resume_file
 
     out.mkdir(parents=True, exist_ok=True)
-    tmp = out / (RESUME + ".tmp")
-    with open(tmp, "wb") as f:
-        pickle.dump(state, f, protocol=pickle.HIGHEST_PROTOCOL)
-    os.replace(tmp, out / RESUME)
+    resume_file.write(out / RESUME, {k: v for k, v in state.items() if k not in TORCH_STATE},
+                      {k: state[k] for k in TORCH_STATE})
 
 
 def _resume_state(model, env, cfg, run: dict, done: int, curve, kept, wall_s: float) -> dict:
     import random
-    return {"config": dataclasses.asdict(cfg), "run": run, "done": done, "curve": curve, "kept": kept, "env": env,
-            "wall_s": wall_s,
+    return {"config": dataclasses.asdict(cfg), "run": run, "done": done, "curve": curve, "env": env, "wall_s": wall_s,
+            "kept": {k: v for k, v in kept.items() if k != "state"}, "kept_state": kept.get("state"),
             "policy": model.policy.state_dict(), "optimizer": model.policy.optimizer.state_dict(),
-            "sb3": {k: getattr(model, k) for k in SB3_STATE},
-            "rng": {"torch": torch.get_rng_state(), "numpy": np.random.get_state(), "python": random.getstate()}}
+            "sb3": {k: getattr(model, k) for k in SB3_STATE}, "torch_rng": torch.get_rng_state(),
+            "rng": {"numpy": np.random.get_state(), "python": random.getstate()}}
 
 
 def _load_resume(out: Path, cfg, run: dict) -> dict:
     """The resume checkpoint of ``out``, checked against this run's configuration."""
-    import pickle
+    from vicdata.learn import resume_file
 
     path = out / RESUME
     if not path.is_file():
         raise VicdataError(f"{out}: nothing to resume (no {RESUME}: the run finished, or never reached its first "
                            "checkpoint); start it again without --resume")
-    try:
-        with open(path, "rb") as f:
-            state = pickle.load(f)
-    except Exception as exc:  # noqa: BLE001 - any unpickling failure is a damaged checkpoint
-        raise VicdataError(f"{path}: cannot be read ({type(exc).__name__}); start again without --resume") from None
+    state, tensors = resume_file.read(path)
+    state.update(tensors)
     mine = {**dataclasses.asdict(cfg), **run}
     theirs = {**state["config"], **state["run"]}
     diff = [k for k in mine if mine[k] != theirs.get(k)]
@@ -421,7 +419,7 @@ def _restore(model, state: dict) -> None:
     model.policy.optimizer.load_state_dict(state["optimizer"])
     for k, v in state["sb3"].items():
         setattr(model, k, v)
-    torch.set_rng_state(state["rng"]["torch"])
+    torch.set_rng_state(state["torch_rng"])
     np.random.set_state(state["rng"]["numpy"])
     random.setstate(state["rng"]["python"])
 
@@ -482,7 +480,7 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
         _restore(model, saved)
         curve[:], done = saved["curve"], saved["done"]
         started -= saved.get("wall_s", 0.0)
-        kept.update(saved["kept"])
+        kept.update(saved["kept"], **({"state": saved["kept_state"]} if saved["kept_state"] is not None else {}))
         if warm:
             _set_actor_trainable(model.policy, True, learn_std=not anneal)
         elif anneal:
