@@ -32,17 +32,23 @@ REACTIVE = "teacher:reactive"
 
 
 @dataclass(frozen=True)
-class SelectionRule:
-    references: tuple[str, ...] = (MID_MID, REACTIVE)
-    """Contact references; the first one is also the return reference."""
+class ContactMargin:
+    """A non-inferiority margin on ``contact_loss_s``: a share of one episode's sliding time."""
+
     contact_margin_share: float = 0.02
-    """Non-inferiority margin on ``contact_loss_s``, as a share of the sliding time."""
+    """The margin, as a share of the sliding time."""
     sliding_s: float = TaskConfig().duration_s - TaskConfig().slide_start_s
     """Sliding time of one episode [s] (the default episode's)."""
 
     @property
     def margin_s(self) -> float:
         return self.contact_margin_share * self.sliding_s
+
+
+@dataclass(frozen=True)
+class SelectionRule(ContactMargin):
+    references: tuple[str, ...] = (MID_MID, REACTIVE)
+    """Contact references; the first one is also the return reference."""
 
 
 def judge(table: pd.DataFrame, candidate: str, rule: SelectionRule = SelectionRule()) -> pd.DataFrame:
@@ -120,7 +126,7 @@ def gap_markdown(gap: pd.DataFrame) -> str:
 
 
 @dataclass(frozen=True)
-class FinetuneRule:
+class FinetuneRule(ContactMargin):
     """When a fine-tuned student replaces its BC parent, fixed before any fine-tuning is scored:
     over ``seeds`` training seeds, each seed's checkpoint (chosen on the validation suites) is
     **higher** in return than the parent (paired 95 % interval above zero) on at least
@@ -131,11 +137,6 @@ class FinetuneRule:
     seeds: int = 3
     suites_higher: int = 2
     contact_margin_share: float = 0.01
-    sliding_s: float = TaskConfig().duration_s - TaskConfig().slide_start_s
-
-    @property
-    def margin_s(self) -> float:
-        return self.contact_margin_share * self.sliding_s
 
 
 def judge_finetune(table: pd.DataFrame, tuned: str, parent: str, rule: FinetuneRule = FinetuneRule(),

@@ -16,6 +16,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import json
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -286,6 +287,14 @@ def same_policy(a: Student, b: Student) -> bool:
     return True
 
 
+def _actor_after_warmup(policy, warm: int, anneal: bool) -> None:
+    """The actor trainable once the critic's warm-up is over; its log std learnt unless annealed."""
+    if warm:
+        _set_actor_trainable(policy, True, learn_std=not anneal)
+    elif anneal:
+        policy.log_std.requires_grad_(False)
+
+
 def _set_actor_trainable(policy, flag: bool, learn_std: bool = True) -> None:
     for p in list(policy.mlp_extractor.policy_net.parameters()) + list(policy.action_net.parameters()):
         p.requires_grad_(flag)
@@ -436,7 +445,6 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
         raise VicdataError(f"--envs {cfg.envs}: must be >= 1")
     if cfg.steps < cfg.rollout_steps:
         raise VicdataError(f"--steps {cfg.steps}: must be at least one rollout ({cfg.rollout_steps} steps)")
-    import time
     started = time.perf_counter()
     student = Student.from_pretrained(cfg.policy)
     if student.pipeline.history:
@@ -481,19 +489,15 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
         curve[:], done = saved["curve"], saved["done"]
         started -= saved.get("wall_s", 0.0)
         kept.update(saved["kept"], **({"state": saved["kept_state"]} if saved["kept_state"] is not None else {}))
-        if warm:
-            _set_actor_trainable(model.policy, True, learn_std=not anneal)
-        elif anneal:
-            model.policy.log_std.requires_grad_(False)
+        _actor_after_warmup(model.policy, warm, anneal)
     else:
         checkpoint("start")
         if warm:
             _set_actor_trainable(model.policy, False)
             model.learn(warm, progress_bar=False, callback=shown)
-            _set_actor_trainable(model.policy, True, learn_std=not anneal)
+        _actor_after_warmup(model.policy, warm, anneal)
+        if warm:
             checkpoint("after critic warm-up")
-        elif anneal:
-            model.policy.log_std.requires_grad_(False)
         done = warm
         if eval_every:
             _save_resume(out, _resume_state(model, env, cfg, run, done, curve, kept, time.perf_counter() - started))
