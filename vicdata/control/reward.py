@@ -38,7 +38,8 @@ def reward_terms(att_err: np.ndarray, pos_err: np.ndarray, gap: np.ndarray, omeg
         short = np.zeros(len(d))
     else:
         f = np.asarray(contact_force, dtype=float)
-        short = np.where(np.isfinite(f), np.clip((cfg.contact_floor_n - f) / cfg.contact_floor_n, 0.0, 1.0), 0.0)
+        short = np.where(np.isfinite(f), np.minimum(np.maximum((cfg.contact_floor_n - f) / cfg.contact_floor_n,
+                                                               0.0), 1.0), 0.0)
     terms["r_contact"] = -cfg.contact * short * short
     terms["reward"] = sum(terms.values())
     return terms

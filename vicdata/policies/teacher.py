@@ -8,14 +8,6 @@ import numpy as np
 from vicdata.config import ContactConfig, ControllerConfig, TaskConfig
 
 
-def _by_friction(value, s1, s2):
-    """One value, or one per friction knot (last axis; (B, 3) for one set per episode),
-    piecewise linear in mu through the ramps ``s1``, ``s2`` (B,)."""
-    v = np.asarray(value, dtype=float)
-    v = np.broadcast_to(v, v.shape[:-1] + (3,) if v.ndim else (3,))
-    return v[..., 0] + (v[..., 1] - v[..., 0]) * s1 + (v[..., 2] - v[..., 1]) * s2
-
-
 def _ramp(x, lo, hi):
     return np.minimum(np.maximum((x - lo) / (hi - lo), 0.0), 1.0)
 
@@ -160,6 +152,7 @@ class HandcraftedTeacher:
     """Largest change of each normalised gain per control period (0: none)."""
     name: str = "teacher"
     _state: dict = field(default_factory=dict, init=False, compare=False, repr=False)
+    _cache: dict = field(default_factory=dict, init=False, compare=False, repr=False)
 
     @classmethod
     def reactive(cls) -> "HandcraftedTeacher":
@@ -183,8 +176,20 @@ class HandcraftedTeacher:
         kc = self.contact_stiffness
         k = f * kc / (self.penetration * kc - f)
         lo, hi = self.k_l_range
-        out = np.clip((k - lo) / (hi - lo), 0.0, 1.0)
+        out = np.minimum(np.maximum((k - lo) / (hi - lo), 0.0), 1.0)
         return float(out) if out.ndim == 0 else out
+
+    def _tables(self) -> dict:
+        """The rule's constants as arrays, built once: the five friction schedules (k_l, k_a on
+        uneven and on flat ground, flat and rough hold force) as base + d1 s1 + d2 s2."""
+        tab = self._cache
+        if not tab:
+            knots = np.array([np.broadcast_to(np.asarray(v, dtype=float), (3,)) for v in
+                              (self.k_l_knots, self.k_a_knots, self.k_a_flat_knots, self.hold_force_n,
+                               self.hold_force_rough_n)])
+            tab.update(base=knots[:, 0], d1=knots[:, 1] - knots[:, 0], d2=knots[:, 2] - knots[:, 1],
+                       step_floor=self.contact_floor(self.hold_force_step_n))
+        return tab
 
     def act(self, observation: dict[str, np.ndarray]) -> np.ndarray:
         """The rule's gains, each moved towards its target by at most ``slew`` per control
@@ -192,8 +197,8 @@ class HandcraftedTeacher:
         still holds the step floor (``step_hold_s``); restarted when the episode time goes back
         or the batch changes size, i.e. at every new episode; the same period asked twice gets
         the same answer."""
-        t = float(np.asarray(observation["time"]).reshape(-1)[0])
-        n = len(np.asarray(observation["time"]).reshape(-1))
+        clock = np.asarray(observation["time"]).reshape(-1)
+        t, n = float(clock[0]), len(clock)
         st = self._state
         fresh = "time" not in st or t < st["time"] or st.get("n") != n
         if not fresh and t == st["time"]:
@@ -201,10 +206,12 @@ class HandcraftedTeacher:
         if fresh:
             st.clear()
         until = st.get("step_until", np.full(n, -np.inf))
-        target = self.rule(observation, after_step=t < until)
-        st["step_until"] = np.where(self.step_ahead(observation), t + self.step_hold_s, until)
+        step = self.step_ahead(observation)
+        target = self.rule(observation, after_step=t < until, step=step)
+        st["step_until"] = np.where(step, t + self.step_hold_s, until)
         if self.slew > 0.0 and not fresh:
-            out = st["last"] + np.clip(target - st["last"], -self.slew, self.slew)
+            last = st["last"]
+            out = last + np.minimum(np.maximum(target - last, -self.slew), self.slew)
         else:
             out = target
         st.update(last=out.copy(), time=t, n=n)
@@ -212,28 +219,31 @@ class HandcraftedTeacher:
 
     def step_ahead(self, observation: dict[str, np.ndarray]) -> np.ndarray:
         """(B,) bool: a step (a rise above ``step_rise`` between neighbouring look-ahead points)."""
-        return np.diff(np.asarray(observation["privileged_heights"]), axis=1).max(axis=1) > self.step_rise
+        h = np.asarray(observation["privileged_heights"])
+        return (h[:, 1:] - h[:, :-1]).max(axis=1) > self.step_rise
 
-    def rule(self, observation: dict[str, np.ndarray], after_step: np.ndarray | None = None) -> np.ndarray:
+    def rule(self, observation: dict[str, np.ndarray], after_step: np.ndarray | None = None,
+             step: np.ndarray | None = None) -> np.ndarray:
         """The gains the rule asks for at this observation; ``after_step`` (B,) bool marks the
-        episodes within ``step_hold_s`` of a step (the only history the rule reads)."""
+        episodes within ``step_hold_s`` of a step (the only history the rule reads); ``step``
+        (B,) bool: :meth:`step_ahead`, if already known."""
+        tab = self._tables()
         mu = np.asarray(observation["privileged_friction"])[:, 0]
         m = self.mu_knots
-        s1, s2 = _ramp(mu, m[0], m[1]), _ramp(mu, m[1], m[2])
-        k_l = _by_friction(self.k_l_knots, s1, s2)
+        s1, s2 = _ramp(mu, m[0], m[1])[:, None], _ramp(mu, m[1], m[2])[:, None]
+        # (B, 5): k_l, k_a (uneven ahead), k_a (flat ahead), flat and rough hold force
+        sched = tab["base"] + tab["d1"] * s1 + tab["d2"] * s2
         heights = np.asarray(observation["privileged_heights"])
         span = heights.max(axis=1) - heights.min(axis=1)
         uneven = span > self.flat_tol
-        ka = np.where(uneven[:, None], np.asarray(self.k_a_knots), np.asarray(self.k_a_flat_knots))
-        k_a = _by_friction(ka, s1, s2)
-        flat_force = _by_friction(self.hold_force_n, s1, s2)
-        rough_force = _by_friction(self.hold_force_rough_n, s1, s2)
+        k_a = np.where(uneven, sched[:, 1], sched[:, 2])
+        flat_force = sched[:, 3]
         if self.hold_force_onset_n > 0.0:
             t = np.asarray(observation["time"], dtype=float).reshape(-1) - self.slide_start_s
             onset = (t >= self.onset_window_s[0]) & (t < self.onset_window_s[1])
             flat_force = np.where(onset, np.maximum(flat_force, self.hold_force_onset_n), flat_force)
-        floor = np.where(uneven, self.contact_floor(rough_force), self.contact_floor(flat_force))
-        k_l = np.maximum(k_l, floor)
+        floor = self.contact_floor(np.where(uneven, sched[:, 4], flat_force))
+        k_l = np.maximum(sched[:, 0], floor)
         k_l = np.minimum(k_l + self.k_l_rough * _ramp(span, 0.0, self.rough_scale), 1.0)
         free = np.asarray(observation["privileged_gap"])[:, 0] > self.contact_gap
         k_l = np.where(free, self.k_l_free, k_l)
@@ -242,8 +252,9 @@ class HandcraftedTeacher:
         k_l = np.where(recede, np.maximum(k_l, self.k_l_recede), k_l)
         if after_step is not None:
             held = np.asarray(after_step, dtype=bool) & ~free
-            k_l = np.where(held, np.maximum(k_l, self.contact_floor(self.hold_force_step_n)), k_l)
-        step = self.step_ahead(observation)
-        k_l = np.where(step, self.contact_floor(self.hold_force_step_n), k_l)
+            k_l = np.where(held, np.maximum(k_l, tab["step_floor"]), k_l)
+        if step is None:
+            step = self.step_ahead(observation)
+        k_l = np.where(step, tab["step_floor"], k_l)
         k_a = np.where(step, self.k_a_step, k_a)
         return np.stack([k_l, k_a], -1)

@@ -222,7 +222,9 @@ class EpisodeBatch:
 
     def reference(self, step) -> dict[str, np.ndarray]:
         """The reference (B, 3) at control step ``step`` (one for all, or one per episode)."""
-        k = np.minimum(np.broadcast_to(np.asarray(step, dtype=np.int64), (self.size,)), self._ref.shape[2] - 1)
+        k = np.minimum(step, self._ref.shape[2] - 1)
+        if np.ndim(k) == 0:
+            k = np.full(self.size, k, dtype=np.intp)
         r = self._ref[:, self._rows, k]
         return {"position": r[0], "velocity": r[1], "acceleration": r[2]}
 
@@ -242,7 +244,8 @@ class EpisodeBatch:
         sensors averaged over the control period just finished."""
         task = self.cfg.task
         t = self.steps * task.control_dt                                  # (B,) each episode's clock
-        quat = qpos[:, 3:7] / np.sqrt((qpos[:, 3:7] ** 2).sum(-1, keepdims=True))
+        q = qpos[:, 3:7]
+        quat = q / np.sqrt((q * q).sum(-1, keepdims=True))
         R = rotations.quat_to_mat(quat)
         ref = self.reference(self.steps)
         wrench = sensor_mean[:, self._ft]
@@ -256,6 +259,7 @@ class EpisodeBatch:
         ball = position + rotations.rotate(R, self.pole)
         contact = self.walls.tip_contact(ball, self.cfg.vehicle.tip_radius)
         gap = contact["gap"][:, None]
+        heights_ahead, friction_ahead = self.walls.ahead(ball[:, 2] - task.start_height)
         obs = {
             "time": t[:, None],
             "position": position,
@@ -274,8 +278,8 @@ class EpisodeBatch:
             "gains": self.applied.copy(),
             "privileged_friction": contact["friction"][:, None],
             "privileged_normal": contact["normal"],
-            "privileged_heights": self.walls.heights_ahead(ball[:, 2] - task.start_height),
-            "privileged_friction_ahead": self.walls.friction_ahead(ball[:, 2] - task.start_height),
+            "privileged_heights": heights_ahead,
+            "privileged_friction_ahead": friction_ahead,
             "privileged_gap": gap,
             "privileged_in_contact": (gap < self.cfg.contact.in_contact_gap).astype(np.float64),
             "privileged_contact_force": sensor_mean[:, self._touch].copy(),

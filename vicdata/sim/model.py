@@ -194,6 +194,9 @@ def _park_slot(model: mujoco.MjModel, slot: int) -> None:
     model.geom_rgba[model.geom(f"patch{slot}").id] = (0, 0, 0, 0)
 
 
+_UNPLACED = np.iinfo(np.intp).min
+
+
 class PatchSlots:
     """Which wall patch sits in each patch body of B models, moved along with the tip.
 
@@ -206,30 +209,36 @@ class PatchSlots:
     def __init__(self, n_slots: int, batch: int):
         self.n = n_slots
         self.assigned = np.full((batch, n_slots), -2, dtype=np.intp)   # -2: not set, -1: parked
+        self.centre = np.full(batch, _UNPLACED, dtype=np.intp)         # patch under the tip when placed
 
     def forget(self, rows) -> None:
         """Rows that start a new episode (their models get placed afresh)."""
         self.assigned[rows] = -2
+        self.centre[rows] = _UNPLACED
 
-    def wanted(self, walls, s: np.ndarray) -> np.ndarray:
-        b = len(s)
-        count = walls.count
-        want = np.full((b, self.n), -1, dtype=np.intp)
+    def take_rows(self, rows, other: "PatchSlots") -> None:
+        """Rows ``rows`` are now ``other``'s (restarted episodes placed by ``other``)."""
+        self.assigned[rows] = other.assigned
+        self.centre[rows] = other.centre
+
+    def wanted(self, walls, centre: np.ndarray) -> np.ndarray:
+        """(B, n) the patch each body should hold with patch ``centre`` (B,) under the tip."""
+        b, count = len(centre), walls.count
         if self.n >= walls.friction.shape[1]:
-            k = np.arange(self.n)
-            want[:] = np.where(k[None, :] < count[:, None], k[None, :], -1)
-            return want
-        centre = walls.patch.nearest(np.asarray(s, dtype=np.float64))
+            k = np.broadcast_to(np.arange(self.n), (b, self.n))
+            return np.where(k < count[:, None], k, -1)
         span = (self.n - 1) // 2
-        for off in range(-span, self.n - span):
-            k = centre + off
-            ok = (k >= 0) & (k < count)
-            rows = np.flatnonzero(ok)
-            want[rows, k[rows] % self.n] = k[rows]
+        k = centre[:, None] + np.arange(-span, self.n - span)          # n consecutive: distinct mod n
+        want = np.full((b, self.n), -1, dtype=np.intp)
+        r, c = np.nonzero((k >= 0) & (k < count[:, None]))
+        want[r, k[r, c] % self.n] = k[r, c]
         return want
 
     def update(self, models: list, walls, s: np.ndarray) -> None:
-        want = self.wanted(walls, s)
+        centre = walls.patch.nearest(np.asarray(s, dtype=np.float64))
+        if np.array_equal(centre, self.centre):
+            return                                   # no row crossed a patch: nothing moves
+        want = self.wanted(walls, centre)
         for b, j in zip(*np.nonzero(want != self.assigned)):
             k = want[b, j]
             if k < 0:
@@ -237,7 +246,7 @@ class PatchSlots:
             else:
                 _set_slot(models[b], j, walls.box_centre[b, k], walls.box_half[b, k], float(walls.tilt[b, k]),
                           float(walls.friction[b, k]))
-        self.assigned = want
+        self.assigned, self.centre = want, centre
 
 
 def apply_vehicle(model: mujoco.MjModel, cfg: SimConfig, mass: float, inertia: np.ndarray,

@@ -170,7 +170,7 @@ class WallSlideVecEnv(VecEnv):
                 infos[i]["TimeLimit.truncated"] = bool(truncated[i])
                 infos[i]["terminal_obs_dict"] = {k: v[i].copy() for k, v in obs.items()}
             fresh, _, states, slots = self._fresh(rows)
-            self.slots.assigned[rows] = slots.assigned
+            self.slots.take_rows(rows, slots)
             batch.replace_rows(rows, fresh)
             physics.state[rows] = states
             vec[rows] = self._vector(fresh.obs)

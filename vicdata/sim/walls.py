@@ -141,13 +141,19 @@ class Walls:
 
     def heights_ahead(self, s: np.ndarray, lookahead=LOOKAHEAD) -> np.ndarray:
         """True surface offset at distances ahead of s (B,) relative to that at s -> (B, H)."""
-        prof = self.profile.nearest(s[:, None] + np.asarray(lookahead)[None, :])
-        return prof - prof[:, :1]
+        return self.ahead(s, lookahead)[0]
 
     def friction_ahead(self, s: np.ndarray, lookahead=LOOKAHEAD) -> np.ndarray:
         """True friction coefficient of the patch at distances ahead of s (B,) -> (B, H)."""
-        idx = self.patch.nearest(s[:, None] + np.asarray(lookahead)[None, :])
-        return self.friction[self._rows3, np.minimum(idx, self._last)]
+        return self.ahead(s, lookahead)[1]
+
+    def ahead(self, s: np.ndarray, lookahead=LOOKAHEAD) -> tuple[np.ndarray, np.ndarray]:
+        """(heights, friction) ahead of s (B,), each (B, H), from one gather index (the profile
+        and patch grids share their sampling)."""
+        k = self.profile.index(s[:, None] + np.asarray(lookahead)[None, :])
+        prof = self.profile.values[self._rows3, k]
+        idx = self.patch.values[self._rows3, k]
+        return prof - prof[:, :1], self.friction[self._rows3, np.minimum(idx, self._last)]
 
 
 def smoothed(grid: Grid, blend: float) -> Grid:
