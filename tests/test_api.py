@@ -22,8 +22,9 @@ def test_vicdata_student_is_the_student_class_and_loads_the_shipped_model():
 
 def test_unfiltered_feature_sets_do_not_call_their_features_low_passed():
     """Breaks if a feature named ``*_lp`` has no low-pass (a set that drops the cutoff keeps the name)."""
-    from vicdata.features.pipeline import NAMED
+    from vicdata.features.catalogue import feature_set, set_names
 
+    NAMED = {name: feature_set(name) for name in set_names()}
     for name, spec in NAMED.items():
         for f in spec["features"]:
             if f["name"].endswith("_lp"):

@@ -155,7 +155,8 @@ def test_slow_variance_remembers_rock_across_a_smooth_patch():
     log variances sit decades above a flat wall's on the rock and decay at their filters' rates
     after it (log drop per second 2 pi f_c: pi at 0.5 Hz, 0.63 at 0.1 Hz); 2 s into the flat
     stretch the 0.5 Hz one reads a flat wall, the 0.1 Hz one still reads rock."""
-    from vicdata.features.pipeline import MEMORY_K_L
+    from vicdata.features.catalogue import k_l_inputs
+    MEMORY_K_L = k_l_inputs("paper6-memory")
     full = FeaturePipeline.named("paper6-memory")
     assert set(MEMORY_K_L) <= set(full.names) and full.names[:10] == FeaturePipeline.named("paper6-towers").names
     spec = {"name": "mem", "contact": {"tool_mass": 0.0, "tool_arm": 0.0},
@@ -180,7 +181,8 @@ def test_fast_variance_and_normal_velocity_see_a_wall_fall_away():
     small part), and a second later it is far below the 0.5 Hz one (log more than 2 lower: it
     follows the 0.5 Hz high-passed error as that decays, back at the flat level within ~2 s,
     while the slow one still remembers the step). velocity_normal is the world-x velocity as measured."""
-    from vicdata.features.pipeline import MOTION_K_L
+    from vicdata.features.catalogue import k_l_inputs
+    MOTION_K_L = k_l_inputs("paper6-motion")
     full = FeaturePipeline.named("paper6-motion")
     assert set(MOTION_K_L) <= set(full.names)
     assert full.names[:len(FeaturePipeline.named("paper6-memory").names)] == FeaturePipeline.named("paper6-memory").names
@@ -308,3 +310,28 @@ def test_history_spec_errors():
         FeaturePipeline({**spec, "history": {"window_s": 0.3, "spacing_s": 0.1, "taps": 4}})
     with pytest.raises(PipelineError, match="raw\\(\\) of a history window"):
         FeaturePipeline.named("paper6-force-window").raw({})
+
+
+def test_feature_set_files_are_checked_and_every_named_set_builds(tmp_path, monkeypatch):
+    """Breaks if a set file may carry another name than its file's, or k_l inputs it lacks."""
+    from vicdata.features import catalogue
+    from vicdata.features.pipeline import PipelineError
+
+    for name in catalogue.set_names():
+        assert FeaturePipeline.named(name).spec["name"] == name
+    assert catalogue.k_l_inputs("paper6-towers")[-1] == "normal_error_var_log"
+    with pytest.raises(PipelineError, match="names no k_l tower inputs"):
+        catalogue.k_l_inputs("paper6")
+    monkeypatch.setattr(catalogue, "_SET_DIR", tmp_path)
+    catalogue._read.cache_clear()
+    try:
+        (tmp_path / "mine.yaml").write_text("name: other\nversion: 1\nfeatures: [{name: a, source: gains}]\n")
+        with pytest.raises(PipelineError, match=r"mine.yaml: name: expected 'mine'"):
+            catalogue.set_names()
+        catalogue._read.cache_clear()
+        (tmp_path / "mine.yaml").write_text("name: mine\nversion: 1\nfeatures: [{name: a, source: gains}]\n"
+                                            "k_l_inputs: [a, b]\n")
+        with pytest.raises(PipelineError, match=r"k_l_inputs: \['b'\] are not features"):
+            catalogue.set_names()
+    finally:
+        catalogue._read.cache_clear()

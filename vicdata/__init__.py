@@ -4,7 +4,7 @@ import os as _os
 # dm_control picks a rendering backend at import; this package never needs a window.
 _os.environ.setdefault("MUJOCO_GL", "egl")
 
-__version__ = "0.2.0"
+from vicdata.version import __version__
 
 
 def _register_gym() -> None:

@@ -16,7 +16,7 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_
 
 def _version(value: bool) -> None:
     if value:
-        from vicdata import __version__
+        from vicdata.version import __version__
         typer.echo(f"vicdata {__version__}")
         raise typer.Exit()
 

@@ -24,7 +24,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from vicdata import __version__
+from vicdata.version import __version__
 from vicdata.config import SimConfig
 from vicdata.data.home import resolve_model
 from vicdata.data.lerobot_v3 import DatasetFiles, column_matrix, data_schema

@@ -11,6 +11,8 @@ from __future__ import annotations
 import numpy as np
 
 from vicdata.data.provenance import SOURCE, SOURCE_FEATURE, source_columns
+from vicdata.features.catalogue import feature_set
+from vicdata.features.pipeline import FeaturePipeline
 from vicdata.sim.episode import DEPLOYABLE_KEYS, PRIVILEGED_KEYS
 
 _NAMES = {
@@ -48,19 +50,15 @@ or an image): the ``environment-state`` feature set, deployable signals only."""
 def env_state_pipeline(contact: dict | None = None, fps: float = 100.0):
     """The fixed pipeline of :data:`ENV_STATE`, projecting with the tool parameters ``contact``
     (a pipeline spec's ``contact``; default the simulated vehicle's)."""
-    import copy
-
-    from vicdata.features.pipeline import NAMED, FeaturePipeline
     if contact is None:
         return FeaturePipeline.named("environment-state", fps)
-    spec = copy.deepcopy(NAMED["environment-state"])
+    spec = feature_set("environment-state")
     spec["contact"] = dict(contact)
     return FeaturePipeline(spec, fps)
 
 
 def env_state_feature() -> dict:
-    from vicdata.features.pipeline import NAMED
-    names = [f["name"] for f in NAMED["environment-state"]["features"]]
+    names = [f["name"] for f in feature_set("environment-state")["features"]]
     return {"dtype": "float32", "shape": [len(names)], "names": names}
 
 

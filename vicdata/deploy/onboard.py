@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vicdata import __version__
+from vicdata.version import __version__
 from vicdata.config import ControllerConfig, SimConfig
 from vicdata.control.gains import lowpass_alpha
 from vicdata.control.impedance import GRAVITY

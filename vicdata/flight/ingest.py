@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from vicdata import __version__
+from vicdata.version import __version__
 from vicdata.control.rotations import (euler_to_quat, mat_to_euler, quat_conj, quat_mul, quat_to_mat,
                                        quat_to_rotvec, rpy_deg_to_mat)
 from vicdata.data.lerobot_v3 import DatasetFiles

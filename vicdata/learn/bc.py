@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from vicdata import __version__
+from vicdata.version import __version__
 from vicdata.errors import VicdataError
 from vicdata.features.pipeline import FeaturePipeline
 from vicdata.learn.data import load_frames

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from vicdata import __version__
+from vicdata.version import __version__
 from vicdata.config import SimConfig
 from vicdata.control.reward import TERMS
 from vicdata.data.home import resolve_model

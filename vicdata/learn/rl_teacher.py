@@ -26,17 +26,18 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from vicdata import __version__
+from vicdata.version import __version__
 from vicdata.config import SimConfig
 from vicdata.errors import VicdataError
-from vicdata.features.pipeline import PAPER6, FeaturePipeline
+from vicdata.features.catalogue import feature_set
+from vicdata.features.pipeline import FeaturePipeline
 from vicdata.learn.feature_vec_env import FeatureVecEnv, feature_stats
 from vicdata.learn.student import MLP, Student
 from vicdata.sim.vec_env import WallSlideVecEnv
 from vicdata.surfaces import load_surfaces
 
 PRIVILEGED_FEATURES = (
-    [{k: v for k, v in f.items() if k != "cutoff_hz"} for f in PAPER6["features"]]
+    [{k: v for k, v in f.items() if k != "cutoff_hz"} for f in feature_set("paper6")["features"]]
     + [{"name": "applied_k_l", "source": "gains", "index": 0},
        {"name": "applied_k_a", "source": "gains", "index": 1}]
     + [{"name": f"mu_ahead_{d}", "source": "privileged_friction_ahead", "index": i}

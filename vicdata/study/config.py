@@ -58,7 +58,7 @@ class StudyConfig:
     """The MLP's widths (``BCConfig.hidden``; with ``bc_k_l_inputs``, half of each per gain)."""
     bc_k_l_inputs: tuple | None = None
     """The features k_l's tower reads (``BCConfig.k_l_inputs``; the ``paper6-towers`` candidate's:
-    ``vicdata.features.pipeline.TOWERS_K_L``); None: one network over every feature (shipped)."""
+    ``vicdata.features.catalogue.k_l_inputs("paper6-towers")``); None: one network over every feature (shipped)."""
     bc_epochs: int = 80
     bc_batch_size: int = 1024
     bc_patience: int = 10
