@@ -32,8 +32,8 @@ os.environ.setdefault("HF_HUB_OFFLINE", "1")
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
-from vicdata.data.generate import GenerateConfig, episode_seed, generate  # noqa: E402
-from vicdata.policy_factory import teacher_policy  # noqa: E402
+from vicdata.generate import GenerateConfig, episode_seed, generate  # noqa: E402
+from vicdata.policies.factory import teacher_policy  # noqa: E402
 from vicdata.data.lerobot_v3 import DEFAULT_FEATURES, DatasetFiles  # noqa: E402
 from vicdata.data.load import load_dataset  # noqa: E402
 from vicdata.config import SimConfig  # noqa: E402

@@ -73,7 +73,7 @@ ROUNDS = 3
 def main(model: str = "models/bc-force-all", calls: int = 10_000, warm: int = 1_000) -> dict:
     torch.set_num_threads(1)
     from vicdata.data.load import load_dataset
-    from vicdata.data.generate import GenerateConfig, generate
+    from vicdata.generate import GenerateConfig, generate
 
     tmp = Path(tempfile.mkdtemp(prefix="vicdata-latency-"))
     generate(GenerateConfig(surfaces="train-flat", episodes=2, seed=5, sim={"task": {"duration_s": 15.0}}),

@@ -24,7 +24,7 @@ import torch  # noqa: E402
 
 from vicdata.config import SimConfig  # noqa: E402
 from vicdata.learn.finetune import FinetuneConfig, make_trainer  # noqa: E402
-from vicdata.learn.student import Student  # noqa: E402
+from vicdata.policies.student import Student  # noqa: E402
 from vicdata.surfaces import load_surfaces  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]

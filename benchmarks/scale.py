@@ -18,7 +18,7 @@ from pathlib import Path
 
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
 
-from vicdata.data.generate import GenerateConfig, generate  # noqa: E402
+from vicdata.generate import GenerateConfig, generate  # noqa: E402
 
 
 def same_bytes(a: Path, b: Path) -> bool:

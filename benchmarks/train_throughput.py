@@ -18,10 +18,10 @@ os.environ.setdefault("HF_HUB_OFFLINE", "1")
 import torch  # noqa: E402
 
 from vicdata.config import SimConfig  # noqa: E402
-from vicdata.data.generate import GenerateConfig, generate  # noqa: E402
+from vicdata.generate import GenerateConfig, generate  # noqa: E402
 from vicdata.learn.bc import BCConfig, train_bc  # noqa: E402
 from vicdata.learn.finetune import FinetuneConfig, make_trainer  # noqa: E402
-from vicdata.learn.student import Student  # noqa: E402
+from vicdata.policies.student import Student  # noqa: E402
 from vicdata.surfaces import load_surfaces  # noqa: E402
 
 

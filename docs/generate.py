@@ -71,7 +71,8 @@ def cli_markdown() -> str:
            "Every `vicdata` command, generated from the command-line app by `python docs/generate.py` "
            "(a test fails when this page is stale). `vicdata COMMAND --help` prints the same.", "",
            "| command | what it does |", "|---|---|"]
-    commands = list(root.commands.items())
+    ctx = typer.Context(root, info_name="vicdata")
+    commands = [(name, root.get_command(ctx, name)) for name in root.list_commands(ctx)]
     for name, cmd in commands:
         out.append(f"| [`{name}`](#vicdata-{name}) | {(cmd.help or '').strip().splitlines()[0]} |")
     out.append("")

@@ -51,7 +51,7 @@ TINY = dict(surfaces="train-flat", episodes=5, seed=7, sim={"task": {"duration_s
 @pytest.fixture(scope="session")
 def tiny_dataset(tmp_path_factory):
     """A small generated dataset shared by the dataset tests (5 episodes x 500 frames)."""
-    from vicdata.data.generate import GenerateConfig, generate
+    from vicdata.generate import GenerateConfig, generate
 
     out = tmp_path_factory.mktemp("tiny") / "tiny"
     generate(GenerateConfig(**TINY), out, progress=False)
@@ -61,7 +61,7 @@ def tiny_dataset(tmp_path_factory):
 @pytest.fixture(scope="session")
 def bc_dataset(tmp_path_factory):
     """A small train-flat teacher dataset for behaviour cloning (20 episodes x 12 s)."""
-    from vicdata.data.generate import GenerateConfig, generate
+    from vicdata.generate import GenerateConfig, generate
 
     out = tmp_path_factory.mktemp("bc") / "bc-flat"
     generate(GenerateConfig(surfaces="train-flat", episodes=20, seed=1, sim={"task": {"duration_s": 12.0}}),

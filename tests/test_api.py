@@ -10,7 +10,7 @@ def test_vicdata_student_is_the_student_class_and_loads_the_shipped_model():
     """Breaks if ``vicdata.Student`` disappears or stops being ``learn.student.Student``, or if
     ``import vicdata`` starts importing torch (it must stay light)."""
     import vicdata
-    from vicdata.learn.student import Student
+    from vicdata.policies.student import Student
 
     assert vicdata.Student is Student
     student = vicdata.Student.from_pretrained(ROOT / "models" / "bc-force-all")

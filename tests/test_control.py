@@ -7,7 +7,7 @@ import pytest
 from vicdata.config import ControllerConfig
 from vicdata.control import actuator, gains, impedance, rotations
 from vicdata.policies import HandcraftedTeacher, PolicyError
-from vicdata.policy_factory import parse_policy
+from vicdata.policies.factory import parse_policy
 
 
 def test_delay_line_returns_command_from_d_steps_ago_exactly():
@@ -306,7 +306,7 @@ def test_the_reactive_teacher_is_the_teacher_on_flat_ground_ahead_whatever_the_g
     """``teacher:reactive`` reads no ground ahead: on any heights it asks for exactly what the
     full teacher asks for on flat ground at the same friction, gap and time; the full teacher
     differs from it where the ground recedes, steps or is uneven."""
-    from vicdata.policy_factory import parse_policy
+    from vicdata.policies.factory import parse_policy
 
     rng = np.random.default_rng(4)
     n = 400

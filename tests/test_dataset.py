@@ -16,7 +16,7 @@ from conftest import TINY, data_table
 from typer.testing import CliRunner
 
 from vicdata.cli import app
-from vicdata.data.generate import GenerateConfig, GenerateError, generate
+from vicdata.generate import GenerateConfig, GenerateError, generate
 from vicdata.data.load import DatasetError, load_dataset
 from vicdata.data.validate import validate
 from vicdata.errors import VicdataError
@@ -292,7 +292,7 @@ def test_generate_rejects_bad_input_before_stepping(tmp_path):
 def test_full_disk_keeps_the_previous_dataset_and_resume_completes(tiny_dataset, tmp_path, monkeypatch):
     import errno
 
-    import vicdata.data.generate as gen
+    import vicdata.generate as gen
 
     out = tmp_path / "disk"
     shutil.copytree(tiny_dataset, out)
@@ -349,7 +349,7 @@ def test_columns_are_memory_mapped_and_only_the_ones_asked_for_are_read(tiny_dat
 def test_a_dataset_of_an_older_schema_is_named_as_such(tiny_dataset, tmp_path):
     """The same config over a dataset an older vicdata wrote (no schema key in its identity): one
     line saying so and what to do, never silently kept or replaced."""
-    from vicdata.data.generate import older_schema
+    from vicdata.generate import older_schema
 
     old = tmp_path / "old"
     shutil.copytree(tiny_dataset, old)

@@ -14,7 +14,7 @@ from vicdata.data.load import load_dataset
 from vicdata.deploy.export import CRunner, OnnxRunner, export_policy, load_student, run_episode
 from vicdata.deploy.onboard import from_student, pack_inputs, python_gains
 from vicdata.features.pipeline import FeaturePipeline
-from vicdata.learn.student import MLP, Student
+from vicdata.policies.student import MLP, Student
 
 EVERY_CONTACT = {
     "name": "every-contact", "version": 1,

@@ -6,7 +6,7 @@ from typer.testing import CliRunner
 from vicdata.cli import app
 from vicdata.data.validate import validate
 from vicdata.evaluation.run import EvalConfig, evaluate
-from vicdata.policy_factory import expand_policies
+from vicdata.policies.factory import expand_policies
 
 WALL = """name: unseen
 patches:

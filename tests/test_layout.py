@@ -64,13 +64,15 @@ def test_bc_and_dagger_share_the_fitting_code_without_a_cycle():
     assert "vicdata.learn.fit" in graph["vicdata.learn.dagger"] and "vicdata.learn.fit" in graph["vicdata.learn.bc"]
 
 
-def test_finetune_and_the_rl_teacher_do_not_import_each_other():
-    """The RL teacher reuses fine-tuning's PPO and evaluation; the feature statistics both
-    normalise with live beside the feature environment. Breaks if finetune (or anything it
-    imports) imports rl_teacher again."""
+def test_finetune_and_the_rl_teacher_share_the_ppo_toolkit_only():
+    """Fine-tuning and the RL teacher both build on the PPO toolkit (vicdata.learn.ppo), which
+    reaches neither; they do not import each other."""
     graph = import_graph()
-    assert "vicdata.learn.finetune" in graph["vicdata.learn.rl_teacher"]
+    for command in ("vicdata.learn.finetune", "vicdata.learn.rl_teacher"):
+        assert "vicdata.learn.ppo" in graph[command]
+        assert not reaches(graph, "vicdata.learn.ppo", command)
     assert not reaches(graph, "vicdata.learn.finetune", "vicdata.learn.rl_teacher")
+    assert not reaches(graph, "vicdata.learn.rl_teacher", "vicdata.learn.finetune")
 
 
 def test_the_dataset_reader_and_provenance_do_not_import_each_other():

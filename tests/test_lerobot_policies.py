@@ -11,7 +11,7 @@ import pytest
 from typer.testing import CliRunner
 
 from vicdata.cli import app
-from vicdata.data.generate import GenerateConfig, generate
+from vicdata.generate import GenerateConfig, generate
 from vicdata.data.load import load_dataset
 from vicdata.data.schema import ENV_STATE
 from vicdata.features.contact import contact_frame_wrench, tool_params

@@ -139,7 +139,7 @@ def test_a_student_acts_on_the_environments_own_observation_and_on_a_batch():
 
 
 def test_shipped_models_resolve_by_name_from_any_directory(tmp_path, monkeypatch):
-    from vicdata.policy_factory import parse_policy
+    from vicdata.policies.factory import parse_policy
     monkeypatch.chdir(tmp_path)
     student = parse_policy("bc-force-all")
     assert student.name == "bc-force-all"

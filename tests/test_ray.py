@@ -9,7 +9,7 @@ import time
 import pytest
 
 from conftest import TINY, data_table
-from vicdata.data.generate import GenerateConfig, GenerateError, generate
+from vicdata.generate import GenerateConfig, GenerateError, generate
 from vicdata.executor import Executor, TaskError, run_tasks
 
 pytestmark = pytest.mark.usefixtures("ray_session")
@@ -52,7 +52,7 @@ def _dies_once(marker, real):
 
 
 def test_a_killed_ray_worker_is_retried_and_the_dataset_equals_a_clean_run(tiny_dataset, tmp_path, monkeypatch):
-    import vicdata.data.generate as gen
+    import vicdata.generate as gen
 
     marker = tmp_path / "killed-once"
     monkeypatch.setattr(gen, "_run_episodes", _dies_once(str(marker), gen._run_episodes))
@@ -70,7 +70,7 @@ def _fails_on(episode, real):
 
 
 def test_a_failing_task_stops_the_run_naming_its_episodes_and_resume_completes(tiny_dataset, tmp_path, monkeypatch):
-    import vicdata.data.generate as gen
+    import vicdata.generate as gen
 
     real = gen._run_episodes
     monkeypatch.setattr(gen, "_run_episodes", _fails_on(3, real))
@@ -146,7 +146,7 @@ def test_dagger_rollouts_on_ray_equal_the_local_ones():
 
     from vicdata.config import SimConfig
     from vicdata.learn.dagger import student_rollouts
-    from vicdata.learn.student import Student
+    from vicdata.policies.student import Student
     from vicdata.policies.teacher import HandcraftedTeacher
     from vicdata.surfaces import load_surfaces
 

@@ -44,7 +44,8 @@ def test_privileged_observation_of_the_env_carries_friction_ahead(nominal):
 def test_asymmetric_critic_sees_extras_the_actor_never_reads(bc_student, nominal):
     from vicdata.features.pipeline import FeaturePipeline
     from vicdata.learn.feature_vec_env import FeatureVecEnv
-    from vicdata.learn.finetune import FinetuneConfig, make_ppo, to_student
+    from vicdata.learn.finetune import FinetuneConfig
+    from vicdata.learn.ppo import make_ppo, to_student
     from vicdata.sim.vec_env import WallSlideVecEnv
 
     student, out = bc_student
@@ -85,7 +86,7 @@ def rl_teacher(tmp_path_factory):
 
 
 def test_rl_teacher_is_a_model_directory_usable_as_a_policy(rl_teacher):
-    from vicdata.policy_factory import parse_policy
+    from vicdata.policies.factory import parse_policy
     from vicdata.sim.batched import run_batch
 
     teacher, out = rl_teacher
@@ -108,7 +109,7 @@ def test_rl_teacher_is_a_model_directory_usable_as_a_policy(rl_teacher):
 
 
 def test_rl_teacher_labels_a_dataset_and_its_weights_define_the_identity(rl_teacher, tmp_path):
-    from vicdata.data.generate import GenerateConfig, generate
+    from vicdata.generate import GenerateConfig, generate
     from vicdata.data.load import load_dataset
     from vicdata.learn.dagger import dataset_teacher
 

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vicdata.learn.student import Student
+from vicdata.policies.student import Student
 
 ROOT = Path(__file__).resolve().parents[1]
 HASHES = json.loads((ROOT / "tests" / "data" / "student_predictions.json").read_text())

@@ -16,9 +16,9 @@ from vicdata.config import SimConfig
 from vicdata.errors import VicdataError
 from vicdata.learn.bc import BCConfig, train_bc
 from vicdata.learn.data import TrainingDataError
-from vicdata.learn.student import ModelError, Student
+from vicdata.policies.student import ModelError, Student
 from vicdata.policies import ConstantPolicy
-from vicdata.policy_factory import parse_policy
+from vicdata.policies.factory import parse_policy
 from vicdata.sim.batched import run_batch
 from vicdata.sim.table import step_table
 from vicdata.surfaces import load_surfaces
@@ -322,7 +322,8 @@ def test_short_finetune_changes_the_actor_and_logs_every_reward_term(bc_student,
 
 
 def test_finetune_keeps_the_best_evaluated_checkpoint(bc_student, tmp_path):
-    from vicdata.learn.finetune import FinetuneConfig, evaluate, evaluation_episodes, finetune
+    from vicdata.learn.finetune import FinetuneConfig, finetune
+    from vicdata.learn.ppo import evaluate, evaluation_episodes
 
     student, out = bc_student
     cfg = FinetuneConfig(policy=str(out), steps=3000, critic_warmup_steps=1000, duration_s=8.0,
@@ -361,6 +362,7 @@ def test_finetune_with_privileged_critic_and_annealed_noise(bc_student, tmp_path
     """The asymmetric critic reads privileged inputs the saved actor does not have; the action noise
     follows the schedule instead of being learnt."""
     from vicdata.learn import finetune as ft
+    from vicdata.learn.ppo import with_gains
 
     seen = []
     real = ft._annealer
@@ -383,7 +385,7 @@ def test_finetune_with_privileged_critic_and_annealed_noise(bc_student, tmp_path
     # before the rollouts at 500, 1000, ..., 2000 steps: -1 + (t - 500) / 2000 * (-2)
     assert [t for t, _ in seen] == [500, 1000, 1500, 2000]
     np.testing.assert_allclose([v for _, v in seen], [-1.0 - 2.0 * (t - 500) / 2000 for t, _ in seen], rtol=1e-6)
-    assert tuned.pipeline.names == ft.with_gains(student.pipeline).names         # no privileged input
+    assert tuned.pipeline.names == with_gains(student.pipeline).names         # no privileged input
     assert tuned.config["architecture"]["inputs"] == 8
     assert Student.from_pretrained(tmp_path / "ft").config["finetune"]["critic_privileged"] is True
 
@@ -564,7 +566,7 @@ def test_output_filter_is_a_first_order_low_pass_restarted_per_episode(bc_studen
 def test_tower_masks_by_hand():
     """Two towers over 3 inputs, widths (4, 2): k_l's units read inputs 0 and 2 only, hidden layers
     are block-diagonal, each output reads its own tower; a width that does not split is refused."""
-    from vicdata.learn.student import tower_masks
+    from vicdata.policies.student import tower_masks
 
     first, second, head = tower_masks(3, (4, 2), 2, [[0, 2], [0, 1, 2]])
     np.testing.assert_array_equal(first.numpy(), [[1, 0, 1], [1, 0, 1], [1, 1, 1], [1, 1, 1]])

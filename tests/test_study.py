@@ -1,16 +1,28 @@
 """The study's pieces: joined surface sets, the observable-frames rule, the flight-like sensor
-model, the domination rule and the STUDY.md report on a synthetic metrics table."""
+model, the domination rule and the STUDY.md report on a synthetic metrics table (the shipping
+rule: tests/test_shipping.py)."""
+import dataclasses
+import json
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 
 from vicdata.config import SimConfig
 from vicdata.evaluation.paired import dominated_by, paired, verdict
-from vicdata.study import HELDOUT, StudyConfig
-from vicdata.study.report import write_study
-from vicdata.learn.data import observable_mask, sliding_mask
+from vicdata.evaluation.run import EvalConfig
+from vicdata.features.contact import RATIO_MIN_NORMAL, contact_frame_wrench
+from vicdata.features.pipeline import FeaturePipeline
+from vicdata.flight.synth import FlightModel
+from vicdata.learn.data import TrainingDataError, load_frames, observable_mask, sliding_mask
 from vicdata.policies import ConstantPolicy
 from vicdata.sim.batched import run_batch
+from vicdata.sim.sensors import FLIGHT_LIKE_SENSORS, SensorModel
+from vicdata.study import FLIGHT_LIKE, HELDOUT, StudyConfig, lowpass_twin
+from vicdata.study.report import NOT_PAIRED, write_study
+from vicdata.study.run import STAGE, _same_evaluation, _weights
 from vicdata.surfaces import SurfaceError, load_surfaces
 
 
@@ -59,14 +71,6 @@ def test_one_sensor_model_for_the_simulator_the_flights_and_the_noisy_recipe():
     study's evaluation sim, the synthetic flights and the train-all-noisy recipe (a YAML file that
     cannot import it); the default sim is noise-free; one reading corrupted by hand. Fails if
     one of them restates the model with other numbers, or if the model's formula changes."""
-    from pathlib import Path
-
-    import yaml
-
-    from vicdata.flight.synth import FlightModel
-    from vicdata.sim.sensors import FLIGHT_LIKE_SENSORS, SensorModel
-    from vicdata.study import FLIGHT_LIKE
-
     sim = SimConfig().replace(**FLIGHT_LIKE)
     assert SensorModel.of(sim.task) == FLIGHT_LIKE_SENSORS == FlightModel().sensors
     assert SimConfig().replace(actuator=FlightModel().actuator).actuator == sim.actuator
@@ -129,44 +133,6 @@ def test_domination_rule_is_judged_on_paired_intervals():
     assert verdict(d, higher_is_better=False) == "tied"
 
 
-def test_fine_tuning_rule_needs_three_seeds_each_higher_on_two_suites_none_lower_contact_held():
-    """The fine-tuning rule, from hand-built returns: BC -100 on every episode; a seed +8 on a and
-    b (consistent) and noisy (tied) on c passes; +0 on b fails (one suite); -3 on c fails (a suite
-    lower); 0.2 s more contact lost on a fails (margin 0.115 s); three passing seeds ship, two do not."""
-    from vicdata.evaluation.selection import FinetuneRule, finetune_ships, judge_finetune
-    from vicdata.study.report import shipping_verdict
-
-    def rows_of(name, gain_a, gain_b, c_values, lost_a=0.0):
-        rows = []
-        for fam, tuned in (("a", [-100 + gain_a] * 8), ("b", [-100 + gain_b] * 8), ("c", c_values)):
-            for e, r in enumerate(tuned):
-                base = {"surface_family": fam, "surface": f"{fam}{e}", "episode": e, "seed": e}
-                rows += [{**base, "controller": name, "reward": r + 0.01 * e + 0.001 * (-1) ** e,
-                          "contact_loss_s": 0.1 + (lost_a if fam == "a" else 0.0) + 0.001 * (-1) ** e}]
-        return rows
-
-    noisy = [-100 + 20 + 60 * (-1) ** e for e in range(8)]
-    parent = [{"surface_family": f, "surface": f"{f}{e}", "episode": e, "seed": e, "controller": "BC",
-               "reward": -100.0 + 0.01 * e, "contact_loss_s": 0.1} for f in "abc" for e in range(8)]
-    t = pd.DataFrame(parent + rows_of("s0", 8, 8, noisy) + rows_of("s1", 8, 0, noisy) + rows_of("s2", 8, 8, [-103] * 8)
-                     + rows_of("s3", 8, 8, noisy, lost_a=0.2) + rows_of("s4", 9, 7, noisy) + rows_of("s5", 6, 6, noisy))
-    assert FinetuneRule().margin_s == pytest.approx(0.115)
-    ok, rows = judge_finetune(t, "s0", "BC", by="controller")
-    assert ok and list(rows.verdict) == ["higher", "higher", "tied"] and rows.contact_ok.all()
-    assert not judge_finetune(t, "s1", "BC", by="controller")[0]
-    assert not judge_finetune(t, "s2", "BC", by="controller")[0]
-    ok3, rows3 = judge_finetune(t, "s3", "BC", by="controller")
-    assert not ok3 and list(rows3.contact_ok) == [False, True, True]
-    ships, text = finetune_ships(t, ["s0", "s4", "s5"], "BC", by="controller")
-    assert ships and text.endswith("→ the fine-tuned student replaces BC.")
-    ships, text = finetune_ships(t, ["s0", "s4"], "BC", by="controller")
-    assert not ships and "(2 of the 3 seeds it needs)" in text
-    ships, text = finetune_ships(t, ["s0", "s2", "s3"], "BC", by="controller")
-    assert not ships and "s2: higher on a, b, lower on c (fails)" in text
-    assert "s3: higher on a, b, contact not within 0.115 s of BC on a (fails)" in text
-    assert "(1 of the 3 seeds it needs)" in shipping_verdict(t, "s0", "BC", ["a", "b", "c"])
-
-
 def test_study_report_states_every_comparison(tmp_path):
     main = _table()
     flight = main[main.controller.isin(["BC", "BC, rock only"])].copy()
@@ -180,8 +146,7 @@ def test_study_report_states_every_comparison(tmp_path):
     for head in ("## (a)", "## (b)", "## (c)", "## (d)", "## (e)", "## (f)"):
         assert head in text
     assert "## The price of no preview" not in text              # no teacher:reactive in this table
-    from vicdata.study.report import NOT_PAIRED                  # every table of means says it is not paired
-    assert text.count("\n|---") == text.count(NOT_PAIRED) == 8
+    assert text.count("\n|---") == text.count(NOT_PAIRED) == 8               # every table of means says it is not paired
     assert "vicdata study --out eval" in text
     # budgets in the same units on every side of (c)
     assert "- BC: 1,000 teacher-labelled + 0 RL = 1,000 simulator steps" in text
@@ -192,7 +157,6 @@ def test_study_report_states_every_comparison(tmp_path):
     # claims are paired differences with their interval and a generated verdict
     assert "BC + PPO − BC: +" in text and "(paired, n = 3) → **higher**" in text
     assert "BC, low-pass inputs − BC: -" in text and "→ **lower**" in text
-    from vicdata.study import lowpass_twin
     assert lowpass_twin("paper6") == "paper6-nolowpass" and lowpass_twin("paper6-nolowpass") == "paper6"
     assert lowpass_twin("paper6-rough") == "paper6-rough-lowpass" and lowpass_twin("paper6-rough-lowpass") == "paper6-rough"
     assert lowpass_twin("paper6-force") == "paper6-force-lowpass" and lowpass_twin("paper6-towers") == "paper6-towers-lowpass"
@@ -329,8 +293,6 @@ def test_study_report_numbers_match_a_hand_built_table(tmp_path):
 
 
 def test_friction_ratio_source_is_friction_over_normal_while_pressing():
-    from vicdata.features.contact import RATIO_MIN_NORMAL, contact_frame_wrench
-
     quat = np.tile([1.0, 0.0, 0.0, 0.0], (3, 1))
     # sensor-frame wrench: the wall pushes the tool back along -x (normal) and down (friction)
     wrench = np.array([[2.0, 0.0, 0.8, 0, 0, 0], [0.1, 0.0, 0.5, 0, 0, 0], [1.0, 0.0, 5.0, 0, 0, 0]])
@@ -342,9 +304,6 @@ def test_friction_ratio_source_is_friction_over_normal_while_pressing():
 
 
 def test_unknown_frame_rule_is_refused_by_name(tiny_dataset):
-    from vicdata.features.pipeline import FeaturePipeline
-    from vicdata.learn.data import TrainingDataError, load_frames
-
     with pytest.raises(TrainingDataError, match="frames 'bogus': expected one of sliding, observable, all"):
         load_frames(tiny_dataset, FeaturePipeline.named("paper6"), "train", "bogus")
 
@@ -352,12 +311,6 @@ def test_unknown_frame_rule_is_refused_by_name(tiny_dataset):
 def test_a_cached_evaluation_is_reused_only_for_the_same_weights(tmp_path):
     """Breaks if the study reuses an evaluation of a model retrained under the same path (the
     cache compared only the config), or stops reusing one whose weights are unchanged."""
-    import dataclasses
-    import json
-
-    from vicdata.evaluation.run import EvalConfig
-    from vicdata.study.run import STAGE, _same_evaluation, _weights
-
     model = tmp_path / "bc"
     model.mkdir()
     (model / "config.json").write_text("{}")
@@ -373,3 +326,69 @@ def test_a_cached_evaluation_is_reused_only_for_the_same_weights(tmp_path):
     (model / "model.safetensors").write_bytes(b"weights-2")          # retrained under the same path
     assert not _same_evaluation(out, cfg)
     assert not _same_evaluation(out, dataclasses.replace(cfg, episodes=3))
+
+
+EXPECTED = Path(__file__).parent / "data"
+"""``study_report_expected.md`` (every section of STUDY.md) and ``study_report_expected_lean.md``
+(the other branch of each choice), rendered from :func:`_report_inputs` by the report as it was
+before it was split into one function per section."""
+
+
+def _report_inputs(lean: bool = False) -> dict:
+    """The arguments of ``write_study`` (but the folders) from :func:`_hand_table`. Full: a
+    fine-tuned student, the reactive teacher (the price of no preview), the mid/mid constant,
+    validation walls on which the RL teacher is higher, two LeRobot policies (one without recorded
+    times) and the reward's terms. Lean: no fine-tuned student (``--shipped`` named instead), no
+    reactive teacher, no mid/mid constant, other feature sets and DAgger rollouts, an RL teacher
+    lower on one validation family, one LeRobot policy reading the MLP's inputs, no terms."""
+    main = _hand_table()
+    bc = main[main.controller == "BC"]
+    no_dagger = bc.assign(controller="BC, no DAgger", policy="BC, no DAgger", reward=bc["reward"] - 2.0)
+    main = pd.concat([main, no_dagger], ignore_index=True)
+    cfg = StudyConfig()
+    if lean:
+        main = main[~main.controller.isin(["BC + PPO", "teacher:reactive", "const mid k_l / mid k_a"])].copy()
+        main.loc[main.controller == "BC, low-pass inputs", ["controller", "policy"]] = "BC, no low-pass"
+        cfg = StudyConfig(features="paper6", lerobot_features="paper6", dagger_rollout="deployed",
+                          shipped="models/bc-ppo-x")
+    bc = main[main.controller == "BC"]
+    noisy = bc.assign(controller="BC, noisy training", policy="BC, noisy training",
+                      reward=-55.0 + 3.0 * (bc["episode"] - 1), attitude_rmse_deg=2.1, high_friction_pitch_deg=2.52)
+    flight = pd.concat([bc, noisy], ignore_index=True)
+    curves = {"BC + PPO": pd.DataFrame({"timesteps": [0, 100, 200], "return": [-60, -55, -50]}),
+              "direct RL": pd.DataFrame({"timesteps": [0, 100, 200], "return": [-900, -700, -400]}),
+              "RL teacher": pd.DataFrame({"timesteps": [100, 200], "return": [-300, -45]})}
+    budget = {"BC": {"labelled": 1000, "rl_steps": 0}, "BC + PPO": {"labelled": 1000, "rl_steps": 200},
+              "direct RL": {"labelled": 0, "rl_steps": 1200}, "RL teacher": {"labelled": 0, "rl_steps": 200}}
+    if lean:
+        del budget["BC + PPO"]
+    validation = main[main.controller.isin(["teacher", "RL teacher"])].copy()
+    validation["surface_family"] = validation["surface_family"].str.replace("heldout", "val")
+    if lean:
+        validation.loc[(validation.controller == "RL teacher") & (validation.surface_family == "val-step"),
+                       "reward"] -= 10.0
+    step = {"mean_ms": 1.5, "p99_ms": 4.0, "max_ms": 7.0, "steps": 1490}
+    act = bc.assign(controller="ACT (LeRobot)", policy="ACT (LeRobot)", reward=bc["reward"] - 30.0,
+                    gain_smoothness=0.4, contact_loss_s=0.3)
+    info = {"ACT (LeRobot)": {"train_s": 1500.0, "step": step, "args": ["--policy.type=act"], "update_s": 0.5},
+            "BC": {"train_s": 900.0, "step": {**step, "mean_ms": 0.4}}, "BC, no DAgger": {"step": {**step, "mean_ms": 0.3}}}
+    lerobot = act
+    if not lean:
+        diffusion = bc.assign(controller="Diffusion (LeRobot)", policy="Diffusion (LeRobot)", reward=bc["reward"] + 4.0)
+        lerobot = pd.concat([act, diffusion], ignore_index=True)
+        info["Diffusion (LeRobot)"] = {"step": {**step, "mean_ms": 9.0}, "args": ["--policy.type=diffusion"]}
+        info["_terms"] = {"episodes": 3, "by": {"ACT (LeRobot)": {"heldout-flat": {"r_attitude": -29.5, "r_action": -137.0},
+                                                                  "heldout-rock": {"r_attitude": -20.25, "r_action": -99.0}}}}
+    return dict(main=main.reset_index(drop=True), flight=flight, curves=curves, cfg=cfg, budget=budget,
+                minutes=12.34, log=["datasets: reused", "students: 3 trained"], validation=validation,
+                lerobot=(lerobot, info))
+
+
+@pytest.mark.parametrize("lean, expected", [(False, "study_report_expected.md"), (True, "study_report_expected_lean.md")])
+def test_study_report_is_the_pinned_text(tmp_path, lean, expected):
+    """STUDY.md from fixed inputs, byte for byte: the text the report wrote before it was split by
+    section. Fails on any change of a sentence, a number's format, a table or the order of the
+    sections (regenerate the files only for an intended change of the page)."""
+    inputs = _report_inputs(lean)
+    text = write_study(figs=tmp_path / "study", out=tmp_path, **inputs)
+    assert text == (EXPECTED / expected).read_text(encoding="utf-8")

@@ -8,6 +8,8 @@ every artefact (datasets, models, evaluations).
 from __future__ import annotations
 
 import dataclasses
+import math
+import re
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -17,6 +19,34 @@ from vicdata.errors import VicdataError
 
 class ConfigError(VicdataError):
     """A configuration value or key is invalid; the message names it."""
+
+
+_RULE = re.compile(r"^(>=|>|<=|<)\s*(-?[\d.e+-]+)$|^\[(-?[\d.e+-]+),\s*(-?[\d.e+-]+)\]$")
+
+
+def check_ranges(config: Any, **rules: str) -> None:
+    """Refuse a field of ``config`` outside its range: ``epochs=">= 1"``, ``lr="> 0"``,
+    ``tau="[0, 1]"`` (a tuple's every item; None passes). Called from ``__post_init__``, so
+    the command line, the Python API and the study say the same thing."""
+    for name, rule in rules.items():
+        value = getattr(config, name)
+        if value is None:
+            continue
+        m = _RULE.match(rule)
+        if m is None:
+            raise ValueError(f"check_ranges: {rule!r} is not a range rule")
+        for x in value if isinstance(value, tuple) else (value,):
+            ok = isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)     # NaN fails
+            if ok and m.group(1):
+                bound = float(m.group(2))
+                ok = {">=": x >= bound, ">": x > bound, "<=": x <= bound, "<": x < bound}[m.group(1)]
+            elif ok:
+                ok = float(m.group(3)) <= x <= float(m.group(4))
+            if not ok:
+                want = f"in {rule}" if rule.startswith("[") else rule
+                shown = ",".join(map(str, value)) if isinstance(value, tuple) else value
+                raise ConfigError(f"--{name.replace('_', '-')} {shown}: must be {want} "
+                                  f"({type(config).__name__}.{name})")
 
 
 @dataclass(frozen=True)

@@ -23,6 +23,9 @@ from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
 from vicdata.errors import VicdataError
+from vicdata.extras import require
+import multiprocessing as mp
+import time
 
 EXECUTORS = ("local", "ray")
 RAY_RETRIES = 3
@@ -51,7 +54,6 @@ class Executor:
         if self.address and self.kind != "ray":
             raise VicdataError(f"--ray-address {self.address}: needs --executor ray")
         if self.kind == "ray":
-            from vicdata.extras import require
             require("ray", "--executor ray")           # before any work, not in the middle of it
 
     @property
@@ -91,7 +93,6 @@ def _indexed(args):
 
 
 def _pool(fn, tasks, workers, describe):
-    import multiprocessing as mp
 
     with mp.get_context("spawn").Pool(min(workers, len(tasks))) as pool:
         for i, result, error in pool.imap_unordered(_indexed, [(fn, i, t) for i, t in enumerate(tasks)]):
@@ -104,7 +105,6 @@ def _pool(fn, tasks, workers, describe):
 def ray_init(executor: Executor) -> bool:
     """Connect to the cluster (or start a local one) unless Ray is up already; returns whether
     this call started it (and so should shut it down)."""
-    from vicdata.extras import require
     ray = require("ray", "--executor ray")
 
     if ray.is_initialized():
@@ -145,7 +145,6 @@ def _ray(fn, tasks, executor, describe):
 def _cancel(ray, refs, timeout_s: float = 30.0) -> None:
     """Cancel ``refs`` and wait until each has ended: a cancel that reaches a task while it is
     being handed to a worker can be lost, so what still runs is cancelled again."""
-    import time
 
     deadline = time.monotonic() + timeout_s
     while refs and time.monotonic() < deadline:

@@ -12,6 +12,7 @@ import pandas as pd  # noqa: E402
 
 from vicdata.control.reward import TERMS  # noqa: E402
 from vicdata.evaluation.metrics import CONTACT_FLOOR_N  # noqa: E402
+from vicdata.sim.table import step_table  # noqa: E402
 from vicdata.surfaces import Surface  # noqa: E402
 
 
@@ -173,7 +174,6 @@ def plot_eval_scatter(table: pd.DataFrame, path: Path) -> Path:
 
 def plot_eval_histories(histories: dict, cfg, path: Path, title: str = "") -> Path:
     """Pitch, gains and the true contact force of one episode for every controller."""
-    from vicdata.sim.table import step_table
 
     fig, axes = plt.subplots(4, 1, figsize=(9, 9), sharex=True)
     for j, (name, steps) in enumerate(histories.items()):

@@ -10,12 +10,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from vicdata.config import SimConfig
+from vicdata.config import SimConfig, check_ranges
 from vicdata.policies.base import Policy
-from vicdata.policy_factory import parse_policy
+from vicdata.policies.factory import parse_policy
 from vicdata.sim.table import step_table
 from vicdata.surfaces import Surface, load_surfaces
 from vicdata.surfaces.spec import SurfaceError
+from vicdata.sim.wallslide import load
+from vicdata.plotting import plot_rollout
 
 
 @dataclass(frozen=True)
@@ -24,21 +26,21 @@ class RolloutConfig:
 
     policy: str
     """``teacher``, ``constant:KL,KA``, a model directory or ``lerobot:CHECKPOINT_DIR``."""
-    surfaces: str
+    surfaces: str = "eval-3patch"
     """Suite name or surface spec file."""
     seed: int = 0
     """Episode seed (randomisation)."""
     surface_index: int = 0
     """Which surface of the suite/file."""
 
-
+    def __post_init__(self):
+        check_ranges(self, seed=">= 0", surface_index=">= 0")
 def run_episode(policy: Policy, surfaces: list[Surface], seed: int, surface_index: int = 0,
                 cfg: SimConfig | None = None) -> tuple[dict[str, np.ndarray], bool]:
     """One episode in the dm_control environment; per-step records (T, ...) and ``terminated``.
 
     Each record holds the observation the policy acted on, its action and the reward that
     followed."""
-    from vicdata.sim.wallslide import load
 
     cfg = cfg or SimConfig()
     env = load(surfaces, cfg=cfg)
@@ -69,7 +71,6 @@ class RolloutResult:
 def rollout(config: RolloutConfig, out: Path, cfg: SimConfig | None = None) -> RolloutResult:
     """Check the inputs, run the episode, write ``rollout.parquet``, ``rollout.png`` and
     ``rollout.json`` (this config, the simulation config and the episode's randomisation)."""
-    from vicdata.plotting import plot_rollout
 
     cfg = cfg or SimConfig()
     policy = parse_policy(config.policy)

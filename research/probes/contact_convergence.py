@@ -20,7 +20,7 @@ import numpy as np
 from vicdata.config import SimConfig
 from vicdata.control.reward import TERMS
 from vicdata.evaluation.metrics import episode_metrics
-from vicdata.policy_factory import expand_policies, parse_policy
+from vicdata.policies.factory import expand_policies, parse_policy
 from vicdata.sim.batched import run_batch
 from vicdata.sim.table import step_table
 from vicdata.surfaces import load_surfaces

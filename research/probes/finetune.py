@@ -28,7 +28,7 @@ import numpy as np  # noqa: E402
 
 from vicdata.evaluation.metrics import mean_ci  # noqa: E402
 from vicdata.learn.finetune import DIRECT_RL, FinetuneConfig, direct_rl, finetune, training_sim  # noqa: E402
-from vicdata.learn.student import Student  # noqa: E402
+from vicdata.policies.student import Student  # noqa: E402
 from vicdata.sim.batched import run_batch  # noqa: E402
 from vicdata.surfaces import load_surfaces  # noqa: E402
 

@@ -32,7 +32,7 @@ from vicdata.evaluation.paired import paired, verdict, dominated_by
 from vicdata.evaluation.metrics import TRACKING
 from vicdata.policies.constant import ConstantPolicy
 from vicdata.policies.teacher import HandcraftedTeacher
-from vicdata.policy_factory import parse_policy
+from vicdata.policies.factory import parse_policy
 from vicdata.sim.batched import run_batch
 from vicdata.sim.table import step_table
 from vicdata.surfaces import parse_surfaces

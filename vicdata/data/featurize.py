@@ -20,6 +20,7 @@ from vicdata.data.schema import ENV_STATE, env_state_feature, env_state_pipeline
 from vicdata.data.provenance import SOURCE
 from vicdata.errors import VicdataError
 from vicdata.features.pipeline import FeaturePipeline
+from vicdata.data.splits import make_splits
 
 SLIM = ("observation.state", ENV_STATE, "action", SOURCE)
 """The columns of a slim copy (beside LeRobot's index columns): the policy inputs, the teacher's
@@ -91,7 +92,6 @@ def featurize(src: str | Path, pipeline: FeaturePipeline, out: str | Path, overw
             prov["slim"] = sorted(written)           # the raw signals are not in this copy
         prov.setdefault("splits", None)
         if prov["splits"] is None:
-            from vicdata.data.splits import make_splits
             prov["splits"] = make_splits(info["total_episodes"], 0)
         if splits is not None:                       # the kept episodes, renumbered in their order
             new = {old: i for i, old in enumerate(sorted(keep))}

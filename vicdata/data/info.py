@@ -6,6 +6,7 @@ from pathlib import Path
 
 from vicdata.data.lerobot_v3 import DEFAULT_FEATURES
 from vicdata.data.load import check_complete
+from vicdata.data.provenance import recover
 
 
 def _size(root: Path) -> int:
@@ -19,7 +20,6 @@ def describe(root: str | Path) -> str:
     if prov_path.exists():
         prov = json.loads(prov_path.read_text())
     else:                                      # rewritten by another tool (e.g. lerobot-edit-dataset)
-        from vicdata.data.provenance import recover
         prov = recover(root, info)
     lines = [
         f"dataset    {root}",

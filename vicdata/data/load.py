@@ -27,6 +27,10 @@ from vicdata.data.lerobot_v3 import column_matrix, episode_ranges
 from vicdata.data.publish import staging_dir
 from vicdata.data.splits import make_splits, select_episodes
 from vicdata.errors import VicdataError
+from vicdata.data.validate import validate
+from vicdata.data.provenance import recover
+from vicdata.extras import require
+import hashlib
 
 
 class DatasetError(VicdataError):
@@ -50,22 +54,6 @@ def catalogue_dir() -> Path:
 
 def catalogue() -> dict[str, Path]:
     return named_folders(catalogue_dir(), "recipe.yaml")
-
-
-def read_recipe(name: str):
-    """The ``GenerateConfig`` of the catalogue recipe ``name``, checked strictly: a wrong key or
-    value is a one-line error naming the recipe file and the key."""
-    from vicdata.config import SimConfig
-    from vicdata.data.generate import Recipe
-
-    entries = catalogue()
-    if name not in entries:
-        raise DatasetError(f"recipe {name!r}: not in the catalogue {catalogue_dir()} "
-                           f"(available: {', '.join(entries) or 'none'})")
-    path = entries[name] / "recipe.yaml"
-    recipe = documents.from_dict(Recipe, documents.load(path, DatasetError, "recipe"), str(path), error=DatasetError)
-    SimConfig.from_dict(recipe.generate.sim, str(path), "generate.sim")
-    return recipe.generate
 
 
 def resolve(name_or_path: str | Path) -> Path:
@@ -98,7 +86,6 @@ def check_complete(root: Path) -> dict:
         info = json.loads(info_path.read_text())
     except json.JSONDecodeError as exc:
         raise DatasetError(f"{info_path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
-    from vicdata.data.validate import validate
     problems = validate(root, deep=False)
     if problems:
         raise DatasetError(f"{root}: {problems[0]} ({len(problems)} problem(s); "
@@ -131,7 +118,6 @@ class VicDataset(torch.utils.data.Dataset):
         if meta_path.exists():
             self.provenance = json.loads(meta_path.read_text())
         else:                                  # rewritten by another tool: what is still true
-            from vicdata.data.provenance import recover
             self.provenance = recover(self.root, info)
         wanted = list(self.features) if columns is None else list(columns)
         unknown = [c for c in wanted if c not in self.features]
@@ -205,7 +191,6 @@ class VicDataset(torch.utils.data.Dataset):
 
     @property
     def hf_dataset(self):
-        from vicdata.extras import require
         datasets = require("datasets", "VicDataset.hf_dataset")
         files = [str(p) for p in sorted((self.root / "data").glob("chunk-*/file-*.parquet"))]
         ds = datasets.load_dataset("parquet", data_files=files, split="train")
@@ -214,7 +199,6 @@ class VicDataset(torch.utils.data.Dataset):
             len(keep) < self.info["total_episodes"] else ds
 
     def to_lerobot(self, **kwargs):
-        from vicdata.extras import require
         LeRobotDataset = require("lerobot.datasets.lerobot_dataset", "VicDataset.to_lerobot").LeRobotDataset
         return LeRobotDataset(f"local/{self.root.name}", root=self.root, episodes=self.episodes, **kwargs)
 
@@ -235,7 +219,6 @@ def cache_dir() -> Path:
 
 
 def _cache_key(root: Path, files: list[Path]) -> str:
-    import hashlib
 
     h = hashlib.sha256(str(Path(root).resolve()).encode())
     for f in files + [Path(root) / "meta" / "info.json"]:

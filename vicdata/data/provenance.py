@@ -23,6 +23,11 @@ import os
 from pathlib import Path
 
 import numpy as np
+import pyarrow.parquet as pq
+
+from vicdata.data.home import vicdata_home
+from vicdata.data.lerobot_v3 import episode_ranges
+from vicdata.data.splits import make_splits
 
 SOURCE = "vicdata.source"
 """The per-frame column (int64 x 2): the writing run's key and the episode's index in it."""
@@ -36,7 +41,6 @@ def dataset_key(identity: dict) -> int:
 
 
 def registry_dir() -> Path:
-    from vicdata.data.home import vicdata_home
     return vicdata_home() / "provenance"
 
 
@@ -64,10 +68,7 @@ def source_columns(key: int, episode: int, frames: int) -> np.ndarray:
 def recover(root: Path, info: dict) -> dict | None:
     """The provenance of a dataset whose ``meta/vicdata.json`` another tool dropped (see the
     module docstring); None without a ``vicdata.source`` column."""
-    import pyarrow.parquet as pq
 
-    from vicdata.data.lerobot_v3 import episode_ranges
-    from vicdata.data.splits import make_splits
 
     if SOURCE not in info.get("features", {}):
         return None
@@ -111,3 +112,10 @@ def recover(root: Path, info: dict) -> dict | None:
         if "surfaces" in p:
             out["surfaces"] = p["surfaces"]
     return out
+
+
+def model_sha256(directory: str | Path) -> str:
+    """SHA-256 of a model directory's ``config.json`` and ``model.safetensors`` (what defines its
+    actions; ``generate.teacher_sha256`` of a dataset it labelled)."""
+    files = sorted(p for p in Path(directory).iterdir() if p.name in ("config.json", "model.safetensors"))
+    return hashlib.sha256(b"".join(p.read_bytes() for p in files)).hexdigest()

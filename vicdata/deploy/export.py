@@ -11,14 +11,16 @@ from pathlib import Path
 import numpy as np
 
 from vicdata.deploy.export_c import write_c
+from vicdata.deploy.export_onnx import write_onnx
 from vicdata.deploy.onboard import ExportError, from_student
+from vicdata.policies.student import Student, is_model_dir
+from vicdata.extras import require
 
 FORMATS = ("onnx", "c")
 
 
 def load_student(model: str | Path):
     """A student from a model directory, or one line saying why this cannot be exported."""
-    from vicdata.learn.student import Student, is_model_dir
 
     text = str(model)
     if text in ("teacher", "grid") or text.startswith("constant:"):
@@ -46,9 +48,7 @@ def export_policy(model: str | Path, formats: list[str], out: str | Path) -> dic
         doc = step.document()
         doc["files"] = []
         if "onnx" in formats:
-            from vicdata.extras import require
             require("onnx", "--format onnx")
-            from vicdata.deploy.export_onnx import write_onnx
             doc["files"].append(write_onnx(step, staging).name)
         if "c" in formats:
             doc["files"] += [p.name for p in write_c(step, staging)]
@@ -78,7 +78,6 @@ class OnnxRunner:
     numpy buffers (``run_with_iobinding``: a third less call overhead than ``run``)."""
 
     def __init__(self, directory: str | Path):
-        from vicdata.extras import require
         ort = require("onnxruntime", "running an ONNX export")
 
         self.doc = read_export(directory)

@@ -10,8 +10,11 @@ import json
 from pathlib import Path
 
 import numpy as np
-import onnx
-from onnx import TensorProto, helper, numpy_helper
+try:
+    import onnx
+    from onnx import TensorProto, helper, numpy_helper
+except ImportError:     # the 'export' extra: export.py asks for it (vicdata.extras.require) before building
+    onnx = TensorProto = helper = numpy_helper = None
 
 from vicdata.control import rotations as rot
 from vicdata.control.impedance import GRAVITY

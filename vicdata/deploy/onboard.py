@@ -38,6 +38,7 @@ from vicdata.control.impedance import GRAVITY
 from vicdata.errors import VicdataError
 from vicdata.features.pipeline import CONTACT_SOURCES
 from vicdata.data.schema import _DIMS, _NAMES
+from vicdata.control.gains import filter_gains
 
 SIGNALS = {
     "position": "m, body position in the wall frame (x into the wall, y lateral, z up the slide)",
@@ -166,7 +167,7 @@ class OnboardStep:
 
 
 def from_student(student, cfg: SimConfig | None = None) -> OnboardStep:
-    """The onboard step of a trained student (``vicdata.learn.student.Student``) in the
+    """The onboard step of a trained student (``vicdata.policies.student.Student``) in the
     simulator configuration ``cfg`` (default: the student's own, else the defaults)."""
     cfg = cfg or SimConfig()
     pipe = student.pipeline
@@ -233,7 +234,6 @@ def from_student(student, cfg: SimConfig | None = None) -> OnboardStep:
 def python_gains(student, step: OnboardStep, signals: dict[str, np.ndarray], cfg: SimConfig | None = None) -> np.ndarray:
     """The Python reference over one recorded episode (signals (T, ...)): ``Student.act`` tick by
     tick (batch 1), then the simulator's safety layer, in physical units (T, 2)."""
-    from vicdata.control.gains import filter_gains
 
     cfg = cfg or SimConfig()
     T = len(next(iter(signals.values())))

@@ -15,6 +15,9 @@ import pandas as pd
 
 from vicdata.deploy.export import CRunner, OnnxRunner, load_student, read_export, run_episode
 from vicdata.deploy.onboard import ExportError, from_student, pack_inputs, python_gains
+from vicdata.data.load import load_dataset
+from vicdata.data.load import resolve
+from vicdata.plotting import plt
 
 
 def _runner(policy: str | Path):
@@ -31,7 +34,6 @@ def _runner(policy: str | Path):
 
 def replay(policy: str | Path, dataset: str | Path, out: str | Path, episodes: list[int] | None = None) -> dict:
     """Write ``replay.csv`` (per frame), ``replay.md`` (per episode) and ``replay.png``."""
-    from vicdata.data.load import load_dataset, resolve
 
     doc, run, engine = _runner(policy)
     ds = load_dataset(resolve(dataset), "all")
@@ -80,7 +82,6 @@ def replay(policy: str | Path, dataset: str | Path, out: str | Path, episodes: l
 
 
 def _plot(table: pd.DataFrame, path: Path, name: str) -> None:
-    from vicdata.plotting import plt
 
     eps = list(table.episode.unique())[:4]
     fig, ax = plt.subplots(2, len(eps), figsize=(4 * len(eps), 5), squeeze=False, sharex="col")

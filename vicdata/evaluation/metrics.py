@@ -25,6 +25,7 @@ import numpy as np
 import pandas as pd
 
 from vicdata.config import ContactConfig
+from scipy import stats
 
 HIGH_FRICTION = 0.4
 CONTACT_FLOOR_N = 0.2
@@ -93,7 +94,6 @@ def mean_ci(x: np.ndarray) -> tuple[float, float]:
         return float("nan"), float("nan")
     if len(x) == 1:
         return float(x[0]), float("nan")
-    from scipy import stats
     half = stats.t.ppf(0.975, len(x) - 1) * x.std(ddof=1) / np.sqrt(len(x))
     return float(x.mean()), float(half)
 

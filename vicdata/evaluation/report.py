@@ -9,6 +9,21 @@ import pandas as pd
 
 from vicdata.evaluation.metrics import CONTACT_FLOOR_N, HIGH_FRICTION, TRACKING, mean_ci
 from vicdata.evaluation.paired import dominated_by, paired, return_sentence, verdict
+from vicdata.plotting import plot_eval_histories
+from vicdata.plotting import plot_eval_scatter
+from vicdata.config import SimConfig
+import json
+from vicdata.data.lerobot_v3 import DatasetFiles
+from vicdata.data.publish import staged_dataset
+from dataclasses import asdict
+from vicdata.data.provenance import dataset_key
+from vicdata.data.provenance import register
+from vicdata.data.schema import episode_columns
+from vicdata.data.schema import env_state_pipeline
+from vicdata.data.schema import sim_features
+from vicdata.data.splits import make_splits
+from vicdata.features.pipeline import FeaturePipeline
+from vicdata.policies.teacher import HandcraftedTeacher
 
 SHOWN = [("position_rmse_m", "pos. RMSE [mm]", 1000.0, "low"), ("attitude_rmse_deg", "att. RMSE [deg]", 1.0, "low"),
          ("high_friction_pitch_deg", f"|pitch| mu>={HIGH_FRICTION} [deg]", 1.0, "low"),
@@ -69,7 +84,6 @@ def summary_markdown(table: pd.DataFrame, cfg) -> str:
 
 
 def write_report(table: pd.DataFrame, results: list[dict], jobs, cfg, out: Path) -> None:
-    from vicdata.plotting import plot_eval_histories, plot_eval_scatter
 
     (out / "summary.md").write_text(summary_markdown(table, cfg))
     plot_eval_scatter(table, out / "scatter.png")
@@ -79,7 +93,6 @@ def write_report(table: pd.DataFrame, results: list[dict], jobs, cfg, out: Path)
         if surfaces == first and cfg.history_episode in r["steps"]:
             histories[table[table["policy_spec"] == policy]["policy"].iloc[0]] = r["steps"][cfg.history_episode]
     if histories:
-        from vicdata.config import SimConfig
         plot_eval_histories(histories, SimConfig.from_dict(cfg.sim), out / "histories.png",
                             title=f"episode {cfg.history_episode} on {Path(first).stem}")
     if cfg.rollouts:
@@ -89,18 +102,8 @@ def write_report(table: pd.DataFrame, results: list[dict], jobs, cfg, out: Path)
 def write_rollouts(table, results, jobs, cfg, out: Path) -> None:
     """Every evaluation episode as a LeRobot v3.0 dataset in the sim schema; ``action`` is the
     evaluated controller's, ``teacher.action`` the teacher's label of the same states."""
-    import json
 
-    from vicdata.config import SimConfig
-    from vicdata.data.lerobot_v3 import DatasetFiles
-    from vicdata.data.publish import staged_dataset
-    from dataclasses import asdict
 
-    from vicdata.data.provenance import dataset_key, register
-    from vicdata.data.schema import episode_columns, env_state_pipeline, sim_features
-    from vicdata.data.splits import make_splits
-    from vicdata.features.pipeline import FeaturePipeline
-    from vicdata.policies.teacher import HandcraftedTeacher
 
     sim = SimConfig.from_dict(cfg.sim)
     pipe = FeaturePipeline.named("paper6", fps=sim.task.control_hz, vehicle=sim.vehicle)

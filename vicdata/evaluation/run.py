@@ -16,12 +16,20 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from vicdata.config import SimConfig
+from vicdata.config import SimConfig, check_ranges
 from vicdata.data.home import resolve_model
 from vicdata.errors import VicdataError
 from vicdata.executor import Executor, TaskError, run_tasks
 from vicdata.evaluation.metrics import METRICS, episode_metrics
-from vicdata.policy_factory import GRID_LEVELS, expand_policies
+from vicdata.policies.factory import GRID_LEVELS, expand_policies
+from vicdata.policies.lerobot_policy import lerobot_label
+from vicdata.policies.factory import parse_policy
+from vicdata.surfaces import load_surfaces
+from vicdata.sim.table import step_table
+from vicdata.sim.batched import run_batch
+from vicdata.generate import episode_seed
+from tqdm import tqdm
+from vicdata.evaluation.report import write_report
 
 
 @dataclass(frozen=True)
@@ -39,7 +47,8 @@ class EvalConfig:
     rollouts: bool = True
     """Write the evaluation rollouts as a dataset (``rollouts/``)."""
 
-
+    def __post_init__(self):
+        check_ranges(self, episodes=">= 1", seed=">= 0", workers=">= 1", history_episode=">= 0")
 def label(policy: str) -> str:
     if policy.startswith("constant:"):
         kl, ka = (float(v) for v in policy.split(":", 1)[1].split(","))
@@ -47,7 +56,6 @@ def label(policy: str) -> str:
         if kl in names and ka in names:
             return f"const {names[kl]} k_l / {names[ka]} k_a"
     if policy.startswith("lerobot:"):
-        from vicdata.policies.lerobot_policy import lerobot_label
         return lerobot_label(policy[len("lerobot:"):])
     directory = resolve_model(policy)
     if directory.is_dir():
@@ -75,8 +83,6 @@ def family(surfaces: str) -> str:
 
 def check(cfg: EvalConfig, out: Path) -> tuple[list[str], dict]:
     """Every input checked before any rollout: policies, surfaces, episodes, output dir."""
-    from vicdata.policy_factory import parse_policy
-    from vicdata.surfaces import load_surfaces
 
     if cfg.episodes < 1:
         raise VicdataError(f"--episodes {cfg.episodes}: must be >= 1")
@@ -109,13 +115,10 @@ def check(cfg: EvalConfig, out: Path) -> tuple[list[str], dict]:
 
 def _job(policy_spec: str, policy, surfaces_spec: str, surfaces: list, cfg_dict: dict, nthread: int) -> dict:
     """A unit of work: one controller on one surface set, per-episode metrics and per-step records."""
-    from vicdata.sim.table import step_table
-    from vicdata.sim.batched import run_batch
 
     cfg = EvalConfig(**{**cfg_dict, "policies": tuple(cfg_dict["policies"]), "surfaces": tuple(cfg_dict["surfaces"])})
     sim = SimConfig.from_dict(cfg.sim)
     picks = [surfaces[e % len(surfaces)] for e in range(cfg.episodes)]
-    from vicdata.data.generate import episode_seed
     seeds = [episode_seed(cfg.seed, e) for e in range(cfg.episodes)]
     base = {"policy": label(policy_spec), "policy_spec": policy_spec, "surface_family": family(surfaces_spec)}
     try:
@@ -139,13 +142,10 @@ def evaluate(cfg: EvalConfig, out: str | Path, progress: bool = True) -> pd.Data
     out = Path(out)
     policies, families = check(cfg, out)
     cfg_dict = asdict(cfg)
-    from vicdata.policy_factory import parse_policy
-    from vicdata.surfaces import load_surfaces
 
     # one worker = one core: the in-process path steps on one thread, W workers are W processes
     jobs = [(p, s, cfg_dict, 1) for p in policies for s in families.values()]
     tasks = [(p, parse_policy(p), s, load_surfaces(s), cfg_dict, 1) for p, s, _, _ in jobs]
-    from tqdm import tqdm
     bar = tqdm(total=len(jobs) * cfg.episodes, unit="ep", desc="eval", disable=not progress)
     results = [None] * len(jobs)
     executor = Executor(cfg.executor, cfg.workers, cfg.ray_address)
@@ -160,7 +160,6 @@ def evaluate(cfg: EvalConfig, out: str | Path, progress: bool = True) -> pd.Data
     cols = ["policy", "surface_family", "surface", "episode", "seed"] + list(METRICS) + ["steps", "error", "policy_spec"]
     table = table[[c for c in cols if c in table.columns]]
     table.to_csv(out / "metrics.csv", index=False)
-    from vicdata.evaluation.report import write_report
     write_report(table, results, jobs, cfg, out)
     (out / "eval.json").write_text(json.dumps({"config": cfg_dict, "policies": policies,
                                                "surfaces": families, "sim": SimConfig.from_dict(cfg.sim).to_dict()},

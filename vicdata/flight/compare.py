@@ -17,6 +17,8 @@ from vicdata.control.impedance import physical_gains
 from vicdata.data.load import load_dataset
 from vicdata.features.contact import contact_frame_wrench, tool_params
 from vicdata.flight.ingest import contact_runs
+from vicdata.plotting import plot_comparison
+from vicdata.errors import VicdataError
 
 WINDOW = (-1.0, 8.0)
 SIGNALS = {"pitch_deg": "pitch [deg]", "k_l": "k_l [N/m]", "k_a": "k_a [N m/rad]",
@@ -66,9 +68,7 @@ def delay_estimate(a: np.ndarray, b: np.ndarray, fps: float, max_lag_s: float = 
 
 
 def compare(sim_dir, flight_dir, out: str | Path) -> dict:
-    from vicdata.plotting import plot_comparison
 
-    from vicdata.errors import VicdataError
 
     out = Path(out)
     fps, sim_eps = _episodes(sim_dir, 0.5)

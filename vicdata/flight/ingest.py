@@ -35,6 +35,7 @@ from vicdata.flight.mcap_io import LogError, read_log
 from vicdata.flight.tare import FREE_GAP_M, estimate_tare
 from vicdata.flight.timeseries import (Series, clock_offset, nonfinite_frames, resample_linear,
                                        resample_quat)
+from vicdata.flight.mcap_io import list_topics
 
 MISSING = ["privileged.friction", "privileged.normal", "privileged.heights", "privileged.gap",
            "privileged.in_contact", "action", "teacher.action", "next.reward"]
@@ -80,7 +81,6 @@ def read_series(path: Path, mapping: dict, salvage: bool, report: dict) -> dict[
     found = {t: m.datatype for t, m in log.topics.items()}
     lacking = [r for r in REQUIRED_ROLES if topics[r] not in found]
     if lacking:
-        from vicdata.flight.mcap_io import list_topics
         everything = list_topics(path) if not log.damaged else found
         raise LogError(f"{path}: topics for {lacking} not found; the mapping expects "
                        f"{ {r: topics[r] for r in ROLES} }, the log has {everything}")

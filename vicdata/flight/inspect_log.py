@@ -20,6 +20,7 @@ from vicdata.flight import ros_messages as ros
 from vicdata.flight.mapping import DATATYPES, DEFAULT, ROLES
 from vicdata.flight.mcap_io import LogRead, scan_log
 from vicdata.flight.timeseries import clock_offset
+from vicdata.plotting import plt
 
 NAME_HINTS = {"reference": r"ref|setpoint|target|goal|cmd|desired", "surface": r"surface|wall|plane",
               "gains": r"gain|impedance|stiff"}
@@ -134,7 +135,6 @@ def format_report(report: dict) -> str:
 def plot_log(log: LogRead, report: dict, out: str | Path) -> Path:
     """Raw F/T, attitude (roll, pitch, yaw of the odometry pose) and position over log time, from
     the log's :func:`scan`."""
-    from vicdata.plotting import plt
 
     path = log.path
     s = report["suggested"]["topics"]

@@ -20,11 +20,15 @@ from vicdata.config import SimConfig
 from vicdata.control.rotations import euler_to_quat, mat_to_euler, quat_mul, quat_to_mat, rpy_deg_to_mat
 from vicdata.flight import ros_messages as ros
 from vicdata.flight.mapping import DATATYPES, DEFAULT
-from vicdata.policy_factory import parse_policy
+from vicdata.policies.factory import parse_policy
 from vicdata.sim.batched import run_batch
 from vicdata.sim.model import sensor_slices
 from vicdata.sim.sensors import FLIGHT_LIKE_ACTUATOR, FLIGHT_LIKE_SENSORS, SensorModel
 from vicdata.surfaces import load_surfaces
+import dataclasses
+import yaml
+from vicdata.errors import VicdataError
+from vicdata.generate import episode_seed
 
 BASE_TIME = 1_750_000_000.0
 
@@ -116,12 +120,9 @@ def synth_flights(out_dir: str | Path, count: int = 3, seed: int = 0, surfaces: 
                   convention: str = "vicdata") -> list[dict]:
     """Write ``count`` logs ``flight-XX.mcap`` to ``out_dir`` (and, for a convention other than
     ``vicdata``, the mapping that reads them, ``mapping-NAME.yaml``); returns their ground truth."""
-    import dataclasses
 
-    import yaml
 
     if convention not in CONVENTIONS:
-        from vicdata.errors import VicdataError
         raise VicdataError(f"--convention {convention!r}: expected one of {', '.join(CONVENTIONS)}")
     conv = CONVENTIONS[convention]
     model = model or FlightModel()
@@ -142,7 +143,6 @@ def synth_flights(out_dir: str | Path, count: int = 3, seed: int = 0, surfaces: 
         captured.append((physics.substep_state.copy(), physics.substep_sensors.copy(), batch.reference(batch.step_index),
                          batch.applied.copy()))
 
-    from vicdata.data.generate import episode_seed
     seeds = [episode_seed(seed, i) for i in range(count)]
     picks = [surfs[i % len(surfs)] for i in range(count)]
     results = run_batch(picks, seeds, pol, cfg, on_physics=on_physics)

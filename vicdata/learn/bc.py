@@ -18,11 +18,18 @@ from pathlib import Path
 import numpy as np
 
 from vicdata.version import __version__
+from vicdata.config import ConfigError, check_ranges
 from vicdata.errors import VicdataError
 from vicdata.features.pipeline import FeaturePipeline
 from vicdata.learn.data import load_frames
 from vicdata.learn.fit import LOSSES, fit
-from vicdata.learn.student import Student
+from vicdata.policies.student import Student
+from vicdata.executor import Executor
+from vicdata.data.load import load_dataset
+from vicdata.learn.dagger import rollout_setup
+from vicdata.learn.dagger import dagger
+import pandas as pd
+from vicdata.plotting import plot_learning_curve
 
 
 @dataclass(frozen=True)
@@ -33,12 +40,12 @@ class BCConfig:
     features: str = "paper6"
     model: str = "mlp"
     """``mlp`` (the study's student) or ``sklearn-ridge`` (the linear baseline)."""
-    hidden: tuple = (32, 32, 32)
+    hidden: tuple[int, ...] = (32, 32, 32)
     """The MLP's hidden layer widths (the study's student: three of 32); with ``k_l_inputs``, the
     widths of the whole network, half of each per gain's tower."""
-    k_l_inputs: tuple | None = None
+    k_l_inputs: tuple[str, ...] | None = None
     """Names of the features the k_l output reads: the MLP becomes one tower per gain (see
-    :class:`vicdata.learn.student.MLP`), k_l's reading only these, k_a's every feature. None:
+    :class:`vicdata.policies.student.MLP`), k_l's reading only these, k_a's every feature. None:
     one network reading every feature for both gains."""
     epochs: int = 200
     lr: float = 3e-3
@@ -51,13 +58,13 @@ class BCConfig:
     for (k_l, k_a). tau > 0.5 on k_l leans the student to the upper side of what the teacher
     does where the inputs cannot tell it when (e.g. stiffening before ground it cannot see
     falls away), and not where the teacher's label is predictable."""
-    expectile: tuple = (0.5, 0.5)
-    expectile_flat: tuple | None = None
+    expectile: tuple[float, float] = (0.5, 0.5)
+    expectile_flat: tuple[float, float] | None = None
     """tau (k_l, k_a) for frames recorded on flat walls (no patch offset or tilt; known when
     training, never an input); None: ``expectile`` on every frame. The lean that keeps contact over
     ground falling away is not wanted on a flat wall, where the label's spread comes from friction
     changes the inputs see a moment late."""
-    expectile_rough: tuple | None = None
+    expectile_rough: tuple[float, float] | None = None
     """tau (k_l, k_a) for frames recorded on walls with tilted patches (rock-like; known when
     training, never an input); None: ``expectile``. The lean that keeps contact on rock
     is wanted there and not on steps, whose walls are flat between the steps."""
@@ -97,7 +104,11 @@ class BCConfig:
     74 / 350 / 160 per episode on the validation walls (flat / rock / step; the teacher 5 / 13 /
     5); through 2 Hz 7 / 23 / 9 at the same contact and tilt (4 Hz: 14 / 54 / 20)."""
 
-
+    def __post_init__(self):
+        _check(self)
+        check_ranges(self, hidden=">= 1", epochs=">= 1", lr="> 0", expectile="[0, 1]", expectile_flat="[0, 1]",
+                     expectile_rough="[0, 1]", flat_weight="> 0", batch_size=">= 1", seed=">= 0", patience=">= 1",
+                     dagger=">= 0", dagger_episodes=">= 1", workers=">= 1", output_filter_hz=">= 0")
 def r2(y: np.ndarray, pred: np.ndarray) -> list[float | None]:
     """Coefficient of determination per output; None where the target does not vary (R2 is
     undefined there)."""
@@ -133,33 +144,34 @@ def architecture(cfg: BCConfig, names: list[str]) -> dict:
     return {"type": "sklearn-ridge", "inputs": inputs, "outputs": 2, "alpha": 1.0, "output": "clip[0,1]"}
 
 
-def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
-    """Train, evaluate on the validation split, save the model directory at ``out``."""
+def _check(cfg: "BCConfig") -> None:
+    """The settings' own consistency (the dataset's are checked when it is read)."""
     if cfg.model not in ("mlp", "sklearn-ridge"):
-        raise VicdataError(f"--model {cfg.model!r}: expected 'mlp' or 'sklearn-ridge'")
+        raise ConfigError(f"--model {cfg.model!r}: expected 'mlp' or 'sklearn-ridge'")
     if not cfg.hidden or any(int(h) < 1 for h in cfg.hidden):
-        raise VicdataError(f"--hidden {','.join(map(str, cfg.hidden))}: expected layer widths >= 1, e.g. 32,32,32")
+        raise ConfigError(f"--hidden {','.join(map(str, cfg.hidden))}: expected layer widths >= 1, e.g. 32,32,32")
     if cfg.loss not in LOSSES:
-        raise VicdataError(f"--loss {cfg.loss!r}: expected one of {', '.join(LOSSES)}")
+        raise ConfigError(f"--loss {cfg.loss!r}: expected one of {', '.join(LOSSES)}")
     for flag, taus in (("--expectile", cfg.expectile), ("--expectile-flat", cfg.expectile_flat),
                        ("--expectile-rough", cfg.expectile_rough)):
         if taus is not None and (len(taus) != 2 or not all(0.0 < float(t) < 1.0 for t in taus)):
-            raise VicdataError(f"{flag} {','.join(map(str, taus))}: expected two values in (0, 1) "
+            raise ConfigError(f"{flag} {','.join(map(str, taus))}: expected two values in (0, 1) "
                                "(tau for k_l, k_a)")
     if cfg.dagger_rollout not in ("deployed", "raw"):
-        raise VicdataError(f"--dagger-rollout {cfg.dagger_rollout!r}: expected 'deployed' or 'raw'")
+        raise ConfigError(f"--dagger-rollout {cfg.dagger_rollout!r}: expected 'deployed' or 'raw'")
     if not cfg.flat_weight > 0.0:
-        raise VicdataError(f"--flat-weight {cfg.flat_weight}: expected a weight > 0")
+        raise ConfigError(f"--flat-weight {cfg.flat_weight}: expected a weight > 0")
     for name in ("epochs", "batch_size", "patience"):
         if getattr(cfg, name) < 1:
-            raise VicdataError(f"--{name.replace('_', '-')} {getattr(cfg, name)}: must be >= 1")
-    from vicdata.executor import Executor
+            raise ConfigError(f"--{name.replace('_', '-')} {getattr(cfg, name)}: must be >= 1")
+
+
+def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
+    """Train, evaluate on the validation split, save the model directory at ``out``."""
     Executor(cfg.executor, cfg.workers, cfg.ray_address)              # checked before any training
-    from vicdata.data.load import load_dataset
     ds = load_dataset(cfg.dataset, split="all")
     setup = None
     if cfg.dagger:
-        from vicdata.learn.dagger import rollout_setup
         setup = rollout_setup(ds)                                     # refused before any training
     pipe = FeaturePipeline.from_arg(cfg.features, fps=ds.fps)
     if cfg.k_l_inputs is not None and cfg.model != "mlp":
@@ -178,7 +190,6 @@ def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
     student = Student(module, pipe, out_filter)
     rounds = []
     if cfg.dagger:
-        from vicdata.learn.dagger import dagger
         student, train, rounds = dagger(student, train, val, cfg, setup, progress)
         module = student.module
     pred_v, pred_t = student.predict(val.x), student.predict(train.x)
@@ -211,9 +222,7 @@ def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
     student.save_pretrained(out)
     (out / "metrics.json").write_text(json.dumps(metrics, indent=1))
     if curve:
-        import pandas as pd
         pd.DataFrame(curve).to_csv(out / "learning_curve.csv", index=False)
-        from vicdata.plotting import plot_learning_curve
         plot_learning_curve(curve, out / "learning_curve.png", title=f"BC {cfg.model} on {Path(cfg.dataset).name}")
     return student
 

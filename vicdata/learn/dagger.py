@@ -21,10 +21,13 @@ from vicdata.errors import VicdataError
 from vicdata.executor import Executor, TaskError, run_tasks
 from vicdata.learn.data import Frames, frame_mask, is_flat, is_rough
 from vicdata.learn.fit import fit
-from vicdata.learn.student import Student
+from vicdata.policies.student import Student
 from vicdata.policies.base import Policy
 from vicdata.sim.batched import default_record, run_batch
 from vicdata.surfaces import load_surfaces
+from vicdata.policies.factory import teacher_policy
+from vicdata.data.provenance import model_sha256
+from vicdata.policies.teacher import HandcraftedTeacher
 
 
 @dataclass(frozen=True)
@@ -46,7 +49,6 @@ def _refuse(root, field: str, why: str) -> VicdataError:
 def dataset_teacher(prov: dict | None, root) -> Policy:
     """The teacher that labelled a dataset, from its provenance (``generate.teacher``, and for the
     handcrafted teacher the rule's ``generate.teacher_params``): DAgger must ask the same one."""
-    from vicdata.policy_factory import teacher_policy
 
     gen = (prov or {}).get("generate") or {}
     name = gen.get("teacher")
@@ -58,7 +60,6 @@ def dataset_teacher(prov: dict | None, root) -> Policy:
         raise _refuse(root, "generate.teacher", f"{name!r} is not here (a model directory) or not a teacher "
                       "vicdata can build ('handcrafted', 'constant:KL,KA' or a model directory)")
     if "teacher_sha256" in gen:
-        from vicdata.data.generate import model_sha256
         if model_sha256(resolve_model(name)) != gen["teacher_sha256"]:
             raise _refuse(root, "generate.teacher_sha256", f"differs from {name}'s weights now: not the model "
                           "that labelled the data")
@@ -71,7 +72,6 @@ def dataset_teacher(prov: dict | None, root) -> Policy:
 def _handcrafted(params: dict | None, root):
     """The handcrafted teacher with the rule's parameters the dataset records (absent in older
     datasets: the current rule)."""
-    from vicdata.policies.teacher import HandcraftedTeacher
 
     if params is None:
         return HandcraftedTeacher()

@@ -11,6 +11,7 @@ from vicdata.data.featurize import episode_signals
 from vicdata.data.load import load_dataset
 from vicdata.errors import VicdataError
 from vicdata.features.pipeline import FeaturePipeline, PipelineError
+from vicdata.surfaces import load_surfaces
 
 
 class TrainingDataError(VicdataError):
@@ -56,7 +57,6 @@ def _wall_kinds(ds) -> dict[str, tuple[bool, bool]]:
     gen = (ds.provenance or {}).get("generate", {})
     if "surfaces" not in gen:
         return {}
-    from vicdata.surfaces import load_surfaces
     try:
         return {s.name: (is_flat(s), is_rough(s)) for s in load_surfaces(gen["surfaces"])}
     except VicdataError:

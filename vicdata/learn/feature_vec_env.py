@@ -6,7 +6,7 @@ state) turn them into the commanded gains, which the controller's own gain filte
 The observation is the student's features (a pipeline that reads ``gains``, the gains the
 controller applies, makes the problem PPO sees Markov in them: fine-tuning's ``observe_gains``).
 Every slot restarts on its own (the pipeline's and the output filter's state of a restarted slot
-start again at its first sample, as a fresh :class:`~vicdata.learn.student.Student` does).
+start again at its first sample, as a fresh :class:`~vicdata.policies.student.Student` does).
 """
 from __future__ import annotations
 
@@ -17,6 +17,9 @@ from stable_baselines3.common.vec_env import VecEnvWrapper
 from vicdata.config import SimConfig
 from vicdata.features.pipeline import FeaturePipeline, FilterState
 from vicdata.sim.vec_env import WallSlideVecEnv
+from vicdata.policies.teacher import HandcraftedTeacher
+from vicdata.sim.batched import run_batch
+import inspect
 
 LOGIT_LIMIT = 8.0
 
@@ -30,8 +33,6 @@ def feature_stats(pipeline: FeaturePipeline, surfaces, sim: SimConfig, episodes:
     """Mean and std (floored) of ``pipeline``'s features over episodes of the handcrafted teacher,
     walls evenly spread over ``surfaces``: the normalisation of a network trained from scratch
     (the RL teacher) and of an asymmetric critic's extra inputs (fine-tuning)."""
-    from vicdata.policies.teacher import HandcraftedTeacher
-    from vicdata.sim.batched import run_batch
 
     picks = [surfaces[(i * len(surfaces)) // episodes] for i in range(episodes)]
     filters = pipeline.start()              # one batch: every episode starts at the first call
@@ -66,7 +67,6 @@ class FeatureVecEnv(VecEnvWrapper):
         return {k: v for k, v in self.__dict__.items() if k != "class_attributes"}
 
     def __setstate__(self, state: dict) -> None:
-        import inspect
         self.__dict__.update(state)
         self.class_attributes = dict(inspect.getmembers(self.__class__))
 

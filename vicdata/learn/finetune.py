@@ -9,29 +9,36 @@ actor frozen, the action noise starts moderate (``log_std`` -1 on the logits, an
 the BC input normalisation is kept fixed, the learning rate is small and ``target_kl`` stops
 runaway updates. The defaults of :class:`FinetuneConfig` are the fine-tuning recipe;
 :func:`direct_rl` trains the same network from random weights with the same budget and its own
-hyperparameters (:data:`DIRECT_RL`).
+hyperparameters (:data:`DIRECT_RL`). The PPO model, its environment and the conversions between
+a student and the actor are :mod:`vicdata.learn.ppo`'s, shared with the RL teacher.
 """
 from __future__ import annotations
 
-import copy
 import dataclasses
 import json
+import random
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import torch
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+from tqdm import tqdm
 
 from vicdata.version import __version__
-from vicdata.config import SimConfig
+from vicdata.config import SimConfig, check_ranges
 from vicdata.control.reward import TERMS
 from vicdata.data.home import resolve_model
 from vicdata.errors import VicdataError
-from vicdata.features.pipeline import FeaturePipeline
-from vicdata.learn.feature_vec_env import FeatureVecEnv, feature_stats
-from vicdata.learn.student import MLP, Student, towers_over
-from vicdata.sim.vec_env import WallSlideVecEnv
+from vicdata.learn import resume_file
+from vicdata.learn.feature_vec_env import feature_stats
+from vicdata.learn.ppo import (_actor_after_warmup, _set_actor_trainable, critic_pipeline, evaluate,
+                               evaluation_episodes, make_env, make_ppo, progress_callback, same_policy, to_student,
+                               with_gains)
+from vicdata.plotting import plot_finetune
+from vicdata.policies.student import Student
 from vicdata.surfaces import load_surfaces
 
 
@@ -91,7 +98,10 @@ class FinetuneConfig:
     (three 3e6-step fine-tunes selected by return raised heldout-rock's contact loss
     by 0.07-0.12 s while their return was tied)."""
 
-
+    def __post_init__(self):
+        check_ranges(self, steps=">= 1", seed=">= 0", envs=">= 1", critic_warmup_steps=">= 0", learning_rate="> 0",
+                     rollout_steps=">= 1", batch_size=">= 1", n_epochs=">= 1", gamma="[0, 1]", gae_lambda="[0, 1]",
+                     clip_range="> 0", target_kl="> 0", duration_s="> 0")
 DIRECT_RL = dict(n_epochs=10, learning_rate=3e-4, clip_range=0.2, target_kl=0.05, log_std_final=None)
 """Direct RL's own hyperparameters (``from_scratch``; log_std starts at 0 and is learnt): larger
 steps than fine-tuning's, which must not leave the BC start at once."""
@@ -102,210 +112,9 @@ def direct_rl(cfg: "FinetuneConfig") -> "FinetuneConfig":
     return dataclasses.replace(cfg, from_scratch=True, **DIRECT_RL)
 
 
-GAIN_FEATURES = [{"name": "applied_k_l", "source": "gains", "index": 0},
-                 {"name": "applied_k_a", "source": "gains", "index": 1}]
-GAIN_NORMALIZATION = ([0.5, 0.5], [0.29, 0.29])
-"""Input normalisation of the applied gains (uniform on [0, 1]: mean 0.5, std 0.29)."""
-
-
-def with_gains(pipeline: FeaturePipeline) -> FeaturePipeline:
-    """The pipeline plus the two applied gains (unless it reads them already)."""
-    if any(f["source"] == "gains" for f in pipeline.spec["features"]):
-        return pipeline
-    spec = copy.deepcopy(pipeline.spec)
-    spec["name"] = f"{spec['name']}+gains"
-    spec["features"] = spec["features"] + copy.deepcopy(GAIN_FEATURES)
-    return FeaturePipeline(spec)
-
-
-def actor_inputs(student: Student, pipeline: FeaturePipeline) -> tuple[np.ndarray, np.ndarray]:
-    """The normalisation (mean, std) of the actor's inputs: the student's, then the gains'."""
-    norm = student.config["normalization"]
-    extra = len(pipeline.names) - len(norm["mean"])
-    mean = np.r_[norm["mean"], GAIN_NORMALIZATION[0][:extra]]
-    std = np.r_[norm["std"], GAIN_NORMALIZATION[1][:extra]]
-    return mean, std
-
-
-CRITIC_FEATURES = [
-    {"name": f"mu_ahead_{i}", "source": "privileged_friction_ahead", "index": i} for i in range(4)] + [
-    {"name": f"height_ahead_{i}", "source": "privileged_heights", "index": i} for i in (1, 2, 3)] + [
-    {"name": "tip_gap", "source": "privileged_gap"}]
-
-
-def critic_pipeline() -> FeaturePipeline:
-    """The asymmetric critic's extra inputs (privileged: never an actor's)."""
-    return FeaturePipeline({"name": "critic-privileged", "version": 1, "contact": {"tool_mass": 0.0, "tool_arm": 0.0},
-                            "features": copy.deepcopy(CRITIC_FEATURES)})
-
-
-def make_env(student: Student, pipeline: FeaturePipeline, surfaces, sim: SimConfig, cfg: "FinetuneConfig",
-             nthread: int = 2, critic: FeaturePipeline | None = None) -> FeatureVecEnv:
-    venv = WallSlideVecEnv(surfaces, cfg.envs, cfg=sim, observation_keys=None, seed=cfg.seed, nthread=nthread,
-                           info_terms=False)
-    return FeatureVecEnv(venv, pipeline, output_alpha=student.output_alpha, critic_pipeline=critic)
-
-
-def _normaliser(mean, std, n_actor: int | None = None):
-    from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
-
-    n = len(mean)
-    n_actor = n if n_actor is None else n_actor
-
-    class Normalize(BaseFeaturesExtractor):
-        """Fixed input normalisation (kept frozen during training). With an asymmetric critic the
-        observation is [actor inputs | critic-only inputs]: the actor's copy multiplies the
-        critic-only columns by 0 (``mask``), the critic's copy (``mask`` set to 1 by
-        :func:`make_ppo`) sees every column."""
-
-        def __init__(self, observation_space):
-            super().__init__(observation_space, features_dim=observation_space.shape[0])
-            self.register_buffer("mean", torch.as_tensor(mean, dtype=torch.float32))
-            self.register_buffer("std", torch.as_tensor(std, dtype=torch.float32))
-            self.register_buffer("mask", (torch.arange(n) < n_actor).to(torch.float32))
-
-        def forward(self, x):
-            return (x - self.mean) / self.std * self.mask
-    return Normalize
-
-
-def make_ppo(student: Student, env, cfg, pipeline: FeaturePipeline | None = None,
-             critic_norm: tuple[np.ndarray, np.ndarray] | None = None, log_std_init: float | None = None):
-    """SB3 PPO whose actor is ``student``'s MLP (BC weights unless ``cfg.from_scratch``).
-    ``critic_norm``: (mean, std) of the critic-only inputs that ``env`` appends (asymmetric
-    critic); the actor never sees them."""
-    from stable_baselines3 import PPO
-
-    arch = student.config["architecture"]
-    if arch["type"] != "mlp":
-        raise VicdataError(f"PPO needs an MLP actor, got {arch['type']!r}")
-    pipeline = pipeline or student.pipeline
-    mean, std = actor_inputs(student, pipeline)
-    n_actor = len(mean)
-    if critic_norm is not None:
-        mean, std = np.r_[mean, critic_norm[0]], np.r_[std, critic_norm[1]]
-    n_steps = max(1, cfg.rollout_steps // cfg.envs)
-    policy_kwargs = {"net_arch": {"pi": list(arch["hidden"]), "vf": [64, 64]},
-                     "activation_fn": torch.nn.LeakyReLU,
-                     "features_extractor_class": _normaliser(mean, std, n_actor),
-                     "share_features_extractor": critic_norm is None,
-                     "log_std_init": log_std_init if log_std_init is not None else
-                     (0.0 if cfg.from_scratch else cfg.log_std_init), "ortho_init": True,
-                     # one multi-tensor Adam step instead of a Python loop over 20 small tensors: +6 %
-                     # env steps/s at 32 episodes
-                     "optimizer_kwargs": {"eps": 1e-5, "foreach": True}}
-    model = PPO("MlpPolicy", env, learning_rate=cfg.learning_rate, n_steps=n_steps, batch_size=cfg.batch_size,
-                n_epochs=cfg.n_epochs, gamma=cfg.gamma, gae_lambda=cfg.gae_lambda, clip_range=cfg.clip_range,
-                target_kl=cfg.target_kl, ent_coef=getattr(cfg, "ent_coef", 0.0), policy_kwargs=policy_kwargs,
-                seed=cfg.seed, device="cpu", verbose=0)
-    if critic_norm is not None:
-        model.policy.vf_features_extractor.mask.fill_(1.0)
-    if not cfg.from_scratch:
-        load_bc(model.policy, student.module)
-    return model
-
-
-def load_bc(policy, mlp: MLP) -> None:
-    """Copy the student's hidden layers into ``policy_net`` and its head into ``action_net``;
-    input columns the student does not have (the applied gains) get zero weights."""
-    sd = mlp.state_dict()
-    with torch.no_grad():
-        for i in (0, 2, 4):
-            w = sd[f"body.{i}.weight"]
-            target = policy.mlp_extractor.policy_net[i].weight
-            target.zero_()
-            target[:, :w.shape[1]] = w
-            policy.mlp_extractor.policy_net[i].bias.copy_(sd[f"body.{i}.bias"])
-        policy.action_net.weight.copy_(sd["head.weight"])
-        policy.action_net.bias.copy_(sd["head.bias"])
-    if getattr(mlp, "towers", None) is not None:
-        keep_towers(policy, mlp)
-
-
-def keep_towers(policy, mlp: MLP) -> None:
-    """A towered student's actor stays towered under PPO: the weights between towers are zero
-    and their gradients masked, as in BC (:class:`MLP`). Input columns the student does not have
-    (the applied gains) are k_a's tower's only: k_l's tower reads what it read in BC."""
-    from vicdata.learn.student import mask_weights, tower_masks
-    hidden = tuple(lin.out_features for lin in mlp.body if isinstance(lin, torch.nn.Linear))
-    layers = [policy.mlp_extractor.policy_net[i] for i in (0, 2, 4)] + [policy.action_net]
-    inputs = layers[0].weight.shape[1]
-    mask_weights(layers, tower_masks(inputs, hidden, 2, towers_over(mlp.towers, inputs)))
-
-
-def to_student(policy, template: Student, config: dict, pipeline: FeaturePipeline | None = None) -> Student:
-    """The PPO actor as a student: ``pipeline`` (default the template's) and its normalisation."""
-    pipeline = pipeline or template.pipeline
-    mean, std = actor_inputs(template, pipeline)
-    n = len(pipeline.names)
-    hidden = tuple(template.config["architecture"]["hidden"])
-    cols = template.config["architecture"].get("towers")
-    if cols is not None:
-        cols = towers_over(cols, n)
-    mlp = MLP(n, hidden, towers=cols)
-    sd = {k: v.clone() for k, v in mlp.state_dict().items()}
-    sd["mean"] = torch.as_tensor(mean, dtype=torch.float32)
-    sd["std"] = torch.as_tensor(std, dtype=torch.float32)
-    with torch.no_grad():
-        for i in range(0, 2 * len(hidden), 2):       # the actor's columns only (not a critic's extras)
-            w = policy.mlp_extractor.policy_net[i].weight.detach().clone()
-            sd[f"body.{i}.weight"] = w[:, :n] if i == 0 else w
-            sd[f"body.{i}.bias"] = policy.mlp_extractor.policy_net[i].bias.detach().clone()
-        sd["head.weight"] = policy.action_net.weight.detach().clone()
-        sd["head.bias"] = policy.action_net.bias.detach().clone()
-    mlp.load_state_dict(sd)
-    arch = {**template.config["architecture"], "inputs": len(pipeline.names)}
-    if cols is not None:
-        arch["towers"] = cols
-    config = {**config, "architecture": arch,
-              "pipeline": pipeline.to_dict(), "normalization": {"mean": mean.tolist(), "std": std.tolist()}}
-    return Student(mlp, pipeline, config)
-
-
-def same_policy(a: Student, b: Student) -> bool:
-    """True when two students compute the same gains: equal weights, where the wider one's extra
-    input columns are all zero (a fine-tuning that kept its start is its parent)."""
-    sa, sb = a.module.state_dict(), b.module.state_dict()
-    if set(sa) != set(sb):
-        return False
-    for k in sa:
-        x, y = sa[k], sb[k]
-        if x.shape != y.shape:
-            if k == "body.0.weight" and x.shape[0] == y.shape[0]:
-                wide, narrow = (x, y) if x.shape[1] > y.shape[1] else (y, x)
-                if not (torch.equal(wide[:, :narrow.shape[1]], narrow) and not wide[:, narrow.shape[1]:].any()):
-                    return False
-                continue
-            if k in ("mean", "std"):
-                n = min(len(x), len(y))
-                if not torch.equal(x[:n], y[:n]):
-                    return False
-                continue
-            return False
-        if not torch.equal(x, y):
-            return False
-    return True
-
-
-def _actor_after_warmup(policy, warm: int, anneal: bool) -> None:
-    """The actor trainable once the critic's warm-up is over; its log std learnt unless annealed."""
-    if warm:
-        _set_actor_trainable(policy, True, learn_std=not anneal)
-    elif anneal:
-        policy.log_std.requires_grad_(False)
-
-
-def _set_actor_trainable(policy, flag: bool, learn_std: bool = True) -> None:
-    for p in list(policy.mlp_extractor.policy_net.parameters()) + list(policy.action_net.parameters()):
-        p.requires_grad_(flag)
-    policy.log_std.requires_grad_(flag and learn_std)
-
-
 def _annealer(cfg: FinetuneConfig, start: int, total: int):
     """An SB3 callback setting log_std before each rollout: linear from ``log_std_init`` at
     ``start`` steps to ``log_std_final`` at ``total``."""
-    from stable_baselines3.common.callbacks import BaseCallback
-
     class Anneal(BaseCallback):
         def _on_rollout_start(self) -> None:
             frac = min(max((self.model.num_timesteps - start) / max(total - start, 1), 0.0), 1.0)
@@ -316,40 +125,6 @@ def _annealer(cfg: FinetuneConfig, start: int, total: int):
         def _on_step(self) -> bool:
             return True
     return Anneal()
-
-
-def progress_callback(bar):
-    """An SB3 callback that moves a tqdm bar to the model's environment-step count."""
-    from stable_baselines3.common.callbacks import BaseCallback
-
-    class Progress(BaseCallback):
-        def _on_step(self) -> bool:
-            bar.update(self.model.num_timesteps - bar.n)
-            return True
-    return Progress()
-
-
-def evaluate(policy, surfaces, seeds, sim: SimConfig) -> dict:
-    """Mean episode return, mean time without contact while sliding (``contact_loss_s``, as the
-    evaluation counts it) and instability count of a policy on fixed episodes, batched."""
-    from vicdata.evaluation.metrics import episode_metrics
-    from vicdata.sim.table import step_table
-    from vicdata.sim.batched import run_batch
-
-    res = run_batch(surfaces, seeds, policy, sim)
-    returns = [float(r.steps["reward"].sum()) for r in res]
-    lost = [episode_metrics(step_table(r.steps, sim), r.steps, r.terminated, sim.task.slide_start_s,
-                            sim.task.contact_start_s, sim.task.control_dt, sim.contact.in_contact_gap)["contact_loss_s"]
-            for r in res]
-    return {"return": float(np.mean(returns)), "contact_loss_s": float(np.mean(lost)),
-            "unstable": int(sum(r.terminated for r in res))}
-
-
-def evaluation_episodes(surfaces: list, n: int) -> tuple[list, list[int]]:
-    """Fine-tuning's fixed evaluation episodes: walls evenly spaced over the surface list (so a
-    joined set such as flat+step+rock is sampled across its families, not on its first walls)
-    and seeds 10 000 + i."""
-    return [surfaces[(i * len(surfaces)) // n] for i in range(n)], [10_000 + i for i in range(n)]
 
 
 def training_sim(student: Student, cfg: FinetuneConfig) -> SimConfig:
@@ -385,15 +160,12 @@ TORCH_STATE = ("policy", "optimizer", "kept_state", "torch_rng")
 
 def _save_resume(out: Path, state: dict) -> None:
     """Write the resume checkpoint atomically: a run killed while writing keeps the previous one."""
-    from vicdata.learn import resume_file
-
     out.mkdir(parents=True, exist_ok=True)
     resume_file.write(out / RESUME, {k: v for k, v in state.items() if k not in TORCH_STATE},
                       {k: state[k] for k in TORCH_STATE})
 
 
 def _resume_state(model, env, cfg, run: dict, done: int, curve, kept, wall_s: float) -> dict:
-    import random
     return {"config": dataclasses.asdict(cfg), "run": run, "done": done, "curve": curve, "env": env, "wall_s": wall_s,
             "kept": {k: v for k, v in kept.items() if k != "state"}, "kept_state": kept.get("state"),
             "policy": model.policy.state_dict(), "optimizer": model.policy.optimizer.state_dict(),
@@ -403,8 +175,6 @@ def _resume_state(model, env, cfg, run: dict, done: int, curve, kept, wall_s: fl
 
 def _load_resume(out: Path, cfg, run: dict) -> dict:
     """The resume checkpoint of ``out``, checked against this run's configuration."""
-    from vicdata.learn import resume_file
-
     path = out / RESUME
     if not path.is_file():
         raise VicdataError(f"{out}: nothing to resume (no {RESUME}: the run finished, or never reached its first "
@@ -422,7 +192,6 @@ def _load_resume(out: Path, cfg, run: dict) -> dict:
 
 
 def _restore(model, state: dict) -> None:
-    import random
     model.set_env(state["env"], force_reset=False)
     model.policy.load_state_dict(state["policy"])
     model.policy.optimizer.load_state_dict(state["optimizer"])
@@ -462,8 +231,6 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
                                                     else surfaces, eval_episodes)
     curve = []
     kept = {}
-    from stable_baselines3.common.callbacks import CallbackList
-    from tqdm import tqdm
     bar = tqdm(total=cfg.steps, desc="finetune", unit="step", unit_scale=True, disable=not progress,
                initial=saved["done"] if saved else 0)
     shown = progress_callback(bar)
@@ -535,14 +302,12 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
     same = same_policy(result, student)
     result.config["same_weights_as_parent"] = bool(same and not cfg.from_scratch)
     result.save_pretrained(out)
-    import pandas as pd
     env.close()
     episodes = pd.DataFrame(env.episodes)
     episodes.insert(0, "episode", np.arange(len(episodes)))
     episodes.to_csv(out / "episodes.csv", index=False)
     if curve:
         pd.DataFrame(curve).to_csv(out / "learning_curve.csv", index=False)
-    from vicdata.plotting import plot_finetune
     plot_finetune(episodes, curve, out / "learning_curve.png",
                   title=f"PPO {'from scratch' if cfg.from_scratch else 'from BC'} on {cfg.surfaces}")
     (out / RESUME).unlink(missing_ok=True)

@@ -11,7 +11,9 @@ import numpy as np
 import torch
 
 from vicdata.learn.data import Frames
-from vicdata.learn.student import MLP, Ridge
+from vicdata.policies.student import MLP, Ridge
+from tqdm import tqdm
+from sklearn.linear_model import Ridge as SkRidge
 
 LOSSES = ("mse", "l1", "expectile")
 
@@ -69,7 +71,6 @@ def fit_mlp(train: Frames, val: Frames, cfg, progress: bool = True,
     tt, tv = frame_tau(train, cfg), frame_tau(val, cfg)
     wt, wv = frame_weight(train, cfg), frame_weight(val, cfg)
     best, best_state, since, curve = np.inf, None, 0, []
-    from tqdm import tqdm
     bar = tqdm(range(cfg.epochs), desc="train-bc", unit="epoch", disable=not progress)
     for epoch in bar:
         model.train()
@@ -101,7 +102,6 @@ def fit_mlp(train: Frames, val: Frames, cfg, progress: bool = True,
 def fit_ridge(train: Frames, cfg) -> Ridge:
     """The linear baseline: scikit-learn's ridge regression on normalised inputs, as a torch
     module (no pickle)."""
-    from sklearn.linear_model import Ridge as SkRidge
     mean, std = train.x.mean(0), np.maximum(train.x.std(0), 1e-6)
     sk = SkRidge(alpha=1.0, random_state=cfg.seed).fit((train.x - mean) / std, train.y)
     model = Ridge(train.x.shape[1])

@@ -24,15 +24,20 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import torch
+from tqdm import tqdm
 
 from vicdata.version import __version__
-from vicdata.config import SimConfig
+from vicdata.config import SimConfig, VehicleConfig, check_ranges
 from vicdata.errors import VicdataError
 from vicdata.features.catalogue import feature_set
+from vicdata.features.contact import tool_params
 from vicdata.features.pipeline import FeaturePipeline
 from vicdata.learn.feature_vec_env import FeatureVecEnv, feature_stats
-from vicdata.learn.student import MLP, Student
+from vicdata.learn.ppo import evaluate, evaluation_episodes, make_ppo, progress_callback, to_student
+from vicdata.plotting import plot_finetune
+from vicdata.policies.student import MLP, Student
 from vicdata.sim.vec_env import WallSlideVecEnv
 from vicdata.surfaces import load_surfaces
 
@@ -51,9 +56,6 @@ PRIVILEGED_FEATURES = (
 
 def privileged_pipeline(vehicle=None) -> FeaturePipeline:
     """The RL teacher's inputs (student features, applied gains, privileged surface signals)."""
-    from vicdata.config import VehicleConfig
-    from vicdata.features.contact import tool_params
-
     spec = {"name": "privileged", "version": 1,
             "doc": "paper6 unfiltered, the applied gains, and the simulator's friction ahead, surface "
                    "heights ahead, contact normal and tip gap (a teacher's inputs, not deployable).",
@@ -70,10 +72,10 @@ class TeacherConfig:
     steps: int = 1_000_000
     envs: int = 32
     seed: int = 0
-    stages: tuple = ()
+    stages: tuple[str, ...] = ()
     """Curriculum: surface lists trained in turn, each for ``steps / len(stages)`` (empty: all
     of ``surfaces`` throughout)."""
-    hidden: tuple = (64, 64, 64)
+    hidden: tuple[int, ...] = (64, 64, 64)
     learning_rate: float = 3e-4
     rollout_steps: int = 8192
     batch_size: int = 1024
@@ -90,11 +92,13 @@ class TeacherConfig:
     norm_episodes: int = 6
     from_scratch: bool = True     # for make_ppo: the actor starts from random weights
 
-
+    def __post_init__(self):
+        check_ranges(self, steps=">= 1", envs=">= 1", seed=">= 0", hidden=">= 1", learning_rate="> 0",
+                     rollout_steps=">= 1", batch_size=">= 1", n_epochs=">= 1", gamma="[0, 1]", gae_lambda="[0, 1]",
+                     clip_range="> 0", target_kl="> 0", ent_coef=">= 0", output_filter_hz=">= 0", duration_s="> 0",
+                     norm_episodes=">= 1")
 def train_teacher(cfg: TeacherConfig, out: str | Path, eval_every: int = 0, eval_episodes: int = 6,
                   progress: bool = True) -> Student:
-    from vicdata.learn.finetune import evaluate, evaluation_episodes, make_ppo, progress_callback, to_student
-
     if cfg.envs < 1:
         raise VicdataError(f"--envs {cfg.envs}: must be >= 1")
     if cfg.steps < cfg.rollout_steps:
@@ -122,7 +126,6 @@ def train_teacher(cfg: TeacherConfig, out: str | Path, eval_every: int = 0, eval
     model = make_ppo(template, env, cfg, pipe, log_std_init=cfg.log_std_init)
     eval_surfaces, eval_seeds = evaluation_episodes(every, eval_episodes)
     curve, episodes = [], []
-    from tqdm import tqdm
     bar = tqdm(total=cfg.steps, desc="train-teacher", unit="step", unit_scale=True, disable=not progress)
     share = cfg.steps // len(stages)
     for k, surfaces in enumerate(stages):
@@ -151,14 +154,12 @@ def train_teacher(cfg: TeacherConfig, out: str | Path, eval_every: int = 0, eval
     result = to_student(model.policy, template, config, pipe)
     out = Path(out)
     result.save_pretrained(out)
-    import pandas as pd
     eps = pd.DataFrame(episodes)
     if len(eps):
         eps.insert(0, "episode", np.arange(len(eps)))
     eps.to_csv(out / "episodes.csv", index=False)
     if curve:
         pd.DataFrame(curve).to_csv(out / "learning_curve.csv", index=False)
-    from vicdata.plotting import plot_finetune
     plot_finetune(eps, curve, out / "learning_curve.png", title=f"RL teacher (PPO, privileged) on {cfg.surfaces}")
     (out / "metrics.json").write_text(json.dumps({"episodes": len(eps), "env_steps": int(model.num_timesteps),
                                                   "evaluations": curve}, indent=1))

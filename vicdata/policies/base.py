@@ -1,5 +1,5 @@
 """The policy interface: the protocol every controller implements and its error. Policy strings
-are turned into policies by :mod:`vicdata.policy_factory`."""
+are turned into policies by :mod:`vicdata.policies.factory`."""
 from __future__ import annotations
 
 from typing import Protocol, runtime_checkable

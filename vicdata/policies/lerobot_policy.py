@@ -19,6 +19,12 @@ from pathlib import Path
 import numpy as np
 
 from vicdata.policies.base import PolicyError
+from vicdata.data.schema import ENV_STATE
+from vicdata.data.schema import env_state_pipeline
+from vicdata.features.pipeline import FeaturePipeline
+from vicdata.data.provenance import recover
+import torch
+from vicdata.extras import require
 
 PREFIX = "lerobot:"
 
@@ -48,8 +54,6 @@ class LeRobotPolicy:
     """A LeRobot ``PreTrainedPolicy`` with its processors, as a vicdata policy (``act``)."""
 
     def __init__(self, directory: str | Path):
-        from vicdata.data.schema import ENV_STATE, env_state_pipeline
-        from vicdata.features.pipeline import FeaturePipeline
 
         self.directory = Path(directory)
         if not self.directory.is_dir():
@@ -63,7 +67,6 @@ class LeRobotPolicy:
         prov = json.loads(prov_path.read_text()) if prov_path is not None and prov_path.is_file() else None
         if prov is None and root and (Path(root) / "meta" / "info.json").is_file():
             # a copy LeRobot's tools rewrote (e.g. a slim training copy): the provenance they dropped
-            from vicdata.data.provenance import recover
             prov = recover(Path(root), json.loads((Path(root) / "meta" / "info.json").read_text()))
         if not prov or "pipeline" not in prov:
             raise PolicyError(f"{self.directory / 'train_config.json'}: its dataset.root {root!r} holds no vicdata "
@@ -94,8 +97,6 @@ class LeRobotPolicy:
         self._batch = None
 
     def _load(self):
-        import torch
-        from vicdata.extras import require
         require("lerobot", "a lerobot: policy")
         from lerobot.configs.policies import PreTrainedConfig
         from lerobot.policies.factory import get_policy_class, make_pre_post_processors

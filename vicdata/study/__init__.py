@@ -1,4 +1,5 @@
-"""The study (``vicdata study``): run (datasets, students, evaluations), figures, report."""
+"""The study (``vicdata study``): run (datasets, students, evaluations), the shipping rule, figures,
+report."""
 from vicdata.study.config import FAMILIES, FLIGHT_LIKE, HELDOUT, StudyConfig, lowpass_twin, twin_label
 from vicdata.study.run import Study, run_study
 

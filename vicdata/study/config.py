@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from vicdata.config import check_ranges
 from vicdata.sim import sensors
 
 FAMILIES = ("flat", "step", "rock")
@@ -54,17 +55,17 @@ class StudyConfig:
     ``bc_k_l_inputs`` and 0.5 on flat, ``paper6-memory`` with ``MEMORY_K_L`` and flat weight 2,
     and ``paper6-motion`` with ``MOTION_K_L`` and flat weight 4 do not ship:
     ``research/candidates/``.)"""
-    bc_hidden: tuple = (32, 32, 32)
+    bc_hidden: tuple[int, ...] = (32, 32, 32)
     """The MLP's widths (``BCConfig.hidden``; with ``bc_k_l_inputs``, half of each per gain)."""
-    bc_k_l_inputs: tuple | None = None
+    bc_k_l_inputs: tuple[str, ...] | None = None
     """The features k_l's tower reads (``BCConfig.k_l_inputs``; the ``paper6-towers`` candidate's:
     ``vicdata.features.catalogue.k_l_inputs("paper6-towers")``); None: one network over every feature (shipped)."""
     bc_epochs: int = 80
     bc_batch_size: int = 1024
     bc_patience: int = 10
     bc_loss: str = "expectile"
-    bc_expectile: tuple = (0.85, 0.5)
-    bc_expectile_flat: tuple | None = (0.7, 0.5)
+    bc_expectile: tuple[float, float] = (0.85, 0.5)
+    bc_expectile_flat: tuple[float, float] | None = (0.7, 0.5)
     """tau (k_l, k_a) on frames of flat walls (``BCConfig.expectile_flat``); None: ``bc_expectile``."""
     bc_flat_weight: float = 1.0
     """Loss weight of frames of flat walls (``BCConfig.flat_weight``)."""
@@ -75,7 +76,7 @@ class StudyConfig:
     """What DAgger's rollouts execute (``BCConfig.dagger_rollout``): the shipped student's recipe
     (raw network output; the deployed command, tried on validation walls, is not better:
     research/README.md)."""
-    lerobot_policies: tuple = ("act", "diffusion")
+    lerobot_policies: tuple[str, ...] = ("act", "diffusion")
     """LeRobot policy types of (g), trained with ``lerobot-train`` on the MLP's teacher data
     (CPU configurations: ``vicdata.study.lerobot_stage.LEROBOT_ARGS``); empty: no (g)."""
     lerobot_features: str = "paper6-force"
@@ -86,7 +87,12 @@ class StudyConfig:
     shipped: str = ""
     """A model directory to evaluate as the fine-tuned student instead of training one."""
 
-
+    def __post_init__(self):
+        check_ranges(self, episodes=">= 1", seed=">= 0", workers=">= 1", ppo_steps=">= 1", eval_every=">= 0",
+                     curve_episodes=">= 1", rl_teacher_steps=">= 0", bc_hidden=">= 1", bc_epochs=">= 1",
+                     bc_batch_size=">= 1", bc_patience=">= 1", bc_expectile="[0, 1]", bc_expectile_flat="[0, 1]",
+                     bc_flat_weight="> 0", dagger=">= 0", dagger_episodes=">= 1", lerobot_steps=">= 1",
+                     lerobot_batch_size=">= 1")
 TWINS = {"paper6-rough": "paper6-rough-lowpass", "paper6-force": "paper6-force-lowpass",
          "paper6-towers": "paper6-towers-lowpass", "paper6-memory": "paper6-memory-lowpass",
          "paper6-motion": "paper6-motion-lowpass"}

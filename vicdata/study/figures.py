@@ -7,12 +7,12 @@ import numpy as np
 import pandas as pd
 
 from vicdata.plotting import _save, plot_eval_scatter
+import matplotlib
+import matplotlib.pyplot as plt
 
 
 def _plt():
-    import matplotlib
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     return plt
 
 

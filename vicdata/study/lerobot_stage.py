@@ -20,6 +20,18 @@ from pathlib import Path
 import numpy as np
 
 from vicdata.errors import VicdataError
+from vicdata.data.featurize import featurize
+from vicdata.data.load import check_complete
+from vicdata.features.pipeline import FeaturePipeline
+import shutil
+import re
+import torch
+from vicdata.policies.factory import parse_policy
+from vicdata.rollout import run_episode
+from vicdata.surfaces import load_surfaces
+from vicdata.control.reward import TERMS
+from vicdata.sim.batched import run_batch
+from vicdata.generate import episode_seed
 
 LEROBOT_ARGS = {
     "act": ["--policy.type=act", "--policy.chunk_size=20", "--policy.n_action_steps=10", "--policy.dim_model=128",
@@ -42,9 +54,6 @@ LABELS = {"act": "ACT (LeRobot)", "diffusion": "diffusion (LeRobot)"}
 def training_copy(dataset: str | Path, features: str, out: Path) -> Path:
     """The slim train + validation copy of ``dataset`` with ``features`` as ``observation.state``
     (made once; reused when complete)."""
-    from vicdata.data.featurize import featurize
-    from vicdata.data.load import check_complete
-    from vicdata.features.pipeline import FeaturePipeline
 
     try:
         check_complete(out)
@@ -79,7 +88,6 @@ def train_all(kinds, data: Path, work: Path, steps: int, batch_size: int, seed: 
     A run trains in ``work/.KIND.partial`` and is moved to ``work/KIND`` only when its
     checkpoint is written; its command is kept beside it (``command.json``) and a later run
     reuses it only if the command is the same."""
-    import shutil
 
     out: dict[str, tuple[Path, float]] = {}
     todo = []
@@ -132,7 +140,6 @@ def train_all(kinds, data: Path, work: Path, steps: int, batch_size: int, seed: 
 def seconds_per_update(log: Path) -> float | None:
     """Median wall time of one update (LeRobot's own ``updt_s`` + ``data_s`` per logged interval)
     in a ``lerobot-train`` log: the pace of training, robust to a while of CPU shared with other jobs."""
-    import re
 
     try:
         text = Path(log).read_text(errors="replace")
@@ -159,11 +166,7 @@ def step_times(spec: str, surface: str = "heldout-flat", seed: int = 0) -> dict:
     """Inference time of one control step (``policy.act`` at batch 1, one torch thread) over a
     whole closed-loop episode on ``surface``'s first wall: mean, p99 and max [ms] (action-chunking
     policies predict on some steps and pop a queue on the others: the max is a prediction)."""
-    import torch
 
-    from vicdata.policy_factory import parse_policy
-    from vicdata.rollout import run_episode
-    from vicdata.surfaces import load_surfaces
 
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
@@ -181,12 +184,7 @@ def return_by_term(specs: dict[str, str], suites, episodes: int, seed: int = 0) 
     """``{label: {suite: {term: mean per-episode sum}}}`` of the reward's terms over the first
     ``episodes`` episodes of each suite (the walls and seeds the evaluation gives them): where a
     return is lost."""
-    from vicdata.control.reward import TERMS
-    from vicdata.policy_factory import parse_policy
-    from vicdata.sim.batched import run_batch
-    from vicdata.surfaces import load_surfaces
 
-    from vicdata.data.generate import episode_seed
 
     seeds = [episode_seed(seed, e) for e in range(episodes)]   # the evaluation's
     out: dict = {}

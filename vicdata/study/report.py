@@ -4,6 +4,13 @@ Every comparison of two controllers is paired (same wall, same episode seed): th
 per-episode difference with its 95 % interval, and the words follow from it — "tied" wherever
 the interval holds zero (:mod:`vicdata.evaluation.paired`). Budgets are stated in simulator
 steps for every side of a comparison.
+
+One function per section of the page returns its lines (``intro_section``, ``tilt_section`` (a),
+``rock_section`` (b), ``preview_section``, ``finetune_section`` and ``rl_teacher_section`` (c),
+``lowpass_section`` (d), ``flight_section`` (e), ``families_section`` (f), ``lerobot_section``
+(g), ``log_section``), drawing its figure where it has one; :func:`write_study` puts them in
+order. Which student (a) and (b) show, and the sentence of (c) that says why, come from the
+shipping rule (:mod:`vicdata.study.shipping`).
 """
 from __future__ import annotations
 
@@ -14,10 +21,11 @@ from pathlib import Path
 import pandas as pd
 
 from vicdata.evaluation.metrics import CONTACT_FLOOR_N, TRACKING
-from vicdata.evaluation.selection import REACTIVE, finetune_ships, gap_markdown, preview_gap
 from vicdata.evaluation.paired import dominated_by, paired, return_sentence, verdict
-from vicdata.study.config import FAMILIES, FLIGHT_LIKE, HELDOUT, lowpass_twin, twin_label
+from vicdata.evaluation.selection import REACTIVE, gap_markdown, preview_gap
 from vicdata.study import figures
+from vicdata.study.config import FAMILIES, FLIGHT_LIKE, HELDOUT, lowpass_twin, twin_label
+from vicdata.study.shipping import shipping_decision
 
 FMT = {"position_rmse_m": "{:.4f}", "attitude_rmse_deg": "{:.2f}", "high_friction_pitch_deg": "{:.2f}",
        "out_of_contact_s": "{:.3f}", "contact_loss_s": "{:.3f}", "contact_losses": "{:.1f}",
@@ -53,25 +61,6 @@ def claim(table: pd.DataFrame, a: str, b: str, metric: str, higher_is_better: bo
     return f"{a} − {b}: {d.text()} → **{verdict(d, higher_is_better, *words)}**"
 
 
-def shipping_verdict(table: pd.DataFrame, tuned: str, parent: str, suites) -> str:
-    """Whether ``tuned`` may replace ``parent`` by the fine-tuning rule
-    (:class:`vicdata.evaluation.selection.FinetuneRule`), as a sentence built from the paired
-    differences on ``suites``; ``tuned`` is one controller or a list of them (one per training seed)."""
-    return _shipping(table, tuned, parent, suites)[1]
-
-
-def shipping_ok(table: pd.DataFrame, tuned: str, parent: str, suites) -> bool:
-    """:func:`shipping_verdict` as a yes / no."""
-    return _shipping(table, tuned, parent, suites)[0]
-
-
-def _shipping(table: pd.DataFrame, tuned, parent: str, suites) -> tuple[bool, str]:
-    seeds = [tuned] if isinstance(tuned, str) else list(tuned)
-    if not all(s in set(table["controller"]) for s in seeds):
-        return False, f"Fine-tuning rule: no episodes of {', '.join(seeds)} → {parent} stays."
-    return finetune_ships(table[table["surface_family"].isin(list(suites))], seeds, parent, by="controller")
-
-
 def _suite(table: pd.DataFrame, fam: str) -> pd.DataFrame:
     return table[table["surface_family"] == fam]
 
@@ -86,92 +75,122 @@ def _budget_text(budget: dict, who: str) -> str:
 
 def write_study(main, flight, curves, cfg, figs: Path, out: Path, budget: dict, minutes: float,
                 log: list[str], validation: pd.DataFrame | None = None, lerobot=None) -> str:
+    """``STUDY.md``'s text from the study's tables (``main``: the held-out evaluation,
+    ``flight``: the one on the flight-like model, ``validation``: the teachers on validation
+    walls, ``lerobot``: (g)'s evaluation and the facts of its trainings), with its figures
+    written to ``figs`` (linked relative to ``out``): one section after the other."""
     figs.mkdir(parents=True, exist_ok=True)
     rel = lambda p: Path(p).relative_to(out).as_posix()  # noqa: E731
     controllers = list(dict.fromkeys(main["controller"]))
     consts = [c for c in controllers if c.startswith("const")]
     tuned = next((c for c in controllers if c.startswith("BC + PPO")), "BC + PPO")
-    # (a) and (b) show the student that ships: the fine-tuned one only where the shipping rule says so
-    learned = tuned if tuned in controllers and shipping_ok(main, tuned, "BC", HELDOUT) else "BC"
-    m = _means(main, KEYS)
-    lines = ["# The study, reproduced", "",
-             "Regenerate everything on this page (datasets, students, fine-tuning, evaluations, figures) with",
-             "", "```", "vicdata study --out eval" + (f" --shipped {cfg.shipped}" if cfg.shipped else ""),
-             "```", "",
-             f"Config: `{json.dumps(dataclasses.asdict(cfg))}`. Held-out suites: {', '.join(HELDOUT)} "
-             f"({cfg.episodes} episodes per controller and suite, one wall each, the same seeds for every "
-             f"controller). Every student is the study's MLP on `{cfg.features}` inputs (unless its row says "
-             f"otherwise), trained by behaviour cloning of the privileged teacher plus {cfg.dagger} DAgger rounds "
-             f"of {cfg.dagger_episodes} episodes on its dataset's surfaces ("
-             + ("rolled out as deployed, through the output low-pass" if cfg.dagger_rollout == "deployed"
-                else "rolled out with the network's raw output, the output low-pass off: `--dagger-rollout raw`")
-             + "); "
-             + (f"'{tuned}' is the fine-tuned student `{cfg.shipped}` (`--shipped`). " if cfg.shipped
-                else f"'{tuned}' fine-tunes 'BC'. ")
-             + f"(a) and (b) show '{learned}', the student that ships by the rule of (c). "
-             + f"This run: {minutes:.1f} min on this machine (stages an earlier run finished are reused from "
-               f"`work/` and named in the log at the end). Metrics: `eval/README.md`; contact lost = time "
-               f"while sliding with the true contact force ≤ {CONTACT_FLOOR_N} N.", "",
-             "Every comparison below is **paired**: the mean per-episode difference (same wall, same seed) "
-             "± its 95 % interval (Student t); the verdict in bold is generated from the interval and says "
-             "**tied** wherever it holds zero.", ""]
+    ships, rule_sentence = shipping_decision(main, tuned, "BC", HELDOUT)
+    learned = tuned if ships else "BC"            # (a) and (b) show the student that ships
+    lines = (intro_section(cfg, tuned, learned, minutes)
+             + tilt_section(main, learned, consts, figs, rel)
+             + rock_section(main, learned, consts, figs, rel)
+             + preview_section(main, learned)
+             + finetune_section(main, curves, budget, cfg, tuned, rule_sentence, figs, rel)
+             + rl_teacher_section(controllers, validation)
+             + lowpass_section(main, cfg, figs, rel)
+             + flight_section(flight, cfg, figs, rel)
+             + families_section(main, figs, rel))
+    if lerobot is not None:                      # (g) has always been followed by one more blank line
+        lines += lerobot_section(pd.concat([main, lerobot[0]], ignore_index=True), lerobot[1], cfg, figs, rel) + [""]
+    return "\n".join(lines + log_section(log))
 
-    # (a) tilt on high-friction patches, with the contact it was bought with
+
+def intro_section(cfg, tuned: str, learned: str, minutes: float) -> list[str]:
+    """The title, the command that regenerates the page, the run's configuration and how every
+    comparison is made."""
+    return ["# The study, reproduced", "",
+            "Regenerate everything on this page (datasets, students, fine-tuning, evaluations, figures) with",
+            "", "```", "vicdata study --out eval" + (f" --shipped {cfg.shipped}" if cfg.shipped else ""),
+            "```", "",
+            f"Config: `{json.dumps(dataclasses.asdict(cfg))}`. Held-out suites: {', '.join(HELDOUT)} "
+            f"({cfg.episodes} episodes per controller and suite, one wall each, the same seeds for every "
+            f"controller). Every student is the study's MLP on `{cfg.features}` inputs (unless its row says "
+            f"otherwise), trained by behaviour cloning of the privileged teacher plus {cfg.dagger} DAgger rounds "
+            f"of {cfg.dagger_episodes} episodes on its dataset's surfaces ("
+            + ("rolled out as deployed, through the output low-pass" if cfg.dagger_rollout == "deployed"
+               else "rolled out with the network's raw output, the output low-pass off: `--dagger-rollout raw`")
+            + "); "
+            + (f"'{tuned}' is the fine-tuned student `{cfg.shipped}` (`--shipped`). " if cfg.shipped
+               else f"'{tuned}' fine-tunes 'BC'. ")
+            + f"(a) and (b) show '{learned}', the student that ships by the rule of (c). "
+            + f"This run: {minutes:.1f} min on this machine (stages an earlier run finished are reused from "
+              f"`work/` and named in the log at the end). Metrics: `eval/README.md`; contact lost = time "
+              f"while sliding with the true contact force ≤ {CONTACT_FLOOR_N} N.", "",
+            "Every comparison below is **paired**: the mean per-episode difference (same wall, same seed) "
+            "± its 95 % interval (Student t); the verdict in bold is generated from the interval and says "
+            "**tied** wherever it holds zero.", ""]
+
+
+def tilt_section(main: pd.DataFrame, learned: str, consts: list[str], figs: Path, rel) -> list[str]:
+    """(a): tilt on high-friction patches of the shipped student, the teacher and the constants,
+    with the contact it was bought with."""
+    m = _means(main, KEYS)
     a = m["high_friction_pitch_deg"].unstack(0)[list(HELDOUT)]
     a = a.reindex([c for c in [learned, "teacher"] + consts if c in a.index])
     lost = m["contact_loss_s"].unstack(0)[list(HELDOUT)].reindex(a.index)
     fa = figures.grouped_bars(a.T, figs / "a_high_friction_tilt.png", "(a) tilt on high-friction patches",
                               r"mean |pitch| on $\mu \geq 0.4$ [deg]")
-    lines += ["## (a) Tilt on high-friction patches, learned vs constant", "", f"![(a)]({rel(fa)})", "",
-              _md(a.T.rename_axis("mean |pitch| [deg]"), {c: "{:.2f}" for c in a.index}), "",
-              _md(lost.T.rename_axis("contact lost [s]"), {c: "{:.3f}" for c in lost.index}), ""]
-    for fam in HELDOUT:
-        rows = _suite(main, fam)
-        if MID in consts:
+    lines = ["## (a) Tilt on high-friction patches, learned vs constant", "", f"![(a)]({rel(fa)})", "",
+             _md(a.T.rename_axis("mean |pitch| [deg]"), {c: "{:.2f}" for c in a.index}), "",
+             _md(lost.T.rename_axis("contact lost [s]"), {c: "{:.3f}" for c in lost.index}), ""]
+    if MID in consts:
+        for fam in HELDOUT:
+            rows = _suite(main, fam)
             ratio = a.loc[learned, fam] / a.loc[MID, fam]
             lines.append(f"- {fam}: {learned} tilt {a.loc[learned, fam]:.2f}° = {ratio:.2f}× mid/mid "
                          f"({a.loc[MID, fam]:.2f}°); "
                          + claim(rows, learned, MID, "high_friction_pitch_deg", False, ("lower", "higher")) + "; contact lost "
                          + claim(rows, learned, MID, "contact_loss_s", False, ("less", "more")) + ".")
-    lines += ["", "(Zhang et al., RA-L 2022, report 1.3° for their learned policy against 4.9° for their constant baseline.) A low tilt bought by leaving the wall is no "
-              "win: read it beside the contact table.", ""]
+    return lines + ["", "(Zhang et al., RA-L 2022, report 1.3° for their learned policy against 4.9° for their constant baseline.) A low tilt bought by leaving the wall is no "
+                    "win: read it beside the contact table.", ""]
 
-    # (b) rock: learned vs the nine constants
-    rock = m.loc["heldout-rock"].reindex([learned, "teacher"] + consts)
+
+def rock_section(main: pd.DataFrame, learned: str, consts: list[str], figs: Path, rel) -> list[str]:
+    """(b): the shipped student against the nine constants, on rock-like walls and on every
+    held-out suite: return and domination."""
+    rock = _means(main, KEYS).loc["heldout-rock"].reindex([learned, "teacher"] + consts)
     rock_rows = _suite(main, "heldout-rock")
     dom = dominated_by(rock_rows, learned, TRACKING, consts, by="controller")
     fb = figures.scatter(main, [learned] + consts, figs / "b_scatter.png")
-    lines += ["## (b) The learned policy vs all nine constant gains on rock-like walls", "",
-              f"![(b)]({rel(fb)})", "", _md(rock[KEYS].rename_axis("heldout-rock"), FMT), "",
-              f"On heldout-rock {learned} has {return_sentence(rock_rows, learned, consts, by='controller')}; "
-              f"dominated in (position RMSE, attitude RMSE, contact lost; paired intervals) by: "
-              f"{', '.join(dom) if dom else 'none'}. The scatter shows every held-out family.", ""]
+    lines = ["## (b) The learned policy vs all nine constant gains on rock-like walls", "",
+             f"![(b)]({rel(fb)})", "", _md(rock[KEYS].rename_axis("heldout-rock"), FMT), "",
+             f"On heldout-rock {learned} has {return_sentence(rock_rows, learned, consts, by='controller')}; "
+             f"dominated in (position RMSE, attitude RMSE, contact lost; paired intervals) by: "
+             f"{', '.join(dom) if dom else 'none'}. The scatter shows every held-out family.", ""]
     for fam in HELDOUT:
         rows = _suite(main, fam)
         d = dominated_by(rows, learned, TRACKING, consts, by="controller")
         lines.append(f"- {fam}: {return_sentence(rows, learned, consts, by='controller')}; dominated by: "
                      f"{', '.join(d) or 'none'}; unstable episodes: "
                      f"{int(rows[rows.controller == learned].unstable.sum())}.")
-    lines.append("")
-    lines += preview_section(main, learned)
+    return lines + [""]
 
-    # (c) BC vs BC + PPO vs direct RL at an equal budget, and the RL teacher
+
+def finetune_section(main: pd.DataFrame, curves: dict, budget: dict, cfg, tuned: str, rule_sentence: str,
+                     figs: Path, rel) -> list[str]:
+    """(c): BC, BC + PPO and direct RL at an equal budget, and the RL teacher: learning curves,
+    budgets in simulator steps, held-out returns and contact, the paired claims and the shipping
+    rule's sentence (:func:`vicdata.study.shipping.shipping_decision`)."""
+    controllers = list(dict.fromkeys(main["controller"]))
+    m = _means(main, KEYS)
     offsets = {k: (budget.get("BC + PPO", {}).get("labelled") or 0) if k.startswith("BC + PPO") else 0 for k in curves}
     fc = figures.learning_curves(curves, offsets, figs / "c_learning_curves.png", cfg.curve_episodes)
     order = [c for c in ["BC, no DAgger", "BC", tuned, "direct RL", "RL teacher", "teacher"] if c in controllers]
     c3 = m.loc[:, "reward"].unstack(0).reindex(order)[list(HELDOUT)]
     lost3 = m.loc[:, "contact_loss_s"].unstack(0).reindex(order)[list(HELDOUT)]
-    who = [("BC", "BC"), (tuned, "BC + PPO"), ("direct RL", "direct RL")]
-    who += [("RL teacher", "RL teacher")] if "RL teacher" in controllers else []
-    lines += ["## (c) BC vs BC + PPO vs direct RL at an equal budget; the RL teacher", "", f"![(c)]({rel(fc)})", "",
-              f"Left: the learning curves against RL environment steps; right: against every simulator step "
-              f"spent (teacher-labelled + RL). BC + PPO and direct RL keep their best checkpoint on "
-              f"`{cfg.select_surfaces or cfg.ppo_surfaces}` (the same rule for both; contact-constrained), "
-              "where their curve is scored; the RL teacher keeps its last policy and is scored on its training "
-              "surfaces. Budgets in simulator steps (every step the teacher labelled counts: the BC dataset and "
-              "the DAgger rollouts; RL steps are environment steps with the reward):", ""]
-    for name, key in who:
-        lines.append(f"- {name}: {_budget_text(budget, key)}")
+    lines = ["## (c) BC vs BC + PPO vs direct RL at an equal budget; the RL teacher", "", f"![(c)]({rel(fc)})", "",
+             f"Left: the learning curves against RL environment steps; right: against every simulator step "
+             f"spent (teacher-labelled + RL). BC + PPO and direct RL keep their best checkpoint on "
+             f"`{cfg.select_surfaces or cfg.ppo_surfaces}` (the same rule for both; contact-constrained), "
+             "where their curve is scored; the RL teacher keeps its last policy and is scored on its training "
+             "surfaces. Budgets in simulator steps (every step the teacher labelled counts: the BC dataset and "
+             "the DAgger rollouts; RL steps are environment steps with the reward):", ""]
+    lines += _budget_lines(budget, tuned, controllers)
     lines += ["", "Held-out returns:", "", _md(c3.rename_axis("controller"), {f: "{:.1f}" for f in HELDOUT}), "",
               "Held-out contact lost [s]:", "", _md(lost3.rename_axis("controller"), {f: "{:.3f}" for f in HELDOUT}), ""]
     for fam in HELDOUT:
@@ -183,55 +202,77 @@ def write_study(main, flight, curves, cfg, figs: Path, out: Path, budget: dict, 
             parts.append(claim(rows, "RL teacher", "teacher", "reward", True, ("higher", "lower")))
             parts.append("contact lost " + claim(rows, "RL teacher", "teacher", "contact_loss_s", False, ("less", "more")))
         lines.append(f"- {fam}: " + "; ".join(parts) + ".")
-    lines += ["", shipping_verdict(main, tuned, "BC", HELDOUT)
-              + " This study fine-tunes one training seed (`research/probes/finetune.py` trains three).", ""]
-    if "RL teacher" in controllers:
-        lines += ["The RL teacher is PPO on privileged inputs (true friction at and ahead of the tip, the surface "
-                  "ahead, the applied gains) plus the student's features: a teacher, not deployable. Which teacher "
-                  "labels the catalogue is decided on the validation walls (a higher return on every "
-                  "family, paired), not on these held-out suites:", ""]
-        if validation is not None and "RL teacher" in set(validation["controller"]):
-            wins = []
-            for fam in sorted(set(validation["surface_family"]), key=lambda f: ("flat" not in f, "step" not in f, f)):
-                rows = _suite(validation, fam)
-                d = paired(rows, "RL teacher", "teacher", "reward", by="controller")
-                wins.append(d.n > 0 and d.low > 0)
-                lines.append(f"- {fam} ({d.n} walls): " + claim(rows, "RL teacher", "teacher", "reward", True,
-                                                               ("higher", "lower"))
-                             + "; contact lost " + claim(rows, "RL teacher", "teacher", "contact_loss_s", False,
-                                                         ("less", "more")) + ".")
-            lines += ["", "→ " + ("the RL teacher is higher on every validation family: it may label the catalogue."
-                                  if all(wins) else "not higher on every validation family: the catalogue stays "
-                                  "labelled by the handcrafted teacher."), ""]
+    return lines + ["", rule_sentence
+                    + " This study fine-tunes one training seed (`research/probes/finetune.py` trains three).", ""]
 
-    # (d) low-pass ablation
+
+def _budget_lines(budget: dict, tuned: str, controllers: list[str]) -> list[str]:
+    """One line per trained controller of (c): its simulator steps."""
+    who = [("BC", "BC"), (tuned, "BC + PPO"), ("direct RL", "direct RL")]
+    who += [("RL teacher", "RL teacher")] if "RL teacher" in controllers else []
+    return [f"- {name}: {_budget_text(budget, key)}" for name, key in who]
+
+
+def rl_teacher_section(controllers: list[str], validation: pd.DataFrame | None) -> list[str]:
+    """The end of (c): what the RL teacher is, and whether it may label the catalogue, judged on
+    the validation walls (nothing without an RL teacher)."""
+    if "RL teacher" not in controllers:
+        return []
+    lines = ["The RL teacher is PPO on privileged inputs (true friction at and ahead of the tip, the surface "
+             "ahead, the applied gains) plus the student's features: a teacher, not deployable. Which teacher "
+             "labels the catalogue is decided on the validation walls (a higher return on every "
+             "family, paired), not on these held-out suites:", ""]
+    if validation is None or "RL teacher" not in set(validation["controller"]):
+        return lines
+    wins = []
+    for fam in sorted(set(validation["surface_family"]), key=lambda f: ("flat" not in f, "step" not in f, f)):
+        rows = _suite(validation, fam)
+        d = paired(rows, "RL teacher", "teacher", "reward", by="controller")
+        wins.append(d.n > 0 and d.low > 0)
+        lines.append(f"- {fam} ({d.n} walls): " + claim(rows, "RL teacher", "teacher", "reward", True,
+                                                       ("higher", "lower"))
+                     + "; contact lost " + claim(rows, "RL teacher", "teacher", "contact_loss_s", False,
+                                                 ("less", "more")) + ".")
+    return lines + ["", "→ " + ("the RL teacher is higher on every validation family: it may label the catalogue."
+                                if all(wins) else "not higher on every validation family: the catalogue stays "
+                                "labelled by the handcrafted teacher."), ""]
+
+
+def lowpass_section(main: pd.DataFrame, cfg, figs: Path, rel) -> list[str]:
+    """(d): the low-pass ablation, BC against its twin on the other feature set."""
+    m = _means(main, KEYS)
     twin = twin_label(cfg)
     d4 = m.reindex(["BC", twin], level=1)[["reward", "attitude_rmse_deg", "high_friction_pitch_deg",
                                            "contact_loss_s", "gain_smoothness", "unstable"]]
     fd = figures.grouped_bars(m["reward"].unstack(0).reindex(["BC", twin])[list(HELDOUT)], figs / "d_lowpass.png",
                               "(d) low-pass ablation: return", "return")
-    lines += ["## (d) Low-pass ablation", "",
-              f"Both students clone the same teacher data the same way; 'BC' reads `{cfg.features}`, "
-              f"'{twin}' reads `{lowpass_twin(cfg.features)}`. Gain smoothness is the mean |change of the "
-              "applied gains| per second.", "", f"![(d)]({rel(fd)})", "",
-              _md(d4.reset_index(level=1).rename_axis("suite"), FMT), ""]
-    lines += [f"- {fam}: " + claim(_suite(main, fam), twin, "BC", "reward", True, ("higher", "lower")) + "."
-              for fam in HELDOUT] + [""]
+    lines = ["## (d) Low-pass ablation", "",
+             f"Both students clone the same teacher data the same way; 'BC' reads `{cfg.features}`, "
+             f"'{twin}' reads `{lowpass_twin(cfg.features)}`. Gain smoothness is the mean |change of the "
+             "applied gains| per second.", "", f"![(d)]({rel(fd)})", "",
+             _md(d4.reset_index(level=1).rename_axis("suite"), FMT), ""]
+    return lines + [f"- {fam}: " + claim(_suite(main, fam), twin, "BC", "reward", True, ("higher", "lower")) + "."
+                    for fam in HELDOUT] + [""]
 
-    # (e) flight-like
+
+def flight_section(flight: pd.DataFrame, cfg, figs: Path, rel) -> list[str]:
+    """(e): the noise-free and the noisy-trained student on the flight-like model."""
     fl = _means(flight, KEYS)
     e5 = fl[["reward", "attitude_rmse_deg", "high_friction_pitch_deg", "contact_loss_s", "unstable"]]
     fe = figures.grouped_bars(fl["reward"].unstack(0).reindex(list(dict.fromkeys(flight["controller"])))[list(HELDOUT)],
                               figs / "e_flight_like.png", "(e) evaluated on the flight-like model: return", "return")
-    lines += ["## (e) Noise-free vs noisy training, evaluated on the flight-like model", "",
-              f"Evaluation sim: `{json.dumps(FLIGHT_LIKE)}` — the lag + rate-limited actuator, rotor vibration "
-              "and F/T bias drift of `vicdata synth-flights`. The noise-free student trained on the default sim "
-              f"(`{cfg.all_dataset}`), the noisy one on `{cfg.noisy_dataset}`.", "",
-              f"![(e)]({rel(fe)})", "", _md(e5.reset_index(level=1).rename_axis("suite"), FMT), ""]
-    lines += [f"- {fam}: " + claim(_suite(flight, fam), "BC, noisy training", "BC", "reward", True,
-                                   ("higher", "lower")) + "." for fam in HELDOUT] + [""]
+    lines = ["## (e) Noise-free vs noisy training, evaluated on the flight-like model", "",
+             f"Evaluation sim: `{json.dumps(FLIGHT_LIKE)}` — the lag + rate-limited actuator, rotor vibration "
+             "and F/T bias drift of `vicdata synth-flights`. The noise-free student trained on the default sim "
+             f"(`{cfg.all_dataset}`), the noisy one on `{cfg.noisy_dataset}`.", "",
+             f"![(e)]({rel(fe)})", "", _md(e5.reset_index(level=1).rename_axis("suite"), FMT), ""]
+    return lines + [f"- {fam}: " + claim(_suite(flight, fam), "BC, noisy training", "BC", "reward", True,
+                                         ("higher", "lower")) + "." for fam in HELDOUT] + [""]
 
-    # (f) one student vs one per family
+
+def families_section(main: pd.DataFrame, figs: Path, rel) -> list[str]:
+    """(f): one student on every surface family against one student per family."""
+    m = _means(main, KEYS)
     fam_rows = []
     for f in FAMILIES:
         suite = f"heldout-{f}"
@@ -242,14 +283,15 @@ def write_study(main, flight, curves, cfg, figs: Path, out: Path, budget: dict, 
     ff = figures.grouped_bars(m["reward"].unstack(0).reindex(["BC"] + [f"BC, {f} only" for f in FAMILIES])[list(HELDOUT)],
                               figs / "f_families.png", "(f) one student for all families vs one per family: return",
                               "return")
-    lines += ["## (f) One student on all surface families vs one per family", "", f"![(f)]({rel(ff)})", "",
-              _md(pd.DataFrame(fam_rows).set_index("suite"), FMT), ""]
-    lines += [f"- heldout-{f}: " + claim(_suite(main, f"heldout-{f}"), f"BC, {f} only", "BC", "reward", True,
-                                         ("higher", "lower")) + "." for f in FAMILIES]
-    if lerobot is not None:
-        lines += [""] + lerobot_section(pd.concat([main, lerobot[0]], ignore_index=True), lerobot[1], cfg, figs, rel)
-    lines += ["", "## Log", ""] + [f"- {t}" for t in log] + [""]
-    return "\n".join(lines)
+    lines = ["## (f) One student on all surface families vs one per family", "", f"![(f)]({rel(ff)})", "",
+             _md(pd.DataFrame(fam_rows).set_index("suite"), FMT), ""]
+    return lines + [f"- heldout-{f}: " + claim(_suite(main, f"heldout-{f}"), f"BC, {f} only", "BC", "reward", True,
+                                               ("higher", "lower")) + "." for f in FAMILIES] + [""]
+
+
+def log_section(log: list[str]) -> list[str]:
+    """The run's log: what each stage did or reused."""
+    return ["## Log", ""] + [f"- {t}" for t in log] + [""]
 
 
 def preview_section(main: pd.DataFrame, learned: str) -> list[str]:
@@ -306,33 +348,8 @@ def lerobot_section(table: pd.DataFrame, info: dict, cfg, figs: Path, rel) -> li
               "Gain smoothness (mean |change of the applied gains| per second; the reward's action term "
               "charges it):", "",
               _md(m["gain_smoothness"].unstack(0).reindex(who)[list(HELDOUT)].rename_axis("gain smoothness"),
-                  {f: "{:.3f}" for f in HELDOUT}), "",
-              "Training wall time and inference time of one control step (batch 1, one torch thread, a whole "
-              "closed-loop episode; chunking policies predict on some steps and pop their queue on the others, so "
-              "the max is one prediction; the control period is 10 ms):", "",
-              "| controller | training wall time [s] | s per update (median) | mean [ms] | p99 [ms] | max [ms] |",
-              "|---|---|---|---|---|---|"]
-    for c in lr + mlps:
-        st, train, pace = info[c]["step"], info[c].get("train_s"), info[c].get("update_s")
-        train = "not recorded (an earlier run)" if train is None else f"{train:.0f}" + (
-            " (BC + DAgger rollouts)" if c == "BC" else "")
-        lines.append(f"| {c} | {train} | {'—' if pace is None else f'{pace:.2f}'} | {st['mean_ms']:.2f} | "
-                     f"{st['p99_ms']:.2f} | {st['max_ms']:.2f} |")
-    lines += ["", "(The training wall time includes any while the 2 cores were shared with other jobs; the "
-              "median time per update, from LeRobot's own log, is the pace of an unshared run.)", ""]
-    terms = info.get("_terms")
-    if terms:
-        by = terms["by"]
-        names = list(next(iter(next(iter(by.values())).values())))
-        lines += [f"Where the return goes: the reward's terms summed over an episode, mean of the first "
-                  f"{terms['episodes']} episodes of each suite (the same walls and seeds as above); r_action "
-                  "charges every turn of the commanded gain vector, so a policy that jumps at each new action "
-                  "chunk pays there even when the safety layer smooths what is applied:", "",
-                  "| controller | suite | " + " | ".join(names) + " |", "|---" * (len(names) + 2) + "|"]
-        for who_, suites in by.items():
-            for fam, vals in suites.items():
-                lines.append(f"| {who_} | {fam} | " + " | ".join(f"{vals[n]:.1f}" for n in names) + " |")
-        lines.append("")
+                  {f: "{:.3f}" for f in HELDOUT}), ""]
+    lines += _times_table(info, lr + mlps) + _terms_table(info.get("_terms"))
     for fam in HELDOUT:
         rows = _suite(table, fam)
         for c in lr:
@@ -342,3 +359,38 @@ def lerobot_section(table: pd.DataFrame, info: dict, cfg, figs: Path, rel) -> li
                          + return_sentence(rows, c, consts, by="controller") + ".")
     lines.append("")
     return lines
+
+
+def _times_table(info: dict, who: list[str]) -> list[str]:
+    """(g)'s table of training wall time and per-step inference time, one row per controller."""
+    lines = ["Training wall time and inference time of one control step (batch 1, one torch thread, a whole "
+             "closed-loop episode; chunking policies predict on some steps and pop their queue on the others, so "
+             "the max is one prediction; the control period is 10 ms):", "",
+             "| controller | training wall time [s] | s per update (median) | mean [ms] | p99 [ms] | max [ms] |",
+             "|---|---|---|---|---|---|"]
+    for c in who:
+        st, train, pace = info[c]["step"], info[c].get("train_s"), info[c].get("update_s")
+        train = "not recorded (an earlier run)" if train is None else f"{train:.0f}" + (
+            " (BC + DAgger rollouts)" if c == "BC" else "")
+        lines.append(f"| {c} | {train} | {'—' if pace is None else f'{pace:.2f}'} | {st['mean_ms']:.2f} | "
+                     f"{st['p99_ms']:.2f} | {st['max_ms']:.2f} |")
+    return lines + ["", "(The training wall time includes any while the 2 cores were shared with other jobs; the "
+                    "median time per update, from LeRobot's own log, is the pace of an unshared run.)", ""]
+
+
+def _terms_table(terms: dict | None) -> list[str]:
+    """(g)'s reward terms summed over an episode, one row per (controller, suite); nothing
+    without them."""
+    if not terms:
+        return []
+    by = terms["by"]
+    names = list(next(iter(next(iter(by.values())).values())))
+    lines = [f"Where the return goes: the reward's terms summed over an episode, mean of the first "
+             f"{terms['episodes']} episodes of each suite (the same walls and seeds as above); r_action "
+             "charges every turn of the commanded gain vector, so a policy that jumps at each new action "
+             "chunk pays there even when the safety layer smooths what is applied:", "",
+             "| controller | suite | " + " | ".join(names) + " |", "|---" * (len(names) + 2) + "|"]
+    for who, suites in by.items():
+        for fam, vals in suites.items():
+            lines.append(f"| {who} | {fam} | " + " | ".join(f"{vals[n]:.1f}" for n in names) + " |")
+    return lines + [""]

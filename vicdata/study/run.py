@@ -29,6 +29,23 @@ from vicdata.executor import Executor, TaskError, ray_init, run_tasks
 from vicdata.study.config import FLIGHT_LIKE, HELDOUT, StudyConfig, lowpass_twin, twin_label
 from vicdata.study.lerobot_stage import (LABELS, LEROBOT_ARGS, return_by_term, seconds_per_update, step_times,
                                         train_all, training_copy)
+from vicdata.generate import generate
+from vicdata.generate import older_schema
+from vicdata.data.home import vicdata_home
+from vicdata.generate import read_recipe
+from vicdata.evaluation.run import EvalConfig
+from vicdata.evaluation.run import evaluate
+from vicdata.data.provenance import model_sha256
+import shutil
+import tempfile
+import torch
+from vicdata.learn.bc import BCConfig
+from vicdata.learn.bc import train_bc
+from vicdata.learn.rl_teacher import TeacherConfig
+from vicdata.learn.rl_teacher import train_teacher
+from vicdata.learn.finetune import FinetuneConfig
+from vicdata.learn.finetune import direct_rl
+from vicdata.learn.finetune import finetune
 
 TERM_EPISODES = 4
 """Episodes per held-out suite (its first walls, the evaluation's seeds) of (g)'s return-by-term table."""
@@ -85,9 +102,6 @@ class Study:
 
     def dataset(self, recipe: str) -> str:
         """A catalogue dataset, generated from its recipe unless it already is."""
-        from vicdata.data.generate import generate, older_schema
-        from vicdata.data.home import vicdata_home
-        from vicdata.data.load import read_recipe
 
         path = vicdata_home() / "datasets" / recipe
         config = dataclasses.replace(read_recipe(recipe), workers=self.cfg.workers, executor=self.cfg.executor,
@@ -131,7 +145,6 @@ class Study:
 
     def evaluate(self, name: str, policies: list[str], sim: dict | None = None, surfaces=HELDOUT,
                  episodes: int | None = None) -> pd.DataFrame:
-        from vicdata.evaluation.run import EvalConfig, evaluate
 
         out = self.work / "eval" / name
         cfg = EvalConfig(policies=tuple(policies), surfaces=tuple(surfaces),
@@ -276,7 +289,6 @@ def _stage_time(path: Path) -> str:
 
 def _weights(policies) -> dict[str, str]:
     """SHA-256 of every model a list of policy strings names (a model directory or ``lerobot:DIR``)."""
-    from vicdata.data.generate import model_sha256
 
     out = {}
     for spec in policies:
@@ -307,7 +319,6 @@ def _same_evaluation(out: Path, cfg) -> bool:
 
 def _write_model(path: Path, files: dict[str, bytes]) -> None:
     """A model directory from its files, moved into place only when complete."""
-    import shutil
 
     tmp = path.with_name(f".{path.name}.partial")
     shutil.rmtree(tmp, ignore_errors=True)
@@ -321,9 +332,7 @@ def _write_model(path: Path, files: dict[str, bytes]) -> None:
 def _train_job(cfg: StudyConfig, job: tuple, name: str) -> tuple[dict[str, bytes], float]:
     """A unit of work (in process, a worker process or a Ray task): one study model, trained in
     a scratch directory; returns its files and its wall time [s]."""
-    import tempfile
 
-    import torch
 
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
@@ -340,7 +349,6 @@ def _train_job(cfg: StudyConfig, job: tuple, name: str) -> tuple[dict[str, bytes
 
 def _train(cfg: StudyConfig, job: tuple, out: str) -> None:
     if job[0] == "bc":
-        from vicdata.learn.bc import BCConfig, train_bc
         _, dataset, features, rounds = job
         train_bc(BCConfig(dataset=dataset, features=features, seed=cfg.seed, epochs=cfg.bc_epochs,
                           hidden=tuple(cfg.bc_hidden),
@@ -351,11 +359,9 @@ def _train(cfg: StudyConfig, job: tuple, out: str) -> None:
                           flat_weight=cfg.bc_flat_weight, dagger=rounds,
                           dagger_episodes=cfg.dagger_episodes, dagger_rollout=cfg.dagger_rollout), out, progress=False)
     elif job[0] == "teacher":
-        from vicdata.learn.rl_teacher import TeacherConfig, train_teacher
         train_teacher(TeacherConfig(surfaces=cfg.ppo_surfaces, steps=job[1], seed=cfg.seed), out,
                       eval_every=cfg.eval_every, eval_episodes=cfg.curve_episodes, progress=False)
     else:
-        from vicdata.learn.finetune import FinetuneConfig, direct_rl, finetune
         _, parent, scratch, steps = job
         # about the same number of learning-curve points for every budget
         every = max(cfg.eval_every, steps // max(1, cfg.ppo_steps // cfg.eval_every))

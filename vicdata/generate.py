@@ -23,20 +23,25 @@ from pathlib import Path
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
+from tqdm import tqdm
 
+from vicdata import documents
 from vicdata.version import __version__
-from vicdata.config import SimConfig
+from vicdata.config import SimConfig, check_ranges
 from vicdata.data.home import resolve_model
-from vicdata.data.lerobot_v3 import DatasetFiles, column_matrix, data_schema
+from vicdata.data.lerobot_v3 import DatasetFiles, column_array, column_matrix, data_schema
+from vicdata.data.load import DatasetError, catalogue, catalogue_dir
 from vicdata.data.schema import SCHEMA_VERSION, env_state_pipeline, episode_columns, sim_features
 from vicdata.features.contact import tool_params
-from vicdata.data.provenance import dataset_key, register
+from vicdata.data.provenance import dataset_key, model_sha256, register
 from vicdata.data.publish import staged_dataset, staging_dir
 from vicdata.data.splits import make_splits
 from vicdata.errors import VicdataError
 from vicdata.executor import Executor, TaskError, run_tasks
 from vicdata.features.pipeline import FeaturePipeline
-from vicdata.policy_factory import teacher_policy
+from vicdata.policies.factory import teacher_policy
+from vicdata.policies.teacher import HandcraftedTeacher
+from vicdata.sim.batched import default_record, run_batch
 from vicdata.surfaces import load_surfaces
 
 
@@ -75,28 +80,33 @@ class GenerateConfig:
         d["schema"] = SCHEMA_VERSION           # a dataset of an older schema is not this one
         if self.teacher == "handcrafted":
             # the rule's parameters too: a re-tuned teacher is a different dataset, never reused
-            from vicdata.policies.teacher import HandcraftedTeacher
             d["teacher_params"] = json.loads(json.dumps(HandcraftedTeacher().params()))
         elif resolve_model(self.teacher).is_dir():
             # a model directory (an RL teacher): its weights, not its path, define the labels
             d["teacher_sha256"] = model_sha256(resolve_model(self.teacher))
         return d
 
-
-def model_sha256(directory: str | Path) -> str:
-    """SHA-256 of a model directory's ``config.json`` and ``model.safetensors`` (what defines its
-    actions; ``generate.teacher_sha256`` of a dataset it labelled)."""
-    import hashlib
-    files = sorted(p for p in Path(directory).iterdir() if p.name in ("config.json", "model.safetensors"))
-    return hashlib.sha256(b"".join(p.read_bytes() for p in files)).hexdigest()
-
-
+    def __post_init__(self):
+        check_ranges(self, episodes=">= 1", seed=">= 0", workers=">= 1", batch_size=">= 1")
 @dataclass(frozen=True)
 class Recipe:
     """A catalogue recipe (``datasets/NAME/recipe.yaml``): what ``vicdata generate --recipe NAME``
     produces."""
 
     generate: GenerateConfig
+
+
+def read_recipe(name: str):
+    """The ``GenerateConfig`` of the catalogue recipe ``name``, checked strictly: a wrong key or
+    value is a one-line error naming the recipe file and the key."""
+    entries = catalogue()
+    if name not in entries:
+        raise DatasetError(f"recipe {name!r}: not in the catalogue {catalogue_dir()} "
+                           f"(available: {', '.join(entries) or 'none'})")
+    path = entries[name] / "recipe.yaml"
+    recipe = documents.from_dict(Recipe, documents.load(path, DatasetError, "recipe"), str(path), error=DatasetError)
+    SimConfig.from_dict(recipe.generate.sim, str(path), "generate.sim")
+    return recipe.generate
 
 
 def older_schema(out: str | Path, config: GenerateConfig) -> bool:
@@ -157,7 +167,6 @@ class Work:
 def _run_episodes(work: Work, indices: list[int], nthread: int) -> list[tuple[dict, pa.Table]]:
     """A unit of work (in process, a local worker or a Ray task): step a batch of planned episodes
     and return each as its metadata and table; only the driver writes files (:func:`_stage`)."""
-    from vicdata.sim.batched import default_record, run_batch
 
     sim, surfaces, policy = work.sim, work.surfaces, work.policy
     pipe = work.pipeline
@@ -203,7 +212,6 @@ def _describe_batch(task: tuple) -> str:
 
 
 def _column(values, feature):
-    from vicdata.data.lerobot_v3 import column_array
     return column_array(values, feature)
 
 
@@ -243,7 +251,6 @@ def generate(config: GenerateConfig, out: str | Path, resume: bool = False, over
 
     todo = [i for i in range(config.episodes) if not _episode_file(staging, i).exists()]
     batches = [todo[k:k + config.batch_size] for k in range(0, len(todo), config.batch_size)]
-    from tqdm import tqdm
     bar = tqdm(total=config.episodes, initial=config.episodes - len(todo), unit="ep",
                desc="generate", disable=not progress)
     t0, frames = time.perf_counter(), 0

@@ -4,7 +4,7 @@
 ``lerobot:CHECKPOINT_DIR``; ``grid`` expands to the nine grid constants. The interface itself
 (:class:`vicdata.policies.Policy`, :class:`vicdata.policies.PolicyError`) lives in
 :mod:`vicdata.policies`; this module sits above both it and :mod:`vicdata.learn` (a model
-directory is a :class:`vicdata.learn.student.Student`), so neither of them imports the other's
+directory is a :class:`vicdata.policies.student.Student`), so neither of them imports the other's
 side for it.
 """
 from __future__ import annotations
@@ -13,6 +13,12 @@ from pathlib import Path
 
 from vicdata.data.home import resolve_model
 from vicdata.policies.base import Policy, PolicyError
+from vicdata.policies.constant import ConstantPolicy
+from vicdata.policies.teacher import HandcraftedTeacher
+from vicdata.policies.lerobot_policy import LeRobotPolicy
+from vicdata.policies.student import Student
+import difflib
+from vicdata.data.home import shipped_models
 
 GRID_LEVELS = {"low": 0.0, "mid": 0.5, "high": 1.0}
 """The grid constants' normalised gain levels (``grid``: every k_l level with every k_a level)."""
@@ -34,15 +40,11 @@ def parse_policy(text: str) -> Policy:
     """``teacher`` | ``teacher:reactive`` | ``constant:KL,KA`` (KL, KA in [0, 1]) | a model
     directory or a shipped model's name (a student) | ``lerobot:CHECKPOINT_DIR`` (a LeRobot
     pretrained-model directory)."""
-    from vicdata.policies.constant import ConstantPolicy
-    from vicdata.policies.teacher import HandcraftedTeacher
 
     text = str(text).strip()
     if text.startswith("lerobot:"):
-        from vicdata.policies.lerobot_policy import LeRobotPolicy
         return LeRobotPolicy(text[len("lerobot:"):])
     if resolve_model(text).is_dir():
-        from vicdata.learn.student import Student
         return Student.from_pretrained(text)
     if text in ("teacher", "handcrafted"):
         return HandcraftedTeacher()
@@ -65,8 +67,6 @@ def parse_policy(text: str) -> Policy:
 
 
 def _did_you_mean(text: str) -> str:
-    import difflib
-    from vicdata.data.home import shipped_models
     close = difflib.get_close_matches(text, ["teacher", "teacher:reactive", "handcrafted", "grid", *shipped_models()],
                                       n=1, cutoff=0.6)
     return f" (did you mean {close[0]!r}?)" if close else ""

@@ -1,0 +1,3 @@
+from vicdata.cli import main
+
+main()

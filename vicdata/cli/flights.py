@@ -1,0 +1,119 @@
+"""``vicdata ingest``, ``inspect``, ``export-mcap``, ``synth-flights``, ``compare``: flight logs."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from vicdata.cli.options import episode_list, user_errors
+from vicdata.config import ConfigError
+from vicdata.errors import VicdataError
+from vicdata.data.info import describe
+from vicdata.flight.ingest import ingest as run_ingest
+from vicdata.flight.inspect_log import format_report
+from vicdata.flight.inspect_log import inspect_log
+from vicdata.flight.inspect_log import plot_log
+from vicdata.flight.inspect_log import scan
+from vicdata.flight.inspect_log import suggested_yaml
+from vicdata.data.load import resolve
+from vicdata.flight.export import export_mcap as run_export_mcap
+from vicdata.flight.synth import synth_flights as run_synth_flights
+from vicdata.flight.compare import compare as run_compare
+
+app = typer.Typer(rich_markup_mode=None)
+
+
+@app.command("ingest")
+@user_errors
+def ingest(
+    logs: list[Path] = typer.Argument(..., help="MCAP flight logs"),
+    mapping: Path = typer.Option(None, help="topic mapping YAML (default: the default topic layout)"),
+    pipeline: str = typer.Option("paper6", help="feature set or spec file for observation.state"),
+    out: Path = typer.Option(..., help="output dataset directory"),
+    salvage: bool = typer.Option(False, help="ingest the messages before damage in a truncated log"),
+    overwrite: bool = typer.Option(False, help="replace what is at --out"),
+    force: bool = typer.Option(False, help="write logs that fail the plausibility checks (recorded in the provenance)"),
+):
+    """Convert flight logs into a LeRobot v3.0 dataset with the sim dataset's field names."""
+
+    prov = run_ingest(logs, out, mapping, pipeline, salvage, overwrite, force)
+    for log in prov["logs"]:
+        notes = [f"{r}: {n} non-finite sample(s) dropped, frames flagged" for r, n in log.get("nonfinite", {}).items()]
+        if "salvaged" in log:
+            notes.append(f"salvaged {log['salvaged']['messages']} messages ({log['salvaged']['where']})")
+        if "warning" in log:
+            notes.append(log["warning"])
+        for n in notes:
+            typer.echo(f"warning: {log['file']}: {n}", err=True)
+    typer.echo(describe(out))
+
+
+@app.command("inspect")
+@user_errors
+def inspect(
+    log: Path = typer.Argument(..., help="an MCAP log"),
+    plot: Path = typer.Option(None, help="write a PNG of the raw F/T, attitude and position over time"),
+    suggest: Path = typer.Option(None, help="write the suggested mapping YAML here (it is printed too)"),
+):
+    """Topics, types, counts, rates, clock offsets, frame ids and gaps of a log; a suggested mapping."""
+
+    if not log.is_file():
+        raise VicdataError(f"{log}: no such file")
+    scanned = scan(log)
+    report = inspect_log(log, log=scanned)
+    typer.echo(format_report(report))
+    text = suggested_yaml(report)
+    typer.echo("\n" + text.rstrip())
+    if suggest is not None:
+        suggest.write_text(text)
+        typer.echo(f"wrote {suggest}")
+    if plot is not None:
+        typer.echo(f"wrote {plot_log(scanned, report, plot)}")
+
+
+@app.command("export-mcap")
+@user_errors
+def export_mcap(
+    dataset: str = typer.Argument(..., help="dataset directory or catalogue name"),
+    episodes: str = typer.Option(None, help="comma-separated episode indices (default: all)"),
+    out: Path = typer.Option(..., help="output .mcap file"),
+):
+    """Write episodes as standard ROS 2 messages (odometry, wrench, IMU, reference, gains, wall)."""
+
+    res = run_export_mcap(resolve(dataset), episode_list(episodes), out)
+    typer.echo(f"wrote {res['file']}: episodes {res['episodes']}, {res['messages']} messages")
+
+
+@app.command("synth-flights")
+@user_errors
+def synth_flights(
+    out: Path = typer.Option(..., help="output directory for flight-XX.mcap"),
+    count: int = typer.Option(3, help="number of logs"),
+    seed: int = typer.Option(0, help="seed"),
+    surfaces: str = typer.Option("eval-3patch", help="suite name or surface spec file"),
+    policy: str = typer.Option("teacher", help="the controller flown: teacher | constant:KL,KA | MODEL_DIR (a student)"),
+    duration: float = typer.Option(10.0, help="seconds per log"),
+    convention: str = typer.Option("vicdata", help="the rig's conventions: vicdata (the default mapping) | rig-b"),
+):
+    """Synthesise flight-like MCAP logs with a higher-fidelity model than the training sim."""
+
+    if count < 1:
+        raise ConfigError(f"--count {count}: must be >= 1")
+    for truth in run_synth_flights(out, count, seed, surfaces, policy, duration, convention=convention):
+        typer.echo(f"wrote {truth['file']} ({truth['surface']})")
+    if convention != "vicdata":
+        typer.echo(f"wrote {Path(out) / f'mapping-{convention}.yaml'}: vicdata ingest LOGS --mapping it")
+
+
+@app.command("compare")
+@user_errors
+def compare(
+    sim: str = typer.Argument(..., help="sim dataset (directory or catalogue name)"),
+    flight: str = typer.Argument(..., help="flight dataset (from vicdata ingest)"),
+    out: Path = typer.Option(..., help="output directory (compare.png, compare.csv, compare.md)"),
+):
+    """Overlay sim and flight aligned at the contact impact; tabulate RMSE and delay."""
+
+    res = run_compare(resolve(sim), resolve(flight), out)
+    typer.echo(res["paths"]["md"].read_text())
+    typer.echo("\n".join(f"wrote {p}" for p in res["paths"].values()))

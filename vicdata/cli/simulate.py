@@ -1,0 +1,38 @@
+"""``vicdata rollout`` and ``vicdata surfaces``: one episode, and the surface suites."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from vicdata.cli.options import from_config, user_errors
+from vicdata.rollout import RolloutConfig, rollout as run
+from vicdata.surfaces import load_surfaces, suite_names
+
+app = typer.Typer(rich_markup_mode=None)
+
+
+@app.command("rollout")
+@from_config(RolloutConfig, help={"policy": "teacher | constant:KL,KA (KL, KA in [0, 1]) | MODEL_DIR or a shipped "
+                                            "model's name | lerobot:CHECKPOINT_DIR"})
+def rollout(config: RolloutConfig,
+            out: Path = typer.Option(..., help="output directory (rollout.parquet, rollout.png, rollout.json)")):
+    """Run one episode and write DIR/rollout.parquet and DIR/rollout.png."""
+    res = run(config, out)
+    state = "terminated (unstable)" if res.terminated else "completed"
+    typer.echo(f"{res.policy} on {res.surface.name}: {len(res.table)} steps, {state}; "
+               f"mean |pitch| {res.table['pitch_deg'].abs().mean():.2f} deg")
+    typer.echo("\n".join(f"wrote {p}" for p in res.paths.values()))
+
+
+@app.command("surfaces")
+@user_errors
+def surfaces(spec: str = typer.Argument(None, help="suite name or spec file to check and list")):
+    """List the named suites, or check a suite/spec file and list its surfaces."""
+    if spec is None:
+        for name in suite_names():
+            typer.echo(f"{name:14s} {len(load_surfaces(name))} surface(s)")
+        return
+    for s in load_surfaces(spec):
+        mus = sorted({p.friction for p in s.patches})
+        typer.echo(f"{s.name}: {len(s.patches)} patches, {s.length:.2f} m, frictions {mus}")

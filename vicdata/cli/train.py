@@ -1,0 +1,127 @@
+"""``vicdata train-bc``, ``finetune``, ``train-teacher``: the students and the RL teacher."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import typer
+
+from vicdata.cli.options import EXECUTOR_HELP, RAY_ADDRESS_HELP, from_config
+from vicdata.learn.bc import BCConfig, train_bc as run_bc
+from vicdata.learn.finetune import FinetuneConfig, direct_rl, finetune as run_finetune
+from vicdata.learn.rl_teacher import TeacherConfig, train_teacher as run_teacher
+
+app = typer.Typer(rich_markup_mode=None)
+
+BC_HELP = {
+    "dataset": "dataset name or directory (with teacher actions)",
+    "features": "feature set or pipeline spec file",
+    "hidden": "--model mlp: hidden layer widths",
+    "epochs": "maximum epochs (early stopping on validation loss)",
+    "lr": "Adam learning rate",
+    "expectile": "--loss expectile: tau for k_l,k_a (0.5: MSE; > 0.5 leans up)",
+    "batch_size": "minibatch size",
+    "seed": "seed (same seed => identical weights)",
+    "dagger_episodes": "student rollouts per DAgger round",
+    "executor": "DAgger rollouts: " + EXECUTOR_HELP,
+    "ray_address": RAY_ADDRESS_HELP,
+}
+
+
+def _fmt(v):
+    return "undefined (constant target)" if v is None else f"{v:.3f}"
+
+
+@app.command("train-bc")
+@from_config(BCConfig, help=BC_HELP)
+def train_bc(config: BCConfig, out: Path = typer.Option(..., help="model directory to write")):
+    """Behaviour cloning of the teacher: the study's MLP student, or a ridge baseline."""
+    student = run_bc(config, out)
+    m = student.config["metrics"]
+    typer.echo(f"{config.model} student: validation R2 k_l {_fmt(m['val_r2']['k_l'])}, k_a {_fmt(m['val_r2']['k_a'])} "
+               f"(sliding: {_fmt(m['val_sliding_r2'].get('k_l'))}, {_fmt(m['val_sliding_r2'].get('k_a'))}); "
+               f"val loss {m['val_loss']:.5f} on {m['val_frames']} frames")
+    for r in m["dagger"]:
+        typer.echo(f"  DAgger round {r['round']}: student-teacher action gap on its own states "
+                   f"{r['action_gap']:.4f}, {r['frames']} frames added ({r['aggregated']} in total)")
+    typer.echo(f"wrote {out}/config.json, model.safetensors, metrics.json, learning_curve.png")
+
+
+FINETUNE_HELP = {
+    "policy": "the BC student: a model directory or a shipped model's name",
+    "surfaces": "suite name or surface spec file",
+    "steps": "environment steps (critic warm-up included)",
+    "seed": "seed",
+    "from_scratch": "same network and budget from random weights with direct RL's own hyperparameters "
+                    "(vicdata.learn.finetune.DIRECT_RL)",
+    "learning_rate": "Adam learning rate of PPO",
+    "n_epochs": "PPO epochs per update",
+    "gamma": "discount factor",
+    "gae_lambda": "GAE lambda",
+    "clip_range": "PPO clip range",
+    "target_kl": "stop an update's epochs early past this KL divergence",
+    "rollout_steps": "environment steps per PPO update (over all envs)",
+    "duration_s": "episode length [s]",
+}
+
+
+@app.command("finetune")
+@from_config(FinetuneConfig, rename={"critic_warmup_steps": "--warmup", "contact_margin_s": "--contact-margin"},
+             help=FINETUNE_HELP)
+def finetune(config: FinetuneConfig,
+             out: Path = typer.Option(..., help="model directory to write"),
+             eval_every: int = typer.Option(6_000, help="evaluate on fixed episodes every N steps (0: never)"),
+             eval_episodes: int = typer.Option(4, help="fixed episodes per evaluation, spread over the surfaces"),
+             resume: bool = typer.Option(False, help="continue a killed run in --out from its last evaluation (same "
+                                                     "options); it ends with the weights of an uninterrupted run")):
+    """PPO fine-tuning in simulation, initialised from the BC student."""
+    res = run_finetune(direct_rl(config) if config.from_scratch else config, out, eval_every=eval_every,
+                       eval_episodes=eval_episodes, resume=resume)
+    metrics = json.loads((out / "metrics.json").read_text())
+    for e in metrics["evaluations"]:
+        typer.echo(f"  {e['timesteps']:>7d} steps ({e['phase']}): evaluation return {e['return']:.2f}, "
+                   f"contact lost {e['contact_loss_s']:.3f} s")
+    k = metrics["kept_checkpoint"]
+    typer.echo(f"kept the checkpoint at {k['timesteps']} steps ({k['phase']}); {metrics['env_steps']:,} env steps "
+               f"in {metrics['wall_time_s'] / 60:.1f} min (a resumed run counts the time before it was killed)")
+    typer.echo(f"wrote {out} ({res.name}): config.json, model.safetensors, episodes.csv, learning_curve.png")
+
+
+TEACHER_HELP = {
+    "surfaces": "suites joined with + (every update holds each)",
+    "steps": "environment steps",
+    "envs": "episodes stepped together (vector environment, 2 threads)",
+    "seed": "seed",
+    "stages": "curriculum: surface lists trained in turn, e.g. the study's 'train-flat;train-flat+train-step' "
+              "(equal shares of --steps)",
+    "hidden": "hidden layer widths",
+    "learning_rate": "Adam learning rate of PPO",
+    "rollout_steps": "environment steps per PPO update (over all envs)",
+    "batch_size": "PPO minibatch size",
+    "n_epochs": "PPO epochs per update",
+    "gamma": "discount factor",
+    "gae_lambda": "GAE lambda",
+    "clip_range": "PPO clip range",
+    "target_kl": "stop an update's epochs early past this KL divergence",
+    "ent_coef": "entropy bonus",
+    "log_std_init": "initial log std of the action noise",
+    "output_filter_hz": "low-pass on the commanded gains [Hz]",
+    "duration_s": "episode length [s]",
+    "reward": "overrides of the reward weights (RewardConfig)",
+    "norm_episodes": "episodes that estimate the input normalisation",
+    "from_scratch": "the actor starts from random weights",
+}
+
+
+@app.command("train-teacher")
+@from_config(TeacherConfig, rename={"stages": "--curriculum"}, separators={"stages": ";"}, help=TEACHER_HELP)
+def train_teacher(config: TeacherConfig,
+                  out: Path = typer.Option(..., help="model directory to write"),
+                  eval_every: int = typer.Option(0, help="evaluate on fixed training episodes every N steps (0: never)")):
+    """PPO on the privileged observation: the study's RL teacher (a model directory, not deployable)."""
+    res = run_teacher(config, out, eval_every=eval_every)
+    metrics = json.loads((out / "metrics.json").read_text())
+    for e in metrics["evaluations"]:
+        typer.echo(f"  {e['timesteps']:>8d} steps: evaluation return {e['return']:.2f}")
+    typer.echo(f"wrote {out} ({res.name}, {metrics['env_steps']} env steps, {metrics['episodes']} episodes): "
+               "config.json, model.safetensors, episodes.csv, learning_curve.png")
