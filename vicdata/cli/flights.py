@@ -10,11 +10,7 @@ from vicdata.config import ConfigError
 from vicdata.errors import VicdataError
 from vicdata.data.info import describe
 from vicdata.flight.ingest import ingest as run_ingest
-from vicdata.flight.inspect_log import format_report
-from vicdata.flight.inspect_log import inspect_log
-from vicdata.flight.inspect_log import plot_log
-from vicdata.flight.inspect_log import scan
-from vicdata.flight.inspect_log import suggested_yaml
+from vicdata.flight.inspect_log import format_report, inspect_log, plot_log, scan, suggested_yaml
 from vicdata.data.load import resolve
 from vicdata.flight.export import export_mcap as run_export_mcap
 from vicdata.flight.synth import synth_flights as run_synth_flights

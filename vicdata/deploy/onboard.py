@@ -33,12 +33,11 @@ import numpy as np
 
 from vicdata.version import __version__
 from vicdata.config import ControllerConfig, SimConfig
-from vicdata.control.gains import lowpass_alpha
+from vicdata.control.gains import filter_gains, lowpass_alpha
 from vicdata.control.impedance import GRAVITY
 from vicdata.errors import VicdataError
 from vicdata.features.pipeline import CONTACT_SOURCES
 from vicdata.data.schema import _DIMS, _NAMES
-from vicdata.control.gains import filter_gains
 
 SIGNALS = {
     "position": "m, body position in the wall frame (x into the wall, y lateral, z up the slide)",

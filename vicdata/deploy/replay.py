@@ -15,8 +15,7 @@ import pandas as pd
 
 from vicdata.deploy.export import CRunner, OnnxRunner, load_student, read_export, run_episode
 from vicdata.deploy.onboard import ExportError, from_student, pack_inputs, python_gains
-from vicdata.data.load import load_dataset
-from vicdata.data.load import resolve
+from vicdata.data.load import load_dataset, resolve
 from vicdata.plotting import plt
 
 

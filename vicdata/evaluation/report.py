@@ -9,18 +9,14 @@ import pandas as pd
 
 from vicdata.evaluation.metrics import CONTACT_FLOOR_N, HIGH_FRICTION, TRACKING, mean_ci
 from vicdata.evaluation.paired import dominated_by, paired, return_sentence, verdict
-from vicdata.plotting import plot_eval_histories
-from vicdata.plotting import plot_eval_scatter
+from vicdata.plotting import plot_eval_histories, plot_eval_scatter
 from vicdata.config import SimConfig
 import json
 from vicdata.data.lerobot_v3 import DatasetFiles
 from vicdata.data.publish import staged_dataset
 from dataclasses import asdict
-from vicdata.data.provenance import dataset_key
-from vicdata.data.provenance import register
-from vicdata.data.schema import episode_columns
-from vicdata.data.schema import env_state_pipeline
-from vicdata.data.schema import sim_features
+from vicdata.data.provenance import dataset_key, register
+from vicdata.data.schema import env_state_pipeline, episode_columns, sim_features
 from vicdata.data.splits import make_splits
 from vicdata.features.pipeline import FeaturePipeline
 from vicdata.policies.teacher import HandcraftedTeacher

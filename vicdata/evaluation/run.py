@@ -21,9 +21,8 @@ from vicdata.data.home import resolve_model
 from vicdata.errors import VicdataError
 from vicdata.executor import Executor, TaskError, run_tasks
 from vicdata.evaluation.metrics import METRICS, episode_metrics
-from vicdata.policies.factory import GRID_LEVELS, expand_policies
+from vicdata.policies.factory import GRID_LEVELS, expand_policies, parse_policy
 from vicdata.policies.lerobot_policy import lerobot_label
-from vicdata.policies.factory import parse_policy
 from vicdata.surfaces import load_surfaces
 from vicdata.sim.table import step_table
 from vicdata.sim.batched import run_batch

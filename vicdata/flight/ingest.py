@@ -28,14 +28,12 @@ from vicdata.data.splits import make_splits
 from vicdata.errors import VicdataError
 from vicdata.features.contact import contact_frame_wrench
 from vicdata.features.pipeline import FeaturePipeline
-from vicdata.flight import plausibility
-from vicdata.flight import ros_messages as ros
+from vicdata.flight import plausibility, ros_messages as ros
 from vicdata.flight.mapping import REQUIRED_ROLES, ROLES, load_mapping
-from vicdata.flight.mcap_io import LogError, read_log
+from vicdata.flight.mcap_io import LogError, list_topics, read_log
 from vicdata.flight.tare import FREE_GAP_M, estimate_tare
 from vicdata.flight.timeseries import (Series, clock_offset, nonfinite_frames, resample_linear,
                                        resample_quat)
-from vicdata.flight.mcap_io import list_topics
 
 MISSING = ["privileged.friction", "privileged.normal", "privileged.heights", "privileged.gap",
            "privileged.in_contact", "action", "teacher.action", "next.reward"]

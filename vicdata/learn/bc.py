@@ -26,8 +26,7 @@ from vicdata.learn.fit import LOSSES, fit
 from vicdata.policies.student import Student
 from vicdata.executor import Executor
 from vicdata.data.load import load_dataset
-from vicdata.learn.dagger import rollout_setup
-from vicdata.learn.dagger import dagger
+from vicdata.learn.dagger import dagger, rollout_setup
 import pandas as pd
 from vicdata.plotting import plot_learning_curve
 

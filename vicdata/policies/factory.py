@@ -11,14 +11,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from vicdata.data.home import resolve_model
+from vicdata.data.home import resolve_model, shipped_models
 from vicdata.policies.base import Policy, PolicyError
 from vicdata.policies.constant import ConstantPolicy
 from vicdata.policies.teacher import HandcraftedTeacher
 from vicdata.policies.lerobot_policy import LeRobotPolicy
 from vicdata.policies.student import Student
 import difflib
-from vicdata.data.home import shipped_models
 
 GRID_LEVELS = {"low": 0.0, "mid": 0.5, "high": 1.0}
 """The grid constants' normalised gain levels (``grid``: every k_l level with every k_a level)."""

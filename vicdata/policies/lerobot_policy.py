@@ -19,8 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from vicdata.policies.base import PolicyError
-from vicdata.data.schema import ENV_STATE
-from vicdata.data.schema import env_state_pipeline
+from vicdata.data.schema import ENV_STATE, env_state_pipeline
 from vicdata.features.pipeline import FeaturePipeline
 from vicdata.data.provenance import recover
 import torch

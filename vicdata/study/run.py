@@ -29,23 +29,16 @@ from vicdata.executor import Executor, TaskError, ray_init, run_tasks
 from vicdata.study.config import FLIGHT_LIKE, HELDOUT, StudyConfig, lowpass_twin, twin_label
 from vicdata.study.lerobot_stage import (LABELS, LEROBOT_ARGS, return_by_term, seconds_per_update, step_times,
                                         train_all, training_copy)
-from vicdata.generate import generate
-from vicdata.generate import older_schema
+from vicdata.generate import generate, older_schema, read_recipe
 from vicdata.data.home import vicdata_home
-from vicdata.generate import read_recipe
-from vicdata.evaluation.run import EvalConfig
-from vicdata.evaluation.run import evaluate
+from vicdata.evaluation.run import EvalConfig, evaluate
 from vicdata.data.provenance import model_sha256
 import shutil
 import tempfile
 import torch
-from vicdata.learn.bc import BCConfig
-from vicdata.learn.bc import train_bc
-from vicdata.learn.rl_teacher import TeacherConfig
-from vicdata.learn.rl_teacher import train_teacher
-from vicdata.learn.finetune import FinetuneConfig
-from vicdata.learn.finetune import direct_rl
-from vicdata.learn.finetune import finetune
+from vicdata.learn.bc import BCConfig, train_bc
+from vicdata.learn.rl_teacher import TeacherConfig, train_teacher
+from vicdata.learn.finetune import FinetuneConfig, direct_rl, finetune
 
 TERM_EPISODES = 4
 """Episodes per held-out suite (its first walls, the evaluation's seeds) of (g)'s return-by-term table."""
