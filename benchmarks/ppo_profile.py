@@ -47,7 +47,7 @@ def main(steps: int = 40_960, envs: int = 32) -> dict:
     student = Student.from_pretrained(ROOT / "models" / "bc-force-all")
     cfg = FinetuneConfig(policy="-", steps=steps, envs=envs)
     env, model, _ = make_trainer(student, cfg, load_surfaces("train-flat+train-step+train-rock"), SimConfig())
-    model.learn(cfg.rollout_steps, progress_bar=False)               # warm-up
+    model.learn(cfg.ppo.rollout_steps, progress_bar=False)               # warm-up
     prof = cProfile.Profile()
     t0 = time.perf_counter()
     prof.enable()
@@ -55,7 +55,7 @@ def main(steps: int = 40_960, envs: int = 32) -> dict:
     prof.disable()
     wall = time.perf_counter() - t0
     env.close()
-    done = model.num_timesteps - cfg.rollout_steps
+    done = model.num_timesteps - cfg.ppo.rollout_steps
     vec_steps = done / envs
     t = {k: cumulative(pstats.Stats(prof), *v) for k, v in STAGES.items()}
     # exclusive times: each stage without the stages nested in it
@@ -68,7 +68,8 @@ def main(steps: int = 40_960, envs: int = 32) -> dict:
             "ms_per_vector_step": ms, "share": {k: round(v / wall, 3) for k, v in parts.items()},
             "physics_alone_caps_env_steps_per_s": round(envs / (ms["physics"] / 1e3)),
             "rest_ms_for_5000_steps_per_s": round(1e3 * envs / 5000 - ms["physics"], 3),
-            "recipe": {k: getattr(cfg, k) for k in ("rollout_steps", "batch_size", "n_epochs", "critic_privileged")}}
+            "recipe": {"rollout_steps": cfg.ppo.rollout_steps, "batch_size": cfg.ppo.batch_size,
+                       "n_epochs": cfg.ppo.n_epochs, "critic_privileged": cfg.critic_privileged}}
 
 
 if __name__ == "__main__":

@@ -69,7 +69,7 @@ def ppo_run(student, envs: int, steps: int) -> dict:
     inside the vector env's ``step_wait``."""
     cfg = FinetuneConfig(policy="-", steps=steps, envs=envs)
     env, model, _ = make_trainer(student, cfg, load_surfaces(SURFACES), SimConfig())
-    model.learn(cfg.rollout_steps, progress_bar=False)          # warm-up: first rollout, compile
+    model.learn(cfg.ppo.rollout_steps, progress_bar=False)          # warm-up: first rollout, compile
     start = model.num_timesteps
     with Clock(BatchPhysics, "step") as physics, Clock(type(env.venv), "step_wait") as venv, \
             Clock(type(env), "step_wait") as features:

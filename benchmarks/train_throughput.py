@@ -30,10 +30,10 @@ def ppo_rate(student: Student, envs: int, steps: int) -> float:
     epochs) with ``envs`` episodes stepped together."""
     cfg = FinetuneConfig(policy="-", steps=steps, envs=envs)
     env, model, _ = make_trainer(student, cfg, load_surfaces("train-flat+train-step+train-rock"), SimConfig())
-    model.learn(cfg.rollout_steps, progress_bar=False)          # warm-up: first rollout, compile
+    model.learn(cfg.ppo.rollout_steps, progress_bar=False)          # warm-up: first rollout, compile
     t0 = time.perf_counter()
     model.learn(steps, reset_num_timesteps=False, progress_bar=False)
-    rate = (model.num_timesteps - cfg.rollout_steps) / (time.perf_counter() - t0)
+    rate = (model.num_timesteps - cfg.ppo.rollout_steps) / (time.perf_counter() - t0)
     env.close()
     return rate
 

@@ -15,6 +15,7 @@ from vicdata.evaluation.run import EvalConfig
 from vicdata.generate import GenerateConfig
 from vicdata.learn.bc import BCConfig
 from vicdata.learn.finetune import FinetuneConfig
+from vicdata.learn.ppo import PPOConfig
 from vicdata.learn.rl_teacher import TeacherConfig
 from vicdata.rollout import RolloutConfig
 from vicdata.study import StudyConfig
@@ -41,23 +42,34 @@ def test_the_commands_with_a_config_are_built_from_it():
     assert {name: fn.config_class for name, fn in generated.items()} == CONFIG_COMMANDS
 
 
+def _fields(cls, prefix=""):
+    """Every field of a config, nested configs' fields dotted (``ppo.learning_rate``)."""
+    out = []
+    for f in dataclasses.fields(cls):
+        default = f.default_factory() if f.default_factory is not dataclasses.MISSING else f.default
+        if dataclasses.is_dataclass(default):
+            out += [(prefix + f.name + "." + n, d) for n, d in
+                    ((g.name, getattr(default, g.name)) for g in dataclasses.fields(default))]
+        else:
+            out.append((prefix + f.name, default))
+    return out
+
+
 @pytest.mark.parametrize("name", sorted(CONFIG_COMMANDS))
 def test_every_field_is_one_option_with_its_default_and_help(name):
     fn = _generated()[name]
-    params = {p.name: p for p in typer.main.get_command(importlib.import_module(COMMANDS[name][0]).app)
-              .commands[name].params}
-    for f in dataclasses.fields(fn.config_class):
-        assert f.name in fn.settings, f"{name}: {f.name} has no option"
-        setting = fn.settings[f.name]
-        options = [p for p in params.values() if setting.option in p.opts]
+    params = typer.main.get_command(importlib.import_module(COMMANDS[name][0]).app).commands[name].params
+    fields = _fields(fn.config_class)
+    assert sorted(fn.settings) == sorted(f for f, _ in fields)
+    for field, default in fields:
+        setting = fn.settings[field]
+        options = [p for p in params if setting.option in p.opts]
         assert len(options) == 1, f"{name}: {setting.option} appears {len(options)} times"
         param = options[0]
-        assert param.name == f.name and param.help, f"{name} {setting.option}: no help"
-        default = f.default if f.default is not dataclasses.MISSING else (
-            f.default_factory() if f.default_factory is not dataclasses.MISSING else dataclasses.MISSING)
+        assert param.name == setting.name and param.help, f"{name} {setting.option}: no help"
         if default is dataclasses.MISSING:
-            continue
-        if setting.kind == "document":
+            assert param.required or name in ("generate", "eval")          # those two complete from a recipe/--study
+        elif setting.kind == "document":
             assert param.default is None                # left out: the field's own default
         else:
             assert setting.parse(param.default) == default, f"{name} {setting.option}: {param.default!r} != {default!r}"
@@ -93,15 +105,17 @@ def test_a_command_without_options_builds_the_default_config(monkeypatch, args, 
 def test_lists_none_and_documents_parse_as_the_field_types(monkeypatch):
     cfg = _captured(monkeypatch, "vicdata.cli.train", "run_bc",
                     ["train-bc", "--dataset", "d", "--out", "o", "--hidden", "16,8", "--expectile-flat", "0.7,0.5",
-                     "--k-l-inputs", "a,b", "--no-keep-going" if False else "--seed", "3"])
+                     "--k-l-inputs", "a,b", "--seed", "3"])
     assert cfg.hidden == (16, 8) and cfg.expectile_flat == (0.7, 0.5) and cfg.k_l_inputs == ("a", "b") and cfg.seed == 3
     cfg = _captured(monkeypatch, "vicdata.cli.train", "run_finetune",
                     ["finetune", "--policy", "p", "--out", "o", "--contact-margin", "none", "--reward",
                      '{"contact": 3.0}', "--no-keep-best"])
     assert cfg.contact_margin_s is None and cfg.reward == {"contact": 3.0} and cfg.keep_best is False
     cfg = _captured(monkeypatch, "vicdata.cli.train", "run_teacher",
-                    ["train-teacher", "--out", "o", "--curriculum", "train-flat;train-flat+train-step"])
+                    ["train-teacher", "--out", "o", "--curriculum", "train-flat;train-flat+train-step",
+                     "--learning-rate", "0.001"])
     assert cfg.stages == ("train-flat", "train-flat+train-step")
+    assert cfg.ppo == dataclasses.replace(TeacherConfig().ppo, learning_rate=0.001)     # the teacher's own defaults
 
 
 def test_a_malformed_list_is_one_line_naming_the_option():
@@ -134,7 +148,7 @@ def test_config_errors_reach_the_user_in_one_line(monkeypatch):
 @pytest.mark.parametrize("args, build", [
     (["generate", "--surfaces", "train-flat", "--episodes", "0"], lambda: GenerateConfig(surfaces="train-flat", episodes=0)),
     (["train-bc", "--dataset", "d", "--dagger", "-2"], lambda: BCConfig(dataset="d", dagger=-2)),
-    (["finetune", "--policy", "p", "--gamma", "1.5"], lambda: FinetuneConfig(policy="p", gamma=1.5)),
+    (["finetune", "--policy", "p", "--gamma", "1.5"], lambda: PPOConfig(gamma=1.5)),
     (["rollout", "--policy", "teacher", "--seed", "-1"], lambda: RolloutConfig(policy="teacher", seed=-1)),
     (["eval", "--policies", "teacher", "--surfaces", "s", "--episodes", "0"],
      lambda: EvalConfig(policies=("teacher",), surfaces=("s",), episodes=0)),

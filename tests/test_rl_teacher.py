@@ -1,4 +1,5 @@
 """The RL teacher: the privileged observation, the asymmetric critic, training, use."""
+import dataclasses
 import json
 
 import numpy as np
@@ -7,6 +8,7 @@ import torch
 
 from vicdata.config import SimConfig
 from vicdata.errors import VicdataError
+from vicdata.learn.ppo import PPOConfig
 from vicdata.sim.walls import LOOKAHEAD, Walls
 from vicdata.surfaces import parse_surfaces
 
@@ -56,8 +58,9 @@ def test_asymmetric_critic_sees_extras_the_actor_never_reads(bc_student, nominal
     x = env.reset()
     assert x.shape == (2, len(student.pipeline.names) + 2)
     np.testing.assert_allclose(x[:, -2:], extra.raw(venv.obs_dicts), rtol=1e-6)
-    cfg = FinetuneConfig(policy=str(out), envs=2, rollout_steps=64, batch_size=32)
-    model = make_ppo(student, env, cfg, critic_norm=(np.array([0.3, 0.0]), np.array([0.2, 0.01])))
+    cfg = FinetuneConfig(policy=str(out), envs=2, ppo=PPOConfig(rollout_steps=64, batch_size=32))
+    model = make_ppo(student, env, cfg.ppo, cfg.seed, cfg.from_scratch,
+                     critic_norm=(np.array([0.3, 0.0]), np.array([0.2, 0.01])))
     obs = torch.as_tensor(x)
     other = obs.clone()
     other[:, -2:] += torch.tensor([0.5, 0.2])
@@ -77,11 +80,12 @@ def test_asymmetric_critic_sees_extras_the_actor_never_reads(bc_student, nominal
 
 @pytest.fixture(scope="module")
 def rl_teacher(tmp_path_factory):
-    from vicdata.learn.rl_teacher import TeacherConfig, train_teacher
+    from vicdata.learn.rl_teacher import TEACHER_PPO, TeacherConfig, train_teacher
 
     out = tmp_path_factory.mktemp("rl") / "rl-teacher"
-    cfg = TeacherConfig(surfaces="train-flat", steps=1024, envs=4, rollout_steps=512, batch_size=256,
-                        duration_s=4.0, norm_episodes=2, stages=("train-flat", "train-step"))
+    cfg = TeacherConfig(surfaces="train-flat", steps=1024, envs=4, duration_s=4.0, norm_episodes=2,
+                        stages=("train-flat", "train-step"),
+                        ppo=dataclasses.replace(TEACHER_PPO, rollout_steps=512, batch_size=256))
     return train_teacher(cfg, out, eval_every=512, eval_episodes=2, progress=False), out
 
 

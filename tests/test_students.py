@@ -14,6 +14,7 @@ from typer.testing import CliRunner
 from vicdata.cli import app
 from vicdata.config import SimConfig
 from vicdata.errors import VicdataError
+from vicdata.learn.ppo import PPOConfig
 from vicdata.learn.bc import BCConfig, train_bc
 from vicdata.learn.data import TrainingDataError
 from vicdata.policies.student import ModelError, Student
@@ -299,8 +300,8 @@ def test_short_finetune_changes_the_actor_and_logs_every_reward_term(bc_student,
     from vicdata.learn.finetune import TERMS, FinetuneConfig, finetune
 
     student, out = bc_student
-    cfg = FinetuneConfig(policy=str(out), steps=3200, critic_warmup_steps=1500, duration_s=8.0,
-                         envs=2, rollout_steps=500, batch_size=100, keep_best=False)
+    cfg = FinetuneConfig(policy=str(out), steps=3200, critic_warmup_steps=1500, duration_s=8.0, envs=2, keep_best=False,
+                         ppo=PPOConfig(rollout_steps=500, batch_size=100))
     tuned = finetune(cfg, tmp_path / "ft", eval_every=1500, eval_episodes=2, progress=True)
     bar = capsys.readouterr().err.split("\r")
     # a progress bar in environment steps, moved during training, with the last evaluation on it
@@ -326,8 +327,8 @@ def test_finetune_keeps_the_best_evaluated_checkpoint(bc_student, tmp_path):
     from vicdata.learn.ppo import evaluate, evaluation_episodes
 
     student, out = bc_student
-    cfg = FinetuneConfig(policy=str(out), steps=3000, critic_warmup_steps=1000, duration_s=8.0,
-                         envs=2, rollout_steps=500, batch_size=100, learning_rate=1e-3)
+    cfg = FinetuneConfig(policy=str(out), steps=3000, critic_warmup_steps=1000, duration_s=8.0, envs=2,
+                         ppo=PPOConfig(rollout_steps=500, batch_size=100, learning_rate=1e-3))
     tuned = finetune(cfg, tmp_path / "ft", eval_every=500, eval_episodes=2, progress=False)
     m = json.loads((tmp_path / "ft" / "metrics.json").read_text())
     start = m["evaluations"][0]
@@ -350,8 +351,8 @@ def test_finetune_selection_never_trades_contact_for_return(bc_student, tmp_path
     from vicdata.learn.finetune import FinetuneConfig, finetune
 
     student, out = bc_student
-    cfg = FinetuneConfig(policy=str(out), steps=2000, critic_warmup_steps=500, duration_s=8.0,
-                         envs=2, rollout_steps=500, batch_size=100, learning_rate=1e-3, contact_margin_s=-1.0)
+    cfg = FinetuneConfig(policy=str(out), steps=2000, critic_warmup_steps=500, duration_s=8.0, envs=2, contact_margin_s=-1.0,
+                         ppo=PPOConfig(rollout_steps=500, batch_size=100, learning_rate=1e-3))
     tuned = finetune(cfg, tmp_path / "ft", eval_every=500, eval_episodes=2, progress=False)
     m = json.loads((tmp_path / "ft" / "metrics.json").read_text())
     assert len(m["evaluations"]) >= 4 and m["kept_checkpoint"]["phase"] == "start"
@@ -379,8 +380,8 @@ def test_finetune_with_privileged_critic_and_annealed_noise(bc_student, tmp_path
     monkeypatch.setattr(ft, "_annealer", spy)
     student, out = bc_student
     cfg = ft.FinetuneConfig(policy=str(out), steps=2500, critic_warmup_steps=500, duration_s=6.0, envs=2,
-                            rollout_steps=500, batch_size=100, keep_best=False, critic_privileged=True,
-                            log_std_init=-1.0, log_std_final=-3.0)
+                            keep_best=False, critic_privileged=True, log_std_final=-3.0,
+                            ppo=PPOConfig(rollout_steps=500, batch_size=100, log_std_init=-1.0))
     tuned = ft.finetune(cfg, tmp_path / "ft", progress=False)
     # before the rollouts at 500, 1000, ..., 2000 steps: -1 + (t - 500) / 2000 * (-2)
     assert [t for t, _ in seen] == [500, 1000, 1500, 2000]
@@ -621,8 +622,8 @@ def test_finetuning_a_towered_student_keeps_k_l_off_the_other_inputs(bc_dataset,
     keep = ("position_error_slide", "velocity_slide")
     bc = train_bc(BCConfig(dataset=str(bc_dataset), epochs=4, hidden=(16, 16, 16), k_l_inputs=keep, seed=0),
                   tmp_path / "bc", progress=False)
-    cfg = FinetuneConfig(policy=str(tmp_path / "bc"), steps=2000, critic_warmup_steps=0, duration_s=8.0,
-                         envs=2, rollout_steps=500, batch_size=100, keep_best=False)
+    cfg = FinetuneConfig(policy=str(tmp_path / "bc"), steps=2000, critic_warmup_steps=0, duration_s=8.0, envs=2, keep_best=False,
+                         ppo=PPOConfig(rollout_steps=500, batch_size=100))
     tuned = finetune(cfg, tmp_path / "ft", eval_every=10_000, eval_episodes=1, progress=False)
     assert not torch.equal(bc.module.body[0].weight, tuned.module.body[0].weight[:, :len(bc.pipeline.names)])
     names = tuned.pipeline.names
@@ -690,7 +691,7 @@ def test_a_killed_finetune_resumes_to_the_weights_of_an_uninterrupted_run(bc_stu
 
     _, parent = bc_student
     cfg = ft.FinetuneConfig(policy=str(parent), steps=2000, critic_warmup_steps=500, duration_s=8.0, envs=2,
-                            rollout_steps=500, batch_size=100)
+                            ppo=PPOConfig(rollout_steps=500, batch_size=100))
     whole = ft.finetune(cfg, tmp_path / "whole", eval_every=500, eval_episodes=1, progress=False)
     assert not (tmp_path / "whole" / ft.RESUME).exists()
 

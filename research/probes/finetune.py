@@ -27,7 +27,7 @@ os.environ.setdefault("HF_HUB_OFFLINE", "1")
 import numpy as np  # noqa: E402
 
 from vicdata.evaluation.metrics import mean_ci  # noqa: E402
-from vicdata.learn.finetune import DIRECT_RL, FinetuneConfig, direct_rl, finetune, training_sim  # noqa: E402
+from vicdata.learn.finetune import FinetuneConfig, direct_rl, finetune, training_sim  # noqa: E402
 from vicdata.policies.student import Student  # noqa: E402
 from vicdata.sim.batched import run_batch  # noqa: E402
 from vicdata.surfaces import load_surfaces  # noqa: E402
@@ -38,12 +38,13 @@ TRAIN = "train-flat+train-step+train-rock"
 SELECT = "val-flat+val-step+val-rock"
 REPORT = "heldout-flat+heldout-step+heldout-rock"
 
-BC_PPO = {k: getattr(FinetuneConfig, k) for k in ("envs", "rollout_steps", "batch_size", "n_epochs", "learning_rate",
-                                                  "clip_range", "log_std_init", "log_std_final", "critic_privileged",
-                                                  "critic_warmup_steps")}
+_DEFAULT = FinetuneConfig(policy="-")
+BC_PPO = {**dataclasses.asdict(_DEFAULT.ppo), **{k: getattr(_DEFAULT, k) for k in (
+    "envs", "log_std_final", "critic_privileged", "critic_warmup_steps")}}
 """Fine-tuning from BC: the library's recipe (``FinetuneConfig``'s defaults): small steps, annealed
 exploration, an asymmetric critic warmed up first."""
-SCRATCH = {**{k: BC_PPO[k] for k in ("envs", "rollout_steps", "batch_size", "critic_privileged")}, **DIRECT_RL}
+SCRATCH = {**dataclasses.asdict(direct_rl(_DEFAULT).ppo), "envs": _DEFAULT.envs,
+           "critic_privileged": _DEFAULT.critic_privileged}
 """Direct RL's own hyperparameters (``vicdata.learn.finetune.DIRECT_RL``; log_std starts at 0)."""
 
 

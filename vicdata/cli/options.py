@@ -71,12 +71,22 @@ class Setting:
     """How one config field appears on the command line."""
 
     field: str
+    """The field's name; ``section.name`` for a field of a nested config (``ppo.learning_rate``)."""
     option: str
     kind: str
     """``value`` (typer converts), ``list`` (a separated list), ``repeat`` (a repeatable option),
     ``document`` (inline JSON or a YAML/JSON file), ``optional`` (a number or ``none``) or ``flag``."""
     type: Any
+    default: Any
+    """The field's default (``dataclasses.MISSING``: required)."""
+    owner: type
+    """The dataclass that declares the field (its docstring is the help)."""
     separator: str = ","
+
+    @property
+    def name(self) -> str:
+        """The Python parameter name."""
+        return self.field.replace(".", "__")
 
     def parse(self, raw: Any) -> Any:
         """The field's value from what the option received."""
@@ -136,35 +146,6 @@ def _item_type(tp):
     return args[0] if args and args[0] in (int, float, str) else str
 
 
-def settings_of(cls: type, rename: dict[str, str] | None = None, repeat: tuple[str, ...] = (),
-                separators: dict[str, str] | None = None, skip: tuple[str, ...] = ()) -> list[Setting]:
-    """One :class:`Setting` per init field of ``cls`` (minus ``skip``)."""
-    hints = typing.get_type_hints(cls)
-    out = []
-    for f in dataclasses.fields(cls):
-        if not f.init or f.name in skip:
-            continue
-        tp = hints[f.name]
-        bare = _bare(tp)
-        option = (rename or {}).get(f.name, "--" + f.name.replace("_", "-"))
-        if bare is bool:
-            kind = "flag"
-        elif bare in (int, float) and _optional(tp) and f.default is not None:
-            kind = "optional"                          # a number, or none
-        elif bare in (int, float, str, Path):
-            kind = "value"
-        elif f.name in repeat:
-            kind = "repeat"
-        elif bare is dict or typing.get_origin(bare) is dict:
-            kind = "document"
-        elif bare is tuple or typing.get_origin(bare) is tuple:
-            kind = "list"
-        else:
-            raise TypeError(f"{cls.__name__}.{f.name}: no command-line form for {tp!r}")
-        out.append(Setting(f.name, option, kind, tp, (separators or {}).get(f.name, ",")))
-    return out
-
-
 def _default(f: dataclasses.Field) -> Any:
     if f.default is not dataclasses.MISSING:
         return f.default
@@ -173,8 +154,46 @@ def _default(f: dataclasses.Field) -> Any:
     return dataclasses.MISSING
 
 
-def _help(cls: type, s: Setting, extra: dict[str, str]) -> str:
-    text = extra.get(s.field) or _first_sentence(field_docs(cls).get(s.field, ""))
+def settings_of(cls: type, rename: dict[str, str] | None = None, repeat: tuple[str, ...] = (),
+                separators: dict[str, str] | None = None, skip: tuple[str, ...] = (),
+                prefix: str = "", defaults: Any = None) -> list[Setting]:
+    """One :class:`Setting` per init field of ``cls`` (minus ``skip``); a field that is itself a
+    config dataclass (``FinetuneConfig.ppo``) gives one per field of it, with the defaults of the
+    outer field's default."""
+    hints = typing.get_type_hints(cls)
+    out = []
+    for f in dataclasses.fields(cls):
+        key = prefix + f.name
+        if not f.init or key in skip:
+            continue
+        tp = hints[f.name]
+        bare = _bare(tp)
+        default = getattr(defaults, f.name) if defaults is not None else _default(f)
+        if dataclasses.is_dataclass(bare):
+            out += settings_of(bare, rename, repeat, separators, skip, prefix=f"{key}.",
+                               defaults=default if default is not dataclasses.MISSING else None)
+            continue
+        option = (rename or {}).get(key, "--" + f.name.replace("_", "-"))
+        if bare is bool:
+            kind = "flag"
+        elif bare in (int, float) and _optional(tp) and default is not None:
+            kind = "optional"                          # a number, or none
+        elif bare in (int, float, str, Path):
+            kind = "value"
+        elif key in repeat:
+            kind = "repeat"
+        elif bare is dict or typing.get_origin(bare) is dict:
+            kind = "document"
+        elif bare is tuple or typing.get_origin(bare) is tuple:
+            kind = "list"
+        else:
+            raise TypeError(f"{cls.__name__}.{f.name}: no command-line form for {tp!r}")
+        out.append(Setting(key, option, kind, tp, default, cls, (separators or {}).get(key, ",")))
+    return out
+
+
+def _help(s: Setting, extra: dict[str, str]) -> str:
+    text = extra.get(s.field) or _first_sentence(field_docs(s.owner).get(s.field.rpartition(".")[2], ""))
     if s.kind == "list":
         text += f" (separated by {s.separator!r})"
     if s.kind == "repeat":
@@ -186,19 +205,32 @@ def _help(cls: type, s: Setting, extra: dict[str, str]) -> str:
     return text.strip()
 
 
-def _parameter(cls: type, f: dataclasses.Field, s: Setting, help: dict[str, str], optional: bool):
-    default = _default(f)
-    required = default is dataclasses.MISSING and not optional
-    shown = None if default is dataclasses.MISSING else s.show(default)
+def _parameter(s: Setting, help: dict[str, str], optional: bool):
+    required = s.default is dataclasses.MISSING and not optional
+    shown = None if s.default is dataclasses.MISSING else s.show(s.default)
     names = [s.option if s.kind != "flag" else f"{s.option}/--no-{s.option[2:]}"]
     annotation = {"flag": bool, "repeat": list[str]}.get(s.kind)
     if annotation is None:
         bare = _bare(s.type)
         annotation = bare if s.kind == "value" else str
-    option = typer.Option(... if required else shown, *names, help=_help(cls, s, help),
-                          show_default=s.kind != "document")
-    return inspect.Parameter(f.name, inspect.Parameter.KEYWORD_ONLY, default=option,
+    option = typer.Option(... if required else shown, *names, help=_help(s, help), show_default=s.kind != "document")
+    return inspect.Parameter(s.name, inspect.Parameter.KEYWORD_ONLY, default=option,
                              annotation=annotation if not (shown is None and s.kind == "value") else annotation | None)
+
+
+def _assemble(cls: type, values: dict[str, Any], defaults: Any = None) -> dict[str, Any]:
+    """The keyword arguments of ``cls`` from dotted field values (nested configs built)."""
+    out = {}
+    hints = typing.get_type_hints(cls)
+    for f in dataclasses.fields(cls):
+        bare = _bare(hints[f.name])
+        if dataclasses.is_dataclass(bare):
+            inner = {k.partition(".")[2]: v for k, v in values.items() if k.startswith(f.name + ".")}
+            if inner:
+                out[f.name] = bare(**_assemble(bare, inner))
+        elif f.name in values:
+            out[f.name] = values[f.name]
+    return out
 
 
 def from_config(cls: type, *, rename: dict[str, str] | None = None, repeat: tuple[str, ...] = (),
@@ -210,14 +242,13 @@ def from_config(cls: type, *, rename: dict[str, str] | None = None, repeat: tupl
     itself) before the body's own options. ``partial``: required fields become optional and the
     body receives the field values as a dict (it completes them, e.g. from a recipe)."""
     settings = settings_of(cls, rename, repeat, separators, skip)
-    by_field = {f.name: f for f in dataclasses.fields(cls)}
     help = help or {}
 
     def decorate(body: Callable) -> Callable:
         hints = typing.get_type_hints(body)
         own = [p.replace(annotation=hints.get(name, p.annotation))
                for name, p in list(inspect.signature(body).parameters.items())[1:]]     # after the config
-        params = [_parameter(cls, by_field[s.field], s, help, partial) for s in settings]
+        params = [_parameter(s, help, partial) for s in settings]
         taken = {p.name for p in params}
         clash = [p.name for p in own if p.name in taken]
         if clash:
@@ -227,9 +258,10 @@ def from_config(cls: type, *, rename: dict[str, str] | None = None, repeat: tupl
         def command(**values):
             fields = {}
             for s in settings:
-                raw = values.pop(s.field)
+                raw = values.pop(s.name)
                 # a document option left out keeps the field's default (a mapping is not shown as a default)
-                fields[s.field] = _default(by_field[s.field]) if raw is None and s.kind == "document" else s.parse(raw)
+                fields[s.field] = s.default if raw is None and s.kind == "document" else s.parse(raw)
+            fields = _assemble(cls, fields)
             if partial:
                 return body(fields, **values)
             return body(cls(**fields), **values)

@@ -54,13 +54,6 @@ FINETUNE_HELP = {
     "seed": "seed",
     "from_scratch": "same network and budget from random weights with direct RL's own hyperparameters "
                     "(vicdata.learn.finetune.DIRECT_RL)",
-    "learning_rate": "Adam learning rate of PPO",
-    "n_epochs": "PPO epochs per update",
-    "gamma": "discount factor",
-    "gae_lambda": "GAE lambda",
-    "clip_range": "PPO clip range",
-    "target_kl": "stop an update's epochs early past this KL divergence",
-    "rollout_steps": "environment steps per PPO update (over all envs)",
     "duration_s": "episode length [s]",
 }
 
@@ -95,16 +88,6 @@ TEACHER_HELP = {
     "stages": "curriculum: surface lists trained in turn, e.g. the study's 'train-flat;train-flat+train-step' "
               "(equal shares of --steps)",
     "hidden": "hidden layer widths",
-    "learning_rate": "Adam learning rate of PPO",
-    "rollout_steps": "environment steps per PPO update (over all envs)",
-    "batch_size": "PPO minibatch size",
-    "n_epochs": "PPO epochs per update",
-    "gamma": "discount factor",
-    "gae_lambda": "GAE lambda",
-    "clip_range": "PPO clip range",
-    "target_kl": "stop an update's epochs early past this KL divergence",
-    "ent_coef": "entropy bonus",
-    "log_std_init": "initial log std of the action noise",
     "output_filter_hz": "low-pass on the commanded gains [Hz]",
     "duration_s": "episode length [s]",
     "reward": "overrides of the reward weights (RewardConfig)",

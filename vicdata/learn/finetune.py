@@ -34,7 +34,7 @@ from vicdata.data.home import resolve_model
 from vicdata.errors import VicdataError
 from vicdata.learn import resume_file
 from vicdata.learn.feature_vec_env import feature_stats
-from vicdata.learn.ppo import (_actor_after_warmup, _set_actor_trainable, critic_pipeline, evaluate,
+from vicdata.learn.ppo import (PPOConfig, _actor_after_warmup, _set_actor_trainable, critic_pipeline, evaluate,
                                evaluation_episodes, make_env, make_ppo, progress_callback, same_policy, to_student,
                                with_gains)
 from vicdata.plotting import plot_finetune
@@ -55,28 +55,18 @@ class FinetuneConfig:
     from_scratch: bool = False
     envs: int = 32
     """Episodes stepped together (the vector environment over the batched stepper); each update
-    holds ``rollout_steps`` environment steps, ``rollout_steps / envs`` from each."""
+    holds ``ppo.rollout_steps`` environment steps, ``ppo.rollout_steps / envs`` from each."""
     observe_gains: bool = True
     """Add the applied gains (the controller's gain-filter state) to the actor's inputs, so the
     problem PPO sees is Markov in them; their input weights start at zero (the BC policy is
     unchanged at the start)."""
     critic_warmup_steps: int = 8192
     """PPO steps with the actor frozen (only the critic learns) before fine-tuning the actor."""
-    learning_rate: float = 1e-4
-    rollout_steps: int = 4096
-    batch_size: int = 1024
-    """Four minibatches per epoch of a 32-episode rollout (as vectorised PPO does: the minibatch
-    grows with the rollout). With 32 episodes this runs 3 410 env steps/s where a 1 536-step
-    rollout in minibatches of 256 runs 2 848 (same machine, same run)."""
-    n_epochs: int = 5
-    gamma: float = 0.99
-    gae_lambda: float = 0.95
-    clip_range: float = 0.1
-    target_kl: float = 0.02
-    log_std_init: float = -1.0
-    """Initial action noise (on the logits) when starting from BC; 0.0 from scratch."""
+    ppo: PPOConfig = dataclasses.field(default_factory=PPOConfig)
+    """PPO's hyperparameters (small steps and a low initial noise: the start is the BC policy; direct RL's
+    are :data:`DIRECT_RL`)."""
     log_std_final: float | None = -2.5
-    """If set, the action noise is not learnt but annealed linearly from ``log_std_init`` to this
+    """If set, the action noise is not learnt but annealed linearly from ``ppo.log_std_init`` to this
     over the actor's training (exploration that stays large enough to matter early); None: learnt."""
     critic_privileged: bool = True
     """Asymmetric critic: the value function also sees the simulator's privileged signals (friction
@@ -99,17 +89,17 @@ class FinetuneConfig:
     by 0.07-0.12 s while their return was tied)."""
 
     def __post_init__(self):
-        check_ranges(self, steps=">= 1", seed=">= 0", envs=">= 1", critic_warmup_steps=">= 0", learning_rate="> 0",
-                     rollout_steps=">= 1", batch_size=">= 1", n_epochs=">= 1", gamma="[0, 1]", gae_lambda="[0, 1]",
-                     clip_range="> 0", target_kl="> 0", duration_s="> 0")
-DIRECT_RL = dict(n_epochs=10, learning_rate=3e-4, clip_range=0.2, target_kl=0.05, log_std_final=None)
-"""Direct RL's own hyperparameters (``from_scratch``; log_std starts at 0 and is learnt): larger
-steps than fine-tuning's, which must not leave the BC start at once."""
+        check_ranges(self, steps=">= 1", seed=">= 0", envs=">= 1", critic_warmup_steps=">= 0", duration_s="> 0")
+
+
+DIRECT_RL = dict(n_epochs=10, learning_rate=3e-4, clip_range=0.2, target_kl=0.05, log_std_init=0.0)
+"""Direct RL's own PPO hyperparameters (``from_scratch``; the action noise starts at log std 0 and
+is learnt): larger steps than fine-tuning's, which must not leave the BC start at once."""
 
 
 def direct_rl(cfg: "FinetuneConfig") -> "FinetuneConfig":
     """``cfg`` as direct RL: from random weights with :data:`DIRECT_RL`'s hyperparameters."""
-    return dataclasses.replace(cfg, from_scratch=True, **DIRECT_RL)
+    return dataclasses.replace(cfg, from_scratch=True, log_std_final=None, ppo=dataclasses.replace(cfg.ppo, **DIRECT_RL))
 
 
 def _annealer(cfg: FinetuneConfig, start: int, total: int):
@@ -118,7 +108,7 @@ def _annealer(cfg: FinetuneConfig, start: int, total: int):
     class Anneal(BaseCallback):
         def _on_rollout_start(self) -> None:
             frac = min(max((self.model.num_timesteps - start) / max(total - start, 1), 0.0), 1.0)
-            value = cfg.log_std_init + frac * (cfg.log_std_final - cfg.log_std_init)
+            value = cfg.ppo.log_std_init + frac * (cfg.log_std_final - cfg.ppo.log_std_init)
             with torch.no_grad():
                 self.model.policy.log_std.fill_(value)
 
@@ -144,7 +134,7 @@ def make_trainer(student: Student, cfg: FinetuneConfig, surfaces, sim: SimConfig
         critic = critic_pipeline()
         critic_norm = feature_stats(critic, surfaces, sim)
     env = make_env(student, pipeline, surfaces, sim, cfg, critic=critic)
-    return env, make_ppo(student, env, cfg, pipeline, critic_norm), pipeline
+    return env, make_ppo(student, env, cfg.ppo, cfg.seed, cfg.from_scratch, pipeline, critic_norm), pipeline
 
 
 RESUME = ".resume.pkl"
@@ -212,8 +202,8 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
     the weights an uninterrupted run ends with (same thread counts)."""
     if cfg.envs < 1:
         raise VicdataError(f"--envs {cfg.envs}: must be >= 1")
-    if cfg.steps < cfg.rollout_steps:
-        raise VicdataError(f"--steps {cfg.steps}: must be at least one rollout ({cfg.rollout_steps} steps)")
+    if cfg.steps < cfg.ppo.rollout_steps:
+        raise VicdataError(f"--steps {cfg.steps}: must be at least one rollout ({cfg.ppo.rollout_steps} steps)")
     started = time.perf_counter()
     student = Student.from_pretrained(cfg.policy)
     if student.pipeline.history:
@@ -269,7 +259,7 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
         if eval_every:
             _save_resume(out, _resume_state(model, env, cfg, run, done, curve, kept, time.perf_counter() - started))
     callback = CallbackList([_annealer(cfg, warm, cfg.steps), shown]) if anneal else shown
-    chunk = max(eval_every, cfg.rollout_steps) if eval_every else cfg.steps - warm
+    chunk = max(eval_every, cfg.ppo.rollout_steps) if eval_every else cfg.steps - warm
     while done < cfg.steps:
         n = min(chunk, cfg.steps - done)
         model.learn(n, reset_num_timesteps=False, progress_bar=False, callback=callback)

@@ -13,6 +13,7 @@ checkpoints are scored with.
 from __future__ import annotations
 
 import copy
+from dataclasses import dataclass
 
 import numpy as np
 import torch
@@ -20,7 +21,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
-from vicdata.config import SimConfig
+from vicdata.config import SimConfig, check_ranges
 from vicdata.errors import VicdataError
 from vicdata.evaluation.metrics import episode_metrics
 from vicdata.features.pipeline import FeaturePipeline
@@ -29,6 +30,40 @@ from vicdata.policies.student import MLP, Student, mask_weights, tower_masks, to
 from vicdata.sim.batched import run_batch
 from vicdata.sim.table import step_table
 from vicdata.sim.vec_env import WallSlideVecEnv
+
+
+@dataclass(frozen=True)
+class PPOConfig:
+    """PPO's hyperparameters (stable-baselines3's ``PPO``), one type for fine-tuning and the RL
+    teacher; each of them has its own defaults (``FinetuneConfig.ppo``, ``TeacherConfig.ppo``)."""
+
+    learning_rate: float = 1e-4
+    """Adam learning rate."""
+    rollout_steps: int = 4096
+    """Environment steps per update, over all episodes stepped together (``rollout_steps / envs``
+    from each)."""
+    batch_size: int = 1024
+    """Minibatch size. Four minibatches per epoch of a 32-episode rollout (as vectorised PPO does:
+    the minibatch grows with the rollout); with 32 episodes this runs 3 410 env steps/s where a
+    1 536-step rollout in minibatches of 256 runs 2 848 (same machine, same run)."""
+    n_epochs: int = 5
+    """Passes over each rollout."""
+    gamma: float = 0.99
+    """Discount factor."""
+    gae_lambda: float = 0.95
+    """GAE lambda."""
+    clip_range: float = 0.1
+    """PPO's clip range of the probability ratio."""
+    target_kl: float = 0.02
+    """An update's epochs stop early past this KL divergence from the rollout's policy."""
+    ent_coef: float = 0.0
+    """Entropy bonus."""
+    log_std_init: float = -1.0
+    """Initial action noise (log std, on the logits)."""
+
+    def __post_init__(self):
+        check_ranges(self, learning_rate="> 0", rollout_steps=">= 1", batch_size=">= 1", n_epochs=">= 1",
+                     gamma="[0, 1]", gae_lambda="[0, 1]", clip_range="> 0", target_kl="> 0", ent_coef=">= 0")
 
 
 GAIN_FEATURES = [{"name": "applied_k_l", "source": "gains", "index": 0},
@@ -96,9 +131,10 @@ def _normaliser(mean, std, n_actor: int | None = None):
     return Normalize
 
 
-def make_ppo(student: Student, env, cfg, pipeline: FeaturePipeline | None = None,
-             critic_norm: tuple[np.ndarray, np.ndarray] | None = None, log_std_init: float | None = None):
-    """SB3 PPO whose actor is ``student``'s MLP (BC weights unless ``cfg.from_scratch``).
+def make_ppo(student: Student, env, ppo: PPOConfig, seed: int, from_scratch: bool,
+             pipeline: FeaturePipeline | None = None, critic_norm: tuple[np.ndarray, np.ndarray] | None = None):
+    """SB3 PPO with the hyperparameters ``ppo`` whose actor is ``student``'s MLP (its BC weights
+    unless ``from_scratch``).
     ``critic_norm``: (mean, std) of the critic-only inputs that ``env`` appends (asymmetric
     critic); the actor never sees them."""
     arch = student.config["architecture"]
@@ -109,23 +145,22 @@ def make_ppo(student: Student, env, cfg, pipeline: FeaturePipeline | None = None
     n_actor = len(mean)
     if critic_norm is not None:
         mean, std = np.r_[mean, critic_norm[0]], np.r_[std, critic_norm[1]]
-    n_steps = max(1, cfg.rollout_steps // cfg.envs)
+    n_steps = max(1, ppo.rollout_steps // env.num_envs)
     policy_kwargs = {"net_arch": {"pi": list(arch["hidden"]), "vf": [64, 64]},
                      "activation_fn": torch.nn.LeakyReLU,
                      "features_extractor_class": _normaliser(mean, std, n_actor),
                      "share_features_extractor": critic_norm is None,
-                     "log_std_init": log_std_init if log_std_init is not None else
-                     (0.0 if cfg.from_scratch else cfg.log_std_init), "ortho_init": True,
+                     "log_std_init": ppo.log_std_init, "ortho_init": True,
                      # one multi-tensor Adam step instead of a Python loop over 20 small tensors: +6 %
                      # env steps/s at 32 episodes
                      "optimizer_kwargs": {"eps": 1e-5, "foreach": True}}
-    model = PPO("MlpPolicy", env, learning_rate=cfg.learning_rate, n_steps=n_steps, batch_size=cfg.batch_size,
-                n_epochs=cfg.n_epochs, gamma=cfg.gamma, gae_lambda=cfg.gae_lambda, clip_range=cfg.clip_range,
-                target_kl=cfg.target_kl, ent_coef=getattr(cfg, "ent_coef", 0.0), policy_kwargs=policy_kwargs,
-                seed=cfg.seed, device="cpu", verbose=0)
+    model = PPO("MlpPolicy", env, learning_rate=ppo.learning_rate, n_steps=n_steps, batch_size=ppo.batch_size,
+                n_epochs=ppo.n_epochs, gamma=ppo.gamma, gae_lambda=ppo.gae_lambda, clip_range=ppo.clip_range,
+                target_kl=ppo.target_kl, ent_coef=ppo.ent_coef, policy_kwargs=policy_kwargs,
+                seed=seed, device="cpu", verbose=0)
     if critic_norm is not None:
         model.policy.vf_features_extractor.mask.fill_(1.0)
-    if not cfg.from_scratch:
+    if not from_scratch:
         load_bc(model.policy, student.module)
     return model
 

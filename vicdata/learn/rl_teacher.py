@@ -35,7 +35,7 @@ from vicdata.features.catalogue import feature_set
 from vicdata.features.contact import tool_params
 from vicdata.features.pipeline import FeaturePipeline
 from vicdata.learn.feature_vec_env import FeatureVecEnv, feature_stats
-from vicdata.learn.ppo import evaluate, evaluation_episodes, make_ppo, progress_callback, to_student
+from vicdata.learn.ppo import PPOConfig, evaluate, evaluation_episodes, make_ppo, progress_callback, to_student
 from vicdata.plotting import plot_finetune
 from vicdata.policies.student import MLP, Student
 from vicdata.sim.vec_env import WallSlideVecEnv
@@ -64,6 +64,11 @@ def privileged_pipeline(vehicle=None) -> FeaturePipeline:
     return FeaturePipeline(spec)
 
 
+TEACHER_PPO = PPOConfig(learning_rate=3e-4, rollout_steps=8192, batch_size=1024, n_epochs=5, clip_range=0.2,
+                        target_kl=0.05, log_std_init=-0.5)
+"""The RL teacher's PPO: from random weights, larger steps than fine-tuning's."""
+
+
 @dataclass(frozen=True)
 class TeacherConfig:
     """What ``vicdata train-teacher`` trains."""
@@ -76,33 +81,23 @@ class TeacherConfig:
     """Curriculum: surface lists trained in turn, each for ``steps / len(stages)`` (empty: all
     of ``surfaces`` throughout)."""
     hidden: tuple[int, ...] = (64, 64, 64)
-    learning_rate: float = 3e-4
-    rollout_steps: int = 8192
-    batch_size: int = 1024
-    n_epochs: int = 5
-    gamma: float = 0.99
-    gae_lambda: float = 0.95
-    clip_range: float = 0.2
-    target_kl: float = 0.05
-    ent_coef: float = 0.0
-    log_std_init: float = -0.5
+    ppo: PPOConfig = dataclasses.field(default_factory=lambda: TEACHER_PPO)
+    """PPO's hyperparameters (:data:`TEACHER_PPO`)."""
     output_filter_hz: float = 2.0
     duration_s: float = 15.0
     reward: dict = dataclasses.field(default_factory=dict)
     norm_episodes: int = 6
-    from_scratch: bool = True     # for make_ppo: the actor starts from random weights
 
     def __post_init__(self):
-        check_ranges(self, steps=">= 1", envs=">= 1", seed=">= 0", hidden=">= 1", learning_rate="> 0",
-                     rollout_steps=">= 1", batch_size=">= 1", n_epochs=">= 1", gamma="[0, 1]", gae_lambda="[0, 1]",
-                     clip_range="> 0", target_kl="> 0", ent_coef=">= 0", output_filter_hz=">= 0", duration_s="> 0",
-                     norm_episodes=">= 1")
+        check_ranges(self, steps=">= 1", envs=">= 1", seed=">= 0", hidden=">= 1", output_filter_hz=">= 0",
+                     duration_s="> 0", norm_episodes=">= 1")
+
 def train_teacher(cfg: TeacherConfig, out: str | Path, eval_every: int = 0, eval_episodes: int = 6,
                   progress: bool = True) -> Student:
     if cfg.envs < 1:
         raise VicdataError(f"--envs {cfg.envs}: must be >= 1")
-    if cfg.steps < cfg.rollout_steps:
-        raise VicdataError(f"--steps {cfg.steps}: must be at least one rollout ({cfg.rollout_steps} steps)")
+    if cfg.steps < cfg.ppo.rollout_steps:
+        raise VicdataError(f"--steps {cfg.steps}: must be at least one rollout ({cfg.ppo.rollout_steps} steps)")
     stages = [load_surfaces(s) for s in (cfg.stages or (cfg.surfaces,))]
     every = load_surfaces(cfg.surfaces)
     sim = SimConfig().replace(task=dict(duration_s=cfg.duration_s), reward=dict(cfg.reward))
@@ -123,7 +118,7 @@ def train_teacher(cfg: TeacherConfig, out: str | Path, eval_every: int = 0, eval
         return FeatureVecEnv(venv, pipe, output_alpha=template.output_alpha)
 
     env = env_for(stages[0])
-    model = make_ppo(template, env, cfg, pipe, log_std_init=cfg.log_std_init)
+    model = make_ppo(template, env, cfg.ppo, cfg.seed, from_scratch=True, pipeline=pipe)
     eval_surfaces, eval_seeds = evaluation_episodes(every, eval_episodes)
     curve, episodes = [], []
     bar = tqdm(total=cfg.steps, desc="train-teacher", unit="step", unit_scale=True, disable=not progress)
