@@ -27,7 +27,8 @@ import torch  # noqa: E402
 
 from vicdata.config import SimConfig  # noqa: E402
 from vicdata.control.gains import filter_gains  # noqa: E402
-from vicdata.deploy.export import OnnxRunner, export_policy, load_student  # noqa: E402
+from vicdata.deploy.export import export_policy, load_student  # noqa: E402
+from vicdata.policies.exported import OnnxRunner  # noqa: E402
 from vicdata.deploy.onboard import from_student, pack_inputs  # noqa: E402
 
 TIMER = r"""

@@ -11,7 +11,8 @@ from typer.testing import CliRunner
 
 from vicdata.cli import app
 from vicdata.data.load import load_dataset
-from vicdata.deploy.export import CRunner, OnnxRunner, export_policy, load_student, run_episode
+from vicdata.deploy.export import export_policy, load_student
+from vicdata.policies.exported import CRunner, OnnxRunner, run_episode
 from vicdata.deploy.onboard import from_student, pack_inputs, python_gains
 from vicdata.features.pipeline import FeaturePipeline
 from vicdata.policies.student import MLP, Student

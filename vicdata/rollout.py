@@ -13,6 +13,7 @@ import pandas as pd
 from vicdata.config import SimConfig, check_ranges
 from vicdata.policies.base import Policy
 from vicdata.policies.factory import parse_policy
+from vicdata.sim.batched import own_gains
 from vicdata.sim.table import step_table
 from vicdata.surfaces import Surface, load_surfaces
 from vicdata.surfaces.spec import SurfaceError
@@ -50,6 +51,8 @@ def run_episode(policy: Policy, surfaces: list[Surface], seed: int, surface_inde
     while not ts.last():
         obs = {k: np.asarray(v)[None] for k, v in ts.observation.items()}
         action = np.asarray(policy.act(obs), dtype=np.float64)[0]
+        applied = own_gains(policy)
+        env.task.applied_gains = None if applied is None else applied[0]
         ts = env.step(action)
         row = {k: v[0] for k, v in obs.items()}
         row["action"] = action

@@ -35,8 +35,8 @@ from vicdata.version import __version__
 from vicdata.config import ControllerConfig, SimConfig
 from vicdata.control.gains import filter_gains, lowpass_alpha
 from vicdata.control.impedance import GRAVITY
-from vicdata.errors import VicdataError
 from vicdata.features.pipeline import CONTACT_SOURCES
+from vicdata.policies.exported import ExportError
 from vicdata.data.schema import _DIMS, _NAMES
 
 SIGNALS = {
@@ -57,10 +57,6 @@ SIGNALS = {
     "gains": "normalised [0, 1] k_l, k_a applied during the last control period",
 }
 """Units and frames of every deployable signal an export may take as input."""
-
-
-class ExportError(VicdataError):
-    """A model that cannot be exported, or an output that cannot be written."""
 
 
 @dataclass

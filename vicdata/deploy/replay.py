@@ -13,8 +13,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from vicdata.deploy.export import CRunner, OnnxRunner, load_student, read_export, run_episode
-from vicdata.deploy.onboard import ExportError, from_student, pack_inputs, python_gains
+from vicdata.deploy.export import load_student
+from vicdata.deploy.onboard import from_student, pack_inputs, python_gains
+from vicdata.policies.exported import CRunner, ExportError, OnnxRunner, read_export, run_episode
 from vicdata.data.load import load_dataset, resolve
 from vicdata.plotting import plt
 

@@ -21,7 +21,8 @@ from vicdata.data.home import resolve_model
 from vicdata.errors import VicdataError
 from vicdata.executor import Executor, TaskError, run_tasks
 from vicdata.evaluation.metrics import METRICS, episode_metrics
-from vicdata.policies.factory import GRID_LEVELS, expand_policies, parse_policy
+from vicdata.policies.exported import read_export
+from vicdata.policies.factory import GRID_LEVELS, expand_policies, parse_policy, resolve_export
 from vicdata.policies.lerobot_policy import lerobot_label
 from vicdata.surfaces import load_surfaces
 from vicdata.sim.table import step_table
@@ -56,6 +57,9 @@ def label(policy: str) -> str:
             return f"const {names[kl]} k_l / {names[ka]} k_a"
     if policy.startswith("lerobot:"):
         return lerobot_label(policy[len("lerobot:"):])
+    kind, _, rest = policy.partition(":")
+    if kind in ("onnx", "c") and rest:
+        return f"{kind}:{read_export(resolve_export(rest)).get('name', Path(rest).name)}"
     directory = resolve_model(policy)
     if directory.is_dir():
         return model_label(directory)
@@ -90,10 +94,10 @@ def check(cfg: EvalConfig, out: Path) -> tuple[list[str], dict]:
         raise VicdataError("give at least one --policies and one --surfaces")
     policies = expand_policies(cfg.policies)
     for p in policies:
-        if not (p in ("teacher", "handcrafted", "teacher:reactive") or p.startswith("constant:") or p.startswith("lerobot:")
+        if not (p in ("teacher", "handcrafted", "teacher:reactive") or p.startswith(("constant:", "lerobot:", "onnx:", "c:"))
                 or resolve_model(p).is_dir()):
             raise VicdataError(f"policy {p!r}: not a model directory or a shipped model's name, 'teacher', "
-                               "'constant:KL,KA', 'grid' or lerobot:CHECKPOINT_DIR")
+                               "'constant:KL,KA', 'grid', lerobot:CHECKPOINT_DIR, onnx:EXPORT_DIR or c:EXPORT_DIR")
         parse_policy(p)
     sim = SimConfig.from_dict(cfg.sim)
     families = {}
@@ -112,7 +116,7 @@ def check(cfg: EvalConfig, out: Path) -> tuple[list[str], dict]:
     return policies, families
 
 
-def _job(policy_spec: str, policy, surfaces_spec: str, surfaces: list, cfg_dict: dict, nthread: int) -> dict:
+def evaluate_job(policy_spec: str, policy, surfaces_spec: str, surfaces: list, cfg_dict: dict, nthread: int) -> dict:
     """A unit of work: one controller on one surface set, per-episode metrics and per-step records."""
 
     cfg = EvalConfig(**{**cfg_dict, "policies": tuple(cfg_dict["policies"]), "surfaces": tuple(cfg_dict["surfaces"])})
@@ -149,7 +153,7 @@ def evaluate(cfg: EvalConfig, out: str | Path, progress: bool = True) -> pd.Data
     results = [None] * len(jobs)
     executor = Executor(cfg.executor, cfg.workers, cfg.ray_address)
     try:
-        for i, r in run_tasks(_job, tasks, executor, lambda t: f"{t[0]} on {t[2]}"):
+        for i, r in run_tasks(evaluate_job, tasks, executor, lambda t: f"{t[0]} on {t[2]}"):
             results[i] = r
             bar.update(cfg.episodes)
     except TaskError as exc:

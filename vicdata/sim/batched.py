@@ -80,7 +80,7 @@ def run_batch(surfaces: list[Surface], seeds, policy: Policy, cfg: SimConfig | N
         rows: list[dict] = []
         for k in range(n_steps):
             action = np.asarray(policy.act(obs), dtype=np.float64)
-            ctrl = batch.control(action)
+            ctrl = batch.control(action, own_gains(policy))
             slots.update(models, batch.walls, batch.tip_path())
             sens = physics.step(ctrl)
             if on_physics is not None:
@@ -109,6 +109,12 @@ def run_batch(surfaces: list[Surface], seeds, policy: Policy, cfg: SimConfig | N
         return results
     finally:
         physics.close()
+
+
+def own_gains(policy) -> np.ndarray | None:
+    """The gains a policy that runs its own safety layer applied in its last ``act`` (an export:
+    ``applies_safety_layer``), else None (the controller's safety layer filters the action)."""
+    return policy.last_applied if getattr(policy, "applies_safety_layer", False) else None
 
 
 def default_record(batch: EpisodeBatch, obs: dict, action: np.ndarray, terms: dict) -> dict:

@@ -296,13 +296,21 @@ class EpisodeBatch:
         return self.obs["tip_position"][:, 2] - self.cfg.task.start_height
 
     # -- control ---------------------------------------------------------------------------
-    def control(self, action: np.ndarray) -> np.ndarray:
-        """Policy action (B, 2) in [0, 1] -> the wrench (B, 6) applied during the next period."""
+    def control(self, action: np.ndarray, applied: np.ndarray | None = None) -> np.ndarray:
+        """Policy action (B, 2) in [0, 1] -> the wrench (B, 6) applied during the next period.
+
+        ``applied``: the normalised gains (B, 2) a policy that runs its own safety layer (an export)
+        applies; the controller takes them instead of filtering ``action`` (a non-finite value
+        holds the gains, the rest is clipped to [0, 1])."""
         if self.obs is None:
             raise RuntimeError("observe() must be called before control()")
         action = np.asarray(action, dtype=np.float64).reshape(self.size, 2)
         obs, cfg = self.obs, self.cfg
-        self.applied = gains.filter_gains(self.applied, action, cfg.controller, cfg.task.control_dt)
+        if applied is None:
+            self.applied = gains.filter_gains(self.applied, action, cfg.controller, cfg.task.control_dt)
+        else:
+            applied = np.asarray(applied, dtype=np.float64).reshape(self.size, 2)
+            self.applied = np.clip(np.where(np.isfinite(applied), applied, self.applied), 0.0, 1.0)
         fb = impedance.impedance_wrench(
             self.applied, obs["position_error"], obs["linear_velocity"] - obs["reference_velocity"],
             self._ref_acc, obs["attitude_error"], obs["angular_velocity"],

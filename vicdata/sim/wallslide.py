@@ -57,6 +57,10 @@ class WallSlide(base.Task):
             raise IndexError(f"surface_index {surface_index} out of range 0..{len(self.surfaces) - 1}")
         self._next = (int(seed), int(surface_index))
 
+    applied_gains = None
+    """Set before ``env.step`` by a caller whose policy runs its own safety layer: the normalised
+    gains (2,) it applies this step (consumed by the step)."""
+
     def initialize_episode(self, physics: Physics) -> None:
         if self._next is not None:
             seed, index = self._next
@@ -82,7 +86,9 @@ class WallSlide(base.Task):
         return specs.BoundedArray((2,), np.float64, 0.0, 1.0, name="gains")
 
     def before_step(self, action, physics: Physics) -> None:
-        physics.data.ctrl[:] = self.batch.control(np.asarray(action)[None])[0]
+        applied, self.applied_gains = self.applied_gains, None
+        physics.data.ctrl[:] = self.batch.control(np.asarray(action)[None],
+                                                  None if applied is None else np.asarray(applied)[None])[0]
         self.slots.update([physics.model.ptr], self.batch.walls, self.batch.tip_path())
 
     def after_step(self, physics: Physics) -> None:
