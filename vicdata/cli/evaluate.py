@@ -39,7 +39,8 @@ def study(config: StudyConfig,
 
 @app.command("eval")
 @from_config(EvalConfig, partial=True, repeat=("policies", "surfaces"), help={
-    "policies": "model dir or shipped model's name | teacher | constant:KL,KA | lerobot:CHECKPOINT_DIR | grid",
+    "policies": "model dir or shipped model's name | teacher | constant:KL,KA | lerobot:CHECKPOINT_DIR | "
+                "onnx:EXPORT_DIR | c:EXPORT_DIR (an export flown in the loop) | grid",
     "surfaces": "suite name or surface spec file",
     "episodes": "episodes per controller and surface set",
     "seed": "seed of the episodes (the same for every controller)",

@@ -13,7 +13,8 @@ app = typer.Typer(rich_markup_mode=None)
 
 
 @app.command("rollout")
-@from_config(RolloutConfig, help={"policy": "teacher | constant:KL,KA (KL, KA in [0, 1]) | MODEL_DIR or a shipped "
+@from_config(RolloutConfig, help={"policy": "teacher | constant:KL,KA (KL, KA in [0, 1]) | onnx:EXPORT_DIR | c:EXPORT_DIR | "
+                                            "MODEL_DIR or a shipped "
                                             "model's name | lerobot:CHECKPOINT_DIR"})
 def rollout(config: RolloutConfig,
             out: Path = typer.Option(..., help="output directory (rollout.parquet, rollout.png, rollout.json)")):
