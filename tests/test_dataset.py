@@ -277,7 +277,7 @@ def test_catalogue_names_resolve_and_say_how_to_generate(tmp_path):
 
 
 def test_generate_rejects_bad_input_before_stepping(tmp_path):
-    for args, fragment in [(["--episodes", "0"], "--episodes 0: must be >= 1"),
+    for args, fragment in [(["--episodes", "0"], "--episodes 0: must be in [1, 1000000]"),
                            (["--surfaces", "nowhere"], "neither a suite"),
                            (["--teacher", "pid"], "policy 'pid'"),
                            (["--pipeline", "paper7"], "neither a named set")]:

@@ -45,7 +45,7 @@ def test_grid_expands_to_nine_constant_controllers():
 @pytest.mark.parametrize("args, fragment", [
     (["--policies", "no/such/model"], "policy 'no/such/model': not a model directory"),
     (["--surfaces", "heldout-moon"], "neither a suite"),
-    (["--episodes", "0"], "--episodes 0: must be >= 1"),
+    (["--episodes", "0"], "--episodes 0: must be in [1, 1000000]"),
     (["--out", "FILE/sub"], "output directory is not writable"),
     (["--sim", "{randomisation"], "--sim: neither a readable YAML/JSON file nor inline JSON"),
     (["--sim", '{"randomisation": {"friction": 0.2}}'], "friction"),

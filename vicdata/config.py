@@ -21,31 +21,65 @@ class ConfigError(VicdataError):
     """A configuration value or key is invalid; the message names it."""
 
 
-_RULE = re.compile(r"^(>=|>|<=|<)\s*(-?[\d.e+-]+)$|^\[(-?[\d.e+-]+),\s*(-?[\d.e+-]+)\]$")
+SEED = "[0, 2147483647]"
+COUNT = "[1, 1000000]"
+"""Ranges every config shares: a seed (numpy's 32-bit), a count of episodes or rounds."""
+
+_BOUND = r"\s*(-?inf|-?[\d.]+(?:e[+-]?\d+)?)\s*"
+_RULE = re.compile(rf"^(?:(>=|>|<=|<){_BOUND}|([\[(]){_BOUND},{_BOUND}([\])])|(finite))$")
+
+
+def parse_range(rule: str) -> tuple[float, bool, float, bool]:
+    """``"[1, 1000]"`` -> (1, closed, 1000, closed); ``"> 0"`` -> (0, open, inf, open);
+    ``"finite"`` -> (-inf, open, inf, open)."""
+    m = _RULE.match(rule.strip())
+    if m is None:
+        raise ValueError(f"{rule!r} is not a range ('>= A', '> A', '[A, B]', '(A, B]', 'finite')")
+    if m.group(7):
+        return -math.inf, False, math.inf, False
+    if m.group(1):
+        op, bound = m.group(1), float(m.group(2))
+        if op in (">=", ">"):
+            return bound, op == ">=", math.inf, False
+        return -math.inf, False, bound, op == "<="
+    return float(m.group(4)), m.group(3) == "[", float(m.group(5)), m.group(6) == "]"
+
+
+def _bound(v: float) -> str:
+    """A bound as written: 2147483647, 1e+10, 0.5."""
+    if v == int(v) and not (abs(v) >= 1e6 and str(int(abs(v))).rstrip("0") in "123456789"):
+        return str(int(v))
+    return f"{v:g}"
+
+
+def describe_range(rule: str) -> str:
+    lo, lo_closed, hi, hi_closed = parse_range(rule)
+    if math.isinf(lo) and math.isinf(hi):
+        return "a finite number"
+    if math.isinf(hi):
+        return f"{'>=' if lo_closed else '>'} {_bound(lo)}"
+    return f"in {'[' if lo_closed else '('}{_bound(lo)}, {_bound(hi)}{']' if hi_closed else ')'}"
+
+
+def in_range(x: Any, rule: str) -> bool:
+    lo, lo_closed, hi, hi_closed = parse_range(rule)
+    if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
+        return False
+    return (x >= lo if lo_closed else x > lo) and (x <= hi if hi_closed else x < hi)
 
 
 def check_ranges(config: Any, **rules: str) -> None:
-    """Refuse a field of ``config`` outside its range: ``epochs=">= 1"``, ``lr="> 0"``,
-    ``tau="[0, 1]"`` (a tuple's every item; None passes). Called from ``__post_init__``, so
-    the command line, the Python API and the study say the same thing."""
+    """Refuse a field of ``config`` outside its range (a tuple's every item; None passes): the
+    rules are :func:`parse_range`'s. Configs call it from ``__post_init__`` with their ``ranges``,
+    so the command line, the Python API and the study say the same thing."""
     for name, rule in rules.items():
         value = getattr(config, name)
         if value is None:
             continue
-        m = _RULE.match(rule)
-        if m is None:
-            raise ValueError(f"check_ranges: {rule!r} is not a range rule")
         for x in value if isinstance(value, tuple) else (value,):
-            ok = isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)     # NaN fails
-            if ok and m.group(1):
-                bound = float(m.group(2))
-                ok = {">=": x >= bound, ">": x > bound, "<=": x <= bound, "<": x < bound}[m.group(1)]
-            elif ok:
-                ok = float(m.group(3)) <= x <= float(m.group(4))
-            if not ok:
-                want = f"in {rule}" if rule.startswith("[") else rule
+            if not in_range(x, rule):
                 shown = ",".join(map(str, value)) if isinstance(value, tuple) else value
-                raise ConfigError(f"--{name.replace('_', '-')} {shown}: must be {want} "
+                raise ConfigError(f"--{name.replace('_', '-')} {shown}: must be {describe_range(rule)} "
                                   f"({type(config).__name__}.{name})")
 
 

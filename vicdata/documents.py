@@ -81,6 +81,14 @@ def _safe_load_all(text: str) -> list:
 
 
 def _first_line(exc: Exception) -> str:
+    """One line of a reader's error; for YAML the problem and where it is (line and column, from 1)."""
+    if isinstance(exc, yaml.MarkedYAMLError) and exc.problem_mark is not None:
+        mark = exc.problem_mark
+        what = exc.problem or exc.context or "malformed"
+        context = f" ({exc.context})" if exc.context and exc.problem else ""
+        return f"line {mark.line + 1}, column {mark.column + 1}: {what}{context}"
+    if isinstance(exc, json.JSONDecodeError):
+        return f"line {exc.lineno}, column {exc.colno}: {exc.msg}"
     return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
 
 

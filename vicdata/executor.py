@@ -19,6 +19,7 @@ Every Ray node needs the same vicdata install as the driver (the tasks import it
 from __future__ import annotations
 
 import os
+import socket
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
@@ -55,6 +56,9 @@ class Executor:
             raise VicdataError(f"--ray-address {self.address}: needs --executor ray")
         if self.kind == "ray":
             require("ray", "--executor ray")           # before any work, not in the middle of it
+            address = self.address or os.environ.get("RAY_ADDRESS")
+            if address:
+                _reachable(address)
 
     @property
     def parallel(self) -> bool:
@@ -111,8 +115,28 @@ def ray_init(executor: Executor) -> bool:
         return False
     address = executor.address or os.environ.get("RAY_ADDRESS") or None
     kwargs = {"address": address} if address else {"num_cpus": executor.workers}
-    ray.init(include_dashboard=False, logging_level="ERROR", log_to_driver=False, **kwargs)
+    try:
+        ray.init(include_dashboard=False, logging_level="ERROR", log_to_driver=False, **kwargs)
+    except Exception as exc:  # noqa: BLE001 - Ray raises ConnectionError, RuntimeError, its own types
+        where = f"the cluster at {address}" if address else "a local Ray instance"
+        text = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        hint = "check --ray-address / RAY_ADDRESS" if address else "see `ray start --head` for why"
+        raise VicdataError(f"--executor ray: could not connect to {where} ({text}); {hint}, "
+                           "or run with --executor local") from None
     return True
+
+
+def _reachable(address: str, timeout_s: float = 5.0) -> None:
+    """One line at once when ``HOST:PORT`` does not answer (Ray itself retries for minutes)."""
+    host, _, port = address.removeprefix("ray://").rpartition(":")
+    if not host or not port.isdigit():
+        return                                     # "auto" and other forms: Ray resolves them
+    try:
+        socket.create_connection((host, int(port)), timeout=timeout_s).close()
+    except OSError as exc:
+        raise VicdataError(f"--executor ray: nothing answers at {address} ({exc.strerror or exc}); check "
+                           "--ray-address / RAY_ADDRESS (the head's `ray start --head` prints it), or run with "
+                           "--executor local") from None
 
 
 def _ray(fn, tasks, executor, describe):

@@ -12,6 +12,8 @@ staging directory that ``--resume`` completes.
 """
 from __future__ import annotations
 
+from typing import ClassVar
+
 import dataclasses
 import json
 import os
@@ -27,7 +29,7 @@ from tqdm import tqdm
 
 from vicdata import documents
 from vicdata.version import __version__
-from vicdata.config import SimConfig, check_ranges
+from vicdata.config import COUNT, SEED, SimConfig, check_ranges
 from vicdata.data.home import resolve_model
 from vicdata.data.lerobot_v3 import DatasetFiles, column_array, column_matrix, data_schema
 from vicdata.data.load import DatasetError, catalogue, catalogue_dir
@@ -86,8 +88,13 @@ class GenerateConfig:
             d["teacher_sha256"] = model_sha256(resolve_model(self.teacher))
         return d
 
+    ranges: ClassVar[dict[str, str]] = dict(episodes=COUNT, seed=SEED, workers="[1, 1024]", batch_size="[1, 100000]")
+    """Each numeric field's range (:func:`vicdata.config.parse_range`), checked at construction."""
+
     def __post_init__(self):
-        check_ranges(self, episodes=">= 1", seed=">= 0", workers=">= 1", batch_size=">= 1")
+        check_ranges(self, **self.ranges)
+
+
 @dataclass(frozen=True)
 class Recipe:
     """A catalogue recipe (``datasets/NAME/recipe.yaml``): what ``vicdata generate --recipe NAME``

@@ -2,6 +2,8 @@
 directory or ``lerobot:CHECKPOINT_DIR``) in the dm_control environment -> table + plot."""
 from __future__ import annotations
 
+from typing import ClassVar
+
 import dataclasses
 import json
 from dataclasses import dataclass
@@ -10,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from vicdata.config import SimConfig, check_ranges
+from vicdata.config import SEED, SimConfig, check_ranges
 from vicdata.policies.base import Policy
 from vicdata.policies.factory import parse_policy
 from vicdata.sim.batched import own_gains
@@ -34,8 +36,13 @@ class RolloutConfig:
     surface_index: int = 0
     """Which surface of the suite/file."""
 
+    ranges: ClassVar[dict[str, str]] = dict(seed=SEED, surface_index="[0, 1000000]")
+    """Each numeric field's range (:func:`vicdata.config.parse_range`), checked at construction."""
+
     def __post_init__(self):
-        check_ranges(self, seed=">= 0", surface_index=">= 0")
+        check_ranges(self, **self.ranges)
+
+
 def run_episode(policy: Policy, surfaces: list[Surface], seed: int, surface_index: int = 0,
                 cfg: SimConfig | None = None) -> tuple[dict[str, np.ndarray], bool]:
     """One episode in the dm_control environment; per-step records (T, ...) and ``terminated``.

@@ -6,9 +6,11 @@ Each command lives in a module of this package, imported only when that command 
 from __future__ import annotations
 
 import importlib
+import sys
 
 import typer
 import typer.core
+from typer._click.exceptions import ClickException, NoArgsIsHelpError
 
 from vicdata.version import __version__
 
@@ -50,6 +52,24 @@ class _Commands(typer.core.TyperGroup):
 
     def get_command(self, ctx, name):
         return command(name) if name in COMMANDS else None
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        """As click's, but a wrong option or value is one line on stderr (exit 2), not a usage block."""
+        if not standalone_mode:
+            return super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        try:
+            code = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        except NoArgsIsHelpError as exc:
+            exc.show()
+            sys.exit(exc.exit_code)
+        except ClickException as exc:
+            command = f"vicdata {exc.ctx.info_name}: " if getattr(exc, "ctx", None) and exc.ctx.parent else ""
+            typer.echo(f"error: {command}{exc.format_message()}", err=True)
+            sys.exit(exc.exit_code)
+        except typer.Abort:
+            typer.echo("aborted", err=True)
+            sys.exit(1)
+        sys.exit(code if isinstance(code, int) else 0)
 
     def format_commands(self, ctx, formatter):
         with formatter.section("Commands"):

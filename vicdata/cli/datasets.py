@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from vicdata.cli.options import EXECUTOR_HELP, RAY_ADDRESS_HELP, from_config, user_errors
+from vicdata.cli.options import DURATION, EXECUTOR_HELP, RAY_ADDRESS_HELP, from_config, number, user_errors
 from vicdata.data.featurize import featurize as run_featurize
 from vicdata.data.home import vicdata_home
 from vicdata.data.info import describe
@@ -27,8 +27,8 @@ HOW = ("workers", "batch_size", "executor", "ray_address")
     "episodes": "number of episodes", "seed": "dataset seed (each episode's seed derives from it)",
     "executor": EXECUTOR_HELP, "ray_address": RAY_ADDRESS_HELP})
 def generate(settings: dict,
-             duration: float = typer.Option(None, help="episode length [s] (default 15; the same as --sim "
-                                                      "'{\"task\": {\"duration_s\": D}}')"),
+             duration: float = number(None, DURATION, "episode length [s] (default 15; the same as --sim "
+                                                     "'{\"task\": {\"duration_s\": D}}')"),
              recipe: str = typer.Option(None, help="a catalogue recipe (datasets/NAME/recipe.yaml)"),
              out: Path = typer.Option(None, help="output directory (default for a recipe: $VICDATA_HOME/datasets/NAME)"),
              resume: bool = typer.Option(False, help="complete an interrupted run"),

@@ -5,9 +5,7 @@ from pathlib import Path
 
 import typer
 
-from vicdata.cli.options import episode_list, user_errors
-from vicdata.config import ConfigError
-from vicdata.errors import VicdataError
+from vicdata.cli.options import EPISODE_INDEX, episode_list, user_errors
 from vicdata.deploy.export import export_policy
 from vicdata.deploy.replay import replay as run_replay
 
@@ -37,10 +35,11 @@ def replay(
     policy: str = typer.Argument(..., help="a model directory or an export directory"),
     dataset: str = typer.Option(..., help="recorded dataset (sim or ingested flight; directory or catalogue name)"),
     out: Path = typer.Option(..., help="output directory (replay.csv, replay.md, replay.png)"),
-    episodes: str = typer.Option(None, help="episode indices, e.g. 0,3 (default: all)"),
+    episodes: str = typer.Option(None, help=f"episode indices, e.g. 0,3 (default: all) (range: {EPISODE_INDEX})"),
 ):
     """Run a policy open loop over a recorded dataset; its gains against the applied ones."""
 
-    res = run_replay(policy, dataset, out, episode_list(episodes))
+    indices = episode_list(episodes)                  # the options first, then the files
+    res = run_replay(policy, dataset, out, indices)
     typer.echo(res["paths"][1].read_text())
     typer.echo("\n".join(f"wrote {p}" for p in res["paths"]))

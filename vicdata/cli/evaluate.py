@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from vicdata.cli.options import EXECUTOR_HELP, RAY_ADDRESS_HELP, from_config
+from vicdata.cli.options import DURATION, EXECUTOR_HELP, RAY_ADDRESS_HELP, from_config, number
 from vicdata.config import SimConfig
 from vicdata.evaluation.run import EvalConfig, evaluate
 from vicdata.study import StudyConfig, run_study
@@ -48,8 +48,8 @@ def study(config: StudyConfig,
     "sim": "simulator overrides, e.g. '{\"randomisation\": {\"friction_rel\": 0.2}}'",
     "ray_address": RAY_ADDRESS_HELP, "history_episode": "episode drawn in histories.png"})
 def eval_(settings: dict,
-          duration: float = typer.Option(None, help="episode length [s] (default 15; the same as --sim "
-                                                   "'{\"task\": {\"duration_s\": D}}')"),
+          duration: float = number(None, DURATION, "episode length [s] (default 15; the same as --sim "
+                                                  "'{\"task\": {\"duration_s\": D}}')"),
           study: bool = typer.Option(False, "--study", help="the same as `vicdata study` with this --seed, --workers, "
                                                            "--executor, --ray-address (eval/STUDY.md)"),
           shipped: Path = typer.Option(None, help="--study: evaluate this fine-tuned student instead of training one"),

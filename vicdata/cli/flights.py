@@ -5,8 +5,8 @@ from pathlib import Path
 
 import typer
 
-from vicdata.cli.options import episode_list, user_errors
-from vicdata.config import ConfigError
+from vicdata.cli.options import DURATION, EPISODE_INDEX, episode_list, number, user_errors
+from vicdata.config import SEED
 from vicdata.errors import VicdataError
 from vicdata.data.info import describe
 from vicdata.flight.ingest import ingest as run_ingest
@@ -71,12 +71,13 @@ def inspect(
 @user_errors
 def export_mcap(
     dataset: str = typer.Argument(..., help="dataset directory or catalogue name"),
-    episodes: str = typer.Option(None, help="comma-separated episode indices (default: all)"),
+    episodes: str = typer.Option(None, help=f"comma-separated episode indices (default: all) (range: {EPISODE_INDEX})"),
     out: Path = typer.Option(..., help="output .mcap file"),
 ):
     """Write episodes as standard ROS 2 messages (odometry, wrench, IMU, reference, gains, wall)."""
 
-    res = run_export_mcap(resolve(dataset), episode_list(episodes), out)
+    indices = episode_list(episodes)                  # the options first, then the files
+    res = run_export_mcap(resolve(dataset), indices, out)
     typer.echo(f"wrote {res['file']}: episodes {res['episodes']}, {res['messages']} messages")
 
 
@@ -84,17 +85,14 @@ def export_mcap(
 @user_errors
 def synth_flights(
     out: Path = typer.Option(..., help="output directory for flight-XX.mcap"),
-    count: int = typer.Option(3, help="number of logs"),
-    seed: int = typer.Option(0, help="seed"),
+    count: int = number(3, "[1, 10000]", "number of logs"),
+    seed: int = number(0, SEED, "seed"),
     surfaces: str = typer.Option("eval-3patch", help="suite name or surface spec file"),
     policy: str = typer.Option("teacher", help="the controller flown: teacher | constant:KL,KA | MODEL_DIR (a student)"),
-    duration: float = typer.Option(10.0, help="seconds per log"),
+    duration: float = number(10.0, DURATION, "seconds per log"),
     convention: str = typer.Option("vicdata", help="the rig's conventions: vicdata (the default mapping) | rig-b"),
 ):
     """Synthesise flight-like MCAP logs with a higher-fidelity model than the training sim."""
-
-    if count < 1:
-        raise ConfigError(f"--count {count}: must be >= 1")
     for truth in run_synth_flights(out, count, seed, surfaces, policy, duration, convention=convention):
         typer.echo(f"wrote {truth['file']} ({truth['surface']})")
     if convention != "vicdata":

@@ -21,7 +21,7 @@ from typing import Any, Callable
 import typer
 
 from vicdata import documents
-from vicdata.config import ConfigError
+from vicdata.config import ConfigError, describe_range, in_range
 from vicdata.errors import VicdataError
 
 USER_ERRORS = (VicdataError, FileExistsError, FileNotFoundError, NotADirectoryError, PermissionError)
@@ -82,6 +82,8 @@ class Setting:
     owner: type
     """The dataclass that declares the field (its docstring is the help)."""
     separator: str = ","
+    rule: str | None = None
+    """The field's range (``owner.ranges``; every item of a list)."""
 
     @property
     def name(self) -> str:
@@ -188,7 +190,8 @@ def settings_of(cls: type, rename: dict[str, str] | None = None, repeat: tuple[s
             kind = "list"
         else:
             raise TypeError(f"{cls.__name__}.{f.name}: no command-line form for {tp!r}")
-        out.append(Setting(key, option, kind, tp, default, cls, (separators or {}).get(key, ",")))
+        out.append(Setting(key, option, kind, tp, default, cls, (separators or {}).get(key, ","),
+                           getattr(cls, "ranges", {}).get(f.name)))
     return out
 
 
@@ -202,6 +205,8 @@ def _help(s: Setting, extra: dict[str, str]) -> str:
         text += " (inline JSON or a YAML/JSON file)"
     if s.kind == "optional":
         text += " (none: off)"
+    if s.rule:
+        text += f" (range: {s.rule})"
     return text.strip()
 
 
@@ -231,6 +236,15 @@ def _assemble(cls: type, values: dict[str, Any], defaults: Any = None) -> dict[s
         elif f.name in values:
             out[f.name] = values[f.name]
     return out
+
+
+def _with_option(message: str, settings: list[Setting]) -> str:
+    """A config's message names ``--field-name``; where the command calls it otherwise, say that."""
+    for s in settings:
+        plain = "--" + s.field.rpartition(".")[2].replace("_", "-")
+        if s.option != plain and message.startswith(plain + " "):
+            return s.option + message[len(plain):]
+    return message
 
 
 def from_config(cls: type, *, rename: dict[str, str] | None = None, repeat: tuple[str, ...] = (),
@@ -264,7 +278,11 @@ def from_config(cls: type, *, rename: dict[str, str] | None = None, repeat: tupl
             fields = _assemble(cls, fields)
             if partial:
                 return body(fields, **values)
-            return body(cls(**fields), **values)
+            try:
+                config = cls(**fields)
+            except ConfigError as exc:
+                raise ConfigError(_with_option(str(exc), settings)) from None
+            return body(config, **values)
 
         del command.__wrapped__
         command.__signature__ = inspect.Signature([p.replace(kind=inspect.Parameter.KEYWORD_ONLY) for p in params + own])
@@ -277,9 +295,27 @@ def from_config(cls: type, *, rename: dict[str, str] | None = None, repeat: tupl
     return decorate
 
 
+EPISODE_INDEX = "[0, 1000000000]"
+DURATION = "(0, 3600]"
+"""An episode's length [s], as the configs' ``duration_s``."""
+
+
 def episode_list(text: str | None) -> list[int] | None:
     """``--episodes 0,3`` -> [0, 3]; None: all."""
     try:
-        return None if text is None else [int(e) for e in text.split(",") if e.strip()]
+        out = None if text is None else [int(e) for e in text.split(",") if e.strip()]
     except ValueError:
         raise ConfigError(f"--episodes {text!r}: expected comma-separated integers like 0,3") from None
+    bad = [e for e in out or () if not in_range(e, EPISODE_INDEX)]
+    if bad:
+        raise ConfigError(f"--episodes {text!r}: episode indices must be {describe_range(EPISODE_INDEX)}")
+    return out
+
+
+def number(default: Any, rule: str, help: str, *names: str):
+    """A numeric option of a command's own (not a config field) with its range, checked when parsed."""
+    def check(value):
+        if value is not None and not in_range(value, rule):
+            raise typer.BadParameter(f"{value}: must be {describe_range(rule)}")
+        return value
+    return typer.Option(default, *names, help=f"{help} (range: {rule})", callback=check)

@@ -5,7 +5,8 @@ from pathlib import Path
 
 import typer
 
-from vicdata.cli.options import from_config, user_errors
+from vicdata.cli.options import DURATION, from_config, number, user_errors
+from vicdata.config import TaskConfig
 from vicdata.rollout import RolloutConfig, rollout as run
 from vicdata.surfaces import load_surfaces, suite_names
 
@@ -28,12 +29,18 @@ def rollout(config: RolloutConfig,
 
 @app.command("surfaces")
 @user_errors
-def surfaces(spec: str = typer.Argument(None, help="suite name or spec file to check and list")):
-    """List the named suites, or check a suite/spec file and list its surfaces."""
+def surfaces(spec: str = typer.Argument(None, help="suite name or spec file to check and list"),
+             duration: float = number(TaskConfig.duration_s, DURATION, "check the walls against an episode of this "
+                                      "length [s] (each must be at least its travel)")):
+    """List the named suites, or check a suite/spec file (as rollout, generate and eval do) and list its surfaces."""
     if spec is None:
         for name in suite_names():
             typer.echo(f"{name:14s} {len(load_surfaces(name))} surface(s)")
         return
-    for s in load_surfaces(spec):
+    walls = load_surfaces(spec)
+    travel = TaskConfig(duration_s=duration).travel
+    for s in walls:
+        s.check_travel(travel)
+    for s in walls:
         mus = sorted({p.friction for p in s.patches})
         typer.echo(f"{s.name}: {len(s.patches)} patches, {s.length:.2f} m, frictions {mus}")

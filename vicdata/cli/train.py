@@ -6,7 +6,8 @@ from pathlib import Path
 
 import typer
 
-from vicdata.cli.options import EXECUTOR_HELP, RAY_ADDRESS_HELP, from_config
+from vicdata.config import COUNT
+from vicdata.cli.options import EXECUTOR_HELP, RAY_ADDRESS_HELP, from_config, number
 from vicdata.learn.bc import BCConfig, train_bc as run_bc
 from vicdata.learn.finetune import FinetuneConfig, direct_rl, finetune as run_finetune
 from vicdata.learn.rl_teacher import TeacherConfig, train_teacher as run_teacher
@@ -63,8 +64,8 @@ FINETUNE_HELP = {
              help=FINETUNE_HELP)
 def finetune(config: FinetuneConfig,
              out: Path = typer.Option(..., help="model directory to write"),
-             eval_every: int = typer.Option(6_000, help="evaluate on fixed episodes every N steps (0: never)"),
-             eval_episodes: int = typer.Option(4, help="fixed episodes per evaluation, spread over the surfaces"),
+             eval_every: int = number(6_000, "[0, 1e10]", "evaluate on fixed episodes every N steps (0: never)"),
+             eval_episodes: int = number(4, COUNT, "fixed episodes per evaluation, spread over the surfaces"),
              resume: bool = typer.Option(False, help="continue a killed run in --out from its last evaluation (same "
                                                      "options); it ends with the weights of an uninterrupted run")):
     """PPO fine-tuning in simulation, initialised from the BC student."""
@@ -100,7 +101,8 @@ TEACHER_HELP = {
 @from_config(TeacherConfig, rename={"stages": "--curriculum"}, separators={"stages": ";"}, help=TEACHER_HELP)
 def train_teacher(config: TeacherConfig,
                   out: Path = typer.Option(..., help="model directory to write"),
-                  eval_every: int = typer.Option(0, help="evaluate on fixed training episodes every N steps (0: never)")):
+                  eval_every: int = number(0, "[0, 1e10]", "evaluate on fixed training episodes every N steps "
+                                           "(0: never)")):
     """PPO on the privileged observation: the study's RL teacher (a model directory, not deployable)."""
     res = run_teacher(config, out, eval_every=eval_every)
     metrics = json.loads((out / "metrics.json").read_text())

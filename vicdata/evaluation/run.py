@@ -9,6 +9,8 @@ controller that crashes is recorded as such (``error``) and the others go on.
 """
 from __future__ import annotations
 
+from typing import ClassVar
+
 import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -16,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from vicdata.config import SimConfig, check_ranges
+from vicdata.config import COUNT, SEED, SimConfig, check_ranges
 from vicdata.data.home import resolve_model
 from vicdata.errors import VicdataError
 from vicdata.executor import Executor, TaskError, run_tasks
@@ -47,8 +49,14 @@ class EvalConfig:
     rollouts: bool = True
     """Write the evaluation rollouts as a dataset (``rollouts/``)."""
 
+    ranges: ClassVar[dict[str, str]] = dict(episodes=COUNT, seed=SEED, workers="[1, 1024]",
+                                            history_episode="[0, 1000000]")
+    """Each numeric field's range (:func:`vicdata.config.parse_range`), checked at construction."""
+
     def __post_init__(self):
-        check_ranges(self, episodes=">= 1", seed=">= 0", workers=">= 1", history_episode=">= 0")
+        check_ranges(self, **self.ranges)
+
+
 def label(policy: str) -> str:
     if policy.startswith("constant:"):
         kl, ka = (float(v) for v in policy.split(":", 1)[1].split(","))

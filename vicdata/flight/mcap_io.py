@@ -61,6 +61,8 @@ class LogRead:
 
 
 _UNDECODED = object()
+MAGIC = b"\x89MCAP0\r\n"
+"""The first eight bytes of every MCAP file (the format's magic)."""
 
 
 def _factories() -> list:
@@ -79,6 +81,11 @@ def _collect(path: Path, records) -> LogRead:
     out: dict[str, TopicMessages] = {}
     count = 0
     with stream:
+        head = stream.read(len(MAGIC))
+        if head != MAGIC:
+            what = "it is empty" if not head else f"it starts with {head!r}"
+            raise LogError(f"{path}: not an MCAP file ({what}; an MCAP file starts with {MAGIC!r})")
+        stream.seek(0)
         try:
             for schema, channel, message, decoded in records(stream):
                 t = out.get(channel.topic)

@@ -9,6 +9,8 @@ and ``metrics.json`` (losses, R² per action dimension).
 """
 from __future__ import annotations
 
+from typing import ClassVar
+
 import dataclasses
 import json
 import warnings
@@ -18,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from vicdata.version import __version__
-from vicdata.config import ConfigError, check_ranges
+from vicdata.config import COUNT, SEED, ConfigError, check_ranges
 from vicdata.errors import VicdataError
 from vicdata.features.pipeline import FeaturePipeline
 from vicdata.learn.data import load_frames
@@ -103,11 +105,18 @@ class BCConfig:
     74 / 350 / 160 per episode on the validation walls (flat / rock / step; the teacher 5 / 13 /
     5); through 2 Hz 7 / 23 / 9 at the same contact and tilt (4 Hz: 14 / 54 / 20)."""
 
+    ranges: ClassVar[dict[str, str]] = dict(hidden="[1, 65536]", epochs="[1, 1000000]", lr="(0, 10]",
+                                            expectile="[0, 1]", expectile_flat="[0, 1]", expectile_rough="[0, 1]",
+                                            flat_weight="(0, 1e6]", batch_size="[1, 1e8]", seed=SEED,
+                                            patience="[1, 1000000]", dagger="[0, 1000]", dagger_episodes=COUNT,
+                                            workers="[1, 1024]", output_filter_hz="[0, 50]")
+    """Each numeric field's range (:func:`vicdata.config.parse_range`), checked at construction."""
+
     def __post_init__(self):
         _check(self)
-        check_ranges(self, hidden=">= 1", epochs=">= 1", lr="> 0", expectile="[0, 1]", expectile_flat="[0, 1]",
-                     expectile_rough="[0, 1]", flat_weight="> 0", batch_size=">= 1", seed=">= 0", patience=">= 1",
-                     dagger=">= 0", dagger_episodes=">= 1", workers=">= 1", output_filter_hz=">= 0")
+        check_ranges(self, **self.ranges)
+
+
 def r2(y: np.ndarray, pred: np.ndarray) -> list[float | None]:
     """Coefficient of determination per output; None where the target does not vary (R2 is
     undefined there)."""

@@ -14,6 +14,8 @@ a student and the actor are :mod:`vicdata.learn.ppo`'s, shared with the RL teach
 """
 from __future__ import annotations
 
+from typing import ClassVar
+
 import dataclasses
 import json
 import random
@@ -28,7 +30,7 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from tqdm import tqdm
 
 from vicdata.version import __version__
-from vicdata.config import SimConfig, check_ranges
+from vicdata.config import SEED, SimConfig, check_ranges
 from vicdata.control.reward import TERMS
 from vicdata.data.home import resolve_model
 from vicdata.errors import VicdataError
@@ -88,8 +90,13 @@ class FinetuneConfig:
     (three 3e6-step fine-tunes selected by return raised heldout-rock's contact loss
     by 0.07-0.12 s while their return was tied)."""
 
+    ranges: ClassVar[dict[str, str]] = dict(steps="[1, 1e10]", seed=SEED, envs="[1, 4096]",
+                                            critic_warmup_steps="[0, 1e10]", duration_s="(0, 3600]",
+                                            log_std_final="[-20, 5]", contact_margin_s="[-3600, 3600]")
+    """Each numeric field's range (:func:`vicdata.config.parse_range`), checked at construction."""
+
     def __post_init__(self):
-        check_ranges(self, steps=">= 1", seed=">= 0", envs=">= 1", critic_warmup_steps=">= 0", duration_s="> 0")
+        check_ranges(self, **self.ranges)
 
 
 DIRECT_RL = dict(n_epochs=10, learning_rate=3e-4, clip_range=0.2, target_kl=0.05, log_std_init=0.0)

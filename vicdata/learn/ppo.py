@@ -12,6 +12,8 @@ checkpoints are scored with.
 """
 from __future__ import annotations
 
+from typing import ClassVar
+
 import copy
 from dataclasses import dataclass
 
@@ -61,9 +63,14 @@ class PPOConfig:
     log_std_init: float = -1.0
     """Initial action noise (log std, on the logits)."""
 
+    ranges: ClassVar[dict[str, str]] = dict(learning_rate="(0, 10]", rollout_steps="[1, 1e9]", batch_size="[1, 1e8]",
+                                            n_epochs="[1, 10000]", gamma="[0, 1]", gae_lambda="[0, 1]",
+                                            clip_range="(0, 10]", target_kl="(0, 100]", ent_coef="[0, 100]",
+                                            log_std_init="[-20, 5]")
+    """Each numeric field's range (:func:`vicdata.config.parse_range`), checked at construction."""
+
     def __post_init__(self):
-        check_ranges(self, learning_rate="> 0", rollout_steps=">= 1", batch_size=">= 1", n_epochs=">= 1",
-                     gamma="[0, 1]", gae_lambda="[0, 1]", clip_range="> 0", target_kl="> 0", ent_coef=">= 0")
+        check_ranges(self, **self.ranges)
 
 
 GAIN_FEATURES = [{"name": "applied_k_l", "source": "gains", "index": 0},

@@ -18,6 +18,8 @@ equal share of the steps (the study's flat -> 1 cm -> 2 cm steps).
 """
 from __future__ import annotations
 
+from typing import ClassVar
+
 import dataclasses
 import json
 from dataclasses import dataclass
@@ -29,7 +31,7 @@ import torch
 from tqdm import tqdm
 
 from vicdata.version import __version__
-from vicdata.config import SimConfig, VehicleConfig, check_ranges
+from vicdata.config import COUNT, SEED, SimConfig, VehicleConfig, check_ranges
 from vicdata.errors import VicdataError
 from vicdata.features.catalogue import feature_set
 from vicdata.features.contact import tool_params
@@ -88,9 +90,13 @@ class TeacherConfig:
     reward: dict = dataclasses.field(default_factory=dict)
     norm_episodes: int = 6
 
+    ranges: ClassVar[dict[str, str]] = dict(steps="[1, 1e10]", envs="[1, 4096]", seed=SEED, hidden="[1, 65536]",
+                                            output_filter_hz="[0, 50]", duration_s="(0, 3600]", norm_episodes=COUNT)
+    """Each numeric field's range (:func:`vicdata.config.parse_range`), checked at construction."""
+
     def __post_init__(self):
-        check_ranges(self, steps=">= 1", envs=">= 1", seed=">= 0", hidden=">= 1", output_filter_hz=">= 0",
-                     duration_s="> 0", norm_episodes=">= 1")
+        check_ranges(self, **self.ranges)
+
 
 def train_teacher(cfg: TeacherConfig, out: str | Path, eval_every: int = 0, eval_episodes: int = 6,
                   progress: bool = True) -> Student:

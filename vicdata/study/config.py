@@ -1,9 +1,11 @@
 """What the study trains and evaluates (``vicdata study``): its config and names."""
 from __future__ import annotations
 
+from typing import ClassVar
+
 from dataclasses import dataclass, field
 
-from vicdata.config import check_ranges
+from vicdata.config import COUNT, SEED, check_ranges
 from vicdata.sim import sensors
 
 FAMILIES = ("flat", "step", "rock")
@@ -87,12 +89,20 @@ class StudyConfig:
     shipped: str = ""
     """A model directory to evaluate as the fine-tuned student instead of training one."""
 
+    ranges: ClassVar[dict[str, str]] = dict(episodes=COUNT, seed=SEED, workers="[1, 1024]", ppo_steps="[1, 1e10]",
+                                            eval_every="[0, 1e10]", curve_episodes=COUNT,
+                                            rl_teacher_steps="[0, 1e10]", bc_hidden="[1, 65536]",
+                                            bc_epochs="[1, 1000000]", bc_batch_size="[1, 1e8]",
+                                            bc_patience="[1, 1000000]", bc_expectile="[0, 1]",
+                                            bc_expectile_flat="[0, 1]", bc_flat_weight="(0, 1e6]",
+                                            dagger="[0, 1000]", dagger_episodes=COUNT, lerobot_steps="[1, 1e8]",
+                                            lerobot_batch_size="[1, 1000000]")
+    """Each numeric field's range (:func:`vicdata.config.parse_range`), checked at construction."""
+
     def __post_init__(self):
-        check_ranges(self, episodes=">= 1", seed=">= 0", workers=">= 1", ppo_steps=">= 1", eval_every=">= 0",
-                     curve_episodes=">= 1", rl_teacher_steps=">= 0", bc_hidden=">= 1", bc_epochs=">= 1",
-                     bc_batch_size=">= 1", bc_patience=">= 1", bc_expectile="[0, 1]", bc_expectile_flat="[0, 1]",
-                     bc_flat_weight="> 0", dagger=">= 0", dagger_episodes=">= 1", lerobot_steps=">= 1",
-                     lerobot_batch_size=">= 1")
+        check_ranges(self, **self.ranges)
+
+
 TWINS = {"paper6-rough": "paper6-rough-lowpass", "paper6-force": "paper6-force-lowpass",
          "paper6-towers": "paper6-towers-lowpass", "paper6-memory": "paper6-memory-lowpass",
          "paper6-motion": "paper6-motion-lowpass"}
