@@ -47,7 +47,7 @@ def parse_range(rule: str) -> tuple[float, bool, float, bool]:
 
 def _bound(v: float) -> str:
     """A bound as written: 2147483647, 1e+10, 0.5."""
-    if v == int(v) and not (abs(v) >= 1e6 and str(int(abs(v))).rstrip("0") in "123456789"):
+    if v == int(v) and not (abs(v) >= 1e7 and str(int(abs(v))).rstrip("0") in "123456789"):
         return str(int(v))
     return f"{v:g}"
 
