@@ -358,7 +358,7 @@ def test_a_dataset_of_an_older_schema_is_named_as_such(tiny_dataset, tmp_path):
     prov["generate"].pop("schema")
     prov_path.write_text(json.dumps(prov))
     assert older_schema(old, GenerateConfig(**TINY)) and not older_schema(tiny_dataset, GenerateConfig(**TINY))
-    with pytest.raises(GenerateError, match="older vicdata wrote it .*`vicdata featurize` adds it, or pass --overwrite"):
+    with pytest.raises(GenerateError, match="older vicdata wrote it .*schema < 3.*pass --overwrite"):
         generate(GenerateConfig(**TINY), old, progress=False)
     assert not older_schema(old, GenerateConfig(**{**TINY, "seed": 99}))    # another dataset altogether
 

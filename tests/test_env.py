@@ -146,8 +146,12 @@ def test_reference_is_consistent_and_puts_the_tip_delta_behind_the_map():
     cfg = SimConfig()
     surfaces = load_surfaces("train-step")[:2]
     batch = EpisodeBatch(surfaces, [1, 2], cfg)
-    pos, vel, acc = batch._ref
+    pos, vel, acc, rate = batch._ref
     dt = cfg.task.control_dt
+    # the rate (the observation's reference_velocity) is the position's derivative throughout,
+    # the press included; the feed-forward velocity equals it outside the press
+    np.testing.assert_allclose(pos[:, :1] + np.concatenate([np.zeros_like(rate[:, :1]), np.cumsum(
+        0.5 * (rate[:, 1:] + rate[:, :-1]) * dt, 1)], 1), pos, atol=1e-3)
     # the velocity integrates to the position, the acceleration to the velocity (trapezoid rule)
     def integral(x):
         return np.concatenate([np.zeros_like(x[:, :1]), np.cumsum(0.5 * (x[:, 1:] + x[:, :-1]) * dt, 1)], 1)
@@ -160,6 +164,9 @@ def test_reference_is_consistent_and_puts_the_tip_delta_behind_the_map():
     jump[..., 0] = np.cumsum(np.where(press, np.diff(pos[..., 0], prepend=pos[:, :1, 0]), 0.0), axis=1)
     np.testing.assert_allclose(jump[:, -1, 0], cfg.task.penetration, atol=1e-9)
     np.testing.assert_allclose(vel[:, press, 0], 0.0)
+    np.testing.assert_allclose(np.delete(rate, np.flatnonzero(press), axis=1)[..., 0],
+                               np.delete(vel, np.flatnonzero(press), axis=1)[..., 0])
+    assert rate[:, press, 0].max() > 0.1                 # the set point moves 0.07 m in 0.6 s
     np.testing.assert_allclose(pos[:, :1] + integral(vel) + jump, pos, atol=1e-3)
     # (the map's curvature is piecewise constant, so the rule errs by half a sample at each
     # jump: ~0.01 m/s; a wrong sign or factor would be 0.1-0.2 m/s across a step)

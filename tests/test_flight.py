@@ -472,3 +472,30 @@ def test_replay_the_shipped_export_over_an_ingested_flight(rig_b, tmp_path):
     # 0.70, k_a MAE 1.12, k_a corr 0.53 (a student on paper6-rough: 0.66 / 1.19 / 0.21, its
     # squared pitch rate held the impact's transient and lifted k_a for ~0.5 s after contact)
     assert row["k_l_corr"] > 0.5 and row["k_a_mae"] < 1.5 and row["k_a_corr"] > 0.4
+
+
+def test_every_signal_both_sources_write_means_the_same_after_a_round_trip(tmp_path):
+    """A sim dataset exported to MCAP and ingested again: every observation both write agrees with
+    the sim's within 2 % of its range, the reference velocity (the set point's rate, during the
+    press too) included."""
+    from vicdata.generate import GenerateConfig, generate
+
+    sim = tmp_path / "sim"
+    generate(GenerateConfig(surfaces="train-rock", episodes=2, seed=8, sim={"task": {"duration_s": 6.0}}), sim,
+             progress=False)
+    export_mcap(sim, [0, 1], tmp_path / "x.mcap")
+    (tmp_path / "untared.yaml").write_text("ft_tare: none\n")
+    prov = ingest([tmp_path / "x.mcap"], tmp_path / "back", tmp_path / "untared.yaml")
+    src, back = load_dataset(sim, "all"), load_dataset(tmp_path / "back", "all")
+    common = sorted(c for c in set(src.features) & set(back.features)
+                    if c.startswith("observation.") and c not in ("observation.state", "observation.environment_state"))
+    assert "observation.reference_velocity" in common and len(common) >= 12, common
+    for k in (0, 1):
+        a, b = src.episode_slices()[k], back.episode_slices()[k]
+        offset = int(round((prov["episodes"][k]["start_time"] - (BASE_TIME + k * 11.0)) * 100))
+        n = b.stop - b.start
+        for col in common:
+            want, got = src.numpy(col)[a][offset:offset + n], back.numpy(col)[b]
+            scale = np.maximum(np.abs(want).max(0), 1e-6)
+            worst = (np.abs(got - want).max(0) / scale).max()
+            assert worst <= 0.02, f"episode {k} {col}: {worst:.3%} of its range"

@@ -238,8 +238,7 @@ def generate(config: GenerateConfig, out: str | Path, resume: bool = False, over
         if not overwrite:
             if older_schema(out, config):
                 raise GenerateError(f"{out}: holds this dataset as an older vicdata wrote it (dataset schema "
-                                    f"< {SCHEMA_VERSION}: no observation.environment_state); `vicdata featurize` "
-                                    "adds it, or pass --overwrite to generate it again")
+                                    f"< {SCHEMA_VERSION}); pass --overwrite to generate it again")
             what = "a different vicdata dataset" if existing.exists() else "files that are not this dataset"
             raise GenerateError(f"{out}: holds {what}; pass --overwrite to replace it")
     if staging.exists():

@@ -40,8 +40,10 @@ def signal_columns() -> dict[str, str]:
     return cols
 
 
-SCHEMA_VERSION = 2
-"""Version of what a generated dataset holds (2: with :data:`ENV_STATE` and ``vicdata.source``)."""
+SCHEMA_VERSION = 3
+"""Version of what a generated dataset holds (2: with :data:`ENV_STATE` and ``vicdata.source``;
+3: ``observation.reference_velocity`` is the time derivative of the position reference, as an
+ingested flight's is, during the press too)."""
 ENV_STATE = "observation.environment_state"
 """LeRobot's key for non-image observations of the environment (ACT, diffusion and TD-MPC need it
 or an image): the ``environment-state`` feature set, deployable signals only."""

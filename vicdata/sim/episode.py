@@ -181,8 +181,10 @@ class EpisodeBatch:
         return s, sd, sdd
 
     def reference_trajectory(self, t: np.ndarray) -> np.ndarray:
-        """Body position/velocity/acceleration reference (3, B, T, 3) at times t (T,); the
-        attitude reference is level.
+        """Body position / feed-forward velocity / acceleration / rate of the position reference
+        (4, B, T, 3) at times t (T,); the attitude reference is level. The rate is the position
+        reference's time derivative (the observation's ``reference_velocity``, as a flight log's
+        set point stream gives it); the feed-forward velocity equals it except during the press.
 
         Free flight at ``start_gap`` from the mapped surface, a quintic approach that brings the
         tip to the mapped surface at rest (a soft landing: no impact bounce), a quasi-static quintic
@@ -191,11 +193,11 @@ class EpisodeBatch:
         only, so it is computed once per episode for every control step."""
         task, b = self.cfg.task, self.size
         s, sd, sdd = self.slide_coordinate(t)
-        ref = np.zeros((3, b, len(t), 3))
-        pos, vel, acc = ref
+        ref = np.zeros((4, b, len(t), 3))
+        pos, vel, acc, rate = ref
         blend, dblend, ddblend = quintic((t - task.hover_s) / task.approach_s)
         touch = task.hover_s + task.approach_s
-        press = quintic((t - touch) / task.press_s)[0]
+        press, dpress, _ = quintic((t - touch) / task.press_s)
         span, pen = task.start_gap, task.penetration
         surface, slope = self.map.at(s)
         curv = self.map_curv.at(s)[0]
@@ -211,6 +213,8 @@ class EpisodeBatch:
                                np.where(settle, 0.0, -(sd * sd) * curv - sdd * slope))
         pos[..., 2] = task.start_height + s
         vel[..., 2], acc[..., 2] = sd, sdd
+        rate[:] = vel
+        rate[..., 0] = np.where(settle, pen * dpress / task.press_s, vel[..., 0])
         return ref
 
     @property
@@ -226,7 +230,7 @@ class EpisodeBatch:
         if np.ndim(k) == 0:
             k = np.full(self.size, k, dtype=np.intp)
         r = self._ref[:, self._rows, k]
-        return {"position": r[0], "velocity": r[1], "acceleration": r[2]}
+        return {"position": r[0], "velocity": r[1], "acceleration": r[2], "rate": r[3]}
 
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
         """Initial qpos (B, 7) and qvel (B, 6): the reference plus the configured offsets."""
@@ -272,7 +276,7 @@ class EpisodeBatch:
             "imu_gyro": gyro,
             "wrench": wrench,
             "reference_position": ref["position"],
-            "reference_velocity": ref["velocity"],
+            "reference_velocity": ref["rate"],
             "position_error": position - ref["position"],
             "attitude_error": rotations.quat_to_rotvec(quat),   # the attitude reference is level
             "gains": self.applied.copy(),
@@ -284,7 +288,7 @@ class EpisodeBatch:
             "privileged_in_contact": (gap < self.cfg.contact.in_contact_gap).astype(np.float64),
             "privileged_contact_force": sensor_mean[:, self._touch].copy(),
         }
-        self._ref_acc = ref["acceleration"]
+        self._ref_acc, self._ref_vel = ref["acceleration"], ref["velocity"]
         self.obs = obs
         return obs
 
@@ -312,7 +316,7 @@ class EpisodeBatch:
             applied = np.asarray(applied, dtype=np.float64).reshape(self.size, 2)
             self.applied = np.clip(np.where(np.isfinite(applied), applied, self.applied), 0.0, 1.0)
         fb = impedance.impedance_wrench(
-            self.applied, obs["position_error"], obs["linear_velocity"] - obs["reference_velocity"],
+            self.applied, obs["position_error"], obs["linear_velocity"] - self._ref_vel,
             self._ref_acc, obs["attitude_error"], obs["angular_velocity"],
             self.nominal_mass, self.nominal_inertia, cfg.controller)
         fb = actuator.saturate(fb, self.limits)
@@ -361,7 +365,7 @@ class EpisodeBatch:
     # -- restarting episodes -----------------------------------------------------------------
     _ROW_ARRAYS = ("map_at_start", "nominal_mass", "nominal_inertia", "_ref", "pole", "limits", "hover",
                    "applied", "prev_action", "last_action", "_lag", "steps", "last_wrench", "_vib_phase",
-                   "_ft_bias", "_ref_acc")
+                   "_ft_bias", "_ref_acc", "_ref_vel")
     _ROW_LISTS = ("surfaces", "noise", "_shake")
 
     def replace_rows(self, rows, fresh: "EpisodeBatch") -> None:
