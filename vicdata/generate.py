@@ -36,7 +36,7 @@ from vicdata.data.load import DatasetError, catalogue, catalogue_dir
 from vicdata.data.schema import SCHEMA_VERSION, env_state_pipeline, episode_columns, sim_features
 from vicdata.features.contact import tool_params
 from vicdata.data.provenance import dataset_key, model_sha256, register
-from vicdata.data.publish import staged_dataset, staging_dir
+from vicdata.data.publish import staged_dataset, staging_dir, writer_lock
 from vicdata.data.splits import make_splits
 from vicdata.errors import VicdataError
 from vicdata.executor import Executor, TaskError, run_tasks
@@ -225,6 +225,12 @@ def _column(values, feature):
 def generate(config: GenerateConfig, out: str | Path, resume: bool = False, overwrite: bool = False,
              progress: bool = True) -> Path:
     """Generate the dataset at ``out``; see the module docstring for the guarantees."""
+    with writer_lock(out, "generate"):
+        return _generate(config, out, resume, overwrite, progress)
+
+
+def _generate(config: GenerateConfig, out: str | Path, resume: bool = False, overwrite: bool = False,
+             progress: bool = True) -> Path:
     out = Path(out)
     sim, surfaces, pipe = check(config)
     executor = Executor(config.executor, config.workers, config.ray_address)

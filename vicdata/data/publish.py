@@ -1,11 +1,57 @@
 """Putting a finished dataset in place without ever exposing a half-written one."""
 from __future__ import annotations
 
+import fcntl
 import os
 import shutil
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
+
+from vicdata.errors import VicdataError
+
+
+class OutputBusy(VicdataError):
+    """Another run is writing the same output."""
+
+
+@contextmanager
+def writer_lock(out: str | Path, what: str) -> Iterator[None]:
+    """Hold ``out`` for this run: a second run writing to the same output refuses in one line
+    while this one lasts. The lock is the kernel's (``flock`` on ``.<name>.lock`` beside ``out``),
+    so a run that is killed leaves nothing stuck; the file goes when the run ends."""
+    out = Path(out)
+    path = out.parent / f".{out.name}.lock"
+    while True:
+        try:
+            out.parent.mkdir(parents=True, exist_ok=True)
+            fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as exc:
+            raise VicdataError(f"{out}: output directory is not writable ({exc.strerror or exc})") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 200, 0).decode(errors="replace").strip() or "another run"
+            os.close(fd)
+            raise OutputBusy(f"{out}: {holder} is writing it now; wait for it to end (or stop it), "
+                             "then run again") from None
+        try:
+            same = os.fstat(fd).st_ino == os.stat(path).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        os.close(fd)                           # the file was removed under us: lock the new one
+    try:
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"vicdata {what} (pid {os.getpid()})".encode(), 0)
+        yield
+    finally:
+        try:
+            os.unlink(path)
+        except FileNotFoundError:
+            pass
+        os.close(fd)
 
 
 def staging_dir(out: Path) -> Path:

@@ -20,6 +20,7 @@ import pandas as pd
 
 from vicdata.config import COUNT, SEED, SimConfig, check_ranges
 from vicdata.data.home import resolve_model
+from vicdata.data.publish import writer_lock
 from vicdata.errors import VicdataError
 from vicdata.executor import Executor, TaskError, run_tasks
 from vicdata.evaluation.metrics import METRICS, episode_metrics
@@ -150,6 +151,11 @@ def evaluate_job(policy_spec: str, policy, surfaces_spec: str, surfaces: list, c
 
 
 def evaluate(cfg: EvalConfig, out: str | Path, progress: bool = True) -> pd.DataFrame:
+    with writer_lock(out, "eval"):
+        return _evaluate(cfg, out, progress)
+
+
+def _evaluate(cfg: EvalConfig, out: str | Path, progress: bool = True) -> pd.DataFrame:
     out = Path(out)
     policies, families = check(cfg, out)
     cfg_dict = asdict(cfg)

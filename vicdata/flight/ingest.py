@@ -21,7 +21,7 @@ from vicdata.version import __version__
 from vicdata.control.rotations import (euler_to_quat, mat_to_euler, quat_conj, quat_mul, quat_to_mat,
                                        quat_to_rotvec, rpy_deg_to_mat)
 from vicdata.data.lerobot_v3 import DatasetFiles
-from vicdata.data.publish import staged_dataset
+from vicdata.data.publish import staged_dataset, writer_lock
 from vicdata.data.provenance import SOURCE, dataset_key, register, source_columns
 from vicdata.data.schema import ENV_STATE, env_state_pipeline, sim_features
 from vicdata.data.splits import make_splits
@@ -280,6 +280,13 @@ def ingest(logs: list[str | Path], out: str | Path, mapping_path: str | Path | N
 
     :param force: write a log that fails the plausibility checks (the failure is recorded in the
         provenance as ``logs[i].plausibility`` and ``warning``) instead of refusing it."""
+    with writer_lock(out, "ingest"):
+        return _ingest(logs, out, mapping_path, pipeline, salvage, overwrite, force)
+
+
+def _ingest(logs: list[str | Path], out: str | Path, mapping_path: str | Path | None = None,
+           pipeline: str = "paper6", salvage: bool = False, overwrite: bool = False,
+           force: bool = False) -> dict:
     out = Path(out)
     mapping = load_mapping(mapping_path)
     pipe = FeaturePipeline.from_arg(pipeline, fps=mapping["fps"])
