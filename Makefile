@@ -1,5 +1,6 @@
 # make demo  -- create the virtualenv, install vicdata, run the main job on the embedded defaults
 # make test  -- the same set-up, then the whole test suite
+# make fuzz  -- the property-based fuzz tests with fifty times the examples (new ones each run)
 # VENV may point at a cached environment (CI does: see .ci/run).
 PYTHON ?= python3
 VENV ?= .venv
@@ -9,7 +10,7 @@ DEMO_PPO_STEPS ?= 32768
 export HF_HUB_OFFLINE := 1
 export MUJOCO_GL := egl
 
-.PHONY: install demo demo-clock test bench clean
+.PHONY: install demo demo-clock test fuzz bench clean
 
 install:
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -42,6 +43,9 @@ demo-clock:
 
 test: install
 	$(BIN)/python -m pytest -q
+
+fuzz: install
+	VICDATA_FUZZ=1 $(BIN)/python -m pytest -q tests/test_fuzz.py
 
 bench: install
 	$(BIN)/python benchmarks/sim_throughput.py

@@ -111,9 +111,12 @@ def parse_all(text: str, source: str, error: type[VicdataError] = VicdataError) 
 def read_text(path: str | Path, error: type[VicdataError] = VicdataError, what: str = "document") -> str:
     """The text of the file ``path``; a file that cannot be read is a one-line ``error``."""
     try:
-        return Path(path).read_text()
+        return Path(path).read_text(encoding="utf-8")
     except OSError as exc:
         raise error(f"{path}: cannot read {what} ({exc.strerror or _first_line(exc)})") from None
+    except UnicodeDecodeError as exc:
+        raise error(f"{path}: not a text {what} (byte {exc.object[exc.start]:#04x} at offset {exc.start} is not "
+                    "UTF-8)") from None
 
 
 def load(path: str | Path, error: type[VicdataError] = VicdataError, what: str = "document") -> Any:

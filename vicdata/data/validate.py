@@ -40,6 +40,10 @@ def validate(root: str | Path, deep: bool = True) -> list[str]:
         info = json.loads(info_path.read_text())
     except json.JSONDecodeError as exc:
         return [f"{info_path}: not valid JSON ({exc.msg} at line {exc.lineno})"]
+    except ValueError as exc:
+        return [f"{info_path}: not UTF-8 text ({exc})"]
+    if not isinstance(info, dict):
+        return [f"{info_path}: expected a mapping, got {type(info).__name__}"]
     missing = [k for k in INFO_KEYS if k not in info]
     if missing:
         return [f"{info_path}: missing keys {missing}"]
@@ -113,12 +117,18 @@ def validate(root: str | Path, deep: bool = True) -> list[str]:
     else:
         try:
             stats = json.loads(stats_path.read_text())
-        except json.JSONDecodeError as exc:
-            problems.append(f"{stats_path}: not valid JSON ({exc.msg})")
+        except ValueError as exc:                  # not JSON, or not UTF-8 text
+            problems.append(f"{stats_path}: not valid JSON ({getattr(exc, 'msg', None) or exc.reason})")
+            stats = {}
+        if not isinstance(stats, dict):
+            problems.append(f"{stats_path}: expected a mapping of feature -> stats, got {type(stats).__name__}")
             stats = {}
         for name, f in features.items():
             if name not in stats:
                 problems.append(f"{stats_path}: no stats for {name!r}")
+                continue
+            if not isinstance(stats[name], dict):
+                problems.append(f"{stats_path}: {name} should be a mapping of statistics, got {stats[name]!r:.60}")
                 continue
             dim = int(np.prod(f["shape"]))
             for key in STAT_KEYS:
