@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import ast
 import dataclasses
+import errno
 import functools
 import inspect
 import re
@@ -30,13 +31,25 @@ EXECUTOR_HELP = "local (processes on this machine) | ray (tasks on a Ray cluster
 RAY_ADDRESS_HELP = "Ray cluster address for --executor ray (default $RAY_ADDRESS, else a local Ray instance of --workers CPUs)"
 
 
+def disk_full(exc: BaseException) -> bool:
+    return getattr(exc, "errno", None) == errno.ENOSPC or "No space left on device" in str(exc)
+
+
 def user_errors(fn):
-    """Report expected errors as one line on stderr and exit 2, without a traceback."""
+    """Report expected errors as one line on stderr and exit 2, without a traceback; a full disk
+    (wherever it happened: this process, a worker) is said to be one."""
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
         try:
             return fn(*args, **kwargs)
-        except USER_ERRORS as exc:
+        except (*USER_ERRORS, OSError) as exc:
+            if disk_full(exc):
+                where = f" writing {exc.filename}" if getattr(exc, "filename", None) else ""
+                typer.echo(f"error: the disk is full{where}; nothing was published: free space, then run the "
+                           "same command again (generate: with --resume, which keeps the finished episodes)", err=True)
+                raise typer.Exit(2)
+            if not isinstance(exc, USER_ERRORS):
+                raise
             typer.echo(f"error: {exc}", err=True)
             raise typer.Exit(2)
     return wrapper

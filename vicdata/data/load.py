@@ -86,6 +86,8 @@ def check_complete(root: Path) -> dict:
         info = json.loads(info_path.read_text())
     except json.JSONDecodeError as exc:
         raise DatasetError(f"{info_path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    except ValueError as exc:
+        raise DatasetError(f"{info_path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     problems = validate(root, deep=False)
     if problems:
         raise DatasetError(f"{root}: {problems[0]} ({len(problems)} problem(s); "

@@ -47,6 +47,12 @@ def validate(root: str | Path, deep: bool = True) -> list[str]:
     missing = [k for k in INFO_KEYS if k not in info]
     if missing:
         return [f"{info_path}: missing keys {missing}"]
+    types = {"total_episodes": int, "total_frames": int, "total_tasks": int, "fps": int, "features": dict,
+             "data_path": str, "chunks_size": int}
+    wrong = [f"{k} ({type(info[k]).__name__}, expected {t.__name__})" for k, t in types.items()
+             if not isinstance(info[k], t) or isinstance(info[k], bool)]
+    if wrong:
+        return [f"{info_path}: wrong types: {', '.join(wrong)}"]
     if info["codebase_version"] != CODEBASE_VERSION:
         problems.append(f"{info_path}: codebase_version {info['codebase_version']!r}, expected {CODEBASE_VERSION!r}")
     if not isinstance(info["fps"], int) or info["fps"] <= 0:
@@ -60,6 +66,10 @@ def validate(root: str | Path, deep: bool = True) -> list[str]:
             problems.append(f"{info_path}: feature name {name!r} contains '/'")
         if not isinstance(f, dict) or not {"dtype", "shape"} <= set(f):
             problems.append(f"{info_path}: feature {name!r} needs dtype and shape")
+        elif not (isinstance(f["shape"], list) and all(isinstance(d, int) and not isinstance(d, bool) and d > 0
+                                                        for d in f["shape"]) and isinstance(f["dtype"], str)):
+            problems.append(f"{info_path}: feature {name!r}: dtype must be a string and shape a list of positive "
+                            f"integers, got {f['dtype']!r}, {f['shape']!r}")
     if problems:
         return problems
 

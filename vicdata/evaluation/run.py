@@ -20,7 +20,7 @@ import pandas as pd
 
 from vicdata.config import COUNT, SEED, SimConfig, check_ranges
 from vicdata.data.home import resolve_model
-from vicdata.data.publish import writer_lock
+from vicdata.data.publish import staged_dataset, writer_lock
 from vicdata.errors import VicdataError
 from vicdata.executor import Executor, TaskError, run_tasks
 from vicdata.evaluation.metrics import METRICS, episode_metrics
@@ -116,8 +116,8 @@ def check(cfg: EvalConfig, out: Path) -> tuple[list[str], dict]:
             surf.check_travel(sim.task.travel)
         families[family(s)] = s
     try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".write-test"
+        out.parent.mkdir(parents=True, exist_ok=True)
+        probe = out.parent / f".{out.name}.write-test"
         probe.write_text("")
         probe.unlink()
     except OSError as exc:
@@ -176,11 +176,12 @@ def _evaluate(cfg: EvalConfig, out: str | Path, progress: bool = True) -> pd.Dat
     table = pd.DataFrame([row for r in results for row in r["rows"]])
     cols = ["policy", "surface_family", "surface", "episode", "seed"] + list(METRICS) + ["steps", "error", "policy_spec"]
     table = table[[c for c in cols if c in table.columns]]
-    table.to_csv(out / "metrics.csv", index=False)
-    write_report(table, results, jobs, cfg, out)
-    (out / "eval.json").write_text(json.dumps({"config": cfg_dict, "policies": policies,
-                                               "surfaces": families, "sim": SimConfig.from_dict(cfg.sim).to_dict()},
-                                              indent=1))
+    with staged_dataset(out) as final:                # the results appear whole, or not at all
+        final.mkdir(parents=True)
+        table.to_csv(final / "metrics.csv", index=False)
+        write_report(table, results, jobs, cfg, final)
+        (final / "eval.json").write_text(json.dumps({"config": cfg_dict, "policies": policies, "surfaces": families,
+                                                     "sim": SimConfig.from_dict(cfg.sim).to_dict()}, indent=1))
     return table
 
 

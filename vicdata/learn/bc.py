@@ -21,6 +21,7 @@ import numpy as np
 
 from vicdata.version import __version__
 from vicdata.config import COUNT, SEED, ConfigError, check_ranges
+from vicdata.data.publish import staged_dataset
 from vicdata.errors import VicdataError
 from vicdata.features.pipeline import FeaturePipeline
 from vicdata.learn.data import load_frames
@@ -226,12 +227,12 @@ def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
               "dataset": {"path": str(ds.root), "provenance": _dataset_summary(ds.provenance)},
               "metrics": metrics, **out_filter}
     student = Student(module, pipe, config)
-    out = Path(out)
-    student.save_pretrained(out)
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=1))
-    if curve:
-        pd.DataFrame(curve).to_csv(out / "learning_curve.csv", index=False)
-        plot_learning_curve(curve, out / "learning_curve.png", title=f"BC {cfg.model} on {Path(cfg.dataset).name}")
+    with staged_dataset(Path(out)) as final:          # the model directory appears whole, or not at all
+        student.save_pretrained(final)
+        (final / "metrics.json").write_text(json.dumps(metrics, indent=1))
+        if curve:
+            pd.DataFrame(curve).to_csv(final / "learning_curve.csv", index=False)
+            plot_learning_curve(curve, final / "learning_curve.png", title=f"BC {cfg.model} on {Path(cfg.dataset).name}")
     return student
 
 
