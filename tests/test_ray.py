@@ -8,7 +8,10 @@ import time
 
 import pytest
 
+from typer.testing import CliRunner
+
 from conftest import TINY, data_table
+from vicdata.cli import app
 from vicdata.generate import GenerateConfig, GenerateError, generate
 from vicdata.executor import Executor, TaskError, run_tasks
 
@@ -164,3 +167,36 @@ def test_dagger_rollouts_on_ray_equal_the_local_ones():
     assert sorted(set(a.episode)) == [-4, -3, -2, -1]
     np.testing.assert_allclose(a.x, b.x, rtol=1e-5, atol=1e-6)
     np.testing.assert_allclose(a.y, b.y, rtol=1e-5, atol=1e-6)
+
+
+def test_sigint_stops_a_ray_generate_and_resume_completes_it(tmp_path):
+    """A real Ctrl-C to ``generate --executor ray``: exit 130 with the --resume hint, its tasks stop
+    (no episode is written after), nothing is published, and --resume completes the dataset to
+    the bytes of an uninterrupted run."""
+    import signal
+    import subprocess
+
+    out = tmp_path / "ds"
+    args = ["generate", "--surfaces", "train-flat", "--episodes", "12", "--duration", "4", "--batch-size", "1"]
+    env = {**os.environ, "HF_HUB_OFFLINE": "1"}
+    proc = subprocess.Popen([sys.executable, "-m", "vicdata.cli", *args, "--executor", "ray", "--workers", "2",
+                             "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    episodes = tmp_path / ".ds.partial" / "episodes"
+    deadline = time.monotonic() + 120
+    while not (episodes.exists() and len(list(episodes.glob("ep-*.parquet"))) >= 2):
+        assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert f"interrupted: finished episodes are kept; rerun with --resume to complete {out}" in err
+    done = sorted(episodes.glob("ep-*.parquet"))
+    time.sleep(2.0)
+    assert sorted(episodes.glob("ep-*.parquet")) == done and len(done) < 12    # the tasks stopped
+    assert not out.exists()
+    resumed = CliRunner().invoke(app, [*args, "--out", str(out), "--resume"])
+    assert resumed.exit_code == 0, resumed.output
+    fresh = CliRunner().invoke(app, [*args, "--out", str(tmp_path / "fresh")])
+    assert fresh.exit_code == 0, fresh.output
+    for name in ("data/chunk-000/file-000.parquet", "meta/episodes/chunk-000/file-000.parquet", "meta/stats.json"):
+        assert (out / name).read_bytes() == (tmp_path / "fresh" / name).read_bytes(), name
