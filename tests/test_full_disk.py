@@ -98,3 +98,23 @@ def test_train_bc_and_eval_on_a_full_disk_publish_nothing(tiny_dataset, tmp_path
         (disk / "filler").unlink()
         assert runner.invoke(app, ["eval", "--policies", "teacher", "--surfaces", "train-flat", "--episodes", "1",
                                    "--duration", "4", "--no-rollouts", "--out", str(disk / "e")]).exit_code == 0
+
+
+def test_a_full_column_cache_falls_back_to_reading_without_it(tiny_dataset, tmp_path, monkeypatch):
+    import numpy as np
+    import warnings
+
+    from vicdata.data import load as load_module
+    from vicdata.data.load import load_dataset
+
+    want = load_dataset(tiny_dataset, "all").numpy("observation.state")
+    with small_disk(tmp_path / "home", "16k") as home:
+        monkeypatch.setenv("VICDATA_HOME", str(home))
+        monkeypatch.setattr(load_module, "_WARNED", set())
+        with warnings.catch_warnings(record=True) as seen:
+            warnings.simplefilter("always")
+            got = load_dataset(tiny_dataset, "all").numpy("observation.state")
+            load_dataset(tiny_dataset, "all").numpy("action")
+        assert np.array_equal(got, want)
+        messages = [str(w.message) for w in seen if "column cache cannot be written" in str(w.message)]
+        assert len(messages) == 1 and "No space left on device" in messages[0], messages

@@ -18,7 +18,7 @@ import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from vicdata.data.load import load_dataset
+from vicdata.data.load import _cache_key, cache_dir, frame_files, load_dataset
 from vicdata.data.validate import validate
 from vicdata.errors import VicdataError
 from vicdata.flight.ingest import ingest
@@ -176,17 +176,19 @@ def test_a_damaged_dataset_loads_or_is_refused_in_one_line(tiny_dataset, tmp_pat
                 buf[i] ^= 0xFF
         path.write_bytes(bytes(buf))
     else:
-        load_dataset(root, "all")                      # build the column cache, then damage it
-        caches = sorted(p for p in root.rglob("*") if p.is_file() and ".cache" in str(p.relative_to(root)))
-        if not caches:
-            return
+        ds = load_dataset(root, "all")                 # build the column cache, then damage it
+        ds.numpy("observation.state")
+        caches = sorted((cache_dir() / _cache_key(root, frame_files(root))).glob("*.npy"))   # this copy's
+        assert caches
         path = data.draw(st.sampled_from(caches))
         path.write_bytes(data.draw(st.binary(max_size=256)))
     try:
         ds = load_dataset(root, "all")
         for col in ("observation.state", "action"):
             if col in ds.features:
-                assert np.isfinite(ds.numpy(col)).all() or target != "cache"
+                values = ds.numpy(col)
+                if target == "cache":                  # a damaged cache entry is rebuilt: the same frames
+                    assert np.array_equal(values, load_dataset(tiny_dataset, "all").numpy(col))
     except VicdataError as exc:
         text = str(exc)
         assert "\n" not in text.strip() and str(root) in text, text

@@ -12,8 +12,10 @@ episodes, in order) are understood.
 """
 from __future__ import annotations
 
+import hashlib
 import json
 import os
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -30,7 +32,6 @@ from vicdata.errors import VicdataError
 from vicdata.data.validate import validate
 from vicdata.data.provenance import recover
 from vicdata.extras import require
-import hashlib
 
 
 class DatasetError(VicdataError):
@@ -232,29 +233,64 @@ def _cache_key(root: Path, files: list[Path]) -> str:
 def column_map(root: Path, files: list[Path], name: str, feature: dict, info: dict) -> np.ndarray:
     """The memory-mapped column file of ``name``, converted from the parquet files on first use
     (streamed one batch at a time, written beside and renamed into place when complete). A
-    changed data file (size or time) gets a new cache entry."""
+    changed data file (size or time) gets a new cache entry; a damaged entry is rebuilt; where
+    the cache cannot be written (full, read-only) the column is read without it, with one warning."""
+    dtype = {"float32": np.float32, "float64": np.float64, "int64": np.int64, "bool": np.bool_}.get(feature["dtype"])
+    if dtype is None:
+        raise DatasetError(f"{root}: column {name!r} has dtype {feature['dtype']!r}; frames load "
+                           "float32, float64, int64 and bool columns")
+    width = int(np.prod(feature.get("shape") or [1]))
+    total = int(info["total_frames"])
     folder = cache_dir() / _cache_key(root, files)
     path = folder / (name.replace("/", "_") + ".npy")
-    if not path.exists():
-        folder.mkdir(parents=True, exist_ok=True)
-        dtype = {"float32": np.float32, "float64": np.float64, "int64": np.int64, "bool": np.bool_}.get(feature["dtype"])
-        if dtype is None:
-            raise DatasetError(f"{root}: column {name!r} has dtype {feature['dtype']!r}; frames load "
-                               "float32, float64, int64 and bool columns")
-        width = int(np.prod(feature.get("shape") or [1]))
-        total = int(info["total_frames"])
-        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-        out = np.lib.format.open_memmap(tmp, mode="w+", dtype=dtype, shape=(total, width))
+    if path.exists():
         try:
-            _convert(files, name, out, total)
-        except BaseException:
-            del out
-            tmp.unlink(missing_ok=True)
-            raise
+            cached = np.load(path, mmap_mode="r")
+            if cached.shape == (total, width) and cached.dtype == dtype:
+                return cached
+        except (ValueError, OSError, EOFError):
+            pass                                   # damaged: built again below
+        try:
+            path.unlink()
+        except OSError:
+            pass
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        out = np.lib.format.open_memmap(tmp, mode="w+", dtype=dtype, shape=(total, width))
+        with open(tmp, "r+b") as fh:           # claim the space now: a full disk is an error here,
+            os.posix_fallocate(fh.fileno(), 0, os.path.getsize(tmp))    # not a SIGBUS in a mapped write
+    except OSError as exc:
+        out = None
+        tmp.unlink(missing_ok=True)
+        return _uncached(root, files, name, dtype, total, width, exc)
+    try:
+        _convert(files, name, out, total)
         out.flush()
         del out
         os.replace(tmp, path)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        return _uncached(root, files, name, dtype, total, width, exc)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
     return np.load(path, mmap_mode="r")
+
+
+_WARNED: set[str] = set()
+
+
+def _uncached(root: Path, files: list[Path], name: str, dtype, total: int, width: int, exc: OSError) -> np.ndarray:
+    """The column read into memory, for a cache that cannot be written (warned once per cache)."""
+    where = str(cache_dir())
+    if where not in _WARNED:
+        _WARNED.add(where)
+        warnings.warn(f"{where}: the column cache cannot be written ({exc.strerror or exc}); reading {root} "
+                      "without it (in memory)", stacklevel=3)
+    out = np.empty((total, width), dtype=dtype)
+    _convert(files, name, out, total)
+    return out
 
 
 def _convert(files: list[Path], name: str, out: np.ndarray, total: int) -> None:
