@@ -412,3 +412,21 @@ def test_provenance_survives_lerobots_edit_tools(tmp_path, monkeypatch):
     prov = load_dataset(tmp_path / "merged", "all").provenance
     assert sorted(prov["missing_sources"]) == sorted(set(keys)) and "seed" not in prov["episodes"][0]
     assert "not on this machine" in describe(tmp_path / "merged")
+
+
+def test_a_dataset_changed_after_its_cache_was_built_is_read_anew(tiny_dataset, tmp_path):
+    """The column cache is keyed by every data file's size and time: rewriting a file (here with
+    the actions doubled) gives a new entry, never the stale one."""
+    import pyarrow as pa
+
+    root = tmp_path / "d"
+    shutil.copytree(tiny_dataset, root)
+    before = load_dataset(root, "all").numpy("action").copy()
+    path = sorted((root / "data").rglob("*.parquet"))[0]
+    table = pq.read_table(path)
+    i = table.schema.get_field_index("action")
+    doubled = pa.array([[2 * v for v in row] for row in table.column("action").to_pylist()],
+                       type=table.schema.field("action").type)
+    pq.write_table(table.set_column(i, table.schema.field("action"), doubled), path)
+    after = load_dataset(root, "all").numpy("action")
+    np.testing.assert_allclose(after[:len(doubled)], 2 * before[:len(doubled)], rtol=1e-6)
