@@ -86,28 +86,23 @@ def _one_line_naming(exc: Exception, name: str) -> None:
     assert "\n" not in text.strip() and name in text, text
 
 
-@given(doc=st.one_of(documents, _mutations(SPEC)), raw=st.binary(max_size=64))
+DOCUMENTS = {"wall.yaml": (load_surfaces, SPEC), "rig.yaml": (load_mapping, MAPPING)}
+"""A surface spec and a mapping file: the reader and a valid document to mutate."""
+
+
+@pytest.mark.parametrize("name", sorted(DOCUMENTS))
+@given(data=st.data(), raw=st.binary(max_size=64))
 @settings(max_examples=60 * SCALE)
-def test_any_surface_spec_is_read_or_refused_in_one_line(tmp_path_factory, doc, raw):
-    path = tmp_path_factory.mktemp("spec") / "wall.yaml"
+def test_any_spec_or_mapping_file_is_read_or_refused_in_one_line(tmp_path_factory, name, data, raw):
+    read, valid = DOCUMENTS[name]
+    doc = data.draw(st.one_of(documents, _mutations(valid)))
+    path = tmp_path_factory.mktemp("doc") / name
     for content in (_text(doc).encode(), raw):
         path.write_bytes(content)
         try:
-            load_surfaces(path)
+            read(path)
         except VicdataError as exc:
-            _one_line_naming(exc, "wall.yaml")
-
-
-@given(doc=st.one_of(documents, _mutations(MAPPING)), raw=st.binary(max_size=64))
-@settings(max_examples=60 * SCALE)
-def test_any_mapping_file_is_read_or_refused_in_one_line(tmp_path_factory, doc, raw):
-    path = tmp_path_factory.mktemp("map") / "rig.yaml"
-    for content in (_text(doc).encode(), raw):
-        path.write_bytes(content)
-        try:
-            load_mapping(path)
-        except VicdataError as exc:
-            _one_line_naming(exc, "rig.yaml")
+            _one_line_naming(exc, name)
 
 
 @pytest.fixture(scope="module")

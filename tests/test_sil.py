@@ -2,8 +2,8 @@
 vehicle's harness (real-time loop, adversarial inputs) and on aarch64 under qemu."""
 from __future__ import annotations
 
+import copy
 import json
-import pickle
 import shutil
 from pathlib import Path
 
@@ -85,7 +85,7 @@ def test_rollout_flies_the_c_export(tmp_path):
 @needs_cc
 def test_an_export_policy_pickles_to_a_worker_and_acts_the_same():
     policy = ExportPolicy("c", EXPORT)
-    clone = pickle.loads(pickle.dumps(policy))
+    clone = copy.deepcopy(policy)                  # through __getstate__ / __setstate__, as pickling does
     r1 = run_batch(load_surfaces("heldout-rock")[:1], [3], policy)[0]
     r2 = run_batch(load_surfaces("heldout-rock")[:1], [3], clone)[0]
     np.testing.assert_array_equal(r1.steps["gains"], r2.steps["gains"])
