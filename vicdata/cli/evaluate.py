@@ -1,7 +1,6 @@
 """``vicdata eval`` and ``vicdata study``: controllers on held-out surfaces, and the whole study."""
 from __future__ import annotations
 
-import dataclasses
 from pathlib import Path
 
 import typer

@@ -23,7 +23,6 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 import torch
 
-from vicdata import documents
 from vicdata.data.home import named_folders, vicdata_home
 from vicdata.data.lerobot_v3 import column_matrix, episode_ranges
 from vicdata.data.publish import staging_dir
