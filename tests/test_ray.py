@@ -200,3 +200,62 @@ def test_sigint_stops_a_ray_generate_and_resume_completes_it(tmp_path):
     assert fresh.exit_code == 0, fresh.output
     for name in ("data/chunk-000/file-000.parquet", "meta/episodes/chunk-000/file-000.parquet", "meta/stats.json"):
         assert (out / name).read_bytes() == (tmp_path / "fresh" / name).read_bytes(), name
+
+
+@pytest.mark.parametrize("command", [["generate", "--surfaces", "train-flat", "--episodes", "2", "--duration", "3"],
+                                     ["eval", "--policies", "teacher", "--surfaces", "heldout-flat", "--episodes", "1"]])
+def test_a_local_ray_that_does_not_come_up_is_one_line_and_leaves_nothing(tmp_path, command):
+    """A real failure to start: Ray's socket paths under a temporary directory longer than
+    AF_UNIX allows (a process of its own: this one's Ray is up)."""
+    import subprocess
+
+    long_tmp = tmp_path / ("t" * 110)
+    long_tmp.mkdir()
+    env = {**os.environ, "HF_HUB_OFFLINE": "1", "RAY_TMPDIR": str(long_tmp)}
+    env.pop("RAY_ADDRESS", None)
+    out = tmp_path / "out" / "x"
+    out.parent.mkdir()
+    run = subprocess.run([sys.executable, "-m", "vicdata.cli", *command, "--executor", "ray", "--out", str(out)],
+                         capture_output=True, text=True, env=env, timeout=300)
+    assert run.returncode == 2, run.stderr
+    errors = [line for line in run.stderr.replace("\r", "\n").splitlines() if line.startswith("error:")]
+    assert len(errors) == 1 and "Traceback" not in run.stderr, run.stderr
+    assert errors[0].startswith("error: --executor ray: could not connect to a local Ray instance (")
+    assert errors[0].endswith("or run with --executor local")
+    assert sorted(p.name for p in out.parent.iterdir()) == []          # no output, no staging, no lock
+
+
+def test_study_on_ray_writes_its_report_with_the_evaluations_of_a_local_run(tmp_path, monkeypatch):
+    """``vicdata study --executor ray`` end to end on a tiny catalogue (one 6-episode recipe for
+    every dataset, one BC epoch, one PPO rollout, one episode per suite): STUDY.md is written, and
+    the dataset and an evaluation it ran on Ray equal a local run's."""
+    from vicdata.evaluation.run import EvalConfig, evaluate
+
+    catalogue = tmp_path / "catalogue" / "tiny"
+    catalogue.mkdir(parents=True)
+    (catalogue / "recipe.yaml").write_text("generate:\n  surfaces: train-flat\n  episodes: 6\n  seed: 1\n"
+                                           "  teacher: handcrafted\n  pipeline: paper6\n"
+                                           "  sim:\n    task:\n      duration_s: 4.0\n")
+    monkeypatch.setenv("VICDATA_CATALOGUE", str(catalogue.parent))
+    monkeypatch.setenv("VICDATA_HOME", str(tmp_path / "home"))
+    out = tmp_path / "study"
+    result = CliRunner().invoke(app, ["study", "--executor", "ray", "--workers", "2", "--episodes", "1",
+                                      "--ppo-steps", "4096", "--eval-every", "0", "--rl-teacher-steps", "0",
+                                      "--all-dataset", "tiny", "--noisy-dataset", "tiny",
+                                      "--family-datasets", '{"flat": "tiny"}', "--bc-epochs", "1", "--dagger", "0",
+                                      "--lerobot", "", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    report = (out / "STUDY.md").read_text()
+    assert "## (f) One student on all surface families vs one per family" in report and "heldout-flat" in report
+    assert json.loads((out / "study.json").read_text())["executor"] == "ray"
+    from vicdata.generate import read_recipe
+
+    generate(read_recipe("tiny"), tmp_path / "local-tiny", progress=False)
+    _same_dataset(tmp_path / "home" / "datasets" / "tiny", tmp_path / "local-tiny")
+    ray_eval = out / "work" / "eval" / "heldout-flight-like"
+    saved = json.loads((ray_eval / "eval.json").read_text())["config"]
+    assert saved["executor"] == "ray"
+    evaluate(EvalConfig(**{**saved, "executor": "local", "workers": 1,
+                           "policies": tuple(saved["policies"]), "surfaces": tuple(saved["surfaces"])}),
+             tmp_path / "local-eval", progress=False)
+    assert (tmp_path / "local-eval" / "metrics.csv").read_text() == (ray_eval / "metrics.csv").read_text()

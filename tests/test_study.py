@@ -392,3 +392,11 @@ def test_study_report_is_the_pinned_text(tmp_path, lean, expected):
     inputs = _report_inputs(lean)
     text = write_study(figs=tmp_path / "study", out=tmp_path, **inputs)
     assert text == (EXPECTED / expected).read_text(encoding="utf-8")
+
+
+def test_family_datasets_name_known_families():
+    from vicdata.errors import VicdataError
+
+    StudyConfig(family_datasets={"flat": "train-flat"})
+    with pytest.raises(VicdataError, match=r"^--family-datasets \{'ice': 'x'\}: expected a mapping of flat, step, rock"):
+        StudyConfig(family_datasets={"ice": "x"})

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import os
 import socket
+from contextlib import contextmanager
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
@@ -59,6 +60,19 @@ class Executor:
             address = self.address or os.environ.get("RAY_ADDRESS")
             if address:
                 _reachable(address)
+
+    @contextmanager
+    def session(self):
+        """Ray up for the block (a local one started here is shut down after it); nothing for
+        ``local``. Commands enter it before they write anything, so a Ray that does not come up
+        is one line with nothing left behind."""
+        started = ray_init(self) if self.kind == "ray" else False
+        try:
+            yield self
+        finally:
+            if started:
+                import ray
+                ray.shutdown()
 
     @property
     def parallel(self) -> bool:

@@ -225,7 +225,7 @@ def _column(values, feature):
 def generate(config: GenerateConfig, out: str | Path, resume: bool = False, overwrite: bool = False,
              progress: bool = True) -> Path:
     """Generate the dataset at ``out``; see the module docstring for the guarantees."""
-    with writer_lock(out, "generate"):
+    with writer_lock(out, "generate"), Executor(config.executor, config.workers, config.ray_address).session():
         return _generate(config, out, resume, overwrite, progress)
 
 

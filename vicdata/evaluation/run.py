@@ -151,7 +151,7 @@ def evaluate_job(policy_spec: str, policy, surfaces_spec: str, surfaces: list, c
 
 
 def evaluate(cfg: EvalConfig, out: str | Path, progress: bool = True) -> pd.DataFrame:
-    with writer_lock(out, "eval"):
+    with writer_lock(out, "eval"), Executor(cfg.executor, cfg.workers, cfg.ray_address).session():
         return _evaluate(cfg, out, progress)
 
 

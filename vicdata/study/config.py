@@ -6,6 +6,7 @@ from typing import ClassVar
 from dataclasses import dataclass, field
 
 from vicdata.config import COUNT, SEED, check_ranges
+from vicdata.errors import VicdataError
 from vicdata.sim import sensors
 
 FAMILIES = ("flat", "step", "rock")
@@ -101,6 +102,9 @@ class StudyConfig:
 
     def __post_init__(self):
         check_ranges(self, **self.ranges)
+        if not isinstance(self.family_datasets, dict) or set(self.family_datasets) - set(FAMILIES):
+            raise VicdataError(f"--family-datasets {self.family_datasets!r}: expected a mapping of "
+                               f"{', '.join(FAMILIES)} (some or all) to catalogue datasets")
 
 
 TWINS = {"paper6-rough": "paper6-rough-lowpass", "paper6-force": "paper6-force-lowpass",

@@ -47,5 +47,8 @@ def learning_curves(curves: dict[str, pd.DataFrame], offsets: dict[str, int], pa
     axes[0].set_xlabel("RL environment steps")
     axes[1].set_xlabel("simulator steps (teacher-labelled + RL)")
     axes[0].set_ylabel(f"mean return ({episodes} fixed episodes)")
-    axes[0].legend(fontsize=8)
+    if curves:
+        axes[0].legend(fontsize=8)
+    else:                                         # a study run with --eval-every 0 has no curve
+        axes[0].text(0.5, 0.5, "no learning curve (--eval-every 0)", ha="center", transform=axes[0].transAxes)
     return _save(fig, path, "(c) BC vs BC + PPO vs direct RL; the RL teacher")

@@ -271,22 +271,27 @@ def flight_section(flight: pd.DataFrame, cfg, figs: Path, rel) -> list[str]:
 
 
 def families_section(main: pd.DataFrame, figs: Path, rel) -> list[str]:
-    """(f): one student on every surface family against one student per family."""
+    """(f): one student on every surface family against one student per family (the families
+    the study trained one for)."""
     m = _means(main, KEYS)
+    trained = set(main["controller"])
+    families = [f for f in FAMILIES if f"BC, {f} only" in trained]
+    if not families:
+        return []
     fam_rows = []
-    for f in FAMILIES:
+    for f in families:
         suite = f"heldout-{f}"
         for who in ("BC", f"BC, {f} only"):
             r = m.loc[(suite, who)]
             fam_rows.append({"suite": suite, "student": who, **{k: r[k] for k in ("reward", "attitude_rmse_deg",
                                                                                   "contact_loss_s", "unstable")}})
-    ff = figures.grouped_bars(m["reward"].unstack(0).reindex(["BC"] + [f"BC, {f} only" for f in FAMILIES])[list(HELDOUT)],
+    ff = figures.grouped_bars(m["reward"].unstack(0).reindex(["BC"] + [f"BC, {f} only" for f in families])[list(HELDOUT)],
                               figs / "f_families.png", "(f) one student for all families vs one per family: return",
                               "return")
     lines = ["## (f) One student on all surface families vs one per family", "", f"![(f)]({rel(ff)})", "",
              _md(pd.DataFrame(fam_rows).set_index("suite"), FMT), ""]
     return lines + [f"- heldout-{f}: " + claim(_suite(main, f"heldout-{f}"), f"BC, {f} only", "BC", "reward", True,
-                                               ("higher", "lower")) + "." for f in FAMILIES] + [""]
+                                               ("higher", "lower")) + "." for f in families] + [""]
 
 
 def log_section(log: list[str]) -> list[str]:

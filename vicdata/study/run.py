@@ -25,7 +25,7 @@ from pathlib import Path
 import pandas as pd
 
 from vicdata.errors import VicdataError
-from vicdata.executor import Executor, TaskError, ray_init, run_tasks
+from vicdata.executor import Executor, TaskError, run_tasks
 from vicdata.study.config import FLIGHT_LIKE, HELDOUT, StudyConfig, lowpass_twin, twin_label
 from vicdata.study.lerobot_stage import (LABELS, LEROBOT_ARGS, return_by_term, seconds_per_update, step_times,
                                         train_all, training_copy)
@@ -194,13 +194,8 @@ class Study:
     def run(self) -> Path:
         cfg = self.cfg
         t0 = time.perf_counter()
-        started = ray_init(self.executor()) if cfg.executor == "ray" else False   # one Ray session for every stage
-        try:
+        with self.executor().session():            # one Ray session for every stage
             return self._run(cfg, t0)
-        finally:
-            if started:
-                import ray
-                ray.shutdown()
 
     def _run(self, cfg: StudyConfig, t0: float) -> Path:
         self.work.mkdir(parents=True, exist_ok=True)
@@ -357,7 +352,7 @@ def _train(cfg: StudyConfig, job: tuple, out: str) -> None:
     else:
         _, parent, scratch, steps = job
         # about the same number of learning-curve points for every budget
-        every = max(cfg.eval_every, steps // max(1, cfg.ppo_steps // cfg.eval_every))
+        every = max(cfg.eval_every, steps // max(1, cfg.ppo_steps // cfg.eval_every)) if cfg.eval_every else 0
         ft = FinetuneConfig(policy=parent, surfaces=cfg.ppo_surfaces, steps=steps, seed=cfg.seed,
                             select_surfaces=cfg.select_surfaces)
         finetune(direct_rl(ft) if scratch else ft, out, eval_every=every,
