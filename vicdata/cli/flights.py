@@ -11,6 +11,7 @@ from vicdata.errors import VicdataError
 from vicdata.data.info import describe
 from vicdata.flight.ingest import ingest as run_ingest
 from vicdata.flight.inspect_log import format_report, inspect_log, plot_log, scan, suggested_yaml
+from vicdata.flight.recording import recordings
 from vicdata.data.load import resolve
 from vicdata.flight.export import export_mcap as run_export_mcap
 from vicdata.flight.synth import synth_flights as run_synth_flights
@@ -22,7 +23,8 @@ app = typer.Typer(rich_markup_mode=None)
 @app.command("ingest")
 @user_errors
 def ingest(
-    logs: list[Path] = typer.Argument(..., help="MCAP flight logs"),
+    logs: list[Path] = typer.Argument(..., help="flight recordings: MCAP files, rosbag2 directories (metadata.yaml "
+                                                "and its .mcap files), or the split files NAME_N.mcap of one recording"),
     mapping: Path = typer.Option(None, help="topic mapping YAML (default: the default topic layout)"),
     pipeline: str = typer.Option("paper6", help="feature set or spec file for observation.state"),
     out: Path = typer.Option(..., help="output dataset directory"),
@@ -47,16 +49,19 @@ def ingest(
 @app.command("inspect")
 @user_errors
 def inspect(
-    log: Path = typer.Argument(..., help="an MCAP log"),
+    paths: list[Path] = typer.Argument(..., help="a recording: an MCAP file, a rosbag2 directory, or the split "
+                                                 "files NAME_N.mcap of one recording"),
     plot: Path = typer.Option(None, help="write a PNG of the raw F/T, attitude and position over time"),
     suggest: Path = typer.Option(None, help="write the suggested mapping YAML here (it is printed too)"),
 ):
     """Topics, types, counts, rates, clock offsets, frame ids and gaps of a log; a suggested mapping."""
 
-    if not log.is_file():
-        raise VicdataError(f"{log}: no such file")
-    scanned = scan(log)
-    report = inspect_log(log, log=scanned)
+    found = recordings(paths)
+    if len(found) != 1:
+        raise VicdataError(f"{', '.join(map(str, paths))}: {len(found)} recordings; inspect one at a time "
+                           "(several files are one recording when named NAME_0.mcap, NAME_1.mcap...)")
+    scanned = scan(found[0])
+    report = inspect_log(found[0], log=scanned)
     typer.echo(format_report(report))
     text = suggested_yaml(report)
     typer.echo("\n" + text.rstrip())

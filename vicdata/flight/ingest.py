@@ -29,8 +29,11 @@ from vicdata.errors import VicdataError
 from vicdata.features.contact import contact_frame_wrench
 from vicdata.features.pipeline import FeaturePipeline
 from vicdata.flight import plausibility, ros_messages as ros
-from vicdata.flight.mapping import REQUIRED_ROLES, ROLES, load_mapping
-from vicdata.flight.mcap_io import LogError, list_topics, read_log
+from vicdata.flight.frames import body_to_flu, to_enu_flu
+from vicdata.flight.mapping import DATATYPES, REQUIRED_ROLES, ROLES, load_mapping, tip_body
+from vicdata.flight.mcap_io import LogError
+from vicdata.flight.recording import Recording, read_recording, recordings, scan_recording
+from vicdata.flight.ros_messages import ros2_type
 from vicdata.flight.tare import FREE_GAP_M, estimate_tare
 from vicdata.flight.timeseries import (Series, clock_offset, nonfinite_frames, resample_linear,
                                        resample_quat)
@@ -66,22 +69,39 @@ def _extract(role: str, msgs) -> tuple[np.ndarray, np.ndarray | None]:
     return np.array(vals, dtype=np.float64), stamps
 
 
-def read_series(path: Path, mapping: dict, salvage: bool, report: dict) -> dict[str, Series]:
-    """Each mapped topic as a Series on the recorder clock, in seconds since the log's first
-    message (``report["time_origin"]``, absolute): float64 keeps sub-nanosecond resolution."""
+def read_series(rec: Recording, mapping: dict, salvage: bool, report: dict) -> dict[str, Series]:
+    """Each mapped topic of the recording as a Series on the recorder clock, in seconds since
+    its first message (``report["time_origin"]``, absolute; float64 keeps sub-nanosecond
+    resolution), in the ENU world and FLU body frames (:mod:`vicdata.flight.frames`)."""
     topics = mapping["topics"]
-    log = read_log(path, set(topics.values()))
+    wanted = {topics[r] for r in ROLES if not (r == "gains" and mapping["gains_constant"] is not None)}
+    log, files, notes = read_recording(rec, wanted, salvage)
+    if notes:
+        report["counts_salvaged"] = notes
+    if len(rec.files) > 1 or rec.metadata is not None:
+        report["files"] = [{"path": str(f.path), "messages": f.messages} for f in files]
     if log.damaged:
         if not salvage:
-            raise LogError(f"{path}: {log.damaged}; pass --salvage to ingest the messages before the damage")
+            raise LogError(f"{rec.path}: {log.damaged}; pass --salvage to ingest the messages before the damage")
         report["salvaged"] = {"where": log.damaged, "messages": log.messages, "bytes_read": log.bytes_read}
     report["messages"] = log.messages
+    every = set().union(*(f.topics for f in files))
+    report["other_topics"] = sorted(every - set(topics.values()))
     found = {t: m.datatype for t, m in log.topics.items()}
     lacking = [r for r in REQUIRED_ROLES if topics[r] not in found]
     if lacking:
-        everything = list_topics(path) if not log.damaged else found
-        raise LogError(f"{path}: topics for {lacking} not found; the mapping expects "
+        everything = {t: m.datatype for t, m in scan_recording(rec, set())[0].topics.items()} \
+            if not log.damaged else found
+        raise LogError(f"{rec.path}: topics for {lacking} not found; the mapping expects "
                        f"{ {r: topics[r] for r in ROLES} }, the log has {everything}")
+    if mapping["gains_constant"] is not None and topics["gains"] in every:
+        raise LogError(f"{rec.path}: holds gains on {topics['gains']} and the mapping gives gains_constant; "
+                       "remove gains_constant to read the logged gains")
+    for role in ROLES:
+        tm = log.topics.get(topics[role])
+        if tm is not None and ros2_type(tm.datatype) != DATATYPES[role]:
+            raise LogError(f"{rec.path}: topics.{role}: {topics[role]} is {tm.datatype}; the {role} role "
+                           f"reads {DATATYPES[role]}")
     out = {}
     origin = min(tm.log_time[0] for tm in log.topics.values() if tm.log_time)      # [ns]
     report["time_origin"] = origin * 1e-9
@@ -91,6 +111,7 @@ def read_series(path: Path, mapping: dict, salvage: bool, report: dict) -> dict[
             report.setdefault("absent_roles", []).append(role)
             continue
         vals, stamps = _extract(role, tm.messages)
+        vals = to_enu_flu(role, vals, mapping, mapping["twist_frame"])
         log_t = (np.array(tm.log_time, dtype=np.int64) - origin) * 1e-9
         no_header = stamps is None or np.all(stamps == 0)    # unset stamps: fall back to log time
         source = "header"
@@ -110,6 +131,14 @@ def read_series(path: Path, mapping: dict, salvage: bool, report: dict) -> dict[
         report.setdefault("time", {})[role] = {"source": source, "clock_offset_s": offset,
                                                "rate_hz": round(1.0 / out[role].period, 2)}
     return out
+
+
+def ft_mount(mapping: dict) -> tuple[np.ndarray, np.ndarray]:
+    """The F/T sensor's rotation (sensor axes -> FLU body axes) and its origin from the pole
+    root (FLU body axes, m): ``ft_mount`` turned from ``body_frame``."""
+    B = body_to_flu(mapping)
+    mount = mapping["ft_mount"]
+    return B @ rpy_deg_to_mat(mount["rpy_deg"]), B @ np.asarray(mount["translation"], dtype=float)
 
 
 def resample(series: dict[str, Series], mapping: dict) -> tuple[np.ndarray, dict, dict]:
@@ -144,14 +173,12 @@ def resample(series: dict[str, Series], mapping: dict) -> tuple[np.ndarray, dict
     sig["position"], sig["quaternion"] = to_wall(pos), q_wall
     sig["linear_velocity"] = v_world @ R_ws
     sig["angular_velocity"], sig["imu_gyro"], sig["imu_accel"] = omega, imu[:, :3], imu[:, 3:]
-    mount = mapping["ft_mount"]
-    R_m = rpy_deg_to_mat(mount["rpy_deg"])
+    R_m, r_m = ft_mount(mapping)
     f = wr[:, :3] @ R_m.T
-    tau = wr[:, 3:] @ R_m.T + np.cross(np.array(mount["translation"]), f)
+    tau = wr[:, 3:] @ R_m.T + np.cross(r_m, f)
     sig["wrench"] = mapping["ft_sign"] * np.concatenate([f, tau], 1)
-    tool = mapping["tool"]
     R_wall = quat_to_mat(q_wall)
-    sig["tip_position"] = sig["position"] + R_wall[:, :, 0] * tool["pole_length"]
+    sig["tip_position"] = sig["position"] + R_wall @ tip_body(mapping)
     sig["attitude_rpy"] = mat_to_euler(R_wall)
     if "reference" in series:
         ref, d_ref = resample_linear(Series(series["reference"].t, series["reference"].values[:, :3]), grid, factor)
@@ -162,8 +189,12 @@ def resample(series: dict[str, Series], mapping: dict) -> tuple[np.ndarray, dict
         q_ref_wall = quat_mul(quat_conj(q_ws), q_ref)
         sig["attitude_error"] = quat_to_rotvec(quat_mul(quat_conj(q_ref_wall), q_wall))
         flags["dropout"]["reference"] = d_ref
-    if "gains" in series:
-        sig["gains"], flags["dropout"]["gains"] = resample_linear(series["gains"], grid, factor)
+    if "gains" in series or mapping["gains_constant"] is not None:
+        if mapping["gains_constant"] is not None:         # a rig that logs none: its controller's constants
+            sig["gains"] = np.tile(np.asarray(mapping["gains_constant"], dtype=float), (len(grid), 1))
+            flags["dropout"]["gains"] = np.zeros(len(grid), dtype=bool)
+        else:
+            sig["gains"], flags["dropout"]["gains"] = resample_linear(series["gains"], grid, factor)
         if mapping["gains_units"] == "physical":          # N/m, N m/rad -> [0, 1] as sim datasets store them
             lo = np.array([mapping["gain_ranges"]["k_l"][0], mapping["gain_ranges"]["k_a"][0]])
             hi = np.array([mapping["gain_ranges"]["k_l"][1], mapping["gain_ranges"]["k_a"][1]])
@@ -187,6 +218,18 @@ def contact_runs(on: np.ndarray, fps: float) -> list[list[int]]:
     return [r for r in merged if r[1] - r[0] >= MIN_CONTACT_S * fps]
 
 
+def bridge_dropouts(on: np.ndarray, dropout: np.ndarray) -> np.ndarray:
+    """Contact through an F/T dropout: frames of a dropout count as contact when the frames on
+    both sides of it are in contact (the contact did not end: the slide stays one episode and
+    its frames keep their ``flight.dropout`` flag), as no contact otherwise."""
+    out = on & ~dropout
+    edges = np.flatnonzero(np.diff(np.r_[0, dropout.astype(np.int8), 0]))
+    for a, b in zip(edges[::2], edges[1::2]):
+        if a > 0 and b < len(on) and on[a - 1] and on[b]:
+            out[a:b] = True
+    return out
+
+
 def segment(grid: np.ndarray, sig: dict, flags: dict, mapping: dict,
             threshold: float | None = None) -> list[tuple[int, int, int]]:
     """(start, onset, end) frame indices of each contact episode: approach before onset, the
@@ -198,7 +241,7 @@ def segment(grid: np.ndarray, sig: dict, flags: dict, mapping: dict,
     tool = mapping["tool"]
     force = contact_frame_wrench(sig["wrench"], sig["quaternion"], tool["tool_mass"], tool["tool_arm"])["force"]
     limit = mapping["contact_threshold"] if threshold is None else threshold
-    on = (np.linalg.norm(force, axis=1) > limit) & ~flags["dropout"]["wrench"]
+    on = bridge_dropouts(np.linalg.norm(force, axis=1) > limit, flags["dropout"]["wrench"])
     merged = contact_runs(on, fps)
     gap = np.zeros(len(grid), dtype=bool)
     for role in REQUIRED_ROLES:
@@ -241,22 +284,23 @@ def tare_wrench(grid: np.ndarray, sig: dict, flags: dict, mapping: dict, log: st
                          mapping["contact_threshold"], mapping["fps"], log, valid, free)
     bias = np.array(tare["bias"])
     sig["wrench"] = sig["wrench"] - bias
-    mount = mapping["ft_mount"]
-    R_m = rpy_deg_to_mat(mount["rpy_deg"])
+    R_m, r_m = ft_mount(mapping)
     f_b, tau_b = mapping["ft_sign"] * bias[:3], mapping["ft_sign"] * bias[3:]
-    tare["bias_sensor"] = [float(v) for v in np.r_[R_m.T @ f_b, R_m.T @ (tau_b - np.cross(mount["translation"], f_b))]]
+    tare["bias_sensor"] = [float(v) for v in np.r_[R_m.T @ f_b, R_m.T @ (tau_b - np.cross(r_m, f_b))]]
     return tare
 
 
-def read_and_check(path: Path, mapping: dict, salvage: bool, force: bool, hasher: ThreadPoolExecutor):
-    """One log read, aligned, tared, segmented and checked: (report, grid, signals, flags, episodes)."""
-    digest = hasher.submit(_sha256, path) if path.is_file() else None
-    report = {"file": str(path)}
-    series = read_series(path, mapping, salvage, report)
+def read_and_check(rec: Recording, mapping: dict, salvage: bool, force: bool, hasher: ThreadPoolExecutor):
+    """One recording read, aligned, tared, segmented and checked: (report, grid, signals, flags, episodes)."""
+    digests = [hasher.submit(_sha256, f) for f in rec.files]
+    report = {"file": str(rec.path)}
+    path = rec.path
+    series = read_series(rec, mapping, salvage, report)
     grid, sig, flags = resample(series, mapping)
     report["ft_tare"] = tare_wrench(grid, sig, flags, mapping, str(path), "surface" in series)
     eps = segment(grid, sig, flags, mapping, report["ft_tare"]["threshold_n"])
-    result = plausibility.check(sig, plausibility.contact_frames(len(grid), eps), mapping["tool"], "surface" in series)
+    result = plausibility.check(sig, plausibility.contact_frames(len(grid), eps), mapping["tool"], "surface" in series,
+                                tip_body(mapping))
     report["plausibility"] = result
     warnings = []
     if result["failed"]:
@@ -269,7 +313,13 @@ def read_and_check(path: Path, mapping: dict, salvage: bool, force: bool, hasher
         eps = [(0, 0, len(grid))]
     if warnings:
         report["warning"] = "; ".join(warnings)
-    report["sha256"] = digest.result() if digest is not None else None
+    hashes = [d.result() for d in digests]
+    if "files" in report:
+        for entry, h in zip(report["files"], hashes):
+            entry["sha256"] = h
+        report["sha256"] = hashlib.sha256("".join(hashes).encode()).hexdigest()
+    else:
+        report["sha256"] = hashes[0]
     return report, grid, sig, flags, eps
 
 
@@ -298,10 +348,10 @@ def _ingest(logs: list[str | Path], out: str | Path, mapping_path: str | Path | 
         raise VicdataError("no logs given")
     reports, per_log = [], []
     with ThreadPoolExecutor(1) as hasher:     # hashing a big bag overlaps with reading it (hashlib frees the GIL)
-        for path in map(Path, logs):           # read and check everything before writing anything
-            report, grid, sig, flags, eps = read_and_check(path, mapping, salvage, force, hasher)
+        for rec in recordings(logs):           # read and check everything before writing anything
+            report, grid, sig, flags, eps = read_and_check(rec, mapping, salvage, force, hasher)
             reports.append(report)
-            per_log.append((path, grid, sig, flags, eps))
+            per_log.append((rec.path, grid, sig, flags, eps))
     present = [k for k in per_log[0][2] if all(k in p[2] for p in per_log)]
     env_pipe = env_state_pipeline(pipe.spec["contact"], mapping["fps"])
     with_env = all(src in present for src in env_pipe.sources)     # the F/T, attitude and IMU roles

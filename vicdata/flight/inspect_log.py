@@ -1,11 +1,16 @@
-"""``vicdata inspect LOG.mcap``: what a log holds, before writing a mapping for it.
+"""``vicdata inspect PATH...``: what a recording holds, before writing a mapping for it.
+
+A recording is an MCAP file, a rosbag2 directory or the split files of one recording
+(:mod:`vicdata.flight.recording`); its files are listed with their message counts.
 
 Per topic: message type and encoding, message count, rate, gaps (intervals longer than the
 mapping's ``dropout_factor`` nominal periods), and for the ROS types vicdata reads, the header
 frame ids and the header-vs-log clock offset. Other topics (cameras, point clouds) are counted
 from their records without decoding. A suggested mapping YAML assigns the roles it recognises
-by message type (and, between several candidates, by topic name and rate); ``--plot`` draws the
-raw F/T, the attitude and the position over log time.
+by message type (and, between several candidates, by topic name and rate), and the frame
+conventions (``body_frame``, ``world_frame``) from the odometry's frame ids (``*_ned``,
+``*_frd``, as PX4 bridges name them) and the IMU's gravity reading; ``--plot`` draws the raw
+F/T, the attitude and the position over log time.
 """
 from __future__ import annotations
 
@@ -18,7 +23,10 @@ import yaml
 from vicdata.control.rotations import quat_to_mat, mat_to_euler
 from vicdata.flight import ros_messages as ros
 from vicdata.flight.mapping import DATATYPES, DEFAULT, ROLES
-from vicdata.flight.mcap_io import LogRead, scan_log
+from vicdata.control.impedance import GRAVITY
+from vicdata.flight.mcap_io import LogRead
+from vicdata.flight.recording import Recording, recordings, scan_recording
+from vicdata.flight.ros_messages import ros2_type
 from vicdata.flight.timeseries import clock_offset
 from vicdata.plotting import plt
 
@@ -31,18 +39,21 @@ def _stamp(msg):
     return None if h is None else ros.to_ns(h.stamp)
 
 
-def scan(path: str | Path) -> LogRead:
-    """One pass over the log: every channel's log times, messages decoded for the ROS types
-    vicdata reads (what both the report and the plot use)."""
-    return scan_log(path, set(DATATYPES.values()))
+def scan(rec: Recording | str | Path) -> tuple[LogRead, list]:
+    """One pass over the recording: every channel's log times, messages decoded for the ROS
+    types vicdata reads (what both the report and the plot use), and each file's figures."""
+    rec = rec if isinstance(rec, Recording) else recordings([rec])[0]
+    log, files, notes = scan_recording(rec, set(DATATYPES.values()))
+    log.notes = notes
+    return log, files
 
 
-def inspect_log(path: str | Path, dropout_factor: float = DEFAULT["dropout_factor"],
-                log: LogRead | None = None) -> dict:
-    """The report: ``{"file", "messages", "duration_s", "damaged", "topics": {topic: {...}}, "suggested"}``
-    (``log``: the result of :func:`scan`, if already read)."""
-    path = Path(path)
-    log = log or scan(path)
+def inspect_log(path: Recording | str | Path, dropout_factor: float = DEFAULT["dropout_factor"],
+                log: tuple[LogRead, list] | None = None) -> dict:
+    """The report: ``{"file", "files", "messages", "duration_s", "damaged", "topics": {topic: {...}},
+    "suggested"}`` (``log``: the result of :func:`scan`, if already read)."""
+    log, files = log or scan(path)
+    path = log.path
     origin = min((t.log_time[0] for t in log.topics.values() if t.log_time), default=0)
     topics = {}
     for name, tm in sorted(log.topics.items()):
@@ -60,15 +71,18 @@ def inspect_log(path: str | Path, dropout_factor: float = DEFAULT["dropout_facto
                 st = (np.array(stamps, dtype=np.int64) - origin) * 1e-9
                 info["clock_offset_s"] = round(clock_offset(st, lt[:len(st)]), 6)
                 info["frame_ids"] = sorted({m.header.frame_id for m in tm.messages})
-                if tm.datatype == "nav_msgs/Odometry":
+                if ros2_type(tm.datatype) == DATATYPES["odometry"]:
                     info["child_frame_ids"] = sorted({m.child_frame_id for m in tm.messages})
             else:
                 info["clock_offset_s"] = None           # no header: dated by log time
-            if tm.datatype == "std_msgs/Float64MultiArray":
+            if ros2_type(tm.datatype) == DATATYPES["imu"]:
+                info["accel_z_median"] = float(np.median([m.linear_acceleration.z for m in tm.messages]))
+            if ros2_type(tm.datatype) == DATATYPES["gains"]:
                 vals = np.array([list(m.data)[:2] for m in tm.messages if len(m.data) >= 2])
                 info["value_range"] = [float(vals.min()), float(vals.max())] if len(vals) else None
         topics[name] = info
-    report = {"file": str(path), "messages": log.messages, "damaged": log.damaged,
+    report = {"file": str(path), "files": [{"path": str(f.path), "messages": f.messages} for f in files],
+              "count_mismatches": log.notes, "messages": log.messages, "damaged": log.damaged,
               "duration_s": max((i["end_s"] for i in topics.values() if i["end_s"] is not None), default=0.0),
               "topics": topics}
     report["suggested"] = suggest_mapping(topics)
@@ -79,7 +93,7 @@ def suggest_mapping(topics: dict) -> dict:
     """{"topics": {role: topic}, ...} for the roles recognised by type; ``notes`` on choices."""
     chosen, notes = {}, []
     for role in ROLES:
-        cands = [t for t, i in topics.items() if i["type"] == DATATYPES[role] and t not in chosen.values()]
+        cands = [t for t, i in topics.items() if ros2_type(i["type"]) == DATATYPES[role] and t not in chosen.values()]
         if not cands:
             if role in ("odometry", "imu", "wrench"):
                 notes.append(f"{role}: no {DATATYPES[role]} topic; the mapping needs one")
@@ -99,7 +113,7 @@ def suggest_mapping(topics: dict) -> dict:
         chosen[role] = cands[0]
         if len(cands) > 1:
             notes.append(f"{role}: chose {cands[0]} of {cands}")
-    out = {"topics": chosen, "ft_tare": "auto"}
+    out = {"topics": chosen, **suggest_frames(topics, chosen, notes), "ft_tare": "auto"}
     g = topics.get(chosen.get("gains", ""), {})
     if g.get("value_range") and g["value_range"][1] > 1.5:
         out["gains_units"] = "physical"
@@ -112,6 +126,32 @@ def suggest_mapping(topics: dict) -> dict:
     return out
 
 
+FRAME_HINTS = {"world_frame": ("ned", r"(^|[_/])ned($|[_/])"), "body_frame": ("frd", r"(^|[_/])frd($|[_/])")}
+
+
+def suggest_frames(topics: dict, chosen: dict, notes: list[str]) -> dict:
+    """``body_frame`` / ``world_frame`` from the odometry's frame ids (``odom_ned``,
+    ``base_link_frd``) and the IMU's median specific force on z (about -g: z down, FRD)."""
+    odo = topics.get(chosen.get("odometry", ""), {})
+    imu = topics.get(chosen.get("imu", ""), {})
+    ids = {"world_frame": odo.get("frame_ids", []), "body_frame": odo.get("child_frame_ids", [])}
+    out = {}
+    for key, (value, pattern) in FRAME_HINTS.items():
+        named = [f for f in ids[key] if re.search(pattern, f, re.I)]
+        if named:
+            out[key] = value
+            notes.append(f"{key}: {value}, from the odometry's frame id {named[0]}")
+    z = imu.get("accel_z_median")
+    if z is not None and z < -GRAVITY / 2:
+        if out.get("body_frame") != "frd":
+            notes.append(f"body_frame: frd, from the IMU: it reads {z:+.2f} m/s^2 on z (median), gravity's "
+                         "reaction on a z-down body")
+        out["body_frame"] = "frd"
+    elif z is not None and out.get("body_frame") == "frd":
+        notes.append(f"body_frame: the frame id says frd but the IMU reads {z:+.2f} m/s^2 on z (z up?): check it")
+    return {k: out[k] for k in ("body_frame", "world_frame") if k in out}
+
+
 def suggested_yaml(report: dict) -> str:
     s = dict(report["suggested"])
     notes = s.pop("notes")
@@ -122,6 +162,9 @@ def suggested_yaml(report: dict) -> str:
 def format_report(report: dict) -> str:
     lines = [f"{report['file']}: {report['messages']} messages, {report['duration_s']:.2f} s"
              + (f"; {report['damaged']}" if report["damaged"] else "")]
+    if len(report.get("files", [])) > 1 or report.get("count_mismatches"):
+        lines += [f"  file {Path(f['path']).name}: {f['messages']} messages" for f in report["files"]]
+        lines += [f"  count mismatch: {n}" for n in report.get("count_mismatches", [])]
     head = f"  {'topic':32s} {'type':30s} {'count':>7s} {'rate Hz':>8s} {'gaps':>5s} {'longest':>8s} {'offset s':>9s}  frames"
     lines.append(head)
     for name, i in report["topics"].items():
@@ -132,10 +175,10 @@ def format_report(report: dict) -> str:
     return "\n".join(lines)
 
 
-def plot_log(log: LogRead, report: dict, out: str | Path) -> Path:
+def plot_log(scanned: tuple[LogRead, list], report: dict, out: str | Path) -> Path:
     """Raw F/T, attitude (roll, pitch, yaw of the odometry pose) and position over log time, from
-    the log's :func:`scan`."""
-
+    the recording's :func:`scan`."""
+    log = scanned[0]
     path = log.path
     s = report["suggested"]["topics"]
     wanted = {s[r] for r in ("wrench", "odometry") if r in s}
@@ -144,7 +187,7 @@ def plot_log(log: LogRead, report: dict, out: str | Path) -> Path:
     for topic in wanted:
         tm = log.topics[topic]
         t = (np.array(tm.log_time[:len(tm.messages)], dtype=np.int64) - origin) * 1e-9
-        if tm.datatype == DATATYPES["wrench"]:
+        if ros2_type(tm.datatype) == DATATYPES["wrench"]:
             f = np.array([[m.wrench.force.x, m.wrench.force.y, m.wrench.force.z] for m in tm.messages])
             for k, c in enumerate("xyz"):
                 ax[0].plot(t, f[:, k], lw=0.6, label=f"F{c}")

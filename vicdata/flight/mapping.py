@@ -4,13 +4,20 @@ A YAML file, every key optional (the default layout below applies):
 
 ```yaml
 topics:                      # role -> topic; roles: odometry, imu, wrench, reference, gains, surface
-  odometry: /vicdata/odometry      # nav_msgs/Odometry: pose in header.frame_id, twist in the body
-  imu: /vicdata/imu                # sensor_msgs/Imu
-  wrench: /vicdata/wrench          # geometry_msgs/WrenchStamped (the F/T sensor)
-  reference: /vicdata/reference    # geometry_msgs/PoseStamped: the body reference pose
-  gains: /vicdata/gains            # std_msgs/Float64MultiArray [k_l, k_a], normalised to [0, 1]
-  surface: /vicdata/surface        # geometry_msgs/PoseStamped: the wall frame (x normal into the
+  odometry: /vicdata/odometry      # nav_msgs/msg/Odometry: pose in header.frame_id, twist in the body
+  imu: /vicdata/imu                # sensor_msgs/msg/Imu
+  wrench: /vicdata/wrench          # geometry_msgs/msg/WrenchStamped (the F/T sensor)
+  reference: /vicdata/reference    # geometry_msgs/msg/PoseStamped: the body reference pose
+  gains: /vicdata/gains            # std_msgs/msg/Float64MultiArray [k_l, k_a], normalised to [0, 1]
+  surface: /vicdata/surface        # geometry_msgs/msg/PoseStamped: the wall frame (x normal into the
                                    #   wall, z up the sliding path) from motion capture
+body_frame: flu              # flu (x forward, y left, z up: ROS) | frd (x forward, y right, z down:
+                             #   PX4): the frame of the odometry child, the twist, the IMU, ft_mount
+                             #   and tool.tip
+world_frame: enu             # enu (ROS) | ned (PX4): the frame of the odometry, reference and surface
+                             #   poses; an NED log is read as its ENU twin (x_enu = y_ned,
+                             #   y_enu = x_ned, z_enu = -z_ned), so without a surface topic the wall
+                             #   frame is the ENU frame (x east, into the wall; z up)
 ft_mount: {rpy_deg: [0, 0, 0], translation: [0, 0, 0]}   # sensor frame -> body axes at the pole root
 ft_sign: 1                   # +1: the reading is the force the body exerts on the tool (vicdata's)
 ft_tare: auto                # auto | none | {window_s: [t0, t1]}: the F/T bias, estimated in free
@@ -22,31 +29,40 @@ surface_mount: {rpy_deg: [0, 0, 0]}   # rotation from the surface-pose topic's f
                              #   without a surface topic it turns the odometry frame
 gains_units: normalised      # normalised ([0, 1]) | physical (k_l in N/m, k_a in N m/rad)
 gain_ranges: {k_l: [20, 150], k_a: [10, 24]}   # physical -> normalised (the sim controller's ranges)
+gains_constant: null         # [k_l, k_a] in gains_units: the gains of a rig that logs none (constant
+                             #   gains from its controller config), stored in every frame
 twist_frame: body            # body (ROS convention) or world
 time: header                 # header stamps, or log (recorder time)
 fps: 100
 dropout_factor: 3.0          # a gap longer than this many nominal periods is a dropout
 contact_threshold: 0.5       # normal force [N] that marks contact
 approach_s: 2.0              # frames kept before contact onset
-tool: {tool_mass: 0.005, tool_arm: 0.45, pole_length: 0.6, tip_radius: 0.02}
+tool: {tool_mass: 0.005, tool_arm: 0.45, pole_length: 0.6, tip_radius: 0.02, tip: null}
+                             # tip: [x, y, z], the ball centre in the body frame [m]; null: the
+                             #   simulated vehicle's geometry, pole_length along body x
 ```
 """
 from __future__ import annotations
 
 import copy
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
+import numpy as np
+
 from vicdata import documents
 from vicdata.config import ControllerConfig, VehicleConfig
 from vicdata.errors import VicdataError
+from vicdata.flight.frames import body_to_flu
 
 ROLES = ("odometry", "imu", "wrench", "reference", "gains", "surface")
 REQUIRED_ROLES = ("odometry", "imu", "wrench")
-DATATYPES = {"odometry": "nav_msgs/Odometry", "imu": "sensor_msgs/Imu",
-             "wrench": "geometry_msgs/WrenchStamped", "reference": "geometry_msgs/PoseStamped",
-             "gains": "std_msgs/Float64MultiArray", "surface": "geometry_msgs/PoseStamped"}
+DATATYPES = {"odometry": "nav_msgs/msg/Odometry", "imu": "sensor_msgs/msg/Imu",
+             "wrench": "geometry_msgs/msg/WrenchStamped", "reference": "geometry_msgs/msg/PoseStamped",
+             "gains": "std_msgs/msg/Float64MultiArray", "surface": "geometry_msgs/msg/PoseStamped"}
+"""Each role's message type, in the ROS 2 form; logs that name it ``pkg/Type`` are read too."""
 Vec3 = tuple[float, float, float]
 Range = tuple[float, float]
 
@@ -90,6 +106,8 @@ class Tool:
     """Distance of its centre from the sensor [m]."""
     pole_length: float = VehicleConfig.pole_length
     tip_radius: float = VehicleConfig.tip_radius
+    tip: Vec3 | None = None
+    """The ball centre in the body frame [m]; None: ``pole_length`` along body x."""
 
 
 @dataclass(frozen=True)
@@ -97,6 +115,8 @@ class Mapping:
     """The keys of a mapping file and their defaults (the module docstring says what each means)."""
 
     topics: Topics = field(default_factory=Topics)
+    body_frame: Literal["flu", "frd"] = "flu"
+    world_frame: Literal["enu", "ned"] = "enu"
     ft_mount: FtMount = field(default_factory=FtMount)
     ft_sign: Literal[1, -1] = 1
     ft_tare: Any = "auto"
@@ -104,6 +124,7 @@ class Mapping:
     surface_mount: SurfaceMount = field(default_factory=SurfaceMount)
     gains_units: Literal["normalised", "physical"] = "normalised"
     gain_ranges: GainRanges = field(default_factory=GainRanges)
+    gains_constant: Range | None = None
     twist_frame: Literal["body", "world"] = "body"
     time: Literal["header", "log"] = "header"
     fps: int | float = 100
@@ -145,4 +166,20 @@ def load_mapping(path: str | Path | None = None) -> dict:
         if not 0 <= lo < hi:
             raise MappingError(f"{path}: gain_ranges.{gain}: expected [low, high] with 0 <= low < high, "
                                f"got {[lo, hi]}")
+    if out["gains_constant"] is not None:
+        k = out["gains_constant"]
+        if not all(map(math.isfinite, k)):
+            raise MappingError(f"{path}: gains_constant: expected 2 finite numbers [k_l, k_a], got {list(k)}")
+        if out["topics"]["gains"] != DEFAULT["topics"]["gains"] and "gains" in (raw or {}).get("topics", {}):
+            raise MappingError(f"{path}: gains_constant: the mapping also names a gains topic "
+                               f"({out['topics']['gains']}); give one of them")
     return out
+
+
+def tip_body(mapping: dict) -> np.ndarray:
+    """The tool tip (ball centre) in the FLU body frame [m]: ``tool.tip`` (given in ``body_frame``)
+    or ``pole_length`` along body x."""
+    tool = mapping["tool"]
+    if tool.get("tip") is None:
+        return np.array([tool["pole_length"], 0.0, 0.0])
+    return body_to_flu(mapping) @ np.asarray(tool["tip"], dtype=float)

@@ -17,6 +17,7 @@ from mcap.reader import NonSeekingReader, SeekingReader
 from mcap_ros2.decoder import DecoderFactory
 
 from vicdata.errors import VicdataError
+from vicdata.flight.ros_messages import ros2_type
 
 
 def _namespace(value):
@@ -58,6 +59,8 @@ class LogRead:
     """None, or where the file broke (byte offset, messages read before it)."""
     messages: int = 0
     bytes_read: int = 0
+    notes: list = field(default_factory=list)
+    """What a recording's metadata says that its files do not hold (counts), when accepted."""
 
 
 _UNDECODED = object()
@@ -141,18 +144,39 @@ def read_log(path: str | Path, topics: set[str] | None = None) -> LogRead:
 
 def scan_log(path: str | Path, decode_types: set[str]) -> LogRead:
     """Every channel's log times, and decoded messages only of channels whose schema is in
-    ``decode_types`` (nothing else is decoded: images and point clouds cost only their bytes)."""
+    ``decode_types`` (either spelling of a type) (nothing else is decoded: images and point clouds cost only their bytes)."""
     decoders: dict[int, object] = {}
     factories = _factories()
+    wanted = {ros2_type(t) for t in decode_types}
 
     def records(stream):
         for schema, channel, message in NonSeekingReader(stream).iter_messages(log_time_order=False):
             if channel.id not in decoders:
-                decoders[channel.id] = next((d for f in factories if schema and schema.name in decode_types
+                decoders[channel.id] = next((d for f in factories if schema and ros2_type(schema.name) in wanted
                                              and (d := f.decoder_for(channel.message_encoding, schema))), None)
             decode = decoders[channel.id]
             yield schema, channel, message, decode(message.data) if decode is not None else _UNDECODED
     return _collect(Path(path), records)
+
+
+def summary_counts(path: str | Path) -> tuple[int, dict[str, int], tuple[int, int]] | None:
+    """(messages, {topic: messages}, (first, last) log time [ns]) from the file's summary
+    statistics, without reading a message; None when the file has no usable summary (damaged,
+    or written without one)."""
+    try:
+        with open(path, "rb") as stream:
+            summary = SeekingReader(stream).get_summary()
+    except Exception:  # noqa: BLE001 - a damaged file: the readers raise many types
+        return None
+    if summary is None or summary.statistics is None:
+        return None
+    per: dict[str, int] = {}
+    for cid, n in summary.statistics.channel_message_counts.items():
+        channel = summary.channels.get(cid)
+        if channel is not None:
+            per[channel.topic] = per.get(channel.topic, 0) + n
+    st = summary.statistics
+    return st.message_count, per, (st.message_start_time, st.message_end_time)
 
 
 def list_topics(path: str | Path) -> dict[str, str]:

@@ -6,12 +6,18 @@ the wall frame), the tip to be at the wall plane (within 5 cm; only with a surfa
 the friction ratio to be a friction coefficient (in [-0.1, 1.5]). A check fails when most
 (more than half) of the contact frames break it; the message names the mapping keys that
 usually cause it. Over the whole log the stored gains must be normalised (within [-0.05, 1.05]
-in 99 % of the frames): physical gains read as normalised are caught here.
+in 99 % of the frames): physical gains read as normalised are caught here. Two more checks
+need no contact: the IMU must read gravity's reaction up the body z axis (median specific
+force z > +g/2 over the log, as an FLU body hovering near level does; an FRD IMU read as FLU
+reads -g), and the tool tip must sit outside the vehicle (further from the body origin than the
+pole root, ``VehicleConfig.sensor_offset``).
 """
 from __future__ import annotations
 
 import numpy as np
 
+from vicdata.config import VehicleConfig
+from vicdata.control.impedance import GRAVITY
 from vicdata.features.contact import RATIO_MIN_NORMAL, contact_frame_wrench
 
 MOST = 0.5
@@ -20,6 +26,8 @@ MAX_TIP_DISTANCE_M = 0.05
 RATIO_RANGE = (-0.1, 1.5)
 GAIN_SLACK = 0.05
 GAINS_OUTSIDE = 0.01
+MIN_TIP_REACH_M = VehicleConfig.sensor_offset
+"""A tip closer to the body origin than the pole root is inside the vehicle."""
 """The gains check fails when more than this share of frames is outside [-0.05, 1.05]."""
 FIXES = {
     "normal_force": "the projected normal force is negative in {share:.0%} of them (check ft_sign and "
@@ -28,12 +36,19 @@ FIXES = {
                 "{value:.0f} deg; check surface_mount.rpy_deg: the rotation from the surface topic's frame to "
                 "the wall frame, x into the wall, z up the slide)",
     "tip_distance": "the tip is more than 5 cm from the wall plane in {share:.0%} of them (median {value:.3f} m; "
-                    "check surface_mount.rpy_deg, the surface topic and tool.pole_length)",
+                    "check surface_mount.rpy_deg, the surface topic, and tool.tip or tool.pole_length)",
     "gains": "the gains are outside [0, 1] in {share:.0%} of all frames (largest {value:.3g}; check "
              "gains_units: physical for N/m and N m/rad, and gain_ranges)",
+    "imu_gravity": "the IMU reads {value:+.2f} m/s^2 on its z axis (median over the log) where a body whose z "
+                   "is up reads about +9.8 (check body_frame: frd for an IMU with z down, as PX4 publishes it)",
+    "tool_tip": "the tool tip is {value:.3f} m from the body origin, inside the vehicle (the pole root is "
+                f"{MIN_TIP_REACH_M:g} m out; check tool.tip: the ball centre in the body frame, in metres)",
     "friction_ratio": "the friction ratio is outside [-0.1, 1.5] in {share:.0%} of them (median {value}; "
                       "check ft_mount.rpy_deg and surface_mount.rpy_deg)",
 }
+
+
+CONTACT_CHECKS = {"normal_force", "attitude", "tip_distance", "friction_ratio"}
 
 
 def contact_frames(n: int, episodes) -> np.ndarray:
@@ -49,10 +64,19 @@ def tip_gap(sig: dict, tool: dict) -> np.ndarray:
     return -sig["tip_position"][:, 0] - tool["tip_radius"]
 
 
-def check(sig: dict, on: np.ndarray, tool: dict, has_surface: bool) -> dict:
+def check(sig: dict, on: np.ndarray, tool: dict, has_surface: bool, tip: np.ndarray | None = None) -> dict:
     """``{"frames", "checks": {name: {"share", "value", "ok"}}, "failed": [name, ...]}`` over the
-    contact frames ``on``; ``tip_distance`` is skipped without a surface pose."""
+    contact frames ``on``; ``tip_distance`` is skipped without a surface pose. ``tip``: the tool
+    tip in the body frame (checked against the vehicle)."""
     out = {"frames": int(on.sum()), "checks": {}, "failed": []}
+    if tip is not None:
+        reach = float(np.linalg.norm(tip))
+        out["checks"]["tool_tip"] = {"share": 1.0 if reach < MIN_TIP_REACH_M else 0.0, "value": reach,
+                                     "ok": reach >= MIN_TIP_REACH_M}
+    if "imu_accel" in sig and np.isfinite(sig["imu_accel"][:, 2]).any():
+        z = float(np.nanmedian(sig["imu_accel"][:, 2]))
+        out["checks"]["imu_gravity"] = {"share": 1.0 if z < GRAVITY / 2 else 0.0, "value": z, "ok": z >= GRAVITY / 2}
+    out["failed"] += [name for name, c in out["checks"].items() if not c["ok"]]
     if "gains" in sig:                     # every frame: gains stored normalised, as the sim stores them
         g = sig["gains"][np.all(np.isfinite(sig["gains"]), 1)]
         share = float(((g < -GAIN_SLACK) | (g > 1 + GAIN_SLACK)).any(1).mean()) if len(g) else 0.0
@@ -88,7 +112,7 @@ def check(sig: dict, on: np.ndarray, tool: dict, has_surface: bool) -> dict:
 def message(log: str, result: dict) -> str:
     """One line: what failed during contact and which mapping keys to check."""
     what = "; ".join(FIXES[name].format(**result["checks"][name]) for name in result["failed"])
-    if result["failed"] == ["gains"]:
+    if not set(result["failed"]) & CONTACT_CHECKS:
         return f"{log}: {what}; fix the mapping or pass --force to write it anyway"
     return (f"{log}: does not look like a wall slide: during the detected contact ({result['frames']} frames) "
             f"{what}; fix the mapping or pass --force to write it anyway")

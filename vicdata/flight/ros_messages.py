@@ -40,9 +40,22 @@ CHUNK_SIZE = 128 * 1024
 """MCAP chunk size of the files vicdata writes: a damaged file loses at most one chunk."""
 
 
+def ros2_type(name: str) -> str:
+    """A message type in the ROS 2 form ``pkg/msg/Type`` (what rosbag2 and ``ros2`` tools name
+    it), from either form (``pkg/Type`` is the ROS 1 form some recorders write)."""
+    parts = name.split("/")
+    return f"{parts[0]}/msg/{parts[1]}" if len(parts) == 2 else name
+
+
+def ros1_type(name: str) -> str:
+    """``pkg/Type`` from either form."""
+    parts = name.split("/")
+    return f"{parts[0]}/{parts[2]}" if len(parts) == 3 and parts[1] == "msg" else name
+
+
 def msgdef(datatype: str) -> str:
-    """Full definition text of ``datatype`` with every dependency appended."""
-    text = _TOP[datatype]
+    """Full definition text of ``datatype`` (either form) with every dependency appended."""
+    text = _TOP[ros1_type(datatype)]
     needed, queue = [], [text]
     while queue:
         for line in queue.pop().splitlines():

@@ -19,6 +19,7 @@ from mcap_ros2.writer import Writer
 from vicdata.config import SimConfig
 from vicdata.control.rotations import euler_to_quat, mat_to_euler, quat_mul, quat_to_mat, rpy_deg_to_mat
 from vicdata.flight import ros_messages as ros
+from vicdata.flight.frames import BODY_FRAMES, to_enu_flu
 from vicdata.flight.mapping import DATATYPES, DEFAULT
 from vicdata.policies.factory import parse_policy
 from vicdata.sim.batched import run_batch
@@ -79,14 +80,29 @@ class Convention:
     """Gains published in N/m and N m/rad instead of normalised."""
     mocap_dropouts: int | None = None
     dropout_s: tuple | None = None
+    world_frame: str = "enu"
+    """``ned``: poses published in NED (PX4), the ENU world above turned (``vicdata.flight.frames``)."""
+    body_frame: str = "flu"
+    """``frd``: the odometry child, twist and IMU in FRD (PX4)."""
+    frame_ids: tuple = ("world", "body")
+    """The odometry's header frame id and child frame id (the IMU's header frame is the child)."""
+    log_gains: bool = True
+    """False: no gains topic (a rig with constant gains; fly it with ``constant:KL,KA``)."""
 
     def mapping(self) -> dict:
         """The ingest mapping that reads this convention (the default mapping's other keys)."""
-        return {"topics": dict(self.topics),
-                "surface_mount": {"rpy_deg": [round(float(v), 9) for v in _inverse_rpy(self.surface_rpy_deg)]},
-                "ft_mount": {"rpy_deg": list(self.ft_rpy_deg), "translation": list(self.ft_translation)},
-                "ft_tare": "auto",
-                "gains_units": "physical" if self.gains_physical else "normalised"}
+        R_mount = BODY_FRAMES[self.body_frame] @ rpy_deg_to_mat(self.ft_rpy_deg)    # in the rig's body frame
+        out = {"topics": dict(self.topics),
+               "surface_mount": {"rpy_deg": [round(float(v), 9) for v in _inverse_rpy(self.surface_rpy_deg)]},
+               "ft_mount": {"rpy_deg": [round(float(v), 9) for v in np.rad2deg(mat_to_euler(R_mount[None])[0])],
+                            "translation": [float(v) for v in BODY_FRAMES[self.body_frame] @ self.ft_translation]},
+               "ft_tare": "auto",
+               "gains_units": "physical" if self.gains_physical else "normalised"}
+        if self.world_frame != "enu" or self.body_frame != "flu":
+            out.update(world_frame=self.world_frame, body_frame=self.body_frame)
+        if not self.log_gains:
+            out["topics"].pop("gains", None)
+        return out
 
 
 def _inverse_rpy(rpy_deg) -> np.ndarray:
@@ -104,9 +120,18 @@ CONVENTIONS = {
         ft_rpy_deg=(180.0, 0.0, 90.0), ft_translation=(0.0, 0.0, 0.03),
         ft_bias=(0.8, -0.5, 1.2, 0.02, -0.01, 0.03), ft_bias_walk=0.002, ft_clock_offset_s=-0.85,
         gains_physical=True, mocap_dropouts=1, dropout_s=(0.25, 0.25)),
+    "px4": Convention(
+        name="px4",
+        topics={"odometry": "/fmu/out/odometry", "imu": "/fmu/out/imu", "wrench": "/ft_sensor/wrench",
+                "reference": "/fmu/in/setpoint_pose", "gains": "/impedance/gains", "surface": "/mocap/wall/pose"},
+        world_frame="ned", body_frame="frd", frame_ids=("odom_ned", "base_link_frd"),
+        ft_rpy_deg=(0.0, 90.0, 0.0), ft_translation=(0.0, 0.0, 0.02), ft_bias_walk=0.002),
 }
-"""Named conventions for ``vicdata synth-flights --convention``. ``rig-b``: a ROS 2 rig whose
-wall frame in motion capture has x up and z out of the wall, an F/T sensor mounted rotated and
+"""Named conventions for ``vicdata synth-flights --convention``. ``px4``: a PX4-based rig (odometry,
+setpoint and motion capture in NED, body and IMU in FRD, as PX4's ROS 2 bridge publishes them)
+with its F/T sensor pitched 90 deg (the pole leaves the sensor along its -x axis, not its z),
+drifting 0.002 N/sqrt(s).
+``rig-b``: a ROS 2 rig whose wall frame in motion capture has x up and z out of the wall, an F/T sensor mounted rotated and
 offset with a constant bias (drifting 0.002 N/sqrt(s)) and its own clock, gains in physical
 units, one 0.25 s odometry dropout."""
 
@@ -117,14 +142,17 @@ def _flight_config(duration: float, model: FlightModel) -> SimConfig:
 
 def synth_flights(out_dir: str | Path, count: int = 3, seed: int = 0, surfaces: str = "eval-3patch",
                   policy: str = "teacher", duration: float = 12.0, model: FlightModel | None = None,
-                  convention: str = "vicdata") -> list[dict]:
+                  convention: str | Convention = "vicdata") -> list[dict]:
     """Write ``count`` logs ``flight-XX.mcap`` to ``out_dir`` (and, for a convention other than
     ``vicdata``, the mapping that reads them, ``mapping-NAME.yaml``); returns their ground truth."""
 
 
-    if convention not in CONVENTIONS:
+    if isinstance(convention, Convention):
+        conv = convention
+    elif convention not in CONVENTIONS:
         raise VicdataError(f"--convention {convention!r}: expected one of {', '.join(CONVENTIONS)}")
-    conv = CONVENTIONS[convention]
+    else:
+        conv = CONVENTIONS[convention]
     model = model or FlightModel()
     if conv.ft_clock_offset_s is not None:
         model = dataclasses.replace(model, clock_offsets_s={**model.clock_offsets_s, "wrench": conv.ft_clock_offset_s})
@@ -202,10 +230,15 @@ def _write_log(path: Path, b: int, captured, result, cfg: SimConfig, model: Flig
         gains = lo + gains * (hi - lo)
     with open(path, "wb") as f:
         w = Writer(f, chunk_size=ros.CHUNK_SIZE)
-        topics = conv.topics
+        topics = {r: t for r, t in conv.topics.items() if conv.log_gains or r != "gains"}
         schemas = {r: w.register_msgdef(DATATYPES[r], ros.msgdef(DATATYPES[r])) for r in topics}
+        frames = {"world_frame": conv.world_frame, "body_frame": conv.body_frame}
+        publish = lambda role, row: to_enu_flu(role, np.asarray(row, dtype=float)[None], frames)[0]  # noqa: E731 - its own inverse
+        world_id, body_id = conv.frame_ids
         events = []
         for role, hz in rates.items():
+            if role not in topics:
+                continue
             every = int(round(1.0 / (hz * dt)))
             for k in range(every - 1, n, every):
                 if role == "odometry" and lost[k]:
@@ -216,18 +249,22 @@ def _write_log(path: Path, b: int, captured, result, cfg: SimConfig, model: Flig
             stamp = BASE_TIME + t + model.clock_offsets_s.get(role, 0.0)
             if role == "odometry":
                 stamp += model.mocap_jitter_s * rng.standard_normal()
-                msg = ros.odometry(stamp, position[k] + model.mocap_noise_m * rng.standard_normal(3),
-                                   orientation[k], v_body[k], qvel[k, 3:6])
+                o = publish("odometry", np.r_[position[k] + model.mocap_noise_m * rng.standard_normal(3),
+                                           orientation[k], v_body[k], qvel[k, 3:6]])
+                msg = ros.odometry(stamp, o[:3], o[3:7], o[7:10], o[10:13], world_id, body_id)
             elif role == "imu":
-                msg = ros.imu(stamp, gyro[k], accel[k])
+                i = publish("imu", np.r_[gyro[k], accel[k]])
+                msg = ros.imu(stamp, i[:3], i[3:], frame=body_id)
             elif role == "wrench":
                 msg = ros.wrench(stamp, ft[k])
             elif role == "reference":
-                msg = ros.pose_stamped(stamp, to_world(ref[k][None])[0], q_world)
+                r = publish("reference", np.r_[to_world(ref[k][None])[0], q_world])
+                msg = ros.pose_stamped(stamp, r[:3], r[3:7], world_id)
             elif role == "gains":
                 msg = ros.float_array(gains[k], ["k_l", "k_a"])
             else:
-                msg = ros.pose_stamped(stamp, to_world(np.zeros((1, 3)))[0], q_surface)
+                r = publish("surface", np.r_[to_world(np.zeros((1, 3)))[0], q_surface])
+                msg = ros.pose_stamped(stamp, r[:3], r[3:7], world_id)
             log_ns = int(round((BASE_TIME + t + rng.uniform(*model.latency_s)) * 1e9))
             w.write_message(topics[role], schemas[role], msg, log_time=log_ns, publish_time=log_ns)
         w.finish()

@@ -1,0 +1,222 @@
+"""A recording: one MCAP file, a rosbag2 directory, or the split files of one recording.
+
+``ros2 bag record -s mcap`` writes a directory with ``metadata.yaml`` and one or more ``.mcap``
+files (split by ``--max-bag-duration`` / ``--max-bag-size``, named ``NAME_0.mcap``,
+``NAME_1.mcap``...; each file has its own channel ids). A recording is read as one log: channels
+are joined by topic name and type (either spelling, ``pkg/msg/Type`` or ``pkg/Type``) and every
+topic's messages merged in log-time order.
+
+What names a recording (:func:`recordings`):
+
+- a directory: a rosbag2 recording; its ``metadata.yaml`` names the files, and the counts it
+  gives (per file, per topic) are checked against what the files hold;
+- ``.mcap`` files named ``STEM_N.mcap`` with the same STEM in the same directory: the split
+  files of one recording (rosbag2's names), joined in N order; they must follow one another in
+  time (each within ``SPLIT_SLACK_S`` of the previous one's end) and agree on topic types;
+- any other file: a recording of its own.
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from vicdata.flight.mcap_io import LogError, LogRead, TopicMessages, read_log, scan_log, summary_counts
+from vicdata.flight.ros_messages import ros2_type
+
+METADATA = "metadata.yaml"
+SPLIT = re.compile(r"^(?P<stem>.+)_(?P<index>\d+)\.mcap$")
+SPLIT_SLACK_S = 1.0
+"""Split files of one recording follow one another: the next starts at most this long after
+the previous one ends (every topic streams at 10 Hz or more) and overlaps it by at most this."""
+
+
+@dataclass(frozen=True)
+class Recording:
+    """What the user named (``path``: a file, a directory, or the first split file) and its files."""
+
+    path: Path
+    files: tuple[Path, ...]
+    metadata: dict | None = None
+    """``rosbag2_bagfile_information`` of a directory's ``metadata.yaml``."""
+
+    @property
+    def name(self) -> str:
+        return self.path.name
+
+
+@dataclass
+class FileRead:
+    path: Path
+    messages: int | None
+    """Messages in the file (None: not known, only some topics were read of a file without a summary)."""
+    bytes_read: int
+    first_ns: int | None
+    last_ns: int | None
+    topics: dict[str, int] = field(default_factory=dict)
+    damaged: str | None = None
+
+
+def _metadata(directory: Path) -> dict:
+    meta = directory / METADATA
+    if not meta.is_file():
+        found = sorted(p.name for p in directory.glob("*.mcap"))
+        hint = (f"it holds {', '.join(found)}: pass them as files, or recreate it with `ros2 bag reindex {directory}`"
+                if found else "it holds no .mcap file either")
+        raise LogError(f"{directory}: a directory without {METADATA} is not a rosbag2 recording ({hint})")
+    try:
+        doc = yaml.safe_load(meta.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise LogError(f"{meta}: not readable YAML ({str(exc).splitlines()[0]})") from None
+    info = doc.get("rosbag2_bagfile_information") if isinstance(doc, dict) else None
+    if not isinstance(info, dict):
+        raise LogError(f"{meta}: expected a mapping with rosbag2_bagfile_information (as `ros2 bag record` writes)")
+    storage = info.get("storage_identifier")
+    if storage != "mcap":
+        raise LogError(f"{meta}: storage_identifier {storage!r}: vicdata reads mcap recordings "
+                       "(convert with `ros2 bag convert`)")
+    names = info.get("relative_file_paths")
+    if not isinstance(names, list) or not names or not all(isinstance(n, str) for n in names):
+        raise LogError(f"{meta}: relative_file_paths: expected a list of file names, got {names!r}")
+    files = [directory / Path(n).name for n in names]
+    missing = [f.name for f in files if not f.is_file()]
+    if missing:
+        raise LogError(f"{meta}: names {', '.join(missing)}, which {'is' if len(missing) == 1 else 'are'} missing "
+                       f"from {directory} (it holds {', '.join(sorted(p.name for p in directory.glob('*.mcap'))) or 'no .mcap file'})")
+    return info
+
+
+def recordings(paths) -> list[Recording]:
+    """The recordings ``paths`` name (see the module docstring), in the order given."""
+    out: list[Recording] = []
+    groups: dict[tuple[Path, str], list[tuple[int, Path]]] = {}
+    for p in map(Path, paths):
+        if p.is_dir():
+            info = _metadata(p)
+            out.append(Recording(p, tuple(p / Path(n).name for n in info["relative_file_paths"]), info))
+            continue
+        if not p.exists():
+            raise LogError(f"{p}: cannot open (No such file or directory)")
+        m = SPLIT.match(p.name)
+        if m:
+            key = (p.parent.resolve(), m["stem"])
+            if key not in groups:
+                groups[key] = []
+                out.append(key)                      # placeholder, filled below in the order given
+            groups[key].append((int(m["index"]), p))
+        else:
+            out.append(Recording(p, (p,)))
+    result = []
+    for item in out:
+        if isinstance(item, Recording):
+            result.append(item)
+            continue
+        files = sorted(groups[item])
+        indices = [i for i, _ in files]
+        if len(set(indices)) != len(indices):
+            raise LogError(f"{files[0][1]}: split file index given twice")
+        result.append(Recording(files[0][1], tuple(f for _, f in files)))
+    return result
+
+
+def _join(rec: Recording, reads: list[LogRead]) -> LogRead:
+    """One LogRead of a recording's files: topics joined by name and type, merged by log time."""
+    topics: dict[str, TopicMessages] = {}
+    for read in reads:
+        for name, tm in read.topics.items():
+            have = topics.get(name)
+            if have is None:
+                topics[name] = TopicMessages(tm.datatype, tm.encoding, list(tm.log_time), list(tm.messages))
+                continue
+            if ros2_type(have.datatype) != ros2_type(tm.datatype):
+                raise LogError(f"{read.path}: topic {name} is {tm.datatype} here and {have.datatype} in "
+                               f"{reads[0].path.name}: not files of one recording")
+            have.log_time.extend(tm.log_time)
+            have.messages.extend(tm.messages)
+    for tm in topics.values():                       # merged in log-time order (stable: ties keep file order)
+        order = np.argsort(np.asarray(tm.log_time, dtype=np.int64), kind="stable")
+        if np.any(order[1:] < order[:-1]):
+            tm.log_time = [tm.log_time[i] for i in order]
+            if len(tm.messages) == len(order):
+                tm.messages = [tm.messages[i] for i in order]
+    damaged = "; ".join(r.damaged if len(reads) == 1 else f"{r.path.name} {r.damaged}"
+                        for r in reads if r.damaged) or None
+    return LogRead(rec.path, topics, damaged, sum(r.messages for r in reads), sum(r.bytes_read for r in reads))
+
+
+def _file_read(read: LogRead, every_topic: bool) -> FileRead:
+    """A file's figures: its counts from its summary (every topic, read or not), else from what
+    was read (``every_topic``: all of it)."""
+    times = [t for tm in read.topics.values() for t in (tm.log_time[:1] + tm.log_time[-1:])]
+    counts = summary_counts(read.path) if read.damaged is None else None
+    if counts is None:
+        topics = {n: len(tm.log_time) for n, tm in read.topics.items()}
+        counts = (read.messages if every_topic or read.damaged else None, topics, None)
+    span = counts[2] or (min(times, default=None), max(times, default=None))
+    return FileRead(read.path, counts[0], read.bytes_read, span[0], span[1], counts[1], read.damaged)
+
+
+def _check_sequence(rec: Recording, files: list[FileRead]) -> None:
+    """Split files follow one another in time: none starts before the previous one ends, and
+    (without a metadata.yaml, which is the authority on its files: a recording can be paused)
+    none starts long after it."""
+    for a, b in zip(files, files[1:]):
+        if a.last_ns is None or b.first_ns is None:
+            continue
+        gap = (b.first_ns - a.last_ns) * 1e-9
+        if (gap > SPLIT_SLACK_S and rec.metadata is None) or gap < -SPLIT_SLACK_S:
+            how = f"starts {gap:.1f} s after it ends" if gap > 0 else f"starts {-gap:.1f} s before it ends"
+            raise LogError(f"{b.path}: {how} {a.path.name}: not files of one recording (split files follow "
+                           f"one another within {SPLIT_SLACK_S:g} s); pass them as separate recordings "
+                           "with other names")
+
+
+def _check_counts(rec: Recording, files: list[FileRead], salvage: bool) -> list[str]:
+    """metadata.yaml's counts against the files; returns notes (salvage) or raises."""
+    info, problems = rec.metadata, []
+    listed = {Path(f.get("path", "")).name: f for f in info.get("files") or [] if isinstance(f, dict)}
+    for f in files:
+        want = listed.get(f.path.name, {}).get("message_count")
+        if isinstance(want, int) and f.messages is not None and want != f.messages:
+            kind = "short" if f.messages < want else "longer than listed"
+            problems.append(f"{f.path.name} holds {f.messages} messages, {METADATA} says {want} ({kind})")
+    if any(f.messages is None for f in files):       # only some topics were counted
+        files = []
+    counts: dict[str, int] = {}
+    for f in files:
+        for name, n in f.topics.items():
+            counts[name] = counts.get(name, 0) + n
+    for entry in (info.get("topics_with_message_count") or []) if files else []:
+        try:
+            name, want = entry["topic_metadata"]["name"], entry["message_count"]
+        except (TypeError, KeyError):
+            continue
+        if isinstance(want, int) and counts.get(name, 0) != want:
+            problems.append(f"topic {name}: {counts.get(name, 0)} messages, {METADATA} says {want}")
+    if problems and not salvage:
+        raise LogError(f"{rec.path}: {'; '.join(problems[:3])}{'; ...' if len(problems) > 3 else ''}: the files "
+                       "are not the recording its metadata describes; pass --salvage to read what they hold")
+    return problems
+
+
+def read_recording(rec: Recording, topics: set[str] | None = None, salvage: bool = False) -> tuple[LogRead, list[FileRead], list[str]]:
+    """The recording's messages (of ``topics``, or all) as one log, each file's figures, and the
+    count mismatches accepted under ``salvage``."""
+    reads = [read_log(f, topics) for f in rec.files]
+    return _finish(rec, reads, salvage, every_topic=topics is None)
+
+
+def scan_recording(rec: Recording, decode_types: set[str]) -> tuple[LogRead, list[FileRead], list[str]]:
+    """:func:`vicdata.flight.mcap_io.scan_log` over the recording's files, joined."""
+    return _finish(rec, [scan_log(f, decode_types) for f in rec.files], salvage=True, every_topic=True)
+
+
+def _finish(rec, reads, salvage, every_topic):
+    files = [_file_read(r, every_topic) for r in reads]
+    if len(files) > 1:
+        _check_sequence(rec, files)
+    notes = _check_counts(rec, files, salvage) if rec.metadata is not None else []
+    return _join(rec, reads), files, notes
