@@ -2,7 +2,10 @@
 messages with the mcap reader, same file, same run; and the cost of a camera in the
 bag: the same log with an added 30 Hz 640x480 rgb8 ``sensor_msgs/Image`` topic (incompressible
 pixels, 0.9 MB a frame), ingest time with it over without (``ingest_with_images_vs_without``,
-target <= 2: only the mapped channels are decoded). Prints one JSON object as its last line."""
+target <= 2: only the mapped channels are decoded); and the same log as a rosbag2 directory of
+five split files, ingest time per message against the single file
+(``rosbag2_vs_single_per_message``, target <= 1: joining the files costs nothing per message).
+Prints one JSON object as its last line."""
 from __future__ import annotations
 
 import json
@@ -18,6 +21,7 @@ from mcap.reader import make_reader  # noqa: E402
 from mcap_ros2.decoder import DecoderFactory  # noqa: E402
 
 from vicdata.flight.ingest import ingest  # noqa: E402
+from vicdata.flight.rosbag2 import write_rosbag2  # noqa: E402
 from vicdata.flight.synth import synth_flights  # noqa: E402
 
 
@@ -86,13 +90,26 @@ def main(rounds: int = 5) -> dict:
         t0 = time.perf_counter()
         ingest([big], tmp / f"camera{r}")
         camera_s = min(camera_s, time.perf_counter() - t0)
+    bag = write_rosbag2(log, tmp / "bag", max_bag_duration_s=2.0)
+    bag_s = single_s = float("inf")
+    for r in range(rounds):
+        t0 = time.perf_counter()
+        single = ingest([log], tmp / f"single{r}")
+        single_s = min(single_s, time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        split = ingest([bag["dir"]], tmp / f"bag{r}")
+        bag_s = min(bag_s, time.perf_counter() - t0)
+    per_single = single_s / single["logs"][0]["messages"]
+    per_bag = bag_s / split["logs"][0]["messages"]
     sizes = (Path(log).stat().st_size, big.stat().st_size)
     shutil.rmtree(tmp, ignore_errors=True)
     return {"messages": n, "iterate_msgs_per_s": round(best_iter), "ingest_msgs_per_s": round(best_ingest),
             "ingest_vs_iterate": round(best_ingest / best_iter, 3), "rounds": rounds,
             "images": images, "log_mb": round(sizes[0] / 1e6, 1), "log_with_images_mb": round(sizes[1] / 1e6, 1),
             "ingest_s": round(plain_s, 3), "ingest_with_images_s": round(camera_s, 3),
-            "ingest_with_images_vs_without": round(camera_s / plain_s, 3)}
+            "ingest_with_images_vs_without": round(camera_s / plain_s, 3),
+            "rosbag2_files": len(bag["files"]), "ingest_rosbag2_s": round(bag_s, 3), "ingest_single_s": round(single_s, 3),
+            "rosbag2_vs_single_per_message": round(per_bag / per_single, 3)}
 
 
 if __name__ == "__main__":
@@ -101,4 +118,6 @@ if __name__ == "__main__":
           f"({r['ingest_vs_iterate']}x), {r['messages']} messages")
     print(f"with a 30 Hz 640x480 camera ({r['images']} images, {r['log_mb']} -> {r['log_with_images_mb']} MB): "
           f"{r['ingest_with_images_s']} s vs {r['ingest_s']} s = {r['ingest_with_images_vs_without']}x (target <= 2)")
+    print(f"as a rosbag2 directory of {r['rosbag2_files']} files: {r['ingest_rosbag2_s']} s vs {r['ingest_single_s']} s "
+          f"per message = {r['rosbag2_vs_single_per_message']}x (target <= 1)")
     print(json.dumps(r))

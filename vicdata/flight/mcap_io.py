@@ -6,6 +6,8 @@ first message. The one boundary catches broadly and reports the byte offset.
 """
 from __future__ import annotations
 
+import gc
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -59,6 +61,8 @@ class LogRead:
     """None, or where the file broke (byte offset, messages read before it)."""
     messages: int = 0
     bytes_read: int = 0
+    counts: tuple | None = None
+    """:func:`summary_counts` of the file, when it was read through its summary."""
     notes: list = field(default_factory=list)
     """What a recording's metadata says that its files do not hold (counts), when accepted."""
 
@@ -68,15 +72,51 @@ MAGIC = b"\x89MCAP0\r\n"
 """The first eight bytes of every MCAP file (the format's magic)."""
 
 
+class SchemaDecoderFactory(_DecoderFactory):
+    """ROS 2 decoders cached by what a schema says (its name, encoding and definition), not by
+    its id: ids differ between files (the split files of a recording), definitions do not, so
+    each definition is parsed once per process. (mcap_ros2's own factory caches by id.)"""
+
+    _cache: dict = {}
+
+    def decoder_for(self, message_encoding, schema):
+        if schema is None:
+            return None
+        key = (message_encoding, schema.name, schema.encoding, bytes(schema.data))
+        if key not in self._cache:
+            if len(self._cache) > 256:
+                self._cache.clear()
+            self._cache[key] = DecoderFactory().decoder_for(message_encoding, schema)
+        return self._cache[key]
+
+
 def _factories() -> list:
-    """Fresh decoder factories for one file (mcap_ros2's caches decoders by schema id, which
-    differ between files)."""
-    return [DecoderFactory(), JsonDecoderFactory()]
+    """The decoder factories of one file."""
+    return [SchemaDecoderFactory(), JsonDecoderFactory()]
+
+
+@contextmanager
+def _collector_paused():
+    """Python's cyclic collector off while messages are gathered: each decoded message is a
+    tree of objects (no cycles; reference counting frees them), and the collector would walk
+    every one kept so far each time it runs (a 10 s log reads in 0.12 s instead of 0.22 s)."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
 
 
 def _collect(path: Path, records) -> LogRead:
     """Messages of ``records(stream)`` — (schema, channel, message, decoded or ``_UNDECODED``) —
     gathered per topic; a reader's failure is reported with where it happened, not raised."""
+    with _collector_paused():
+        return _gather(path, records)
+
+
+def _gather(path: Path, records) -> LogRead:
     try:
         stream = open(path, "rb")
     except OSError as exc:
@@ -110,14 +150,17 @@ def _topic_list(topics: set[str] | None):
     return sorted(topics) if topics is not None else None
 
 
-def _indexed(topics: set[str] | None):
+def _indexed(topics: set[str] | None, seen: dict | None = None):
     """Records through the file's chunk indexes: chunks that hold only other channels (camera
-    frames, point clouds) are skipped unread; a file without a usable summary fails."""
+    frames, point clouds) are skipped unread; a file without a usable summary fails. The
+    summary's counts go into ``seen["counts"]`` (:func:`_counts`)."""
     def records(stream):
         reader = SeekingReader(stream, decoder_factories=_factories())
         summary = reader.get_summary()
         if summary is None or not summary.chunk_indexes:
             raise LogError("no chunk index")
+        if seen is not None:
+            seen["counts"] = _counts(summary)
         return reader.iter_decoded_messages(topics=_topic_list(topics), log_time_order=False)
     return records
 
@@ -138,7 +181,9 @@ def read_log(path: str | Path, topics: set[str] | None = None) -> LogRead:
     path = Path(path)
     if not path.is_file():
         raise LogError(f"{path}: cannot open (No such file or directory)")
-    indexed = _collect(path, _indexed(topics))
+    seen: dict = {}
+    indexed = _collect(path, _indexed(topics, seen))
+    indexed.counts = seen.get("counts")
     return indexed if indexed.damaged is None else _collect(path, _streamed(topics))
 
 
@@ -168,6 +213,10 @@ def summary_counts(path: str | Path) -> tuple[int, dict[str, int], tuple[int, in
             summary = SeekingReader(stream).get_summary()
     except Exception:  # noqa: BLE001 - a damaged file: the readers raise many types
         return None
+    return _counts(summary)
+
+
+def _counts(summary) -> tuple[int, dict[str, int], tuple[int, int]] | None:
     if summary is None or summary.statistics is None:
         return None
     per: dict[str, int] = {}

@@ -151,7 +151,7 @@ def _file_read(read: LogRead, every_topic: bool) -> FileRead:
     """A file's figures: its counts from its summary (every topic, read or not), else from what
     was read (``every_topic``: all of it)."""
     times = [t for tm in read.topics.values() for t in (tm.log_time[:1] + tm.log_time[-1:])]
-    counts = summary_counts(read.path) if read.damaged is None else None
+    counts = (read.counts or summary_counts(read.path)) if read.damaged is None else None
     if counts is None:
         topics = {n: len(tm.log_time) for n, tm in read.topics.items()}
         counts = (read.messages if every_topic or read.damaged else None, topics, None)
