@@ -341,3 +341,21 @@ def test_a_topic_of_an_unknown_type_is_ignored_by_ingest_and_listed_by_inspect(p
     row = next(line for line in res.output.splitlines() if line.strip().startswith("/rosout"))
     assert "rcl_interfaces/msg/Log" in row and " 50 " in row
     assert "/rosout" not in yaml.safe_load(res.output[res.output.index("# suggested"):]).get("topics", {}).values()
+
+
+def test_wall_frame_signals_come_from_the_surface_pose_not_from_the_worlds_up(tmp_path):
+    """A motion-capture world pitched 15 deg (its z is not up) gives the wall-frame signals of
+    the level one: with a surface pose, nothing reads the world's up. The tool's weight is removed
+    as if the wall frame's z were up, so a wall that is itself tilted by theta is off by at most
+    m g sin(theta) in the normal force (1.3 mN for 5 g at 15 deg)."""
+    level = CONVENTIONS["vicdata"]
+    pitched = dataclasses.replace(level, name="pitched", world_pitch_deg=15.0)
+    a = synth_flights(tmp_path / "level", count=1, seed=7, duration=6.0, convention=level)[0]
+    b = synth_flights(tmp_path / "pitched", count=1, seed=7, duration=6.0, convention=pitched)[0]
+    ingest([a["file"]], tmp_path / "a")
+    ingest([b["file"]], tmp_path / "b", tmp_path / "pitched" / "mapping-pitched.yaml")
+    (_, ca), (_, cb) = _columns(tmp_path / "a"), _columns(tmp_path / "b")
+    for c, atol in (("observation.position", 1.5e-3), ("observation.tip_position", 1.5e-3),   # mocap noise is
+                    ("observation.attitude_rpy", 2e-5), ("observation.wrench", 2e-5),         # drawn in the world
+                    ("observation.reference_position", 2e-5), ("observation.gains", 2e-5)):
+        np.testing.assert_allclose(ca[c], cb[c], atol=atol, err_msg=c)

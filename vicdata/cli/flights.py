@@ -95,7 +95,7 @@ def synth_flights(
     surfaces: str = typer.Option("eval-3patch", help="suite name or surface spec file"),
     policy: str = typer.Option("teacher", help="the controller flown: teacher | constant:KL,KA | MODEL_DIR (a student)"),
     duration: float = number(10.0, DURATION, "seconds per log"),
-    convention: str = typer.Option("vicdata", help="the rig's conventions: vicdata (the default mapping) | rig-b"),
+    convention: str = typer.Option("vicdata", help="the rig's conventions: vicdata (the default mapping) | rig-b | px4 (NED/FRD)"),
 ):
     """Synthesise flight-like MCAP logs with a higher-fidelity model than the training sim."""
     for truth in run_synth_flights(out, count, seed, surfaces, policy, duration, convention=convention):

@@ -63,6 +63,8 @@ class Convention:
     """The motion-capture world frame is the wall frame turned by this yaw and shifted by
     ``world_offset`` (odometry, reference and surface poses are published in it)."""
     world_offset: tuple = (0.0, 0.0, 0.0)
+    world_pitch_deg: float = 0.0
+    """The motion-capture world is also pitched by this (its z is then not up)."""
     surface_rpy_deg: tuple = (0.0, 0.0, 0.0)
     """Orientation of the surface pose's frame in the wall frame (the mapping's surface_mount is
     its inverse)."""
@@ -214,7 +216,7 @@ def _write_log(path: Path, b: int, captured, result, cfg: SimConfig, model: Flig
     R = quat_to_mat(qpos[:, 3:7])
     v_body = np.einsum("bji,bj->bi", R, qvel[:, :3])
     # the rig's convention: poses in its motion-capture world, F/T in the sensor's own axes
-    q_world = euler_to_quat(np.deg2rad([[0.0, 0.0, conv.world_yaw_deg]]))[0]
+    q_world = euler_to_quat(np.deg2rad([[0.0, conv.world_pitch_deg, conv.world_yaw_deg]]))[0]
     R_world = quat_to_mat(q_world[None])[0]
     to_world = lambda p: p @ R_world.T + np.array(conv.world_offset)           # noqa: E731
     turn = lambda q: quat_mul(q_world, q)                                     # noqa: E731
