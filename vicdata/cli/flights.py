@@ -13,7 +13,7 @@ from vicdata.flight.ingest import ingest as run_ingest
 from vicdata.flight.inspect_log import format_report, inspect_log, plot_log, scan, suggested_yaml
 from vicdata.flight.recording import recordings
 from vicdata.data.load import resolve
-from vicdata.flight.export import export_mcap as run_export_mcap
+from vicdata.flight.export import FORMATS, parse_frames, export_mcap as run_export_mcap
 from vicdata.flight.synth import synth_flights as run_synth_flights
 from vicdata.flight.compare import compare as run_compare
 
@@ -32,7 +32,7 @@ def ingest(
     overwrite: bool = typer.Option(False, help="replace what is at --out"),
     force: bool = typer.Option(False, help="write logs that fail the plausibility checks (recorded in the provenance)"),
 ):
-    """Convert flight logs into a LeRobot v3.0 dataset with the sim dataset's field names."""
+    """Convert flight recordings into a LeRobot v3.0 dataset with the sim dataset's field names."""
 
     prov = run_ingest(logs, out, mapping, pipeline, salvage, overwrite, force)
     for log in prov["logs"]:
@@ -54,7 +54,7 @@ def inspect(
     plot: Path = typer.Option(None, help="write a PNG of the raw F/T, attitude and position over time"),
     suggest: Path = typer.Option(None, help="write the suggested mapping YAML here (it is printed too)"),
 ):
-    """Topics, types, counts, rates, clock offsets, frame ids and gaps of a log; a suggested mapping."""
+    """Topics, types, counts, rates, clock offsets, frame ids and gaps of a recording; a suggested mapping."""
 
     found = recordings(paths)
     if len(found) != 1:
@@ -77,13 +77,23 @@ def inspect(
 def export_mcap(
     dataset: str = typer.Argument(..., help="dataset directory or catalogue name"),
     episodes: str = typer.Option(None, help=f"comma-separated episode indices (default: all) (range: {EPISODE_INDEX})"),
-    out: Path = typer.Option(..., help="output .mcap file"),
+    out: Path = typer.Option(..., help="output .mcap file (--format mcap) or directory (--format rosbag2)"),
+    format: str = typer.Option("mcap", help="mcap (one file) | rosbag2 (a directory as `ros2 bag record -s mcap` "
+                                            "writes it: metadata.yaml and NAME_N.mcap)"),
+    max_bag_duration: float = number(None, "(0, 1e9]", "rosbag2: split into files of at most this many seconds "
+                                     "(default: one file)"),
+    frames: str = typer.Option(None, help="frame ids, KEY=ID,...: world (default odom), body (base_link), "
+                                          "sensor (ft_sensor)"),
 ):
     """Write episodes as standard ROS 2 messages (odometry, wrench, IMU, reference, gains, wall)."""
 
     indices = episode_list(episodes)                  # the options first, then the files
-    res = run_export_mcap(resolve(dataset), indices, out)
-    typer.echo(f"wrote {res['file']}: episodes {res['episodes']}, {res['messages']} messages")
+    chosen = parse_frames(frames)
+    if format not in FORMATS:
+        raise VicdataError(f"--format {format!r}: expected one of {', '.join(FORMATS)}")
+    res = run_export_mcap(resolve(dataset), indices, out, format, max_bag_duration, chosen)
+    files = f" in {len(res['files'])} files" if "files" in res else ""
+    typer.echo(f"wrote {res['file']}: episodes {res['episodes']}, {res['messages']} messages{files}")
 
 
 @app.command("synth-flights")

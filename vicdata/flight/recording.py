@@ -161,7 +161,7 @@ def _file_read(read: LogRead, every_topic: bool) -> FileRead:
 
 def _check_sequence(rec: Recording, files: list[FileRead]) -> None:
     """Split files follow one another in time: none starts before the previous one ends, and
-    (without a metadata.yaml, which is the authority on its files: a recording can be paused)
+    (without a metadata.yaml, which alone lists the files: a recording can be paused)
     none starts long after it."""
     for a, b in zip(files, files[1:]):
         if a.last_ns is None or b.first_ns is None:

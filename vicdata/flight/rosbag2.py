@@ -9,6 +9,7 @@ the same messages.
 """
 from __future__ import annotations
 
+import copy
 import shutil
 from pathlib import Path
 
@@ -26,6 +27,10 @@ QOS = [{"history": "keep_last", "depth": 10, "reliability": "reliable", "durabil
         "liveliness_lease_duration": {"sec": 0, "nsec": 0}, "avoid_ros_namespace_conventions": False}]
 """The QoS profile recorded for every topic (a default ``rclcpp`` publisher's: keep last 10,
 reliable, volatile)."""
+
+
+QOS_TEXT = yaml.safe_dump(QOS, sort_keys=False).strip()
+"""The same profile as a channel's ``offered_qos_profiles`` metadata (rosbag2's MCAP storage)."""
 
 
 def _ns(t: int) -> dict:
@@ -72,8 +77,9 @@ def write_rosbag2(source: str | Path, out: str | Path, max_bag_duration_s: float
             if schema.id not in state["schemas"]:
                 state["schemas"][schema.id] = w.register_schema(ros2_type(schema.name), schema.encoding, schema.data)
             if channel.id not in state["ids"]:
+                meta = {"offered_qos_profiles": QOS_TEXT, **(channel.metadata or {})}
                 state["ids"][channel.id] = w.register_channel(channel.topic, channel.message_encoding,
-                                                              state["schemas"][schema.id], channel.metadata)
+                                                              state["schemas"][schema.id], meta)
             w.add_message(state["ids"][channel.id], t, message.data, message.publish_time, message.sequence)
             entry = files[-1]
             entry["starting_time"] = t if entry["starting_time"] is None else entry["starting_time"]
@@ -92,7 +98,7 @@ def write_rosbag2(source: str | Path, out: str | Path, max_bag_duration_s: float
         "duration": {"nanoseconds": int(end - start)}, "starting_time": _ns(start), "message_count": total,
         "topics_with_message_count": [
             {"topic_metadata": {"name": name, "type": t["type"], "serialization_format": t["format"],
-                                "offered_qos_profiles": QOS, "type_description_hash": ""},
+                                "offered_qos_profiles": copy.deepcopy(QOS), "type_description_hash": ""},
              "message_count": t["count"]} for name, t in topics.items()],
         "compression_format": "", "compression_mode": "",
         "relative_file_paths": [e["path"] for e in files],
