@@ -172,6 +172,12 @@ def test_missing_topics_list_found_and_expected(tmp_path):
     ("ft_tare: sometimes\n", ": ft_tare: expected auto, none or {window_s: [t0, t1]}"),
     ("ft_tare: {window_s: [3, 1]}\n", ": ft_tare: expected auto, none or {window_s: [t0, t1]}"),
     ("gain_ranges: {k_l: [150, 20]}\n", ": gain_ranges.k_l: expected [low, high]"),
+    ("body_frame: nwu\n", ": body_frame: expected one of ['flu', 'frd'], got 'nwu'"),
+    ("world_frame: ecef\n", ": world_frame: expected one of ['enu', 'ned'], got 'ecef'"),
+    ("tool: {tip: [0.6, 0]}\n", ": tool.tip: expected a list of 3 numbers, got [0.6, 0]"),
+    ("gains_constant: [50]\n", ": gains_constant: expected a list of 2 numbers, got [50]"),
+    ("gains_constant: [.nan, 10]\n", ": gains_constant: expected 2 finite numbers [k_l, k_a]"),
+    ("topics: {gains: /g}\ngains_constant: [50, 10]\n", ": gains_constant: the mapping also names a gains topic"),
 ])
 def test_mapping_errors_name_the_key(tmp_path, text, fragment):
     (tmp_path / "m.yaml").write_text(text)
