@@ -144,6 +144,11 @@ def test_bad_recordings_are_one_line_and_write_nothing(plain, px4, tmp_path):
     (tmp_path / "nometa" / "a_0.mcap").write_bytes(bag["files"][0].read_bytes())
     line = _bad(["ingest", str(tmp_path / "nometa"), *ingest_to], tmp_path, "a directory without metadata.yaml")
     assert "ros2 bag reindex" in line and "a_0.mcap" in line
+    # a recording compressed file by file
+    meta = (tmp_path / "bag" / "metadata.yaml").read_text()
+    (tmp_path / "bag" / "metadata.yaml").write_text(meta.replace("compression_mode: ''", "compression_mode: FILE"))
+    _bad(["ingest", str(tmp_path / "bag"), *ingest_to], tmp_path, "compression_mode FILE")
+    (tmp_path / "bag" / "metadata.yaml").write_text(meta)
     # metadata.yaml naming a missing file
     bag["files"][2].rename(tmp_path / "elsewhere.mcap")
     _bad(["ingest", str(tmp_path / "bag"), *ingest_to], tmp_path, "names bag_2.mcap, which is missing")

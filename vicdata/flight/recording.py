@@ -78,6 +78,10 @@ def _metadata(directory: Path) -> dict:
     if storage != "mcap":
         raise LogError(f"{meta}: storage_identifier {storage!r}: vicdata reads mcap recordings "
                        "(convert with `ros2 bag convert`)")
+    if str(info.get("compression_mode") or "").upper() == "FILE":
+        raise LogError(f"{meta}: compression_mode FILE ({info.get('compression_format') or '?'}): each file is "
+                       "compressed whole; decompress the recording first (`ros2 bag convert`, or `zstd -d` on each "
+                       "file and the names in metadata.yaml)")
     names = info.get("relative_file_paths")
     if not isinstance(names, list) or not names or not all(isinstance(n, str) for n in names):
         raise LogError(f"{meta}: relative_file_paths: expected a list of file names, got {names!r}")
