@@ -85,3 +85,20 @@ def ray_session():
     ray.init(num_cpus=2, include_dashboard=False, logging_level="ERROR", log_to_driver=False)
     yield ray
     ray.shutdown()
+
+
+def truth_at(truth, t, key):
+    """A synthesised flight's true ``key`` at times ``t`` [s from its start]."""
+    k = np.clip(np.searchsorted(truth["time"], t), 0, len(truth["time"]) - 1)
+    return truth[key][k]
+
+
+def steady_slide(truth, ds, ep):
+    """(t, true friction coefficient, frames sliding up in contact away from a patch edge) of
+    an ingested episode ``ep`` of the synthesised flight ``truth``."""
+    t = ep["start_time"] - truth["t0"] + np.arange(ep["length"]) / 100.0
+    mu = truth_at(truth, t, "friction")
+    steady = np.convolve(np.r_[0, np.diff(mu) != 0].astype(float), np.ones(41), "same") == 0
+    vref = ds.numpy("observation.reference_velocity")[:, 2]
+    sliding = (truth_at(truth, t, "contact_force") > 0.5) & (vref > 0.5 * vref.max()) & steady
+    return t, mu, sliding

@@ -8,6 +8,7 @@ import yaml
 from mcap_ros2.writer import Writer
 from typer.testing import CliRunner
 
+from conftest import steady_slide, truth_at
 from vicdata.cli import app
 from vicdata.data.load import load_dataset
 from vicdata.data.validate import validate
@@ -306,11 +307,6 @@ def rig_b(tmp_path_factory):
     return out, truth, CONVENTIONS["rig-b"]
 
 
-def _truth_at(truth, t, key):
-    k = np.clip(np.searchsorted(truth["time"], t), 0, len(truth["time"]) - 1)
-    return truth[key][k]
-
-
 def test_rig_b_log_with_its_mapping_recovers_onset_friction_force_and_pitch(rig_b, tmp_path):
     from vicdata.control.rotations import mat_to_euler, quat_to_mat
     from vicdata.features.contact import contact_frame_wrench
@@ -328,21 +324,17 @@ def test_rig_b_log_with_its_mapping_recovers_onset_friction_force_and_pitch(rig_
     np.testing.assert_allclose(log["ft_tare"]["bias_sensor"][3:], conv.ft_bias[3:], atol=0.005)
     ds = load_dataset(tmp_path / "b", "all")
     ep = prov["episodes"][0]
-    t = ep["start_time"] - truth["t0"] + np.arange(ep["length"]) / 100.0
     true_onset = truth["time"][np.argmax(truth["contact_force"] > 0.5)]
     assert abs(ep["contact_onset_time"] - truth["t0"] - true_onset) <= 0.01
     cw = contact_frame_wrench(ds.numpy("observation.wrench"), ds.numpy("observation.quaternion"), 0.005, 0.45)
-    mu = _truth_at(truth, t, "friction")
-    steady = np.convolve(np.r_[0, np.diff(mu) != 0].astype(float), np.ones(41), "same") == 0
-    vref = ds.numpy("observation.reference_velocity")[:, 2]
-    sliding = (_truth_at(truth, t, "contact_force") > 0.5) & (vref > 0.5 * vref.max()) & steady
+    t, mu, sliding = steady_slide(truth, ds, ep)
     assert sliding.sum() > 200
     for m in np.unique(mu[sliding]):
         ratio = cw["ratio"][sliding & (mu == m)].mean()
         assert ratio == pytest.approx(m, rel=0.10), (m, ratio)
-    f_true = _truth_at(truth, t, "contact_force")[sliding].mean()
+    f_true = truth_at(truth, t, "contact_force")[sliding].mean()
     assert cw["normal"][sliding].mean() == pytest.approx(f_true, rel=0.05)
-    pitch_true = np.rad2deg(mat_to_euler(quat_to_mat(_truth_at(truth, t, "quaternion")))[:, 1])
+    pitch_true = np.rad2deg(mat_to_euler(quat_to_mat(truth_at(truth, t, "quaternion")))[:, 1])
     pitch = np.rad2deg(ds.numpy("observation.attitude_rpy")[:, 1])
     assert abs(pitch[sliding].mean() - pitch_true[sliding].mean()) < 0.3
     # physical gains (N/m, N m/rad) are stored normalised, as the sim stores them

@@ -12,6 +12,8 @@ from mcap.reader import make_reader
 from mcap.writer import Writer
 from typer.testing import CliRunner
 
+from conftest import steady_slide, truth_at
+
 from vicdata.cli import app
 from vicdata.data.load import load_dataset
 from vicdata.features.contact import contact_frame_wrench
@@ -209,11 +211,6 @@ def test_inspect_suggests_the_px4_frames_from_frame_ids_and_gravity(px4, tmp_pat
 
 # -- tool geometry ---------------------------------------------------------------------------
 
-def _truth_at(truth, t, key):
-    k = np.clip(np.searchsorted(truth["time"], t), 0, len(truth["time"]) - 1)
-    return truth[key][k]
-
-
 def test_a_tip_off_the_sensor_axis_gives_the_true_normal_force_and_friction_ratio(px4, tmp_path):
     """PX4's sensor is pitched 90 deg and offset: the pole leaves it along its -x axis. With the
     mount and the tip given, the normal force and the friction ratio are those of the same rig
@@ -231,18 +228,13 @@ def test_a_tip_off_the_sensor_axis_gives_the_true_normal_force_and_friction_rati
     checks = prov["logs"][0]["plausibility"]["checks"]
     assert checks["tip_distance"]["ok"] and checks["tip_distance"]["value"] < 0.005
     ds, ref = load_dataset(tmp_path / "ok", "all"), load_dataset(tmp_path / "axis-ds", "all")
-    ep = prov["episodes"][0]
-    t = ep["start_time"] - ned["t0"] + np.arange(ep["length"]) / 100.0
     cw = contact_frame_wrench(ds.numpy("observation.wrench"), ds.numpy("observation.quaternion"), 0.005, 0.45)
     cr = contact_frame_wrench(ref.numpy("observation.wrench"), ref.numpy("observation.quaternion"), 0.005, 0.45)
-    mu = _truth_at(ned, t, "friction")
-    steady = np.convolve(np.r_[0, np.diff(mu) != 0].astype(float), np.ones(41), "same") == 0
-    vref = ds.numpy("observation.reference_velocity")[:, 2]
-    sliding = (_truth_at(ned, t, "contact_force") > 0.5) & (vref > 0.5 * vref.max()) & steady
+    t, mu, sliding = steady_slide(ned, ds, prov["episodes"][0])
     assert sliding.sum() > 200
     np.testing.assert_allclose(cw["normal"], cr["normal"], atol=2e-5)
     np.testing.assert_allclose(cw["ratio"][sliding], cr["ratio"][sliding], atol=2e-5)
-    assert cw["normal"][sliding].mean() == pytest.approx(_truth_at(ned, t, "contact_force")[sliding].mean(), rel=0.05)
+    assert cw["normal"][sliding].mean() == pytest.approx(truth_at(ned, t, "contact_force")[sliding].mean(), rel=0.05)
     for m in np.unique(mu[sliding]):
         assert cw["ratio"][sliding & (mu == m)].mean() == pytest.approx(m, rel=0.08), m
     tip = ds.numpy("observation.tip_position")
