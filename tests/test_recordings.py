@@ -356,3 +356,27 @@ def test_wall_frame_signals_come_from_the_surface_pose_not_from_the_worlds_up(tm
                     ("observation.attitude_rpy", 2e-5), ("observation.wrench", 2e-5),         # drawn in the world
                     ("observation.reference_position", 2e-5), ("observation.gains", 2e-5)):
         np.testing.assert_allclose(ca[c], cb[c], atol=atol, err_msg=c)
+
+
+def test_a_world_frame_twist_gives_the_body_rates_and_world_velocity_of_a_body_twist():
+    """``twist_frame: world``: the odometry's linear and angular velocity in the world frame;
+    stored as simulated datasets store them (linear in the wall frame, angular in the body)."""
+    from vicdata.control.rotations import euler_to_quat, quat_to_mat
+    from vicdata.flight.ingest import resample
+    from vicdata.flight.mapping import load_mapping
+    from vicdata.flight.timeseries import Series
+
+    rng = np.random.default_rng(0)
+    t = np.arange(200) / 100.0
+    q = euler_to_quat(np.c_[0.1 * np.sin(t), 0.2 * np.cos(t), 0.3 * t])
+    R = quat_to_mat(q)
+    v_b, w_b = rng.normal(size=(200, 3)), rng.normal(size=(200, 3))
+    v_w, w_w = np.einsum("bij,bj->bi", R, v_b), np.einsum("bij,bj->bi", R, w_b)
+    common = {"imu": Series(t, rng.normal(size=(200, 6))), "wrench": Series(t, rng.normal(size=(200, 6)))}
+    out = {}
+    for frame, (v, w) in (("body", (v_b, w_b)), ("world", (v_w, w_w))):
+        mapping = {**load_mapping(), "twist_frame": frame}
+        odo = Series(t, np.c_[np.ones((200, 3)), q, v, w])
+        out[frame] = resample({"odometry": odo, **common}, mapping)[1]
+    for key in ("linear_velocity", "angular_velocity"):
+        np.testing.assert_allclose(out["world"][key], out["body"][key], atol=1e-12, err_msg=key)

@@ -169,6 +169,8 @@ def resample(series: dict[str, Series], mapping: dict) -> tuple[np.ndarray, dict
     to_wall = lambda p: (p - origin) @ R_ws            # noqa: E731 - R^T (p - o), row-wise
     R = quat_to_mat(quat)
     v_world = np.einsum("bij,bj->bi", R, vel) if mapping["twist_frame"] == "body" else vel
+    if mapping["twist_frame"] == "world":           # body rates, as simulated datasets store them
+        omega = np.einsum("bji,bj->bi", R, omega)
     q_wall = quat_mul(quat_conj(q_ws), quat)
     sig["position"], sig["quaternion"] = to_wall(pos), q_wall
     sig["linear_velocity"] = v_world @ R_ws
