@@ -150,6 +150,8 @@ def test_bad_recordings_are_one_line_and_write_nothing(plain, px4, tmp_path):
     meta = (tmp_path / "bag" / "metadata.yaml").read_text()
     (tmp_path / "bag" / "metadata.yaml").write_text(meta.replace("compression_mode: ''", "compression_mode: FILE"))
     _bad(["ingest", str(tmp_path / "bag"), *ingest_to], tmp_path, "compression_mode FILE")
+    (tmp_path / "bag" / "metadata.yaml").write_text(meta.replace("compression_mode: ''", "compression_mode: message"))
+    _bad(["ingest", str(tmp_path / "bag"), *ingest_to], tmp_path, "compression_mode MESSAGE")
     (tmp_path / "bag" / "metadata.yaml").write_text(meta)
     # metadata.yaml naming a missing file
     bag["files"][2].rename(tmp_path / "elsewhere.mcap")
@@ -380,3 +382,71 @@ def test_a_world_frame_twist_gives_the_body_rates_and_world_velocity_of_a_body_t
         out[frame] = resample({"odometry": odo, **common}, mapping)[1]
     for key in ("linear_velocity", "angular_velocity"):
         np.testing.assert_allclose(out["world"][key], out["body"][key], atol=1e-12, err_msg=key)
+
+
+def test_what_names_a_recording(plain, px4, tmp_path):
+    """Numbered names other than rosbag2's NAME_0, NAME_1... are recordings of their own; an
+    empty split file is harmless; a file named twice is one line."""
+    from vicdata.flight.recording import recordings
+
+    out, truth = plain
+    for name in ("flight_1.mcap", "flight_2.mcap", "run_2024_05_01.mcap"):
+        (tmp_path / name).write_bytes(Path(truth["file"]).read_bytes())
+    recs = recordings([tmp_path / "flight_1.mcap", tmp_path / "flight_2.mcap", tmp_path / "run_2024_05_01.mcap"])
+    assert [len(r.files) for r in recs] == [1, 1, 1]
+    bag = write_rosbag2(truth["file"], tmp_path / "bag", max_bag_duration_s=3.0)
+    for args in ([tmp_path / "bag", tmp_path / "bag"], [tmp_path / "bag", bag["files"][1]],
+                 [truth["file"], truth["file"]]):
+        with pytest.raises(LogError, match="given twice"):
+            recordings(args)
+    # an empty file among the splits, and ingest of "." names the recording by its directory
+    empty = bag["files"][0].with_name("bag_3.mcap")
+    with open(empty, "wb") as f:
+        w = Writer(f)
+        w.start(profile="ros2", library="test")
+        w.finish()
+    prov = ingest([*bag["files"], empty], tmp_path / "with-empty")
+    assert len(prov["episodes"]) == 1 and prov["logs"][0]["files"][-1]["messages"] == 0
+    import os
+    cwd = os.getcwd()
+    try:
+        os.chdir(tmp_path / "bag")
+        prov = ingest(["."], tmp_path / "dot")
+    finally:
+        os.chdir(cwd)
+    assert prov["episodes"][0]["log"] == "bag" and prov["logs"][0]["name"] == "bag"
+
+
+def test_a_damaged_middle_split_file_is_salvaged(plain, tmp_path):
+    out, truth = plain
+    bag = write_rosbag2(truth["file"], tmp_path / "bag", max_bag_duration_s=3.0)
+    middle = bag["files"][1]
+    middle.write_bytes(middle.read_bytes()[: middle.stat().st_size // 2])
+    with pytest.raises(LogError, match="damaged at byte .*pass --salvage"):
+        ingest(bag["files"], tmp_path / "no")
+    for paths in (bag["files"], [tmp_path / "bag"]):        # the files, and the directory (its counts)
+        prov = ingest(paths, tmp_path / f"salvaged{len(paths)}", salvage=True)
+        assert "bag_1.mcap damaged at byte" in prov["logs"][0]["salvaged"]["where"]
+
+
+def test_an_export_replaces_only_a_recording_and_only_with_overwrite(tiny_dataset, tmp_path):
+    from vicdata.errors import VicdataError
+    from vicdata.flight.export import export_mcap
+
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("keep me")
+    with pytest.raises(VicdataError, match="exists; pass --overwrite"):
+        export_mcap(tiny_dataset, [0], mine, format="rosbag2")
+    with pytest.raises(VicdataError, match="not a rosbag2 recording"):
+        export_mcap(tiny_dataset, [0], mine, format="rosbag2", overwrite=True)
+    assert [p.name for p in mine.iterdir()] == ["notes.txt"]
+    export_mcap(tiny_dataset, [0, 1], tmp_path / "bag", format="rosbag2", max_bag_duration_s=1.0)
+    names = sorted((p.name for p in (tmp_path / "bag").glob("*.mcap")), key=lambda n: int(n[4:-5]))
+    assert names == [f"bag_{k}.mcap" for k in range(len(names))] and len(names) == 10   # 5 s each, 5 s apart
+    export_mcap(tiny_dataset, [0], tmp_path / "bag", format="rosbag2", overwrite=True)
+    assert sorted(p.name for p in (tmp_path / "bag").iterdir()) == ["bag_0.mcap", "metadata.yaml"]
+    export_mcap(tiny_dataset, [0], tmp_path / "x.mcap")
+    with pytest.raises(VicdataError, match="exists; pass --overwrite"):
+        export_mcap(tiny_dataset, [0], tmp_path / "x.mcap")
+    assert not list(tmp_path.glob(".*partial"))

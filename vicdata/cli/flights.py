@@ -84,6 +84,7 @@ def export_mcap(
                                      "(default: one file)"),
     frames: str = typer.Option(None, help="frame ids, KEY=ID,...: world (default odom), body (base_link), "
                                           "sensor (ft_sensor)"),
+    overwrite: bool = typer.Option(False, help="replace what is at --out (a directory only if it is a rosbag2 recording)"),
 ):
     """Write episodes as standard ROS 2 messages (odometry, wrench, IMU, reference, gains, wall)."""
 
@@ -91,7 +92,7 @@ def export_mcap(
     chosen = parse_frames(frames)
     if format not in FORMATS:
         raise VicdataError(f"--format {format!r}: expected one of {', '.join(FORMATS)}")
-    res = run_export_mcap(resolve(dataset), indices, out, format, max_bag_duration, chosen)
+    res = run_export_mcap(resolve(dataset), indices, out, format, max_bag_duration, chosen, overwrite)
     files = f" in {len(res['files'])} files" if "files" in res else ""
     typer.echo(f"wrote {res['file']}: episodes {res['episodes']}, {res['messages']} messages{files}")
 

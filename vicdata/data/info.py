@@ -30,7 +30,7 @@ def describe(root: str | Path) -> str:
     ]
     if prov and prov.get("source") == "flight":
         logs = prov["logs"]
-        lines += [f"source     flight logs: {', '.join(Path(l['file']).name for l in logs)}",
+        lines += [f"source     flight logs: {', '.join(l.get('name') or Path(l['file']).name for l in logs)}",
                   f"missing    {', '.join(prov['missing'])} (a flight cannot know them)",
                   "onsets     " + ", ".join(f"{e['contact_onset_s']:.2f} s" for e in prov["episodes"]),
                   f"pipeline   {prov['pipeline']['name']}",

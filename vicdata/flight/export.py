@@ -25,7 +25,7 @@ from vicdata.data.load import load_dataset
 from vicdata.errors import VicdataError
 from vicdata.flight import ros_messages as ros
 from vicdata.flight.mapping import DATATYPES, DEFAULT
-from vicdata.flight.rosbag2 import write_rosbag2
+from vicdata.flight.rosbag2 import check_out, write_rosbag2
 
 BASE_TIME = 1_700_000_000.0
 """Epoch of the first exported frame [s] (fixed, so exports are reproducible)."""
@@ -50,20 +50,27 @@ def parse_frames(text: str | None) -> dict:
 
 
 def export_mcap(dataset, episodes: list[int] | None, out: str | Path, format: str = "mcap",
-                max_bag_duration_s: float | None = None, frames: dict | None = None) -> dict:
+                max_bag_duration_s: float | None = None, frames: dict | None = None,
+                overwrite: bool = False) -> dict:
     """Write the chosen episodes (default: all) of ``dataset`` to ``out`` (an ``.mcap`` file, or
     with ``format="rosbag2"`` a directory as ``ros2 bag record -s mcap`` writes it, split every
-    ``max_bag_duration_s``); returns a summary."""
+    ``max_bag_duration_s``); returns a summary. What is at ``out`` is replaced only with
+    ``overwrite`` (a directory only if it is a rosbag2 recording); the output appears whole."""
     if format not in FORMATS:
         raise VicdataError(f"--format {format!r}: expected one of {', '.join(FORMATS)}")
     if max_bag_duration_s is not None and format != "rosbag2":
         raise VicdataError("--max-bag-duration: needs --format rosbag2")
+    out = Path(out).resolve()
     if format == "rosbag2":
-        out = Path(out)
+        check_out(out, overwrite)                 # before the work
         with tempfile.TemporaryDirectory(dir=out.parent if out.parent.exists() else None) as tmp:
             single = export_mcap(dataset, episodes, Path(tmp) / "export.mcap", frames=frames)
-            bag = write_rosbag2(single["file"], out, max_bag_duration_s)
+            bag = write_rosbag2(single["file"], out, max_bag_duration_s, overwrite)
         return {**single, "file": bag["dir"], "files": bag["files"]}
+    if out.is_dir():
+        raise VicdataError(f"{out}: is a directory; give a file name (FILE.mcap), or --format rosbag2")
+    if out.exists() and not overwrite:
+        raise VicdataError(f"{out}: exists; pass --overwrite to replace it")
     frames = {**FRAMES, **(frames or {})}
     ds = load_dataset(dataset, split="all")
     slices = ds.episode_slices()
@@ -71,12 +78,21 @@ def export_mcap(dataset, episodes: list[int] | None, out: str | Path, format: st
     bad = [e for e in episodes if e not in slices]
     if bad:
         raise VicdataError(f"--episodes: {bad} not in {dataset} (episodes 0..{max(slices)})")
-    out = Path(out)
-    tmp = out.with_name(out.name + ".tmp")
+    tmp = out.with_name(f".{out.name}.partial")
+    try:
+        n = _write_episodes(ds, slices, episodes, frames, tmp)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    tmp.replace(out)
+    return {"file": out, "episodes": episodes, "messages": n}
+
+
+def _write_episodes(ds, slices, episodes, frames, path: Path) -> int:
     fps = ds.fps
     topics = DEFAULT["topics"]
     n = 0
-    with open(tmp, "wb") as f:
+    with open(path, "wb") as f:
         w = Writer(f, chunk_size=ros.CHUNK_SIZE)
         schemas = {role: w.register_msgdef(DATATYPES[role], ros.msgdef(DATATYPES[role])) for role in topics}
         start_ns = int(BASE_TIME * 1e9)
@@ -108,5 +124,4 @@ def export_mcap(dataset, episodes: list[int] | None, out: str | Path, format: st
                     n += 1
             start_ns += length * period_ns + int(EPISODE_GAP * 1e9)
         w.finish()
-    tmp.replace(out)
-    return {"file": out, "episodes": episodes, "messages": n}
+    return n

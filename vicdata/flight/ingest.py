@@ -295,7 +295,7 @@ def tare_wrench(grid: np.ndarray, sig: dict, flags: dict, mapping: dict, log: st
 def read_and_check(rec: Recording, mapping: dict, salvage: bool, force: bool, hasher: ThreadPoolExecutor):
     """One recording read, aligned, tared, segmented and checked: (report, grid, signals, flags, episodes)."""
     digests = [hasher.submit(_sha256, f) for f in rec.files]
-    report = {"file": str(rec.path)}
+    report = {"file": str(rec.path), "name": rec.name}
     path = rec.path
     series = read_series(rec, mapping, salvage, report)
     grid, sig, flags = resample(series, mapping)
@@ -353,7 +353,7 @@ def _ingest(logs: list[str | Path], out: str | Path, mapping_path: str | Path | 
         for rec in recordings(logs):           # read and check everything before writing anything
             report, grid, sig, flags, eps = read_and_check(rec, mapping, salvage, force, hasher)
             reports.append(report)
-            per_log.append((rec.path, grid, sig, flags, eps))
+            per_log.append((rec, grid, sig, flags, eps))
     present = [k for k in per_log[0][2] if all(k in p[2] for p in per_log)]
     env_pipe = env_state_pipeline(pipe.spec["contact"], mapping["fps"])
     with_env = all(src in present for src in env_pipe.sources)     # the F/T, attitude and IMU roles
@@ -369,7 +369,7 @@ def _ingest(logs: list[str | Path], out: str | Path, mapping_path: str | Path | 
     with staged_dataset(out) as final:
         files = DatasetFiles(final, features, fps=mapping["fps"], robot_type="omnidirectional-aerial-vehicle")
         episodes = []
-        for (path, grid, sig, flags, eps), report in zip(per_log, reports):
+        for (rec, grid, sig, flags, eps), report in zip(per_log, reports):
             for start, onset, end in eps:
                 sl = slice(start, end)
                 signals = {k: v[sl] for k, v in sig.items()}
@@ -385,9 +385,9 @@ def _ingest(logs: list[str | Path], out: str | Path, mapping_path: str | Path | 
                     cols[f"flight.{name}"] = np.stack(
                         [flags[name].get(r, np.ones(len(grid), dtype=bool) if name == "dropout"
                                          else np.zeros(len(grid), dtype=bool))[sl] for r in roles], 1)
-                files.add_episode(cols, task=f"slide the tool up the wall (flight {path.name})")
+                files.add_episode(cols, task=f"slide the tool up the wall (flight {rec.name})")
                 t0 = report["time_origin"]
-                episodes.append({"index": len(episodes), "log": path.name, "start_time": t0 + float(grid[start]),
+                episodes.append({"index": len(episodes), "log": rec.name, "start_time": t0 + float(grid[start]),
                                  "contact_onset_time": t0 + float(grid[onset]),
                                  "contact_onset_s": float((onset - start) / mapping["fps"]),
                                  "length": end - start,

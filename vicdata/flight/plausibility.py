@@ -26,9 +26,9 @@ MAX_TIP_DISTANCE_M = 0.05
 RATIO_RANGE = (-0.1, 1.5)
 GAIN_SLACK = 0.05
 GAINS_OUTSIDE = 0.01
+"""The gains check fails when more than this share of frames is outside [-0.05, 1.05]."""
 MIN_TIP_REACH_M = VehicleConfig.sensor_offset
 """A tip closer to the body origin than the pole root is inside the vehicle."""
-"""The gains check fails when more than this share of frames is outside [-0.05, 1.05]."""
 FIXES = {
     "normal_force": "the projected normal force is negative in {share:.0%} of them (check ft_sign and "
                     "ft_mount.rpy_deg)",

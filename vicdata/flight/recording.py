@@ -10,9 +10,11 @@ What names a recording (:func:`recordings`):
 
 - a directory: a rosbag2 recording; its ``metadata.yaml`` names the files, and the counts it
   gives (per file, per topic) are checked against what the files hold;
-- ``.mcap`` files named ``STEM_N.mcap`` with the same STEM in the same directory: the split
-  files of one recording (rosbag2's names), joined in N order; they must follow one another in
-  time (each within ``SPLIT_SLACK_S`` of the previous one's end) and agree on topic types;
+- ``.mcap`` files named ``STEM_0.mcap``, ``STEM_1.mcap``... (N from 0 without a gap, the same
+  STEM, one directory): the split files of one recording (rosbag2's names), joined in N order;
+  they must follow one another in time (each within ``SPLIT_SLACK_S`` of the previous one's
+  end) and agree on topic types. Other numbered names (``flight_1.mcap``,
+  ``run_2024_05_01.mcap``) are recordings of their own;
 - any other file: a recording of its own.
 """
 from __future__ import annotations
@@ -45,7 +47,8 @@ class Recording:
 
     @property
     def name(self) -> str:
-        return self.path.name
+        """The recording's name (``.`` resolved: the directory's own name)."""
+        return self.path.resolve().name
 
 
 @dataclass
@@ -78,10 +81,12 @@ def _metadata(directory: Path) -> dict:
     if storage != "mcap":
         raise LogError(f"{meta}: storage_identifier {storage!r}: vicdata reads mcap recordings "
                        "(convert with `ros2 bag convert`)")
-    if str(info.get("compression_mode") or "").upper() == "FILE":
-        raise LogError(f"{meta}: compression_mode FILE ({info.get('compression_format') or '?'}): each file is "
-                       "compressed whole; decompress the recording first (`ros2 bag convert`, or `zstd -d` on each "
-                       "file and the names in metadata.yaml)")
+    mode = str(info.get("compression_mode") or "").upper()
+    if mode in ("FILE", "MESSAGE"):
+        what = "each file is compressed whole" if mode == "FILE" else "each message is compressed"
+        raise LogError(f"{meta}: compression_mode {mode} ({info.get('compression_format') or '?'}): {what} by "
+                       "rosbag2; decompress the recording first (`ros2 bag convert` with an output options file "
+                       "without compression)")
     names = info.get("relative_file_paths")
     if not isinstance(names, list) or not names or not all(isinstance(n, str) for n in names):
         raise LogError(f"{meta}: relative_file_paths: expected a list of file names, got {names!r}")
@@ -94,35 +99,44 @@ def _metadata(directory: Path) -> dict:
 
 
 def recordings(paths) -> list[Recording]:
-    """The recordings ``paths`` name (see the module docstring), in the order given."""
-    out: list[Recording] = []
-    groups: dict[tuple[Path, str], list[tuple[int, Path]]] = {}
+    """The recordings ``paths`` name (see the module docstring), in the order given; a file
+    named twice (directly, by a directory, or by a split group) is one line."""
+    found: dict = {}                                   # key -> Recording, or a split group's files
     for p in map(Path, paths):
-        if p.is_dir():
-            info = _metadata(p)
-            out.append(Recording(p, tuple(p / Path(n).name for n in info["relative_file_paths"]), info))
-            continue
         if not p.exists():
             raise LogError(f"{p}: cannot open (No such file or directory)")
-        m = SPLIT.match(p.name)
+        m = SPLIT.match(p.name) if p.is_file() else None
         if m:
-            key = (p.parent.resolve(), m["stem"])
-            if key not in groups:
-                groups[key] = []
-                out.append(key)                      # placeholder, filled below in the order given
-            groups[key].append((int(m["index"]), p))
+            found.setdefault(("split", p.parent.resolve(), m["stem"]), []).append((int(m["index"]), p))
+            continue
+        key = p.resolve()
+        if key in found:
+            raise LogError(f"{p}: given twice; name each recording once")
+        if p.is_dir():
+            info = _metadata(p)
+            found[key] = Recording(p, tuple(p / Path(n).name for n in info["relative_file_paths"]), info)
         else:
-            out.append(Recording(p, (p,)))
-    result = []
-    for item in out:
+            found[key] = Recording(p, (p,))
+    result: list[Recording] = []
+    for key, item in found.items():
         if isinstance(item, Recording):
             result.append(item)
             continue
-        files = sorted(groups[item])
+        files = sorted(item)
         indices = [i for i, _ in files]
-        if len(set(indices)) != len(indices):
-            raise LogError(f"{files[0][1]}: split file index given twice")
-        result.append(Recording(files[0][1], tuple(f for _, f in files)))
+        twice = [f for (i, f), (j, _) in zip(files[1:], files) if i == j]
+        if twice:
+            raise LogError(f"{twice[0]}: given twice; name each recording once")
+        if indices == list(range(len(files))):     # NAME_0, NAME_1...: rosbag2's splits of one recording
+            result.append(Recording(files[0][1], tuple(f for _, f in files)))
+        else:                                      # flight_1.mcap, run_2024_05_01.mcap: recordings of their own
+            result += [Recording(f, (f,)) for _, f in files]
+    seen: dict[Path, Path] = {}
+    for rec in result:
+        for f in rec.files:
+            where = seen.setdefault(f.resolve(), rec.path)
+            if where is not rec.path:
+                raise LogError(f"{f}: given twice (in {where} and in {rec.path}); name each recording once")
     return result
 
 
@@ -158,8 +172,8 @@ def _file_read(read: LogRead, every_topic: bool) -> FileRead:
     counts = (read.counts or summary_counts(read.path)) if read.damaged is None else None
     if counts is None:
         topics = {n: len(tm.log_time) for n, tm in read.topics.items()}
-        counts = (read.messages if every_topic or read.damaged else None, topics, None)
-    span = counts[2] or (min(times, default=None), max(times, default=None))
+        counts = (read.messages if every_topic else None, topics, None)      # None: some topics only
+    span = counts[2] if counts[2] and counts[0] else (min(times, default=None), max(times, default=None))
     return FileRead(read.path, counts[0], read.bytes_read, span[0], span[1], counts[1], read.damaged)
 
 
@@ -167,11 +181,11 @@ def _check_sequence(rec: Recording, files: list[FileRead]) -> None:
     """Split files follow one another in time: none starts before the previous one ends, and
     (without a metadata.yaml, which alone lists the files: a recording can be paused)
     none starts long after it."""
-    for a, b in zip(files, files[1:]):
-        if a.last_ns is None or b.first_ns is None:
-            continue
+    held = [f for f in files if f.first_ns is not None]          # an empty split file has no span
+    for a, b in zip(held, held[1:]):
         gap = (b.first_ns - a.last_ns) * 1e-9
-        if (gap > SPLIT_SLACK_S and rec.metadata is None) or gap < -SPLIT_SLACK_S:
+        late = gap > SPLIT_SLACK_S and rec.metadata is None and not a.damaged   # damage ends a file early
+        if late or gap < -SPLIT_SLACK_S:
             how = f"starts {gap:.1f} s after it ends" if gap > 0 else f"starts {-gap:.1f} s before it ends"
             raise LogError(f"{b.path}: {how} {a.path.name}: not files of one recording (split files follow "
                            f"one another within {SPLIT_SLACK_S:g} s); pass them as separate recordings "

@@ -37,78 +37,112 @@ def _ns(t: int) -> dict:
     return {"nanoseconds_since_epoch": int(t)}
 
 
-def write_rosbag2(source: str | Path, out: str | Path, max_bag_duration_s: float | None = None) -> dict:
+class _SplitWriter:
+    """The ``.mcap`` files of one recording, one open at a time: ``NAME_0.mcap``, ``NAME_1.mcap``...
+    Each registers the schemas and channels of the messages it holds, as they first appear."""
+
+    def __init__(self, directory: Path, name: str):
+        self.directory, self.name = directory, name
+        self.files: list[dict] = []
+        self.stream = self.writer = None
+
+    def start(self) -> None:
+        self.close()
+        path = f"{self.name}_{len(self.files)}.mcap"
+        self.stream = open(self.directory / path, "wb")
+        self.writer = Writer(self.stream, chunk_size=CHUNK_SIZE, compression=CompressionType.ZSTD)
+        self.writer.start(profile=Profile.ROS2, library="vicdata")
+        self.schemas, self.channels = {}, {}
+        self.files.append({"path": path, "first": None, "last": None, "count": 0})
+
+    def add(self, schema, channel, message) -> None:
+        if schema.id not in self.schemas:
+            self.schemas[schema.id] = self.writer.register_schema(ros2_type(schema.name), schema.encoding, schema.data)
+        if channel.id not in self.channels:
+            meta = {"offered_qos_profiles": QOS_TEXT, **(channel.metadata or {})}
+            self.channels[channel.id] = self.writer.register_channel(channel.topic, channel.message_encoding,
+                                                                     self.schemas[schema.id], meta)
+        self.writer.add_message(self.channels[channel.id], message.log_time, message.data, message.publish_time,
+                                message.sequence)
+        entry = self.files[-1]
+        entry["first"] = message.log_time if entry["first"] is None else entry["first"]
+        entry["last"], entry["count"] = message.log_time, entry["count"] + 1
+
+    def close(self) -> None:
+        if self.writer is not None:
+            self.writer.finish()
+        if self.stream is not None:
+            self.stream.close()
+        self.stream = self.writer = None
+
+
+def check_out(out: Path, overwrite: bool) -> None:
+    """``out`` may be replaced only if it is a rosbag2 recording and ``overwrite`` is given."""
+    if not out.exists():
+        return
+    if not overwrite:
+        raise VicdataError(f"{out}: exists; pass --overwrite to replace it")
+    if out.is_dir() and any(out.iterdir()) and not (out / METADATA).is_file():
+        raise VicdataError(f"{out}: holds files that are not a rosbag2 recording (no {METADATA}); "
+                           "it is left as it is: choose another --out")
+
+
+def write_rosbag2(source: str | Path, out: str | Path, max_bag_duration_s: float | None = None,
+                  overwrite: bool = False) -> dict:
     """Copy the messages of the MCAP file ``source`` into the rosbag2 directory ``out`` (written
-    beside it and moved into place whole); returns ``{"dir", "files", "messages"}``."""
-    source, out = Path(source), Path(out)
+    beside it and moved into place whole; a new file starts when the open one spans
+    ``max_bag_duration_s``); returns ``{"dir", "files", "messages"}``."""
+    source, out = Path(source), Path(out).resolve()
     if max_bag_duration_s is not None and not max_bag_duration_s > 0:
         raise VicdataError(f"--max-bag-duration {max_bag_duration_s}: must be > 0 seconds")
+    check_out(out, overwrite)
     tmp = out.with_name(f".{out.name}.partial")
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
-    files: list[dict] = []
+    split = _SplitWriter(tmp, out.name)
+    limit = int(max_bag_duration_s * 1e9) if max_bag_duration_s else None
     topics: dict[str, dict] = {}
-    state = {"writer": None, "stream": None, "index": -1, "ids": {}, "schemas": {}}
+    try:
+        with open(source, "rb") as f:
+            for schema, channel, message in make_reader(f).iter_messages(log_time_order=True):
+                current = split.files[-1] if split.files else None
+                if current is None or (limit and current["first"] is not None
+                                       and message.log_time - current["first"] >= limit):
+                    split.start()
+                split.add(schema, channel, message)
+                topic = topics.setdefault(channel.topic, {"type": ros2_type(schema.name), "count": 0,
+                                                          "format": channel.message_encoding})
+                topic["count"] += 1
+        split.close()
+        if not topics:
+            raise VicdataError(f"{source}: holds no message to write")
+        _write_metadata(tmp, split.files, topics)
+    except BaseException:
+        split.close()
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    if out.exists():
+        shutil.rmtree(out) if out.is_dir() else out.unlink()
+    tmp.replace(out)
+    return {"dir": out, "files": [out / e["path"] for e in split.files],
+            "messages": sum(e["count"] for e in split.files)}
 
-    def close():
-        if state["writer"] is not None:
-            state["writer"].finish()
-            state["stream"].close()
 
-    def open_file(index: int):
-        close()
-        name = f"{out.name}_{index}.mcap"
-        state["stream"] = open(tmp / name, "wb")
-        state["writer"] = Writer(state["stream"], chunk_size=CHUNK_SIZE, compression=CompressionType.ZSTD)
-        state["writer"].start(profile=Profile.ROS2, library="vicdata")
-        state.update(index=index, ids={}, schemas={})
-        files.append({"path": name, "starting_time": None, "duration": None, "message_count": 0, "_last": None})
-
-    start = None
-    total = 0
-    with open(source, "rb") as f:
-        for schema, channel, message in make_reader(f).iter_messages(log_time_order=True):
-            t = message.log_time
-            start = t if start is None else start
-            index = int((t - start) // int(max_bag_duration_s * 1e9)) if max_bag_duration_s else 0
-            if index != state["index"]:
-                open_file(index)
-            w = state["writer"]
-            if schema.id not in state["schemas"]:
-                state["schemas"][schema.id] = w.register_schema(ros2_type(schema.name), schema.encoding, schema.data)
-            if channel.id not in state["ids"]:
-                meta = {"offered_qos_profiles": QOS_TEXT, **(channel.metadata or {})}
-                state["ids"][channel.id] = w.register_channel(channel.topic, channel.message_encoding,
-                                                              state["schemas"][schema.id], meta)
-            w.add_message(state["ids"][channel.id], t, message.data, message.publish_time, message.sequence)
-            entry = files[-1]
-            entry["starting_time"] = t if entry["starting_time"] is None else entry["starting_time"]
-            entry["_last"], entry["message_count"] = t, entry["message_count"] + 1
-            topic = topics.setdefault(channel.topic, {"type": ros2_type(schema.name), "count": 0,
-                                                      "format": channel.message_encoding})
-            topic["count"] += 1
-            total += 1
-    close()
-    if start is None:
-        shutil.rmtree(tmp)
-        raise VicdataError(f"{source}: holds no message to write")
-    end = max(e["_last"] for e in files)
+def _write_metadata(directory: Path, files: list[dict], topics: dict) -> None:
+    start, end = min(e["first"] for e in files), max(e["last"] for e in files)
     info = {
         "version": 9, "storage_identifier": "mcap",
-        "duration": {"nanoseconds": int(end - start)}, "starting_time": _ns(start), "message_count": total,
+        "duration": {"nanoseconds": int(end - start)}, "starting_time": _ns(start),
+        "message_count": sum(e["count"] for e in files),
         "topics_with_message_count": [
             {"topic_metadata": {"name": name, "type": t["type"], "serialization_format": t["format"],
                                 "offered_qos_profiles": copy.deepcopy(QOS), "type_description_hash": ""},
              "message_count": t["count"]} for name, t in topics.items()],
         "compression_format": "", "compression_mode": "",
         "relative_file_paths": [e["path"] for e in files],
-        "files": [{"path": e["path"], "starting_time": _ns(e["starting_time"]),
-                   "duration": {"nanoseconds": int(e["_last"] - e["starting_time"])},
-                   "message_count": e["message_count"]} for e in files],
+        "files": [{"path": e["path"], "starting_time": _ns(e["first"]),
+                   "duration": {"nanoseconds": int(e["last"] - e["first"])}, "message_count": e["count"]}
+                  for e in files],
         "custom_data": None, "ros_distro": "",
     }
-    (tmp / METADATA).write_text(yaml.safe_dump({"rosbag2_bagfile_information": info}, sort_keys=False))
-    if out.exists():
-        shutil.rmtree(out) if out.is_dir() else out.unlink()
-    tmp.replace(out)
-    return {"dir": out, "files": [out / e["path"] for e in files], "messages": total}
+    (directory / METADATA).write_text(yaml.safe_dump({"rosbag2_bagfile_information": info}, sort_keys=False))
