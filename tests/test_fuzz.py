@@ -188,3 +188,32 @@ def test_a_damaged_dataset_loads_or_is_refused_in_one_line(tiny_dataset, tmp_pat
         assert "\n" not in text.strip() and str(root) in text, text
     problems = validate(root)
     assert isinstance(problems, list)
+
+
+@pytest.fixture(scope="module")
+def bag(tmp_path_factory):
+    """A rosbag2 directory of the committed log (2 files) and its metadata as data."""
+    from vicdata.flight.rosbag2 import write_rosbag2
+
+    out = write_rosbag2(LOG, tmp_path_factory.mktemp("bag") / "bag", max_bag_duration_s=4.0)["dir"]
+    return out, yaml.safe_load((out / "metadata.yaml").read_text())
+
+
+@given(data=st.data())
+@settings(max_examples=16 * SCALE)
+def test_any_rosbag2_metadata_is_read_or_refused_in_one_line(tmp_path_factory, bag, data):
+    """Random documents and mutations of a real ``metadata.yaml``: the recording ingests, or the
+    answer is one line naming the directory or a file in it; nothing is published otherwise."""
+    src, meta = bag
+    doc = data.draw(st.one_of(documents, _mutations(meta)))
+    tmp = tmp_path_factory.mktemp("rec")
+    shutil.copytree(src, tmp / "bag")
+    (tmp / "bag" / "metadata.yaml").write_text(_text(doc))
+    out = tmp / "ds"
+    try:
+        ingest([tmp / "bag"], out, salvage=data.draw(st.booleans()))
+    except VicdataError as exc:
+        _one_line_naming(exc, "bag")
+        assert not out.exists()
+    else:
+        assert validate(out) == []

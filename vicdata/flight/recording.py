@@ -194,13 +194,23 @@ def _check_sequence(rec: Recording, files: list[FileRead]) -> None:
                            "with other names")
 
 
+def _entries(info: dict, key: str) -> list[dict]:
+    """The mappings listed under ``key`` (other shapes are not counts to check)."""
+    value = info.get(key)
+    return [e for e in value if isinstance(e, dict)] if isinstance(value, list) else []
+
+
+def _count(value) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool) and value >= 0
+
+
 def _check_counts(rec: Recording, files: list[FileRead], salvage: bool) -> list[str]:
     """metadata.yaml's counts against the files; returns notes (salvage) or raises."""
     info, problems = rec.metadata, []
-    listed = {Path(f.get("path", "")).name: f for f in info.get("files") or [] if isinstance(f, dict)}
+    listed = {Path(f["path"]).name: f for f in _entries(info, "files") if isinstance(f.get("path"), str)}
     for f in files:
         want = listed.get(f.path.name, {}).get("message_count")
-        if isinstance(want, int) and f.messages is not None and want != f.messages:
+        if _count(want) and f.messages is not None and want != f.messages:
             kind = "short" if f.messages < want else "longer than listed"
             problems.append(f"{f.path.name} holds {f.messages} messages, {METADATA} says {want} ({kind})")
     if any(f.messages is None for f in files):       # only some topics were counted
@@ -209,12 +219,10 @@ def _check_counts(rec: Recording, files: list[FileRead], salvage: bool) -> list[
     for f in files:
         for name, n in f.topics.items():
             counts[name] = counts.get(name, 0) + n
-    for entry in (info.get("topics_with_message_count") or []) if files else []:
-        try:
-            name, want = entry["topic_metadata"]["name"], entry["message_count"]
-        except (TypeError, KeyError):
-            continue
-        if isinstance(want, int) and counts.get(name, 0) != want:
+    for entry in _entries(info, "topics_with_message_count") if files else []:
+        topic = entry.get("topic_metadata")
+        name, want = topic.get("name") if isinstance(topic, dict) else None, entry.get("message_count")
+        if isinstance(name, str) and _count(want) and counts.get(name, 0) != want:
             problems.append(f"topic {name}: {counts.get(name, 0)} messages, {METADATA} says {want}")
     if problems and not salvage:
         raise LogError(f"{rec.path}: {'; '.join(problems[:3])}{'; ...' if len(problems) > 3 else ''}: the files "
