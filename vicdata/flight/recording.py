@@ -65,6 +65,15 @@ class FileRead:
     damaged: str | None = None
 
 
+def _safe_yaml(text: str):
+    """``yaml.safe_load`` through libyaml when PyYAML has it (plain data only, no tags that run code)."""
+    loader = SAFE_LOADER(text)
+    try:
+        return loader.get_single_data()
+    finally:
+        loader.dispose()
+
+
 def _metadata(directory: Path) -> dict:
     meta = directory / METADATA
     if not meta.is_file():
@@ -73,7 +82,7 @@ def _metadata(directory: Path) -> dict:
                 if found else "it holds no .mcap file either")
         raise LogError(f"{directory}: a directory without {METADATA} is not a rosbag2 recording ({hint})")
     try:
-        doc = yaml.load(meta.read_text(encoding="utf-8"), Loader=SAFE_LOADER)
+        doc = _safe_yaml(meta.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
         raise LogError(f"{meta}: not readable YAML ({str(exc).splitlines()[0]})") from None
     info = doc.get("rosbag2_bagfile_information") if isinstance(doc, dict) else None
