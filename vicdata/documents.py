@@ -58,10 +58,15 @@ _Loader.add_implicit_resolver(
     list("-+0123456789."))
 
 
-def _safe_load(text: str):
-    """One document through ``_Loader`` (a ``SafeLoader``: no Python tags, no code); a stream of
-    several is an error, as in ``yaml.safe_load``."""
-    loader = _Loader(text)
+MACHINE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+"""libyaml's safe loader where PyYAML has it, for documents tools write (rosbag2's
+``metadata.yaml``): 8x faster than ``_Loader``, with YAML 1.1's floats, which such writers emit."""
+
+
+def _safe_load(text: str, loader_type=_Loader):
+    """One document through ``loader_type`` (a safe loader: no Python tags, no code); a stream
+    of several is an error, as in ``yaml.safe_load``."""
+    loader = loader_type(text)
     try:
         return loader.get_single_data()
     finally:
@@ -92,10 +97,10 @@ def _first_line(exc: Exception) -> str:
     return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
 
 
-def parse(text: str, source: str, error: type[VicdataError] = VicdataError) -> Any:
+def parse(text: str, source: str, error: type[VicdataError] = VicdataError, loader=_Loader) -> Any:
     """The data of one YAML (or JSON) document in ``text``; ``source`` names it in errors."""
     try:
-        return _safe_load(text)
+        return _safe_load(text, loader)
     except yaml.YAMLError as exc:
         raise error(f"{source}: not valid YAML/JSON: {_first_line(exc)}") from None
 
@@ -119,9 +124,11 @@ def read_text(path: str | Path, error: type[VicdataError] = VicdataError, what: 
                     "UTF-8)") from None
 
 
-def load(path: str | Path, error: type[VicdataError] = VicdataError, what: str = "document") -> Any:
-    """The data of the YAML/JSON file ``path`` (``what`` it holds, for the message if unreadable)."""
-    return parse(read_text(path, error, what), str(path), error)
+def load(path: str | Path, error: type[VicdataError] = VicdataError, what: str = "document",
+         loader=_Loader) -> Any:
+    """The data of the YAML/JSON file ``path`` (``what`` it holds, for the message if unreadable;
+    ``loader``: ``MACHINE_LOADER`` for documents tools write)."""
+    return parse(read_text(path, error, what), str(path), error, loader)
 
 
 def load_option(text: str, option: str, error: type[VicdataError] = VicdataError) -> tuple[Any, str]:

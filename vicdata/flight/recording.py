@@ -24,14 +24,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import yaml
 
+from vicdata import documents
 from vicdata.flight.mcap_io import LogError, LogRead, TopicMessages, read_log, scan_log, summary_counts
 from vicdata.flight.ros_messages import ros2_type
 
 METADATA = "metadata.yaml"
-SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-"""libyaml's safe loader where PyYAML has it (8x faster on a recording's metadata)."""
 SPLIT = re.compile(r"^(?P<stem>.+)_(?P<index>\d+)\.mcap$")
 SPLIT_SLACK_S = 1.0
 """Split files of one recording follow one another: the next starts at most this long after
@@ -65,15 +63,6 @@ class FileRead:
     damaged: str | None = None
 
 
-def _safe_yaml(text: str):
-    """``yaml.safe_load`` through libyaml when PyYAML has it (plain data only, no tags that run code)."""
-    loader = SAFE_LOADER(text)
-    try:
-        return loader.get_single_data()
-    finally:
-        loader.dispose()
-
-
 def _metadata(directory: Path) -> dict:
     meta = directory / METADATA
     if not meta.is_file():
@@ -81,10 +70,7 @@ def _metadata(directory: Path) -> dict:
         hint = (f"it holds {', '.join(found)}: pass them as files, or recreate it with `ros2 bag reindex {directory}`"
                 if found else "it holds no .mcap file either")
         raise LogError(f"{directory}: a directory without {METADATA} is not a rosbag2 recording ({hint})")
-    try:
-        doc = _safe_yaml(meta.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
-        raise LogError(f"{meta}: not readable YAML ({str(exc).splitlines()[0]})") from None
+    doc = documents.load(meta, LogError, "rosbag2 metadata", documents.MACHINE_LOADER)
     info = doc.get("rosbag2_bagfile_information") if isinstance(doc, dict) else None
     if not isinstance(info, dict):
         raise LogError(f"{meta}: expected a mapping with rosbag2_bagfile_information (as `ros2 bag record` writes)")
