@@ -18,18 +18,18 @@ install:
 	$(BIN)/python -m pip install -q -e ".[all,dev]"
 
 demo: demo-clock install
-	$(BIN)/vicdata rollout --policy teacher --surfaces eval-3patch --seed 0 --out $(OUT)/teacher
+	$(BIN)/vicdata rollout --policy teacher --surfaces eval-3patch --seed 0 --out $(OUT)/teacher --overwrite
 	$(BIN)/vicdata generate --recipe demo-all --out $(OUT)/datasets/demo-all --workers 2 --overwrite
 	$(BIN)/vicdata validate $(OUT)/datasets/demo-all
 	$(BIN)/vicdata train-bc --dataset $(OUT)/datasets/demo-all --features paper6-force --loss expectile --expectile 0.85,0.5 --expectile-flat 0.7,0.5 \
-	    --dagger 2 --dagger-episodes 12 --out $(OUT)/models/bc-demo
+	    --dagger 2 --dagger-episodes 12 --out $(OUT)/models/bc-demo --overwrite
 	$(BIN)/vicdata finetune --policy $(OUT)/models/bc-demo --surfaces train-flat+train-step+train-rock \
-	    --steps $(DEMO_PPO_STEPS) --eval-every 8192 --eval-episodes 6 --out $(OUT)/models/ppo-demo
+	    --steps $(DEMO_PPO_STEPS) --eval-every 8192 --eval-episodes 6 --out $(OUT)/models/ppo-demo --overwrite
 	$(BIN)/vicdata eval --policies $(OUT)/models/ppo-demo --policies bc-force-all --policies teacher \
-	    --policies grid --surfaces heldout-rock --episodes 4 --workers 2 --out $(OUT)/eval
+	    --policies grid --surfaces heldout-rock --episodes 4 --workers 2 --out $(OUT)/eval --overwrite
 	$(BIN)/vicdata ingest datasets/flights-synthetic/*.mcap --out $(OUT)/datasets/flights-synthetic --overwrite
 	$(BIN)/vicdata generate --recipe sim-eval-3patch --out $(OUT)/datasets/sim-eval-3patch --overwrite
-	$(BIN)/vicdata compare $(OUT)/datasets/sim-eval-3patch $(OUT)/datasets/flights-synthetic --out $(OUT)/compare
+	$(BIN)/vicdata compare $(OUT)/datasets/sim-eval-3patch $(OUT)/datasets/flights-synthetic --out $(OUT)/compare --overwrite
 	@echo "demo results:"
 	@echo "  evaluation on heldout-rock: $(OUT)/eval/summary.md, $(OUT)/eval/scatter.png, $(OUT)/eval/histories.png,"
 	@echo "                              $(OUT)/eval/metrics.csv, rollouts $(OUT)/eval/rollouts (LeRobot v3.0)"

@@ -37,7 +37,7 @@ def command(out: Path, steps: int) -> list[str]:
 def checkpoint_steps(out: Path) -> int:
     """Steps done at the resume checkpoint in ``out`` (0 when there is none yet)."""
     try:
-        return int(resume_file.read(out / RESUME)[0]["done"])
+        return int(resume_file.read(out / RESUME)["done"])
     except (OSError, VicdataError):
         return 0
 

@@ -129,8 +129,10 @@ def test_refuses_a_directory_holding_something_else(tiny_dataset, tmp_path):
     junk = tmp_path / "junk"
     junk.mkdir()
     (junk / "notes.txt").write_text("mine")
-    with pytest.raises(GenerateError, match="files that are not this dataset"):
-        generate(cfg, junk, progress=False)
+    for overwrite in (False, True):                                    # a folder vicdata did not write: never
+        with pytest.raises(VicdataError, match="holds files vicdata did not write"):
+            generate(cfg, junk, overwrite=overwrite, progress=False)
+    assert sorted(p.name for p in junk.iterdir()) == ["notes.txt"] and (junk / "notes.txt").read_text() == "mine"
 
 
 def corrupt(kind, root):

@@ -133,7 +133,7 @@ def test_a_15_s_episode_split_every_5_s_gives_3_files_rosbags_accepts(tmp_path):
     res = CliRunner().invoke(app, ["export-mcap", str(tmp_path / "sim"), "--format", "rosbag2",
                                    "--max-bag-duration", "5", "--out", str(tmp_path / "bag")])
     assert res.exit_code == 0, res.output
-    assert sorted(p.name for p in (tmp_path / "bag").iterdir()) == ["bag_0.mcap", "bag_1.mcap", "bag_2.mcap",
+    assert sorted(p.name for p in (tmp_path / "bag").iterdir()) == [".vicdata-output.json", "bag_0.mcap", "bag_1.mcap", "bag_2.mcap",
                                                                     "metadata.yaml"]
     with Rosbag2Reader(tmp_path / "bag") as r:
         assert r.duration == 14_990_000_000 + 1       # rosbags counts the last nanosecond in

@@ -89,8 +89,10 @@ def test_lerobot_trains_act_on_our_data_and_vicdata_evaluates_its_checkpoint(sma
 
 
 def test_a_lerobot_checkpoint_that_is_not_one_is_refused_in_one_line(tmp_path):
-    (tmp_path / "config.json").write_text(json.dumps({"type": "act"}))
-    res = CliRunner().invoke(app, ["eval", "--policies", f"lerobot:{tmp_path}", "--surfaces", "eval-3patch",
+    ckpt = tmp_path / "ckpt"
+    ckpt.mkdir()
+    (ckpt / "config.json").write_text(json.dumps({"type": "act"}))
+    res = CliRunner().invoke(app, ["eval", "--policies", f"lerobot:{ckpt}", "--surfaces", "eval-3patch",
                                    "--out", str(tmp_path / "ev")])
     assert res.exit_code == 2 and "train_config.json: missing" in res.output
 

@@ -436,17 +436,17 @@ def test_an_export_replaces_only_a_recording_and_only_with_overwrite(tiny_datase
     mine = tmp_path / "mine"
     mine.mkdir()
     (mine / "notes.txt").write_text("keep me")
-    with pytest.raises(VicdataError, match="exists; pass --overwrite"):
-        export_mcap(tiny_dataset, [0], mine, format="rosbag2")
-    with pytest.raises(VicdataError, match="not a rosbag2 recording"):
-        export_mcap(tiny_dataset, [0], mine, format="rosbag2", overwrite=True)
+    for overwrite in (False, True):                  # a folder vicdata did not write is never replaced
+        with pytest.raises(VicdataError, match="holds files vicdata did not write"):
+            export_mcap(tiny_dataset, [0], mine, format="rosbag2", overwrite=overwrite)
     assert [p.name for p in mine.iterdir()] == ["notes.txt"]
     export_mcap(tiny_dataset, [0, 1], tmp_path / "bag", format="rosbag2", max_bag_duration_s=1.0)
     names = sorted((p.name for p in (tmp_path / "bag").glob("*.mcap")), key=lambda n: int(n[4:-5]))
     assert names == [f"bag_{k}.mcap" for k in range(len(names))] and len(names) == 10   # 5 s each, 5 s apart
     export_mcap(tiny_dataset, [0], tmp_path / "bag", format="rosbag2", overwrite=True)
-    assert sorted(p.name for p in (tmp_path / "bag").iterdir()) == ["bag_0.mcap", "metadata.yaml"]
+    assert sorted(p.name for p in (tmp_path / "bag").iterdir()) == [".vicdata-output.json", "bag_0.mcap",
+                                                                     "metadata.yaml"]
     export_mcap(tiny_dataset, [0], tmp_path / "x.mcap")
-    with pytest.raises(VicdataError, match="exists; pass --overwrite"):
+    with pytest.raises(VicdataError, match="pass --overwrite"):
         export_mcap(tiny_dataset, [0], tmp_path / "x.mcap")
     assert not list(tmp_path.glob(".*partial"))

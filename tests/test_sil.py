@@ -99,7 +99,7 @@ def _copy(tmp_path) -> Path:
 
 @pytest.mark.parametrize("damage, message", [
     (lambda d: (d / "policy.json").unlink(), "not an export directory (no policy.json)"),
-    (lambda d: (d / "policy.json").write_text("{not json"), "policy.json: not readable JSON"),
+    (lambda d: (d / "policy.json").write_text("{not json"), "policy.json: not valid JSON: line 1, column 2"),
     (lambda d: (d / "policy.json").write_text(json.dumps({**json.loads((d / "policy.json").read_text()),
                                                           "format": "other 2"})), "format 'other 2', expected"),
     (lambda d: (d / "policy.json").write_text(json.dumps(_relayout(json.loads((d / "policy.json").read_text())))),

@@ -40,8 +40,8 @@ def test_bc_student_clones_the_teacher(bc_student):
     # the wall, which no deployable input shows (measured 0.74 / 0.74)
     assert 0.5 <= m["val_r2"]["k_l"] < 0.95 and 0.5 <= m["val_r2"]["k_a"]
     assert (out / "learning_curve.png").stat().st_size > 10_000
-    assert sorted(p.name for p in out.iterdir()) == ["config.json", "learning_curve.csv", "learning_curve.png",
-                                                    "metrics.json", "model.safetensors"]
+    assert sorted(p.name for p in out.iterdir()) == [".vicdata-output.json", "config.json", "learning_curve.csv",
+                                                    "learning_curve.png", "metrics.json", "model.safetensors"]
     cfg = json.loads((out / "config.json").read_text())
     assert cfg["architecture"]["hidden"] == [32, 32, 32] and cfg["pipeline"]["name"] == "paper6"
     assert len(cfg["normalization"]["mean"]) == 6 and cfg["training"]["seed"] == 0
@@ -117,7 +117,7 @@ def test_ridge_baseline_is_saved_without_pickle_and_is_worse(bc_dataset, bc_stud
                                    "--out", str(tmp_path / "ridge")])
     assert res.exit_code == 0, res.output
     files = sorted(p.name for p in (tmp_path / "ridge").iterdir())
-    assert files == ["config.json", "metrics.json", "model.safetensors"]
+    assert files == [".vicdata-output.json", "config.json", "metrics.json", "model.safetensors"]
     ridge = Student.from_pretrained(tmp_path / "ridge")
     m_ridge = ridge.config["metrics"]["val_r2"]
     m_mlp = student.config["metrics"]["val_r2"]
@@ -710,7 +710,7 @@ def test_a_killed_finetune_resumes_to_the_weights_of_an_uninterrupted_run(bc_stu
     with pytest.raises(Killed):
         ft.finetune(cfg, tmp_path / "killed", eval_every=500, eval_episodes=1, progress=False)
     monkeypatch.setattr(ft, "_save_resume", save)
-    assert calls == [500, 1000] and (tmp_path / "killed" / ft.RESUME).is_file()
+    assert calls == [500, 1000] and (tmp_path / "killed" / ft.RESUME).is_dir()
     with pytest.raises(VicdataError, match=r"was started with seed = 0, this run has 1"):
         ft.finetune(dataclasses.replace(cfg, seed=1), tmp_path / "killed", eval_every=500, eval_episodes=1,
                     progress=False, resume=True)
@@ -722,29 +722,3 @@ def test_a_killed_finetune_resumes_to_the_weights_of_an_uninterrupted_run(bc_stu
     assert not (tmp_path / "killed" / ft.RESUME).exists()
     with pytest.raises(VicdataError, match="nothing to resume"):
         ft.finetune(cfg, tmp_path / "killed", eval_every=500, eval_episodes=1, progress=False, resume=True)
-
-
-def test_a_resume_checkpoint_builds_only_what_a_checkpoint_holds(tmp_path):
-    """A file that would run a command when unpickled is refused by name, nothing is run; a
-    checkpoint's own kinds of objects (numpy arrays and generators, vicdata classes, tensors) load."""
-    import os
-    import pickle
-
-    import numpy as np
-
-    from vicdata.learn import resume_file
-
-    class Evil:
-        def __reduce__(self):
-            return (os.system, (f"touch {tmp_path / 'ran'}",))
-
-    path = tmp_path / "r.pkl"
-    path.write_bytes(pickle.dumps({"_torch": b"", "x": Evil()}))
-    with pytest.raises(VicdataError, match=r"r.pkl: cannot be read .*refuses to build (posix|os)\.system"):
-        resume_file.read(path)
-    assert not (tmp_path / "ran").exists()
-    state = {"rng": np.random.RandomState(3), "a": np.arange(4.0), "cfg": SimConfig()}
-    resume_file.write(path, state, {"w": torch.ones(2)})
-    back, tensors = resume_file.read(path)
-    assert back["rng"].randint(1000) == np.random.RandomState(3).randint(1000) and back["cfg"] == SimConfig()
-    assert torch.equal(tensors["w"], torch.ones(2)) and np.array_equal(back["a"], np.arange(4.0))

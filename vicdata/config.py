@@ -10,8 +10,9 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
+import typing
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 from vicdata import documents
 from vicdata.errors import VicdataError
@@ -68,6 +69,74 @@ def in_range(x: Any, rule: str) -> bool:
     return (x >= lo if lo_closed else x > lo) and (x <= hi if hi_closed else x < hi)
 
 
+class RangeError(ConfigError):
+    """A field of a config (a section of ``SimConfig``, a mapping's key...) outside its range, or
+    breaking a rule that ties it to another field. ``owner`` is the dataclass, ``key`` the field and
+    ``detail`` what is wrong with it; :func:`relocate` names the document and key path instead."""
+
+    def __init__(self, owner: type, key: str, detail: str):
+        self.owner, self.key, self.detail = owner, key, detail
+        super().__init__(f"{owner.__name__}.{key}: {detail}")
+
+
+def _shown(value: Any) -> str:
+    if isinstance(value, tuple):
+        return "[" + ", ".join(_shown(v) for v in value) + "]"
+    return f"{value:g}" if isinstance(value, float) else repr(value)
+
+
+def range_detail(value: Any, rule: str) -> str:
+    """``expected a number in [0, 1), got 5``: what a field outside ``rule`` is told."""
+    what = describe_range(rule)
+    if isinstance(value, tuple):
+        expected = "finite numbers" if what == "a finite number" else f"{len(value)} numbers {what}"
+    else:
+        expected = what if what == "a finite number" else f"a number {what}"
+    return f"expected {expected}, got {_shown(value)}"
+
+
+def check_fields(config: Any) -> None:
+    """Refuse a field of ``config`` outside its range in ``type(config).ranges`` (a tuple's every
+    item; None passes) with a :class:`RangeError`: the ranges of the simulation's sections and of
+    the ingest mapping, declared once as data beside the fields."""
+    for name, rule in type(config).ranges.items():
+        value = getattr(config, name)
+        if value is None:
+            continue
+        if isinstance(value, list):              # a sequence given in Python, as the tuple it stands for
+            value = tuple(value)
+        if not all(in_range(x, rule) for x in (value if isinstance(value, tuple) else (value,))):
+            raise RangeError(type(config), name, range_detail(value, rule))
+
+
+def ordered(config: Any, name: str, strict: bool = False) -> None:
+    """The cross-field rule of a ``[low, high]`` pair: low <= high (``strict``: low < high)."""
+    lo, hi = getattr(config, name)
+    if lo > hi or (strict and lo == hi):
+        raise RangeError(type(config), name, f"expected [low, high] with low {'<' if strict else '<='} high, "
+                                             f"got {_shown((lo, hi))}")
+
+
+def _path_of(root: type, owner: type, prefix: str = "") -> str | None:
+    """The key path of the nested dataclass ``owner`` inside ``root`` (``tool``, ``task``)."""
+    if owner is root:
+        return prefix
+    for name, tp in typing.get_type_hints(root).items():
+        if dataclasses.is_dataclass(tp) and name in {f.name for f in dataclasses.fields(root)}:
+            found = _path_of(tp, owner, f"{prefix}.{name}" if prefix else name)
+            if found is not None:
+                return found
+    return None
+
+
+def relocate(exc: RangeError, root: type, source: str, path: str, error: type[VicdataError]) -> VicdataError:
+    """``exc`` as a one-line ``error`` that names the document (``source``) and the key path
+    below ``path`` (``--sim: randomisation.friction_rel: expected a number in [0, 1), got 5``)."""
+    inner = _path_of(root, exc.owner)
+    key = ".".join(p for p in (path, inner, exc.key) if p) if inner is not None else exc.key
+    return error(f"{documents.at(source, key)}: {exc.detail}")
+
+
 def check_ranges(config: Any, **rules: str) -> None:
     """Refuse a field of ``config`` outside its range (a tuple's every item; None passes): the
     rules are :func:`parse_range`'s. Configs call it from ``__post_init__`` with their ``ranges``,
@@ -100,6 +169,19 @@ class VehicleConfig:
     sensor_offset: float = 0.15
     """Distance from the CoM to the force-torque sensor along body x [m] (pole root)."""
 
+    ranges: ClassVar[dict[str, str]] = dict(mass="(0, 1000]", inertia="(0, 1000]", pole_length="(0, 10]",
+                                            tip_radius="(0, 1]", tool_mass="[0, 100]", sensor_offset="[0, 10]")
+    """Each numeric field's range (:func:`parse_range`), checked at construction."""
+
+    def __post_init__(self):
+        check_fields(self)
+        if self.tool_mass >= self.mass:
+            raise RangeError(VehicleConfig, "tool_mass", f"expected less than the vehicle's mass ({self.mass:g} kg), "
+                                                         f"got {self.tool_mass:g}")
+        if self.sensor_offset >= self.pole_length:
+            raise RangeError(VehicleConfig, "sensor_offset", f"expected less than pole_length ({self.pole_length:g} m: "
+                                                             f"the sensor is at the pole root), got {self.sensor_offset:g}")
+
 
 @dataclass(frozen=True)
 class ControllerConfig:
@@ -128,6 +210,16 @@ class ControllerConfig:
     gain_slew_per_s: float = 2.0
     """Slew-rate limit on the normalised gains [1/s] (full range in 0.5 s)."""
 
+    ranges: ClassVar[dict[str, str]] = dict(k_l_range="(0, 100000]", k_a_range="(0, 100000]",
+                                            k_lin_fixed="(0, 100000]", k_ang_fixed="(0, 100000]", zeta="(0, 10]",
+                                            gain_cutoff_hz="(0, 1000]", gain_slew_per_s="(0, 1e12]")
+    """Each numeric field's range (:func:`parse_range`), checked at construction."""
+
+    def __post_init__(self):
+        check_fields(self)
+        ordered(self, "k_l_range", strict=True)
+        ordered(self, "k_a_range", strict=True)
+
 
 @dataclass(frozen=True)
 class ActuatorConfig:
@@ -148,6 +240,15 @@ class ActuatorConfig:
     """Rate limit of the applied force per axis [N/s] (``model: lag``)."""
     torque_rate: float = 60.0
     """Rate limit of the applied torque per axis [N m/s] (``model: lag``)."""
+
+    ranges: ClassVar[dict[str, str]] = dict(force_limit="(0, 10000]", torque_limit="(0, 1000]", delay_s="[0, 1]",
+                                            lag_s="(0, 1]", force_rate="(0, 1000000]", torque_rate="(0, 1000000]")
+    """Each numeric field's range (:func:`parse_range`), checked at construction."""
+
+    def __post_init__(self):
+        check_fields(self)
+        if self.model not in ("delay", "lag"):
+            raise RangeError(ActuatorConfig, "model", f"expected 'delay' or 'lag', got {self.model!r}")
 
 
 @dataclass(frozen=True)
@@ -200,6 +301,21 @@ class TaskConfig:
     """Amplitude of the rotor vibration on the accelerometer [m/s^2] (x, y at 0.3 of z)."""
     ft_bias_walk: float = 0.0
     """Random-walk drift of the F/T force bias [N/sqrt(s)] (0: off)."""
+
+    ranges: ClassVar[dict[str, str]] = dict(
+        physics_dt="(0, 0.01]", control_hz="[1, 10000]", duration_s="(0, 3600]", hover_s="[0, 3600]",
+        approach_s="(0, 3600]", settle_s="[0, 3600]", press_s="(0, 3600]", slide_ramp_s="(0, 3600]",
+        slide_speed="[0, 10]", penetration="[0, 1]", start_gap="[0, 10]", start_height="[0, 1000]",
+        init_position_offset="[-10, 10]", init_attitude_offset_deg="[-180, 180]", map_blend="[0, 10]",
+        ft_noise="[0, 1000]", imu_noise="[0, 1000]", vibration_hz="[0, 100000]", ft_vibration="[0, 1000]",
+        imu_vibration="[0, 1000]", ft_bias_walk="[0, 1000]")
+    """Each numeric field's range (:func:`parse_range`), checked at construction."""
+
+    def __post_init__(self):
+        check_fields(self)
+        if self.physics_dt * self.control_hz > 1.0 + 1e-9:
+            raise RangeError(TaskConfig, "physics_dt", f"expected at most one control period (1/control_hz = "
+                                                       f"{1.0 / self.control_hz:g} s), got {self.physics_dt:g}")
 
     @property
     def n_substeps(self) -> int:
@@ -258,6 +374,13 @@ class ContactConfig:
     the privileged in-contact flag, the rollout table's ``in_contact`` and the evaluation's
     ``out_of_contact_s`` (a definition, not physics: the contact force follows the spring)."""
 
+    ranges: ClassVar[dict[str, str]] = dict(stiffness="(0, 10000000]", damping="[0, 100000]", impedance="(0, 1)",
+                                            impratio="(0, 1000000]", in_contact_gap="[0, 1]")
+    """Each numeric field's range (:func:`parse_range`), checked at construction."""
+
+    def __post_init__(self):
+        check_fields(self)
+
 
 @dataclass(frozen=True)
 class RandomisationConfig:
@@ -287,6 +410,17 @@ class RandomisationConfig:
     """Uniform relative error of the tip's contact damping +-."""
     enabled: bool = True
 
+    ranges: ClassVar[dict[str, str]] = dict(mass_rel="[0, 1)", inertia_rel="[0, 1)", com_offset="[0, 1]",
+                                            delay_s="[0, 1]", saturation_rel="[0, 1)", map_error="[0, 1]",
+                                            friction_rel="[0, 1)", contact_stiffness_rel="[0, 1)",
+                                            contact_damping_rel="[0, 1)")
+    """Each numeric field's range (:func:`parse_range`), checked at construction. A relative spread
+    r draws x (1 + r u), u in [-1, 1]: below 1, so a mass, friction or stiffness stays positive."""
+
+    def __post_init__(self):
+        check_fields(self)
+        ordered(self, "delay_s")
+
 
 @dataclass(frozen=True)
 class TerminationConfig:
@@ -297,6 +431,13 @@ class TerminationConfig:
     """Angular rate limit [rad/s]."""
     max_position_error: float = 0.5
     """Distance from the reference [m]."""
+
+    ranges: ClassVar[dict[str, str]] = dict(max_tilt_deg="(0, 180]", max_rate="(0, 10000]",
+                                            max_position_error="(0, 1000]")
+    """Each numeric field's range (:func:`parse_range`), checked at construction."""
+
+    def __post_init__(self):
+        check_fields(self)
 
 
 @dataclass(frozen=True)
@@ -331,6 +472,14 @@ class RewardConfig:
     contact_floor_n: float = 1.0
     """F_min [N]: contact forces below it are penalised, quadratically in the shortfall."""
 
+    ranges: ClassVar[dict[str, str]] = dict(attitude="[0, 1e9]", position="[0, 1e9]", distance="[0, 1e9]",
+                                            rate="[0, 1e9]", action="[0, 1e9]", contact="[0, 1e9]",
+                                            contact_floor_n="(0, 1000]")
+    """Each numeric field's range (:func:`parse_range`), checked at construction."""
+
+    def __post_init__(self):
+        check_fields(self)
+
 
 @dataclass(frozen=True)
 class SimConfig:
@@ -350,7 +499,10 @@ class SimConfig:
     def from_dict(cls, data: dict[str, Any] | None, source: str = "", path: str = "config") -> "SimConfig":
         """The config with the sections and fields of ``data`` changed, checked strictly; errors
         name ``source`` (the file) and the key below ``path``."""
-        return documents.from_dict(cls, data or {}, source, path, ConfigError)
+        try:
+            return documents.from_dict(cls, data or {}, source, path, ConfigError)
+        except RangeError as exc:                 # a field outside its range: named where it was given
+            raise relocate(exc, cls, source, path, ConfigError) from None
 
     def replace(self, **sections: Any) -> "SimConfig":
         """``cfg.replace(task=dict(duration_s=6))`` -> a copy with fields of sections changed."""

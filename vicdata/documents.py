@@ -1,12 +1,33 @@
-"""The one strict reader of the YAML/JSON documents users write: simulation overrides
-(``--sim``), catalogue recipes, feature-pipeline specs, the ingest mapping and surface specs.
+"""The one strict reader of every document a user can touch: what users write (simulation
+overrides ``--sim``, catalogue recipes, feature-pipeline specs and feature sets, the ingest
+mapping, surface specs) and what vicdata or another tool wrote but a user may have edited,
+damaged or brought from elsewhere (a dataset's ``meta/info.json``, ``meta/stats.json`` and
+``meta/vicdata.json``, a generate run's ``plan.json``, a model's ``config.json``, an export's
+``policy.json``, a study's stage records, rosbag2's ``metadata.yaml``).
 
-``load`` / ``parse`` / ``parse_all`` / ``load_option`` turn a file or text into data;
-``from_dict`` builds a (frozen) dataclass from that data and refuses unknown keys, missing
-required keys and values of the wrong type. Every message is one line that names the document
-and the key path, e.g. ``datasets/x/recipe.yaml: generate: unknown key 'episdoes' (expected one
-of [...])`` or ``--sim: task.duration_s: expected a number, got 'abc'``. Each function raises
-the error class it is given, so every domain keeps its own (``ConfigError``, ``SurfaceError``, ...).
+``load`` / ``parse`` / ``parse_all`` / ``load_option`` turn a YAML (or JSON) file or text into
+data; ``load_json`` / ``parse_json`` do the same for documents only JSON is written to (through
+:mod:`json`: fast on large machine-written files); ``load_mapping`` is either of them that also
+wants a mapping at the top level. ``from_dict`` builds a (frozen) dataclass from that data and
+refuses unknown keys, missing required keys and values of the wrong type. Every message is one
+line that names the document and the key path, e.g. ``datasets/x/recipe.yaml: generate: unknown
+key 'episdoes' (expected one of [...])`` or ``--sim: task.duration_s: expected a number, got
+'abc'``. Each function raises the error class it is given, so every domain keeps its own
+(``ConfigError``, ``SurfaceError``, ...).
+
+What every reader refuses, in one line naming the file: a file that cannot be read (missing, a
+directory, a path through a regular file), text that is not UTF-8, a syntax error (with its line
+and column), a value Python cannot hold (a 5000-digit integer, a date like ``2020-13-01``),
+nesting too deep to read, and a key given twice in one mapping (``duplicate key 'x'`` with the
+line of the second and of the first: in YAML and JSON alike, where Python's readers let the last
+one win silently).
+
+YAML aliases (``&name`` ... ``*name``) stay allowed, since a user may share a block within a
+file, but bounded: a document whose aliases would expand it by more than :data:`ALIAS_LIMIT`
+values (a "billion laughs" bomb, a few hundred bytes that expand to billions of values and
+hang whatever walks them) is refused while it is read, and so is an alias inside the node it
+names (a document that contains itself). Both checks cost nothing on documents without an
+anchor.
 
 Field types understood: nested dataclasses, ``bool``, ``int``, ``float`` (an integer is accepted
 and converted), ``str``, ``Literal[...]``, ``tuple[X, ...]`` / ``tuple[X, Y]`` (from lists),
@@ -42,10 +63,86 @@ def child(path: str, key: str | int) -> str:
     return f"{path}.{key}" if path else str(key)
 
 
-class _Loader(yaml.SafeLoader):
+ALIAS_LIMIT = 10_000
+"""How many values the aliases of one YAML document may add to it when expanded (see the module
+docstring): far more than any hand-written document shares, far fewer than a bomb."""
+
+_MERGE = "tag:yaml.org,2002:merge"
+
+
+def _children(node) -> list:
+    if isinstance(node, yaml.MappingNode):
+        return [n for pair in node.value for n in pair]
+    if isinstance(node, yaml.SequenceNode):
+        return node.value
+    return []
+
+
+def _check_aliases(node):
+    """``node`` (a document's node graph), unless its aliases expand it by more than
+    ``ALIAS_LIMIT`` values or one of them sits inside the node it names."""
+    sizes: dict[int, int] = {}                # expanded size of each node, by id (each counted once)
+    active: set[int] = set()
+    stack = [(node, False)]
+    while stack:
+        n, finished = stack.pop()
+        key = id(n)
+        if finished:
+            active.discard(key)
+            sizes[key] = 1 + sum(sizes[id(c)] for c in _children(n))
+            if sizes[key] - len(sizes) > ALIAS_LIMIT:          # already more than all the nodes read so far
+                break
+            continue
+        if key in sizes:
+            continue
+        if key in active:
+            raise yaml.composer.ComposerError(None, None, "an alias refers to a node that contains it "
+                                              "(a document that holds itself)", n.start_mark)
+        active.add(key)
+        stack.append((n, True))
+        stack.extend((c, False) for c in _children(n))
+    if sizes[key] - len(sizes) > ALIAS_LIMIT:
+        raise yaml.composer.ComposerError(None, None, f"aliases expand this node by more than {ALIAS_LIMIT} values "
+                                          "(an alias bomb?)", n.start_mark)
+    return node
+
+
+class _Strict:
+    """What the loaders add to PyYAML's safe ones: a key given twice in one mapping is an error
+    (PyYAML keeps the last), and aliases are bounded (see the module docstring)."""
+
+    def __init__(self, stream):
+        self._anchors = not isinstance(stream, str) or "&" in stream      # no '&': no anchor, no alias
+        super().__init__(stream)
+
+    def get_single_node(self):
+        node = super().get_single_node()
+        return _check_aliases(node) if node is not None and self._anchors else node
+
+    def get_node(self):
+        node = super().get_node()
+        return _check_aliases(node) if node is not None and self._anchors else node
+
+    def construct_mapping(self, node, deep=False):
+        pairs = list(node.value) if isinstance(node, yaml.MappingNode) else []
+        mapping = super().construct_mapping(node, deep=deep)
+        if len(mapping) != len(pairs):        # fewer keys than pairs: a key twice, or a merge (<<)
+            seen = {}
+            for key_node, _ in pairs:
+                if key_node.tag == _MERGE:
+                    continue
+                key = self.construct_object(key_node, deep=deep)        # already built: from the cache
+                first = seen.setdefault(key, key_node.start_mark)
+                if first is not key_node.start_mark:
+                    raise yaml.constructor.ConstructorError(
+                        None, None, f"duplicate key {key!r} (first on line {first.line + 1})", key_node.start_mark)
+        return mapping
+
+
+class _Loader(_Strict, yaml.SafeLoader):
     """PyYAML's safe loader with YAML 1.2's floats: ``1e-10`` and ``2E3`` are numbers (YAML 1.1,
     PyYAML's default, wants a dot and a signed exponent, and reads them as strings), as they are
-    in the JSON documents users write."""
+    in the JSON documents users write; strict (:class:`_Strict`)."""
 
 
 _Loader.add_implicit_resolver(
@@ -58,9 +155,18 @@ _Loader.add_implicit_resolver(
     list("-+0123456789."))
 
 
-MACHINE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+class _MachineLoader(_Strict, getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
+    """libyaml's safe loader (where PyYAML has it), strict as :class:`_Loader` is."""
+
+
+MACHINE_LOADER = _MachineLoader
 """libyaml's safe loader where PyYAML has it, for documents tools write (rosbag2's
-``metadata.yaml``): 8x faster than ``_Loader``, with YAML 1.1's floats, which such writers emit."""
+``metadata.yaml``): 8x faster than ``_Loader``, with YAML 1.1's floats, which such writers emit;
+as strict about keys and aliases."""
+
+_READER_ERRORS = (yaml.YAMLError, ValueError, OverflowError, RecursionError)
+"""What reading a document may raise: syntax errors, values Python cannot hold (a date like
+2020-13-01, an integer of more than 4300 digits) and nesting too deep for the reader."""
 
 
 def _safe_load(text: str, loader_type=_Loader):
@@ -94,14 +200,16 @@ def _first_line(exc: Exception) -> str:
         return f"line {mark.line + 1}, column {mark.column + 1}: {what}{context}"
     if isinstance(exc, json.JSONDecodeError):
         return f"line {exc.lineno}, column {exc.colno}: {exc.msg}"
-    return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+    if isinstance(exc, RecursionError):
+        return "nested too deeply"
+    return str(exc).splitlines()[0] if str(exc).strip() else type(exc).__name__
 
 
 def parse(text: str, source: str, error: type[VicdataError] = VicdataError, loader=_Loader) -> Any:
     """The data of one YAML (or JSON) document in ``text``; ``source`` names it in errors."""
     try:
         return _safe_load(text, loader)
-    except yaml.YAMLError as exc:
+    except _READER_ERRORS as exc:
         raise error(f"{source}: not valid YAML/JSON: {_first_line(exc)}") from None
 
 
@@ -109,7 +217,7 @@ def parse_all(text: str, source: str, error: type[VicdataError] = VicdataError) 
     """The data of every non-empty document of a YAML stream (documents split by ``---``)."""
     try:
         return [d for d in _safe_load_all(text) if d is not None]
-    except yaml.YAMLError as exc:
+    except _READER_ERRORS as exc:
         raise error(f"{source}: not valid YAML/JSON: {_first_line(exc)}") from None
 
 
@@ -120,8 +228,8 @@ def read_text(path: str | Path, error: type[VicdataError] = VicdataError, what: 
     except OSError as exc:
         raise error(f"{path}: cannot read {what} ({exc.strerror or _first_line(exc)})") from None
     except UnicodeDecodeError as exc:
-        raise error(f"{path}: not a text {what} (byte {exc.object[exc.start]:#04x} at offset {exc.start} is not "
-                    "UTF-8)") from None
+        raise error(f"{path}: not UTF-8 text (byte {exc.object[exc.start]:#04x} at offset {exc.start}), expected "
+                    f"a {what} in UTF-8") from None
 
 
 def load(path: str | Path, error: type[VicdataError] = VicdataError, what: str = "document",
@@ -131,15 +239,107 @@ def load(path: str | Path, error: type[VicdataError] = VicdataError, what: str =
     return parse(read_text(path, error, what), str(path), error, loader)
 
 
+class _DuplicateKey(ValueError):
+    def __init__(self, key: str):
+        super().__init__(key)
+        self.key = key
+
+
+def _unique_pairs(pairs: list) -> dict:
+    """``object_pairs_hook`` of the JSON reader: a mapping, unless a key is given twice."""
+    out = dict(pairs)
+    if len(out) != len(pairs):
+        seen = set()
+        for key, _ in pairs:
+            if key in seen:
+                raise _DuplicateKey(key)
+            seen.add(key)
+    return out
+
+
+_JSON_TOKEN = re.compile(r'"(?:[^"\\]|\\.)*"|[{}\[\],:]')
+
+
+def _duplicate_lines(text: str) -> tuple[str, int, int] | None:
+    """(key, its line, the line of its first occurrence) of the first key a JSON text gives
+    twice in one object (lines from 1); only run once the reader found one."""
+    stack: list = []                          # per open object [keys -> line, expecting a key]; None: array
+    for m in _JSON_TOKEN.finditer(text):
+        tok = m.group()
+        top = stack[-1] if stack else None
+        if tok == "{":
+            stack.append([{}, True])
+        elif tok == "[":
+            stack.append(None)
+        elif tok in "}]":
+            if stack:
+                stack.pop()
+        elif tok in ",:":
+            if top is not None:
+                top[1] = tok == ","
+        elif top is not None and top[1]:
+            key, line = json.loads(tok), text.count("\n", 0, m.start()) + 1
+            if key in top[0]:
+                return key, line, top[0][key]
+            top[0][key] = line
+    return None
+
+
+def parse_json(text: str, source: str, error: type[VicdataError] = VicdataError) -> Any:
+    """The data of the JSON document in ``text`` (through :mod:`json`; a key twice in one object
+    is refused); ``source`` names it in errors."""
+    try:
+        return json.loads(text, object_pairs_hook=_unique_pairs)
+    except _DuplicateKey as exc:
+        where = _duplicate_lines(text)
+        if where is None:
+            raise error(f"{source}: not valid JSON: duplicate key {exc.key!r}") from None
+        key, line, first = where
+        raise error(f"{source}: not valid JSON: line {line}: duplicate key {key!r} (first on line {first})") from None
+    except (ValueError, RecursionError) as exc:         # JSONDecodeError, a 5000-digit integer, deep nesting
+        raise error(f"{source}: not valid JSON: {_first_line(exc)}") from None
+
+
+def load_json(path: str | Path, error: type[VicdataError] = VicdataError, what: str = "document") -> Any:
+    """The data of the JSON file ``path`` (``what`` it holds, for the message if unreadable)."""
+    return parse_json(read_text(path, error, what), str(path), error)
+
+
+def kind(data: Any) -> str:
+    """What a document's value is, for a message: ``a list``, ``the number 3``, ``null``."""
+    if data is None:
+        return "null"
+    if isinstance(data, bool):
+        return f"{str(data).lower()}"
+    if isinstance(data, (int, float)):
+        return f"the number {data!r}"
+    if isinstance(data, str):
+        return f"the string {data[:40]!r}"
+    return {list: "a list", dict: "a mapping"}.get(type(data), f"a {type(data).__name__}")
+
+
+def load_mapping(path: str | Path, error: type[VicdataError] = VicdataError, what: str = "document",
+                 yaml_text: bool = False) -> dict:
+    """``load_json`` (or with ``yaml_text``, ``load``) of a document whose top level must be a
+    mapping; anything else (a list, a bare number) is a one-line ``error`` naming the file."""
+    data = load(path, error, what) if yaml_text else load_json(path, error, what)
+    if not isinstance(data, dict):
+        raise error(f"{path}: expected a mapping ({what}) at the top level, got {kind(data)}")
+    return data
+
+
 def load_option(text: str, option: str, error: type[VicdataError] = VicdataError) -> tuple[Any, str]:
     """An option's value that is the path of a YAML/JSON file or inline JSON: its data and the
     source to name in errors (the file, or the option)."""
     path = Path(text)
-    source = str(path) if path.is_file() else option
+    if path.is_file():
+        return parse(read_text(path, error, f"{option} document"), str(path), error), str(path)
     try:
-        return (_safe_load(path.read_text()) if path.is_file() else json.loads(text)), source
-    except (OSError, yaml.YAMLError, json.JSONDecodeError) as exc:
-        raise error(f"{source}: neither a readable YAML/JSON file nor inline JSON ({_first_line(exc)})") from None
+        return json.loads(text, object_pairs_hook=_unique_pairs), option
+    except _DuplicateKey as exc:
+        raise error(f"{option}: inline JSON gives the key {exc.key!r} twice") from None
+    except (ValueError, RecursionError) as exc:
+        raise error(f"{option}: neither a readable YAML/JSON file nor inline JSON ({_first_line(exc)})") from None
 
 
 def from_dict(cls: type, data: Any, source: str = "", path: str = "",

@@ -27,9 +27,9 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 from tqdm import tqdm
 
-from vicdata import documents
+from vicdata import documents, outputs
 from vicdata.version import __version__
-from vicdata.config import COUNT, SEED, SimConfig, check_ranges
+from vicdata.config import COUNT, SEED, ConfigError, SimConfig, check_ranges
 from vicdata.data.home import resolve_model
 from vicdata.data.lerobot_v3 import DatasetFiles, column_array, column_matrix, data_schema
 from vicdata.data.load import DatasetError, catalogue, catalogue_dir
@@ -111,7 +111,10 @@ def read_recipe(name: str):
         raise DatasetError(f"recipe {name!r}: not in the catalogue {catalogue_dir()} "
                            f"(available: {', '.join(entries) or 'none'})")
     path = entries[name] / "recipe.yaml"
-    recipe = documents.from_dict(Recipe, documents.load(path, DatasetError, "recipe"), str(path), error=DatasetError)
+    try:
+        recipe = documents.from_dict(Recipe, documents.load(path, DatasetError, "recipe"), str(path), error=DatasetError)
+    except ConfigError as exc:            # a value outside its range, said as the option would be
+        raise DatasetError(f"{path}: generate: {exc}") from None
     SimConfig.from_dict(recipe.generate.sim, str(path), "generate.sim")
     return recipe.generate
 
@@ -120,12 +123,29 @@ def older_schema(out: str | Path, config: GenerateConfig) -> bool:
     """Whether ``out`` holds the dataset ``config`` describes, written with an older schema (the
     same episodes, teacher labels and signals; fewer derived columns)."""
     try:
-        gen = json.loads((Path(out) / "meta" / "vicdata.json").read_text()).get("generate", {})
-    except (OSError, ValueError):
+        gen = documents.load_mapping(Path(out) / "meta" / "vicdata.json", DatasetError).get("generate", {})
+    except DatasetError:
         return False
     want = config.identity()
-    return gen.get("schema", 1) < SCHEMA_VERSION and {k: v for k, v in gen.items() if k != "schema"} == \
+    return isinstance(gen, dict) and isinstance(gen.get("schema", 1), int) and gen.get("schema", 1) < SCHEMA_VERSION and {k: v for k, v in gen.items() if k != "schema"} == \
         {k: v for k, v in want.items() if k != "schema"}
+
+
+def inputs_of(config: GenerateConfig) -> list[str]:
+    """The files and folders a run of ``config`` reads (its surface specs and teacher, where
+    they are paths), which its output must stay clear of."""
+    return [*config.surfaces.split("+"), config.teacher]
+
+
+def _recorded(path: Path, overwrite: bool, what: str = "dataset provenance") -> dict:
+    """What a dataset's ``meta/vicdata.json`` (or a staged run's ``plan.json``) records; a damaged
+    one is a one-line error naming it (with --overwrite: nothing recorded, it is replaced)."""
+    try:
+        return documents.load_mapping(path, GenerateError, what)
+    except GenerateError as exc:
+        if overwrite:
+            return {}
+        raise GenerateError(f"{exc}; pass --overwrite to replace it") from None
 
 
 def episode_seed(seed: int, index: int) -> int:
@@ -237,8 +257,8 @@ def _generate(config: GenerateConfig, out: str | Path, resume: bool = False, ove
     staging = staging_dir(out)
     plan = {"vicdata_version": __version__, "generate": config.identity()}
     existing = out / "meta" / "vicdata.json"
-    if out.exists() and any(out.iterdir()):
-        same = existing.exists() and json.loads(existing.read_text()).get("generate") == config.identity()
+    if outputs.claim(out, "dataset", overwrite, inputs=inputs_of(config), continues=True):
+        same = existing.exists() and _recorded(existing, overwrite).get("generate") == config.identity()
         if same and not overwrite:
             return out                                        # already complete: nothing to do
         if not overwrite:
@@ -249,7 +269,7 @@ def _generate(config: GenerateConfig, out: str | Path, resume: bool = False, ove
             raise GenerateError(f"{out}: holds {what}; pass --overwrite to replace it")
     if staging.exists():
         plan_file = staging / "plan.json"
-        old = json.loads(plan_file.read_text()) if plan_file.exists() else None
+        old = _recorded(plan_file, overwrite, "plan of an interrupted run") if resume and plan_file.exists() else None
         if overwrite and not resume:
             shutil.rmtree(staging)
         elif not resume:

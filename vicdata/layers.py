@@ -12,7 +12,7 @@ prefix. This module imports nothing, so that everything may read it.
 
 LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("base", ("vicdata.version", "vicdata.layers", "vicdata.errors", "vicdata.documents", "vicdata.config",
-              "vicdata.extras", "vicdata.executor", "vicdata.data.home", "vicdata.policies.base")),
+              "vicdata.extras", "vicdata.executor", "vicdata.outputs", "vicdata.data.home", "vicdata.policies.base")),
     ("surfaces", ("vicdata.surfaces",)),
     ("control", ("vicdata.control", "vicdata.evaluation.metrics")),
     ("features", ("vicdata.features",)),

@@ -26,6 +26,22 @@ def _save(fig, path: Path, title: str | None = None, dpi: int = 110) -> Path:
     return path
 
 
+def note(ax, text: str) -> None:
+    """A plot's word on what it cannot show (``not enough data for ...``), in the middle of ``ax``."""
+    ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", fontsize=8, color="0.3",
+            bbox=dict(boxstyle="round", fc="0.95", ec="0.7"))
+
+
+def _log_or_note(ax, values: list[float], axis: str, what: str) -> None:
+    """Log scale on ``axis`` when every value is finite and positive; otherwise linear, with a note."""
+    finite = [v for v in values if np.isfinite(v)]
+    if finite and min(finite) > 0:
+        (ax.set_xscale if axis == "x" else ax.set_yscale)("log")
+    elif finite:
+        ax.annotate(f"linear {axis} axis: some {what} are <= 0 (a log axis cannot show them)", (0.01, 0.99 if axis == "y" else 0.02),
+                    xycoords="axes fraction", va="top" if axis == "y" else "bottom", fontsize=6, color="0.35")
+
+
 def patch_crossings(table: pd.DataFrame, surface: Surface) -> list[tuple[float, float]]:
     """(time, friction) where the tip enters each patch."""
     ends = surface.arrays()["end"][:-1]
@@ -94,8 +110,12 @@ def plot_comparison(t, sim: dict, flight: dict, labels: dict, path: Path) -> Pat
 def plot_learning_curve(curve: list[dict], path: Path, title: str = "") -> Path:
     fig, ax = plt.subplots(figsize=(6, 3.5))
     ep = [c["epoch"] for c in curve]
-    ax.semilogy(ep, [c["train_loss"] for c in curve], label="train")
-    ax.semilogy(ep, [c["val_loss"] for c in curve], label="validation")
+    losses = [float(c[k]) for c in curve for k in ("train_loss", "val_loss")]
+    ax.plot(ep, [c["train_loss"] for c in curve], label="train")
+    ax.plot(ep, [c["val_loss"] for c in curve], label="validation")
+    if not any(np.isfinite(losses)):
+        note(ax, "not enough data for a learning curve:\nno epoch has a finite loss")
+    _log_or_note(ax, losses, "y", "losses")
     ax.set_xlabel("epoch")
     ax.set_ylabel("squared error to the teacher")
     ax.set_title(title, fontsize=9)
@@ -142,12 +162,15 @@ def plot_eval_scatter(table: pd.DataFrame, path: Path) -> Path:
     markers = "osD^v<>px*h"
     fams = list(dict.fromkeys(table["surface_family"]))
     pols = list(dict.fromkeys(table["policy"]))
+    xs, ys = [], []
     for j, pol in enumerate(pols):
         for i, fam in enumerate(fams):
             rows = table[(table["policy"] == pol) & (table["surface_family"] == fam)]
             x, y = rows["position_rmse_m"].mean() * 1000, rows["attitude_rmse_deg"].mean()
             if not (np.isfinite(x) and np.isfinite(y)):
                 continue
+            xs.append(x)
+            ys.append(y)
             const = pol.startswith("const")
             lost = rows["contact_loss_s"].mean() if "contact_loss_s" in rows else 0.0
             chatters = bool(np.isfinite(lost) and lost > LOST_MARK_S)
@@ -163,8 +186,11 @@ def plot_eval_scatter(table: pd.DataFrame, path: Path) -> Path:
         ax.scatter([], [], marker=markers[i % len(markers)], color="w", edgecolor="k", label=fam)
     ax.scatter([], [], marker="o", color="w", edgecolor="red", lw=1.6,
                label=f"red edge: contact lost > {LOST_MARK_S:g} s per slide")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
+    if not xs:
+        note(ax, "not enough data for a scatter:\nno controller has a finite position and attitude RMSE\n"
+                 "(no episode reached the sliding phase)")
+    _log_or_note(ax, xs, "x", "position errors")
+    _log_or_note(ax, ys, "y", "attitude errors")
     ax.set_xlabel("position RMSE [mm] (sliding phase)")
     ax.set_ylabel("attitude RMSE [deg]")
     ax.grid(alpha=0.3, which="both")
@@ -176,8 +202,11 @@ def plot_eval_histories(histories: dict, cfg, path: Path, title: str = "") -> Pa
     """Pitch, gains and the true contact force of one episode for every controller."""
 
     fig, axes = plt.subplots(4, 1, figsize=(9, 9), sharex=True)
-    for j, (name, steps) in enumerate(histories.items()):
-        t = step_table(steps, cfg)
+    tables = {name: step_table(steps, cfg) for name, steps in histories.items()}
+    longest = max(map(len, tables.values()), default=0)
+    if longest < 2:
+        note(axes[0], f"not enough data for histories:\nthe longest episode has {longest} step(s)")
+    for j, (name, t) in enumerate(tables.items()):
         const = name.startswith("const")
         style = {"lw": 0.7 if const else 1.6, "alpha": 0.5 if const else 1.0, "color": "0.6" if const else f"C{j % 10}",
                  "label": None if const else name}

@@ -12,7 +12,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from vicdata import outputs
 from vicdata.config import SEED, SimConfig, check_ranges
+from vicdata.data.publish import staged_dataset
 from vicdata.policies.base import Policy
 from vicdata.policies.factory import parse_policy
 from vicdata.sim.batched import own_gains
@@ -78,11 +80,13 @@ class RolloutResult:
     paths: dict[str, Path]
 
 
-def rollout(config: RolloutConfig, out: Path, cfg: SimConfig | None = None) -> RolloutResult:
+def rollout(config: RolloutConfig, out: Path, cfg: SimConfig | None = None, overwrite: bool = False) -> RolloutResult:
     """Check the inputs, run the episode, write ``rollout.parquet``, ``rollout.png`` and
-    ``rollout.json`` (this config, the simulation config and the episode's randomisation)."""
+    ``rollout.json`` (this config, the simulation config and the episode's randomisation) to
+    ``out`` (a rollout vicdata wrote there before is replaced only with ``overwrite``)."""
 
     cfg = cfg or SimConfig()
+    outputs.claim(out, "rollout", overwrite, inputs=[*config.surfaces.split("+"), config.policy])
     policy = parse_policy(config.policy)
     surfaces = load_surfaces(config.surfaces)
     if not 0 <= config.surface_index < len(surfaces):
@@ -92,13 +96,13 @@ def rollout(config: RolloutConfig, out: Path, cfg: SimConfig | None = None) -> R
     steps, terminated = run_episode(policy, surfaces, config.seed, config.surface_index, cfg)
     table = step_table(steps, cfg)
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    paths = {"table": out / "rollout.parquet", "plot": out / "rollout.png", "config": out / "rollout.json"}
-    tmp = paths["table"].with_suffix(".parquet.tmp")
-    table.to_parquet(tmp, index=False)
-    tmp.replace(paths["table"])
-    plot_rollout(table, surface, f"{policy.name} on {surface.name} (seed {config.seed})", paths["plot"])
-    paths["config"].write_text(json.dumps({
-        "rollout": dataclasses.asdict(config), "surface": surface.name, "terminated": terminated,
-        "sim": cfg.to_dict()}, indent=2))
+    names = {"table": "rollout.parquet", "plot": "rollout.png", "config": "rollout.json"}
+    with staged_dataset(out, kind="rollout") as final:
+        final.mkdir(parents=True)
+        table.to_parquet(final / names["table"], index=False)
+        plot_rollout(table, surface, f"{policy.name} on {surface.name} (seed {config.seed})", final / names["plot"])
+        (final / names["config"]).write_text(json.dumps({
+            "rollout": dataclasses.asdict(config), "surface": surface.name, "terminated": terminated,
+            "sim": cfg.to_dict()}, indent=2))
+    paths = {k: out / v for k, v in names.items()}
     return RolloutResult(table, terminated, policy.name, surface, paths)

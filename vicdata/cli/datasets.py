@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from vicdata.cli.options import DURATION, EXECUTOR_HELP, RAY_ADDRESS_HELP, from_config, number, user_errors
+from vicdata.cli.options import DURATION, EXECUTOR_HELP, OVERWRITE_HELP, RAY_ADDRESS_HELP, from_config, number, user_errors
 from vicdata.data.featurize import featurize as run_featurize
 from vicdata.data.home import vicdata_home
 from vicdata.data.info import describe
@@ -32,7 +32,7 @@ def generate(settings: dict,
              recipe: str = typer.Option(None, help="a catalogue recipe (datasets/NAME/recipe.yaml)"),
              out: Path = typer.Option(None, help="output directory (default for a recipe: $VICDATA_HOME/datasets/NAME)"),
              resume: bool = typer.Option(False, help="complete an interrupted run"),
-             overwrite: bool = typer.Option(False, help="replace what is at --out")):
+             overwrite: bool = typer.Option(False, help=OVERWRITE_HELP)):
     """Write a LeRobot v3.0 dataset of teacher rollouts."""
     if recipe is not None:
         config = dataclasses.replace(read_recipe(recipe), **{k: settings[k] for k in HOW})
@@ -79,7 +79,7 @@ def featurize(
     path: Path = typer.Argument(..., help="source dataset"),
     pipeline: str = typer.Option(..., help="feature set (paper6, rich) or spec file"),
     out: Path = typer.Option(..., help="output dataset directory"),
-    overwrite: bool = typer.Option(False, help="replace what is at --out"),
+    overwrite: bool = typer.Option(False, help=OVERWRITE_HELP),
     slim: bool = typer.Option(False, help="write only what LeRobot policies train on (state, environment state, "
                                           "action): several times faster to load in lerobot-train"),
     split: str = typer.Option(None, help="keep only these splits' episodes, e.g. train+validation (renumbered)"),

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import typer
 
-from vicdata.cli.options import DURATION, EXECUTOR_HELP, RAY_ADDRESS_HELP, from_config, number
+from vicdata.cli.options import DURATION, EXECUTOR_HELP, OVERWRITE_HELP, RAY_ADDRESS_HELP, from_config, number
 from vicdata.config import SimConfig
 from vicdata.evaluation.run import EvalConfig, evaluate
 from vicdata.study import StudyConfig, run_study
@@ -52,7 +52,8 @@ def eval_(settings: dict,
           study: bool = typer.Option(False, "--study", help="the same as `vicdata study` with this --seed, --workers, "
                                                            "--executor, --ray-address (eval/STUDY.md)"),
           shipped: Path = typer.Option(None, help="--study: evaluate this fine-tuned student instead of training one"),
-          out: Path = typer.Option(..., help="output directory")):
+          out: Path = typer.Option(..., help="output directory"),
+          overwrite: bool = typer.Option(False, help=OVERWRITE_HELP)):
     """Evaluate controllers on surfaces: metrics.csv, summary.md, scatter.png, histories.png, rollouts/."""
     if study:                                   # an alias of `vicdata study`
         if settings["policies"] or settings["surfaces"]:
@@ -66,7 +67,7 @@ def eval_(settings: dict,
     if duration is not None:
         settings["sim"] = {**settings["sim"], "task": {**settings["sim"].get("task", {}), "duration_s": duration}}
     config = EvalConfig(**settings)
-    table = evaluate(config, out)
+    table = evaluate(config, out, overwrite=overwrite)
     typer.echo((out / "summary.md").read_text())
     typer.echo(f"{len(table)} episode rows; wrote {out}/metrics.csv, summary.md, scatter.png, histories.png"
                + (", rollouts/" if config.rollouts else ""))

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import typer
 
-from vicdata.cli.options import DURATION, EPISODE_INDEX, episode_list, number, user_errors
+from vicdata.cli.options import DURATION, EPISODE_INDEX, OVERWRITE_HELP, episode_list, number, user_errors
 from vicdata.config import SEED
 from vicdata.errors import VicdataError
 from vicdata.data.info import describe
@@ -29,7 +29,7 @@ def ingest(
     pipeline: str = typer.Option("paper6", help="feature set or spec file for observation.state"),
     out: Path = typer.Option(..., help="output dataset directory"),
     salvage: bool = typer.Option(False, help="ingest the messages before damage in a truncated log"),
-    overwrite: bool = typer.Option(False, help="replace what is at --out"),
+    overwrite: bool = typer.Option(False, help=OVERWRITE_HELP),
     force: bool = typer.Option(False, help="write logs that fail the plausibility checks (recorded in the provenance)"),
 ):
     """Convert flight recordings into a LeRobot v3.0 dataset with the sim dataset's field names."""
@@ -84,7 +84,7 @@ def export_mcap(
                                      "(default: one file)"),
     frames: str = typer.Option(None, help="frame ids, KEY=ID,...: world (default odom), body (base_link), "
                                           "sensor (ft_sensor)"),
-    overwrite: bool = typer.Option(False, help="replace what is at --out (a directory only if it is a rosbag2 recording)"),
+    overwrite: bool = typer.Option(False, help=OVERWRITE_HELP),
 ):
     """Write episodes as standard ROS 2 messages (odometry, wrench, IMU, reference, gains, wall)."""
 
@@ -107,9 +107,11 @@ def synth_flights(
     policy: str = typer.Option("teacher", help="the controller flown: teacher | constant:KL,KA | MODEL_DIR (a student)"),
     duration: float = number(10.0, DURATION, "seconds per log"),
     convention: str = typer.Option("vicdata", help="the rig's conventions: vicdata (the default mapping) | rig-b | px4 (NED/FRD)"),
+    overwrite: bool = typer.Option(False, help=OVERWRITE_HELP),
 ):
     """Synthesise flight-like MCAP logs with a higher-fidelity model than the training sim."""
-    for truth in run_synth_flights(out, count, seed, surfaces, policy, duration, convention=convention):
+    for truth in run_synth_flights(out, count, seed, surfaces, policy, duration, convention=convention,
+                                   overwrite=overwrite):
         typer.echo(f"wrote {truth['file']} ({truth['surface']})")
     if convention != "vicdata":
         typer.echo(f"wrote {Path(out) / f'mapping-{convention}.yaml'}: vicdata ingest LOGS --mapping it")
@@ -121,9 +123,10 @@ def compare(
     sim: str = typer.Argument(..., help="sim dataset (directory or catalogue name)"),
     flight: str = typer.Argument(..., help="flight dataset (from vicdata ingest)"),
     out: Path = typer.Option(..., help="output directory (compare.png, compare.csv, compare.md)"),
+    overwrite: bool = typer.Option(False, help=OVERWRITE_HELP),
 ):
     """Overlay sim and flight aligned at the contact impact; tabulate RMSE and delay."""
 
-    res = run_compare(resolve(sim), resolve(flight), out)
+    res = run_compare(resolve(sim), resolve(flight), out, overwrite)
     typer.echo(res["paths"]["md"].read_text())
     typer.echo("\n".join(f"wrote {p}" for p in res["paths"].values()))

@@ -50,9 +50,21 @@ def user_errors(fn):
                 raise typer.Exit(2)
             if not isinstance(exc, USER_ERRORS):
                 raise
-            typer.echo(f"error: {exc}", err=True)
+            typer.echo(f"error: {os_error_line(exc) if isinstance(exc, OSError) else exc}", err=True)
             raise typer.Exit(2)
     return wrapper
+
+
+def os_error_line(exc: OSError) -> str:
+    """An operating-system error as a line naming its file (not ``[Errno 20] ...``); a path that
+    goes through a regular file names that file."""
+    if not exc.filename:
+        return exc.strerror or str(exc)
+    if isinstance(exc, NotADirectoryError):
+        through = next((p for p in Path(exc.filename).parents if p.is_file()), None)
+        if through is not None:
+            return f"{through}: is a file, not a directory: nothing can be read or written under it"
+    return f"{exc.filename}: {(exc.strerror or str(exc)).lower()}"
 
 
 @functools.cache
@@ -308,6 +320,9 @@ def from_config(cls: type, *, rename: dict[str, str] | None = None, repeat: tupl
     return decorate
 
 
+OVERWRITE_HELP = ("replace the output of this kind that vicdata wrote at --out before (anything else there is "
+                  "refused, never deleted)")
+"""The help of every command's ``--overwrite`` (:mod:`vicdata.outputs`)."""
 EPISODE_INDEX = "[0, 1000000000]"
 DURATION = "(0, 3600]"
 """An episode's length [s], as the configs' ``duration_s``."""

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import typer
 
-from vicdata.cli.options import DURATION, from_config, number, user_errors
+from vicdata.cli.options import DURATION, OVERWRITE_HELP, from_config, number, user_errors
 from vicdata.config import TaskConfig
 from vicdata.rollout import RolloutConfig, rollout as run
 from vicdata.surfaces import load_surfaces, suite_names
@@ -18,9 +18,10 @@ app = typer.Typer(rich_markup_mode=None)
                                             "MODEL_DIR or a shipped "
                                             "model's name | lerobot:CHECKPOINT_DIR"})
 def rollout(config: RolloutConfig,
-            out: Path = typer.Option(..., help="output directory (rollout.parquet, rollout.png, rollout.json)")):
+            out: Path = typer.Option(..., help="output directory (rollout.parquet, rollout.png, rollout.json)"),
+            overwrite: bool = typer.Option(False, help=OVERWRITE_HELP)):
     """Run one episode and write DIR/rollout.parquet and DIR/rollout.png."""
-    res = run(config, out)
+    res = run(config, out, overwrite=overwrite)
     state = "terminated (unstable)" if res.terminated else "completed"
     typer.echo(f"{res.policy} on {res.surface.name}: {len(res.table)} steps, {state}; "
                f"mean |pitch| {res.table['pitch_deg'].abs().mean():.2f} deg")

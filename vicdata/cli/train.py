@@ -7,7 +7,7 @@ from pathlib import Path
 import typer
 
 from vicdata.config import COUNT
-from vicdata.cli.options import EXECUTOR_HELP, RAY_ADDRESS_HELP, from_config, number
+from vicdata.cli.options import EXECUTOR_HELP, OVERWRITE_HELP, RAY_ADDRESS_HELP, from_config, number
 from vicdata.learn.bc import BCConfig, train_bc as run_bc
 from vicdata.learn.finetune import FinetuneConfig, direct_rl, finetune as run_finetune
 from vicdata.learn.rl_teacher import TeacherConfig, train_teacher as run_teacher
@@ -35,9 +35,10 @@ def _fmt(v):
 
 @app.command("train-bc")
 @from_config(BCConfig, help=BC_HELP)
-def train_bc(config: BCConfig, out: Path = typer.Option(..., help="model directory to write")):
+def train_bc(config: BCConfig, out: Path = typer.Option(..., help="model directory to write"),
+             overwrite: bool = typer.Option(False, help=OVERWRITE_HELP)):
     """Behaviour cloning of the teacher: the study's MLP student, or a ridge baseline."""
-    student = run_bc(config, out)
+    student = run_bc(config, out, overwrite=overwrite)
     m = student.config["metrics"]
     typer.echo(f"{config.model} student: validation R2 k_l {_fmt(m['val_r2']['k_l'])}, k_a {_fmt(m['val_r2']['k_a'])} "
                f"(sliding: {_fmt(m['val_sliding_r2'].get('k_l'))}, {_fmt(m['val_sliding_r2'].get('k_a'))}); "
@@ -67,10 +68,11 @@ def finetune(config: FinetuneConfig,
              eval_every: int = number(6_000, "[0, 1e10]", "evaluate on fixed episodes every N steps (0: never)"),
              eval_episodes: int = number(4, COUNT, "fixed episodes per evaluation, spread over the surfaces"),
              resume: bool = typer.Option(False, help="continue a killed run in --out from its last evaluation (same "
-                                                     "options); it ends with the weights of an uninterrupted run")):
+                                                     "options); it ends with the weights of an uninterrupted run"),
+             overwrite: bool = typer.Option(False, help=OVERWRITE_HELP)):
     """PPO fine-tuning in simulation, initialised from the BC student."""
     res = run_finetune(direct_rl(config) if config.from_scratch else config, out, eval_every=eval_every,
-                       eval_episodes=eval_episodes, resume=resume)
+                       eval_episodes=eval_episodes, resume=resume, overwrite=overwrite)
     metrics = json.loads((out / "metrics.json").read_text())
     for e in metrics["evaluations"]:
         typer.echo(f"  {e['timesteps']:>7d} steps ({e['phase']}): evaluation return {e['return']:.2f}, "
@@ -102,9 +104,10 @@ TEACHER_HELP = {
 def train_teacher(config: TeacherConfig,
                   out: Path = typer.Option(..., help="model directory to write"),
                   eval_every: int = number(0, "[0, 1e10]", "evaluate on fixed training episodes every N steps "
-                                           "(0: never)")):
+                                           "(0: never)"),
+                  overwrite: bool = typer.Option(False, help=OVERWRITE_HELP)):
     """PPO on the privileged observation: the study's RL teacher (a model directory, not deployable)."""
-    res = run_teacher(config, out, eval_every=eval_every)
+    res = run_teacher(config, out, eval_every=eval_every, overwrite=overwrite)
     metrics = json.loads((out / "metrics.json").read_text())
     for e in metrics["evaluations"]:
         typer.echo(f"  {e['timesteps']:>8d} steps: evaluation return {e['return']:.2f}")

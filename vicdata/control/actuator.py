@@ -49,3 +49,13 @@ class DelayLine:
             raise ValueError("DelayLine.replace_rows: needs a fresh line of the same size")
         self.delays[rows] = other.delays
         self.buffer[rows] = other.buffer
+
+    def state_dict(self) -> dict:
+        """What changes as commands are pushed (the history and the phase), as plain data; the
+        delays are the episodes' own (drawn from their seeds)."""
+        return {"buffer": self.buffer.copy(), "t": int(self.t)}
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore :meth:`state_dict` (an array of this line's shape)."""
+        self.buffer[...] = state["buffer"]
+        self.t = int(state["t"])

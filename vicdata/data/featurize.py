@@ -13,8 +13,9 @@ from pathlib import Path
 import numpy as np
 import pyarrow.parquet as pq
 
+from vicdata import outputs
 from vicdata.data.lerobot_v3 import DEFAULT_FEATURES, DatasetFiles, column_matrix
-from vicdata.data.load import check_complete
+from vicdata.data.load import check_complete, read_provenance
 from vicdata.data.publish import staged_dataset
 from vicdata.data.schema import ENV_STATE, env_state_feature, env_state_pipeline, signal_columns
 from vicdata.data.provenance import SOURCE
@@ -42,10 +43,7 @@ def featurize(src: str | Path, pipeline: FeaturePipeline, out: str | Path, overw
     cannot filter episodes themselves."""
     src, out = Path(src), Path(out)
     info = check_complete(src)
-    if out.exists() and any(out.iterdir()) and not overwrite:
-        raise VicdataError(f"{out}: not empty; pass --overwrite to replace it")
-    if out.resolve() == src.resolve():
-        raise VicdataError(f"{out}: must differ from the source dataset")
+    outputs.claim(out, "dataset", overwrite, inputs=[src])
     feats = {k: v for k, v in info["features"].items() if k not in DEFAULT_FEATURES}
     needed = [f"observation.{k}" for k in pipeline.sources]
     lacking = [c for c in needed if c not in feats]
@@ -53,8 +51,7 @@ def featurize(src: str | Path, pipeline: FeaturePipeline, out: str | Path, overw
         raise VicdataError(f"{src}: pipeline {pipeline.spec['name']} needs {lacking}, which the dataset "
                            f"lacks (available: {sorted(feats)})")
     feats["observation.state"] = {"dtype": "float32", "shape": [len(pipeline.names)], "names": pipeline.names}
-    prov_path = src / "meta" / "vicdata.json"
-    prov = json.loads(prov_path.read_text()) if prov_path.exists() else {}
+    prov = read_provenance(src) or {}
     # the tool parameters the dataset was projected with (its own pipeline's), else the simulated tool's
     env_pipe = env_state_pipeline((prov.get("pipeline") or {}).get("contact") or pipeline.spec.get("contact"), info["fps"])
     with_env = all(f"observation.{k}" in feats for k in env_pipe.sources)

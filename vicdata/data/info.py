@@ -1,11 +1,10 @@
 """``vicdata info``: a summary of a dataset."""
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from vicdata.data.lerobot_v3 import DEFAULT_FEATURES
-from vicdata.data.load import check_complete
+from vicdata.data.load import DatasetError, check_complete, read_provenance
 from vicdata.data.provenance import recover
 
 
@@ -16,11 +15,17 @@ def _size(root: Path) -> int:
 def describe(root: str | Path) -> str:
     root = Path(root)
     info = check_complete(root)
-    prov_path = root / "meta" / "vicdata.json"
-    if prov_path.exists():
-        prov = json.loads(prov_path.read_text())
-    else:                                      # rewritten by another tool (e.g. lerobot-edit-dataset)
-        prov = recover(root, info)
+    prov = read_provenance(root)
+    if prov is None:                           # rewritten by another tool (e.g. lerobot-edit-dataset)
+        return _describe(root, info, recover(root, info))
+    try:
+        return _describe(root, info, prov)
+    except (KeyError, IndexError, TypeError, ValueError, AttributeError) as exc:   # edited by hand, or by another tool
+        what = f"no {exc}" if isinstance(exc, KeyError) else str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise DatasetError(f"{root / 'meta' / 'vicdata.json'}: not the provenance vicdata writes ({what})") from None
+
+
+def _describe(root: Path, info: dict, prov: dict | None) -> str:
     lines = [
         f"dataset    {root}",
         f"format     LeRobot {info['codebase_version']}" + (f", {prov.get('format', 'vicdata features')}" if prov else " (not written by vicdata)"),

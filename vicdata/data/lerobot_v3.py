@@ -16,6 +16,8 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from vicdata.errors import VicdataError
+
 CODEBASE_VERSION = "v3.0"
 DATA_PATH = "data/chunk-{chunk_index:03d}/file-{file_index:03d}.parquet"
 EPISODES_PATH = "meta/episodes/chunk-{chunk_index:03d}/file-{file_index:03d}.parquet"
@@ -31,6 +33,33 @@ DEFAULT_FEATURES = {
 QUANTILES = (0.01, 0.10, 0.50, 0.90, 0.99)
 STAT_KEYS = ("min", "max", "mean", "std", "count", "q01", "q10", "q50", "q90", "q99")
 _ARROW = {"float32": pa.float32(), "float64": pa.float64(), "int64": pa.int64(), "bool": pa.bool_()}
+
+
+FLOAT_DTYPES = ("float32", "float64")
+
+
+class NonFiniteData(VicdataError):
+    """A column the schema stores as finite numbers holds NaN or an infinity: the dataset is not
+    published. ``detail`` names the column, the episode and the first frame; ``where`` is the
+    output it was bound for, once known (:func:`vicdata.data.publish.staged_dataset`)."""
+
+    def __init__(self, detail: str, where: Path | None = None):
+        self.detail, self.where = detail, where
+        super().__init__(f"{where}: {detail}" if where is not None else detail)
+
+
+def nonfinite_cells(values: np.ndarray, dtype: str = "float64") -> tuple[int, int, float] | None:
+    """(count of non-finite values, first row holding one, that value) of (N, D) values; None if
+    every value is finite. A value too large for the stored ``dtype`` (``float32``: above 3.4e38)
+    counts as non-finite: it would be stored as an infinity."""
+    x = np.asarray(values, dtype=np.float64).reshape(len(values), -1)
+    with np.errstate(invalid="ignore"):
+        bad = ~np.isfinite(x) | (np.abs(x) > np.finfo(np.dtype(dtype)).max)
+    count = int(bad.sum())
+    if not count:
+        return None
+    row = int(np.flatnonzero(bad.any(1))[0])
+    return count, row, float(x[row][bad[row]][0])
 
 
 def arrow_type(feature: dict) -> pa.DataType:
@@ -107,11 +136,18 @@ class DatasetFiles:
     """Streams episodes into data files (one row group each), then writes the metadata.
 
     Files are written under ``root``; the caller decides where ``root`` is (vicdata writes
-    into a staging directory and moves it into place only when complete)."""
+    into a staging directory and moves it into place only when complete).
+
+    Every float column is stored finite: an episode whose float column holds NaN or an infinity
+    is refused (:class:`NonFiniteData`) before anything of it is written, except in the columns
+    named in ``nonfinite_ok`` (none of vicdata's datasets has one: a flight's non-finite samples
+    are dropped and flagged in ``flight.nonfinite``, its gaps interpolated and flagged in
+    ``flight.dropout``)."""
 
     def __init__(self, root: Path, features: dict[str, dict], fps: int, robot_type: str | None = None,
-                 data_files_size_mb: int = DATA_FILES_SIZE_MB):
+                 data_files_size_mb: int = DATA_FILES_SIZE_MB, nonfinite_ok: tuple[str, ...] = ()):
         self.root, self.features, self.fps, self.robot_type = Path(root), features, int(fps), robot_type
+        self.finite = [n for n, f in features.items() if f["dtype"] in FLOAT_DTYPES and n not in nonfinite_ok]
         self.limit = data_files_size_mb * 1024 * 1024
         self.schema = data_schema(features)
         self.tasks: list[str] = []
@@ -132,6 +168,13 @@ class DatasetFiles:
         if task not in self.tasks:
             self.tasks.append(task)
         index = len(self.episodes)
+        for name in self.finite:
+            bad = nonfinite_cells(columns[name], self.features[name]["dtype"])
+            if bad is not None:
+                count, row, value = bad
+                raise NonFiniteData(f"column {name!r} holds {count} non-finite value(s) in episode {index}, the "
+                                    f"first ({value:g}) at frame {row}; the dataset stores finite numbers there, "
+                                    "so nothing was written")
         table = episode_table(columns, self.features, index, self.frames, self.tasks.index(task), self.fps)
         if self._writer is not None and self._bytes + table.nbytes > self.limit:
             self._writer.close()

@@ -13,7 +13,6 @@ episodes, in order) are understood.
 from __future__ import annotations
 
 import hashlib
-import json
 import os
 import warnings
 from pathlib import Path
@@ -23,6 +22,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 import torch
 
+from vicdata import documents
 from vicdata.data.home import named_folders, vicdata_home
 from vicdata.data.lerobot_v3 import column_matrix, episode_ranges
 from vicdata.data.publish import staging_dir
@@ -82,17 +82,36 @@ def check_complete(root: Path) -> dict:
         hint = f"; an interrupted run is in {staging}: rerun `vicdata generate` with --resume" \
             if staging.exists() else ""
         raise DatasetError(f"{root}: meta/info.json is missing, not a complete dataset{hint}")
-    try:
-        info = json.loads(info_path.read_text())
-    except json.JSONDecodeError as exc:
-        raise DatasetError(f"{info_path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
-    except ValueError as exc:
-        raise DatasetError(f"{info_path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    info = documents.load_mapping(info_path, DatasetError, "dataset info")
     problems = validate(root, deep=False)
     if problems:
         raise DatasetError(f"{root}: {problems[0]} ({len(problems)} problem(s); "
                            f"`vicdata validate {root}` lists them)")
     return info
+
+
+PROVENANCE_SECTIONS = {"splits": dict, "pipeline": dict, "generate": dict, "sim": dict, "episodes": list}
+"""The sections of ``meta/vicdata.json`` readers rely on, and the type each has where present."""
+
+
+def read_provenance(root: str | Path) -> dict | None:
+    """A dataset's ``meta/vicdata.json`` (None without one), checked as far as readers rely on it:
+    a mapping whose sections have their types, splits lists of episode indices and episodes
+    mappings; anything else is a one-line error naming the file."""
+    path = Path(root) / "meta" / "vicdata.json"
+    if not path.exists():
+        return None
+    prov = documents.load_mapping(path, DatasetError, "dataset provenance")
+    for key, tp in PROVENANCE_SECTIONS.items():
+        if key in prov and not isinstance(prov[key], tp):
+            raise DatasetError(f"{path}: {key}: expected {documents.describe(tp)}, got {documents.kind(prov[key])}")
+    for name, eps in prov.get("splits", {}).items():
+        if not isinstance(eps, list) or not all(isinstance(e, int) and not isinstance(e, bool) and e >= 0 for e in eps):
+            raise DatasetError(f"{path}: splits.{name}: expected a list of episode indices, got {eps!r:.60}")
+    for i, ep in enumerate(prov.get("episodes", [])):
+        if not isinstance(ep, dict):
+            raise DatasetError(f"{path}: episodes[{i}]: expected a mapping, got {documents.kind(ep)}")
+    return prov
 
 
 class VicDataset(torch.utils.data.Dataset):
@@ -116,10 +135,8 @@ class VicDataset(torch.utils.data.Dataset):
         self.root, self.info, self.episodes = Path(root), info, list(episodes)
         self.features = info["features"]
         self.fps = info["fps"]
-        meta_path = self.root / "meta" / "vicdata.json"
-        if meta_path.exists():
-            self.provenance = json.loads(meta_path.read_text())
-        else:                                  # rewritten by another tool: what is still true
+        self.provenance = read_provenance(self.root)
+        if self.provenance is None:            # rewritten by another tool: what is still true
             self.provenance = recover(self.root, info)
         wanted = list(self.features) if columns is None else list(columns)
         unknown = [c for c in wanted if c not in self.features]
@@ -206,7 +223,7 @@ class VicDataset(torch.utils.data.Dataset):
 
     @property
     def stats(self) -> dict:
-        return json.loads((self.root / "meta" / "stats.json").read_text())
+        return documents.load_mapping(self.root / "meta" / "stats.json", DatasetError, "dataset statistics")
 
 
 def frame_files(root: Path) -> list[Path]:
@@ -316,10 +333,6 @@ def load_dataset(name_or_path: str | Path, split: str = "train", columns: list[s
     """Load a dataset by catalogue name or path; see the module docstring."""
     root = resolve(name_or_path)
     info = check_complete(root)
-    meta_path = root / "meta" / "vicdata.json"
-    if meta_path.exists():
-        splits = json.loads(meta_path.read_text())["splits"]
-    else:
-        splits = make_splits(info["total_episodes"], 0)
+    splits = (read_provenance(root) or {}).get("splits") or make_splits(info["total_episodes"], 0)
     episodes = select_episodes(split, splits, info["total_episodes"])
     return VicDataset(root, info, episodes, columns)

@@ -25,9 +25,11 @@ from pathlib import Path
 import numpy as np
 import pyarrow.parquet as pq
 
+from vicdata import documents
 from vicdata.data.home import vicdata_home
 from vicdata.data.lerobot_v3 import episode_ranges
 from vicdata.data.splits import make_splits
+from vicdata.errors import VicdataError
 
 SOURCE = "vicdata.source"
 """The per-frame column (int64 x 2): the writing run's key and the episode's index in it."""
@@ -55,9 +57,9 @@ def register(key: int, provenance: dict) -> None:
 
 
 def lookup(key: int) -> dict | None:
-    try:
-        return json.loads((registry_dir() / f"{key}.json").read_text())
-    except (OSError, ValueError):
+    try:                                   # a damaged record is a missing one: reported as not on this machine
+        return documents.load_mapping(registry_dir() / f"{key}.json", what="provenance record")
+    except VicdataError:
         return None
 
 

@@ -8,6 +8,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
 
+from vicdata import outputs
+from vicdata.data.lerobot_v3 import NonFiniteData
 from vicdata.errors import VicdataError
 
 
@@ -21,10 +23,11 @@ def writer_lock(out: str | Path, what: str) -> Iterator[None]:
     while this one lasts. The lock is the kernel's (``flock`` on ``.<name>.lock`` beside ``out``),
     so a run that is killed leaves nothing stuck; the file goes when the run ends."""
     out = Path(out)
-    path = out.parent / f".{out.name}.lock"
+    where = Path(os.path.abspath(out))
+    path = where.parent / f".{where.name}.lock"
     while True:
         try:
-            out.parent.mkdir(parents=True, exist_ok=True)
+            where.parent.mkdir(parents=True, exist_ok=True)
             fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
         except OSError as exc:
             raise VicdataError(f"{out}: output directory is not writable ({exc.strerror or exc})") from None
@@ -56,28 +59,24 @@ def writer_lock(out: str | Path, what: str) -> Iterator[None]:
 
 def staging_dir(out: Path) -> Path:
     """Where a dataset bound for ``out`` is built: a hidden sibling, ``.<name>.partial``."""
+    out = Path(os.path.abspath(out))
     return out.parent / f".{out.name}.partial"
 
 
-def publish(final: Path, out: Path) -> None:
-    """Move the complete dataset ``final`` to ``out``, replacing what is there. The old output
-    is moved aside first and deleted last, so ``out`` never holds a partial dataset."""
-    old = out.parent / f".{out.name}.old"
-    if old.exists():
-        shutil.rmtree(old)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    if out.exists():
-        os.replace(out, old)
-    os.replace(final, out)
-    shutil.rmtree(old, ignore_errors=True)
+def publish(final: Path, out: Path, kind: str = "dataset") -> None:
+    """Move the complete output ``final`` to ``out``, marked as vicdata's ``kind``
+    (:func:`vicdata.outputs.replace`: only an output of that kind is replaced, never a partial one
+    is seen)."""
+    outputs.replace(Path(final), Path(os.path.abspath(out)), kind)
 
 
 @contextmanager
-def staged_dataset(out: Path, keep_staging: bool = False) -> Iterator[Path]:
-    """Build a dataset bound for ``out`` and put it in place: the block writes the dataset into
-    the directory this yields (``<staging>/dataset``, not yet created); when the block ends it is
-    published to ``out`` (:func:`publish`) and the staging directory is removed. If the block
-    raises, nothing is published and the staging directory stays as it is.
+def staged_dataset(out: Path, keep_staging: bool = False, kind: str = "dataset") -> Iterator[Path]:
+    """Build an output bound for ``out`` (a dataset, or another ``kind``) and put it in place: the
+    block writes it into the directory this yields (``<staging>/dataset``, not yet created); when
+    the block ends it is published to ``out`` (:func:`publish`) and the staging directory is
+    removed. If the block raises, nothing is published and the staging directory is removed, or with
+    ``keep_staging`` (a run that ``--resume`` completes) stays as it is.
 
     Whatever an earlier run left is cleared first: the whole staging directory, or with
     ``keep_staging`` (it holds the run's own files, e.g. generate's finished episodes) only its
@@ -88,6 +87,15 @@ def staged_dataset(out: Path, keep_staging: bool = False) -> Iterator[Path]:
     stale = final if keep_staging else staging
     if stale.exists():
         shutil.rmtree(stale)
-    yield final
-    publish(final, out)
+    try:
+        yield final
+    except NonFiniteData as exc:               # data that must not be published: no staging kept either
+        shutil.rmtree(staging, ignore_errors=True)
+        inner = exc.where is not None and exc.where.is_relative_to(final)
+        raise NonFiniteData(exc.detail, out / exc.where.relative_to(final) if inner else exc.where or out) from None
+    except BaseException:                      # only a resumable run (keep_staging) keeps what it staged
+        if not keep_staging:
+            shutil.rmtree(staging, ignore_errors=True)
+        raise
+    publish(final, out, kind)
     shutil.rmtree(staging, ignore_errors=True)

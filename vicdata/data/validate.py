@@ -1,7 +1,7 @@
 """``vicdata validate``: check any LeRobot v3.0 dataset against the format, listing each problem
 with its file (codebase version, task strings as the pandas index, no '/' in feature names,
 column order and types as in info.json, index continuity, episode bounds, stats shape,
-timestamps vs fps)."""
+timestamps vs fps, float columns free of NaN and infinities)."""
 from __future__ import annotations
 
 import json
@@ -10,7 +10,10 @@ from pathlib import Path
 import numpy as np
 import pyarrow.parquet as pq
 
-from vicdata.data.lerobot_v3 import CODEBASE_VERSION, DEFAULT_FEATURES, STAT_KEYS, arrow_type
+from vicdata import documents
+from vicdata.data.lerobot_v3 import (CODEBASE_VERSION, DEFAULT_FEATURES, FLOAT_DTYPES, STAT_KEYS, arrow_type,
+                                     column_matrix, nonfinite_cells)
+from vicdata.errors import VicdataError
 
 INFO_KEYS = ("codebase_version", "total_episodes", "total_frames", "total_tasks", "fps", "features",
              "data_path", "chunks_size")
@@ -37,11 +40,9 @@ def validate(root: str | Path, deep: bool = True) -> list[str]:
     if not info_path.exists():
         return [f"{info_path}: missing"]
     try:
-        info = json.loads(info_path.read_text())
-    except json.JSONDecodeError as exc:
-        return [f"{info_path}: not valid JSON ({exc.msg} at line {exc.lineno})"]
-    except ValueError as exc:
-        return [f"{info_path}: not UTF-8 text ({exc})"]
+        info = documents.load_json(info_path, what="dataset info")
+    except VicdataError as exc:                    # unreadable, not UTF-8, not JSON: one line naming it
+        return [str(exc)]
     if not isinstance(info, dict):
         return [f"{info_path}: expected a mapping, got {type(info).__name__}"]
     missing = [k for k in INFO_KEYS if k not in info]
@@ -53,6 +54,11 @@ def validate(root: str | Path, deep: bool = True) -> list[str]:
              if not isinstance(info[k], t) or isinstance(info[k], bool)]
     if wrong:
         return [f"{info_path}: wrong types: {', '.join(wrong)}"]
+    try:
+        info["data_path"].format(chunk_index=0, file_index=0)
+    except (KeyError, IndexError, ValueError, AttributeError) as exc:
+        return [f"{info_path}: data_path {info['data_path']!r}: expected a pattern of {{chunk_index}} and "
+                f"{{file_index}} ({type(exc).__name__}: {exc})"]
     if info["codebase_version"] != CODEBASE_VERSION:
         problems.append(f"{info_path}: codebase_version {info['codebase_version']!r}, expected {CODEBASE_VERSION!r}")
     if not isinstance(info["fps"], int) or info["fps"] <= 0:
@@ -126,9 +132,9 @@ def validate(root: str | Path, deep: bool = True) -> list[str]:
         problems.append(f"{stats_path}: missing")
     else:
         try:
-            stats = json.loads(stats_path.read_text())
-        except ValueError as exc:                  # not JSON, or not UTF-8 text
-            problems.append(f"{stats_path}: not valid JSON ({getattr(exc, 'msg', None) or exc.reason})")
+            stats = documents.load_json(stats_path, what="dataset statistics")
+        except VicdataError as exc:                # unreadable, not UTF-8, not JSON
+            problems.append(str(exc))
             stats = {}
         if not isinstance(stats, dict):
             problems.append(f"{stats_path}: expected a mapping of feature -> stats, got {type(stats).__name__}")
@@ -170,10 +176,21 @@ def validate(root: str | Path, deep: bool = True) -> list[str]:
         if t.column_names != names:
             problems.append(f"{f}: columns {t.column_names} differ from info.json features order {names}")
             continue
+        typed = True
         for name, feat in features.items():
             if t.schema.field(name).type != arrow_type(feat):
                 problems.append(f"{f}: column {name!r} has type {t.schema.field(name).type}, "
                                 f"expected {arrow_type(feat)}")
+                typed = False
+        for name, feat in features.items() if typed else ():
+            if feat["dtype"] in FLOAT_DTYPES:      # NaN or inf: LeRobot's statistics and training break on it
+                bad = nonfinite_cells(column_matrix(t, name))
+                if bad is not None:
+                    count, first, value = bad
+                    problems.append(f"{f}: column {name!r} holds {count} non-finite value(s) of "
+                                    f"{t.num_rows * int(np.prod(feat['shape']))} (the first, {value:g}, in "
+                                    f"episode {t.column('episode_index')[first].as_py()} at frame "
+                                    f"{t.column('frame_index')[first].as_py()})")
         idx = t.column("index").to_numpy()
         if not np.array_equal(idx, np.arange(row, row + len(idx))):
             problems.append(f"{f}: 'index' is not the global row position (expected {row}..{row + len(idx) - 1})")

@@ -7,7 +7,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
-
+from vicdata import outputs
 from vicdata.deploy.export_c import write_c
 from vicdata.deploy.export_onnx import write_onnx
 from vicdata.deploy.onboard import from_student
@@ -30,11 +30,13 @@ def load_student(model: str | Path):
     return Student.from_pretrained(text)
 
 
-def export_policy(model: str | Path, formats: list[str], out: str | Path) -> dict:
-    """Write ``policy.json`` and each format's files to ``out``; returns the document."""
+def export_policy(model: str | Path, formats: list[str], out: str | Path, overwrite: bool = False) -> dict:
+    """Write ``policy.json`` and each format's files to ``out``; returns the document. An export
+    already at ``out`` is replaced only with ``overwrite`` (:mod:`vicdata.outputs`)."""
     bad = [f for f in formats if f not in FORMATS]
     if bad or not formats:
         raise ExportError(f"--format {','.join(formats)}: expected onnx, c or onnx,c")
+    outputs.claim(out, "export", overwrite, inputs=[model])
     student = load_student(model)
     step = from_student(student)
     out = Path(out)
@@ -52,12 +54,8 @@ def export_policy(model: str | Path, formats: list[str], out: str | Path) -> dic
         if "c" in formats:
             doc["files"] += [p.name for p in write_c(step, staging)]
         (staging / "policy.json").write_text(json.dumps(doc, indent=1, sort_keys=True))
-        if out.exists():
-            if not out.is_dir() or (any(out.iterdir()) and not (out / "policy.json").exists()):
-                raise ExportError(f"{out}: exists and is not an export directory; choose another --out")
-            shutil.rmtree(out)
         staging.chmod(0o755)
-        staging.rename(out)
+        outputs.replace(staging, out, "export")
     except OSError as exc:
         raise ExportError(f"{out}: cannot write there ({exc.strerror})") from None
     finally:

@@ -16,7 +16,9 @@ import pandas as pd
 from vicdata.deploy.export import load_student
 from vicdata.deploy.onboard import from_student, pack_inputs, python_gains
 from vicdata.policies.exported import CRunner, ExportError, OnnxRunner, read_export, run_episode
+from vicdata import outputs
 from vicdata.data.load import load_dataset, resolve
+from vicdata.data.publish import staged_dataset
 from vicdata.plotting import plt
 
 
@@ -32,8 +34,11 @@ def _runner(policy: str | Path):
     return step.document(), (lambda signals: python_gains(student, step, signals)), "python"
 
 
-def replay(policy: str | Path, dataset: str | Path, out: str | Path, episodes: list[int] | None = None) -> dict:
-    """Write ``replay.csv`` (per frame), ``replay.md`` (per episode) and ``replay.png``."""
+def replay(policy: str | Path, dataset: str | Path, out: str | Path, episodes: list[int] | None = None,
+           overwrite: bool = False) -> dict:
+    """Write ``replay.csv`` (per frame), ``replay.md`` (per episode) and ``replay.png`` to ``out``
+    (a replay vicdata wrote there before is replaced only with ``overwrite``)."""
+    outputs.claim(out, "replay", overwrite, inputs=[policy, dataset])
 
     doc, run, engine = _runner(policy)
     ds = load_dataset(resolve(dataset), "all")
@@ -66,19 +71,24 @@ def replay(policy: str | Path, dataset: str | Path, out: str | Path, episodes: l
         frames.append(frame)
         rows.append(row)
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    table = pd.concat(frames, ignore_index=True)
-    table.to_csv(out / "replay.csv", index=False)
+    with staged_dataset(out, kind="replay") as final:
+        final.mkdir(parents=True)
+        _write(final, frames, rows, doc, engine, dataset, chosen)
+    return {"summary": pd.DataFrame(rows), "engine": engine, "paths": [out / "replay.csv", out / "replay.md", out / "replay.png"]}
+
+
+def _write(final: Path, frames: list, rows: list, doc: dict, engine: str, dataset, chosen) -> None:
     summary = pd.DataFrame(rows)
+    table = pd.concat(frames, ignore_index=True)
+    table.to_csv(final / "replay.csv", index=False)
     lines = [f"# Replay of {doc['name']} ({engine}) over {dataset}", "",
              f"{len(chosen)} episodes, open loop: the recorded signals in, the gains it would command after the "
              "safety layer (k_l N/m, k_a N m/rad) against the gains applied in the recording.", "",
              "| " + " | ".join(summary.columns) + " |", "|" + "---|" * len(summary.columns)]
     for r in rows:
         lines.append("| " + " | ".join(f"{v:.3f}" if isinstance(v, float) else str(v) for v in r.values()) + " |")
-    (out / "replay.md").write_text("\n".join(lines) + "\n")
-    _plot(table, out / "replay.png", doc["name"])
-    return {"summary": summary, "engine": engine, "paths": [out / "replay.csv", out / "replay.md", out / "replay.png"]}
+    (final / "replay.md").write_text("\n".join(lines) + "\n")
+    _plot(table, final / "replay.png", doc["name"])
 
 
 def _plot(table: pd.DataFrame, path: Path, name: str) -> None:

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from vicdata import documents, outputs
 from vicdata.config import COUNT, SEED, SimConfig, check_ranges
 from vicdata.data.home import resolve_model
 from vicdata.data.publish import staged_dataset, writer_lock
@@ -79,10 +80,10 @@ def model_label(directory: Path) -> str:
     """A model directory's name; a fine-tuned model whose weights equal its parent's (PPO kept
     its start) is labelled as the parent, since that is what it is."""
     try:
-        config = json.loads((directory / "config.json").read_text())
-    except (OSError, ValueError):
+        config = documents.load_mapping(directory / "config.json", what="model config")
+    except VicdataError:                      # loading the model names what is wrong with it
         return directory.name
-    kept = config.get("kept_checkpoint") or {}
+    kept = config.get("kept_checkpoint") if isinstance(config.get("kept_checkpoint"), dict) else {}
     same = config.get("same_weights_as_parent", kept.get("phase") == "start" and "parent" in config)
     if same and config.get("parent"):
         return f"{Path(config['parent']).name} (= {directory.name}: PPO kept its start)"
@@ -150,13 +151,23 @@ def evaluate_job(policy_spec: str, policy, surfaces_spec: str, surfaces: list, c
     return {"rows": rows, "steps": steps}
 
 
-def evaluate(cfg: EvalConfig, out: str | Path, progress: bool = True) -> pd.DataFrame:
+def input_paths(cfg: EvalConfig) -> list[str]:
+    """What an evaluation reads from files: model and export directories, surface spec files."""
+    policies = [p.split(":", 1)[1] if p.startswith(("lerobot:", "onnx:", "c:")) else p
+                for p in expand_policies(cfg.policies)]
+    return [*policies, *(p for s in cfg.surfaces for p in s.split("+"))]
+
+
+def evaluate(cfg: EvalConfig, out: str | Path, progress: bool = True, overwrite: bool = False) -> pd.DataFrame:
+    """Every controller of ``cfg`` on every surface list; the results directory ``out`` (an
+    evaluation vicdata wrote there before is replaced only with ``overwrite``)."""
     with writer_lock(out, "eval"), Executor(cfg.executor, cfg.workers, cfg.ray_address).session():
-        return _evaluate(cfg, out, progress)
+        return _evaluate(cfg, out, progress, overwrite)
 
 
-def _evaluate(cfg: EvalConfig, out: str | Path, progress: bool = True) -> pd.DataFrame:
+def _evaluate(cfg: EvalConfig, out: str | Path, progress: bool = True, overwrite: bool = False) -> pd.DataFrame:
     out = Path(out)
+    outputs.claim(out, "evaluation", overwrite, inputs=input_paths(cfg))
     policies, families = check(cfg, out)
     cfg_dict = asdict(cfg)
 
@@ -176,7 +187,7 @@ def _evaluate(cfg: EvalConfig, out: str | Path, progress: bool = True) -> pd.Dat
     table = pd.DataFrame([row for r in results for row in r["rows"]])
     cols = ["policy", "surface_family", "surface", "episode", "seed"] + list(METRICS) + ["steps", "error", "policy_spec"]
     table = table[[c for c in cols if c in table.columns]]
-    with staged_dataset(out) as final:                # the results appear whole, or not at all
+    with staged_dataset(out, kind="evaluation") as final:          # the results appear whole, or not at all
         final.mkdir(parents=True)
         table.to_csv(final / "metrics.csv", index=False)
         write_report(table, results, jobs, cfg, final)

@@ -50,6 +50,16 @@ class FilterState:
         if self.line is not None:
             self.line[rows] = other.line
 
+    def state_dict(self) -> dict:
+        """The state as plain arrays (None where not started)."""
+        return {k: None if a is None else a.copy() for k, a in (("value", self.value), ("slow", self.slow),
+                                                                 ("line", self.line))}
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore :meth:`state_dict`."""
+        for k in ("value", "slow", "line"):
+            setattr(self, k, None if state[k] is None else np.array(state[k]))
+
 
 class FeaturePipeline:
     def __init__(self, spec: dict, fps: float = 100.0, source: str = "pipeline spec"):

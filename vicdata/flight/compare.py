@@ -12,9 +12,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from vicdata import outputs
 from vicdata.config import SimConfig
 from vicdata.control.impedance import physical_gains
 from vicdata.data.load import load_dataset
+from vicdata.data.publish import staged_dataset
 from vicdata.features.contact import contact_frame_wrench, tool_params
 from vicdata.flight.ingest import contact_runs
 from vicdata.plotting import plot_comparison
@@ -67,9 +69,11 @@ def delay_estimate(a: np.ndarray, b: np.ndarray, fps: float, max_lag_s: float = 
     return lag / fps
 
 
-def compare(sim_dir, flight_dir, out: str | Path) -> dict:
-
-
+def compare(sim_dir, flight_dir, out: str | Path, overwrite: bool = False) -> dict:
+    """Overlay ``sim_dir``'s and ``flight_dir``'s episodes aligned at contact; write compare.csv,
+    compare.md and compare.png to ``out`` (a comparison written there before is replaced only with
+    ``overwrite``)."""
+    outputs.claim(out, "comparison", overwrite, inputs=[sim_dir, flight_dir])
     out = Path(out)
     fps, sim_eps = _episodes(sim_dir, 0.5)
     fps2, fl_eps = _episodes(flight_dir, 0.5)
@@ -92,16 +96,17 @@ def compare(sim_dir, flight_dir, out: str | Path) -> dict:
                      "rmse": float(np.sqrt(np.mean((a - b) ** 2))),
                      "delay_s": delay_estimate(a, b, fps) if k in ("pitch_deg", "force_normal") else np.nan})
     table = pd.DataFrame(rows)
-    out.mkdir(parents=True, exist_ok=True)
-    table.to_csv(out / "compare.csv", index=False)
-    md = ["| signal | sim mean | flight mean | RMSE | delay [s] |", "|---|---|---|---|---|"]
-    for r in rows:
-        delay = "" if np.isnan(r["delay_s"]) else f"{r['delay_s']:+.2f}"
-        md.append(f"| {r['signal']} [{r['unit']}] | {r['sim_mean']:.3f} | {r['flight_mean']:.3f} | "
-                  f"{r['rmse']:.3f} | {delay} |")
-    md.append(f"\nEpisodes aligned at contact onset: sim {len(sim['pitch_deg'])}, flight {len(fl['pitch_deg'])} "
-              f"(episodes without a contact are left out); window {window[0]:+.2f} to {window[1]:+.2f} s.")
-    (out / "compare.md").write_text("\n".join(md) + "\n")
-    plot_comparison(t, sim, fl, SIGNALS, out / "compare.png")
+    with staged_dataset(out, kind="comparison") as final:
+        final.mkdir(parents=True)
+        table.to_csv(final / "compare.csv", index=False)
+        md = ["| signal | sim mean | flight mean | RMSE | delay [s] |", "|---|---|---|---|---|"]
+        for r in rows:
+            delay = "" if np.isnan(r["delay_s"]) else f"{r['delay_s']:+.2f}"
+            md.append(f"| {r['signal']} [{r['unit']}] | {r['sim_mean']:.3f} | {r['flight_mean']:.3f} | "
+                      f"{r['rmse']:.3f} | {delay} |")
+        md.append(f"\nEpisodes aligned at contact onset: sim {len(sim['pitch_deg'])}, flight {len(fl['pitch_deg'])} "
+                  f"(episodes without a contact are left out); window {window[0]:+.2f} to {window[1]:+.2f} s.")
+        (final / "compare.md").write_text("\n".join(md) + "\n")
+        plot_comparison(t, sim, fl, SIGNALS, final / "compare.png")
     return {"table": table, "paths": {"csv": out / "compare.csv", "md": out / "compare.md",
                                       "plot": out / "compare.png"}}

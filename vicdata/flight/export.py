@@ -18,8 +18,11 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+from mcap.reader import make_reader
 from mcap_ros2.writer import Writer
 
+from vicdata import outputs
+from vicdata.version import __version__
 from vicdata.control.rotations import quat_to_mat
 from vicdata.data.load import load_dataset
 from vicdata.errors import VicdataError
@@ -62,15 +65,19 @@ def export_mcap(dataset, episodes: list[int] | None, out: str | Path, format: st
         raise VicdataError("--max-bag-duration: needs --format rosbag2")
     out = Path(out).resolve()
     if format == "rosbag2":
-        check_out(out, overwrite)                 # before the work
+        check_out(out, overwrite, inputs=[dataset])          # before the work
         with tempfile.TemporaryDirectory(dir=out.parent if out.parent.exists() else None) as tmp:
             single = export_mcap(dataset, episodes, Path(tmp) / "export.mcap", frames=frames)
             bag = write_rosbag2(single["file"], out, max_bag_duration_s, overwrite)
         return {**single, "file": bag["dir"], "files": bag["files"]}
+    outputs.check_inputs(out, [dataset])
     if out.is_dir():
         raise VicdataError(f"{out}: is a directory; give a file name (FILE.mcap), or --format rosbag2")
+    if out.exists() and not written_by_vicdata(out):
+        raise VicdataError(f"--out {out}: is a file vicdata did not write (an MCAP export carries a "
+                           f"{MARKER_RECORD!r} metadata record); it is left as it is: choose another --out")
     if out.exists() and not overwrite:
-        raise VicdataError(f"{out}: exists; pass --overwrite to replace it")
+        raise VicdataError(f"--out {out}: holds a vicdata recording already; pass --overwrite to replace it")
     frames = {**FRAMES, **(frames or {})}
     ds = load_dataset(dataset, split="all")
     slices = ds.episode_slices()
@@ -88,6 +95,20 @@ def export_mcap(dataset, episodes: list[int] | None, out: str | Path, format: st
     return {"file": out, "episodes": episodes, "messages": n}
 
 
+MARKER_RECORD = "vicdata"
+"""The metadata record that marks an MCAP file as a vicdata export (``kind: recording``)."""
+
+
+def written_by_vicdata(path: Path) -> bool:
+    """Whether ``path`` is an MCAP file vicdata exported (the only kind of file it replaces)."""
+    try:
+        with open(path, "rb") as f:
+            return any(m.name == MARKER_RECORD and m.metadata.get("kind") == "recording"
+                       for m in make_reader(f).iter_metadata())
+    except Exception:  # noqa: BLE001 - any file that is not a readable MCAP is not one of ours
+        return False
+
+
 def _write_episodes(ds, slices, episodes, frames, path: Path) -> int:
     fps = ds.fps
     topics = DEFAULT["topics"]
@@ -95,6 +116,7 @@ def _write_episodes(ds, slices, episodes, frames, path: Path) -> int:
     with open(path, "wb") as f:
         w = Writer(f, chunk_size=ros.CHUNK_SIZE)
         schemas = {role: w.register_msgdef(DATATYPES[role], ros.msgdef(DATATYPES[role])) for role in topics}
+        w.add_metadata(MARKER_RECORD, {"kind": "recording", "written_by": f"vicdata {__version__}"})
         start_ns = int(BASE_TIME * 1e9)
         period_ns = 1_000_000_000 // fps
         for e in episodes:

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vicdata import outputs
 from vicdata.version import __version__
 from vicdata.control.rotations import (euler_to_quat, mat_to_euler, quat_conj, quat_mul, quat_to_mat,
                                        quat_to_rotvec, rpy_deg_to_mat)
@@ -35,7 +36,7 @@ from vicdata.flight.mcap_io import LogError
 from vicdata.flight.recording import Recording, read_recording, recordings, scan_recording
 from vicdata.flight.ros_messages import ros2_type
 from vicdata.flight.tare import FREE_GAP_M, estimate_tare
-from vicdata.flight.timeseries import (Series, clock_offset, nonfinite_frames, resample_linear,
+from vicdata.flight.timeseries import (Series, clock_jump, clock_offset, nonfinite_frames, resample_linear,
                                        resample_quat)
 
 MISSING = ["privileged.friction", "privileged.normal", "privileged.heights", "privileged.gap",
@@ -75,9 +76,11 @@ def read_series(rec: Recording, mapping: dict, salvage: bool, report: dict) -> d
     resolution), in the ENU world and FLU body frames (:mod:`vicdata.flight.frames`)."""
     topics = mapping["topics"]
     wanted = {topics[r] for r in ROLES if not (r == "gains" and mapping["gains_constant"] is not None)}
-    log, files, notes = read_recording(rec, wanted, salvage)
+    log, files, notes, back = read_recording(rec, wanted, salvage)
     if notes:
         report["counts_salvaged"] = notes
+    if back:
+        report["clock_back"] = back
     if len(rec.files) > 1 or rec.metadata is not None:
         report["files"] = [{"path": str(f.path), "messages": f.messages} for f in files]
     if log.damaged:
@@ -119,6 +122,18 @@ def read_series(rec: Recording, mapping: dict, salvage: bool, report: dict) -> d
             t, source, offset = log_t, "log", 0.0
         else:
             stamps = (stamps - origin) * 1e-9
+            jump = clock_jump(stamps)          # in the order recorded (log time)
+            if jump is not None:
+                i, before, after = jump
+                where = (f"topics.{role}: {topics[role]}: its header clock goes back {before - after:.3f} s at "
+                         f"{before:.3f} s into the log (to {after:.3f} s)")
+                if not salvage:
+                    raise LogError(f"{rec.path}: {where}; sorting by time would fold the stretches before and "
+                                   "after it into one; pass --salvage to ingest the messages before the step, "
+                                   "or time: log to date them by the recorder")
+                report.setdefault("clock_back", {})[topics[role]] = {"clock": "header", "at_s": before,
+                                                                    "back_s": before - after}
+                stamps, log_t, vals = stamps[:i], log_t[:i], vals[:i]
             offset = clock_offset(stamps, log_t)
             t = stamps + offset
         order = np.argsort(t, kind="stable")
@@ -304,7 +319,9 @@ def read_and_check(rec: Recording, mapping: dict, salvage: bool, force: bool, ha
     result = plausibility.check(sig, plausibility.contact_frames(len(grid), eps), mapping["tool"], "surface" in series,
                                 tip_body(mapping))
     report["plausibility"] = result
-    warnings = []
+    warnings = [f"salvaged the messages before a clock step: {name} goes back {step['back_s']:.3f} s at "
+                f"{step['at_s']:.3f} s ({step['clock']} time); the rest of the topic is not ingested"
+                for name, step in report.get("clock_back", {}).items()]
     if result["failed"]:
         if not force:
             raise LogError(plausibility.message(str(path), result))
@@ -344,8 +361,7 @@ def _ingest(logs: list[str | Path], out: str | Path, mapping_path: str | Path | 
     pipe = FeaturePipeline.from_arg(pipeline, fps=mapping["fps"])
     pipe.spec["contact"] = {"tool_mass": mapping["tool"]["tool_mass"], "tool_arm": mapping["tool"]["tool_arm"]}
     pipe = FeaturePipeline(pipe.spec, mapping["fps"])
-    if out.exists() and any(out.iterdir()) and not overwrite:
-        raise VicdataError(f"{out}: not empty; pass --overwrite to replace it")
+    outputs.claim(out, "dataset", overwrite, inputs=[*logs, mapping_path, pipeline])
     if not logs:
         raise VicdataError("no logs given")
     reports, per_log = [], []

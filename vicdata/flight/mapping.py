@@ -48,12 +48,12 @@ import copy
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 
 from vicdata import documents
-from vicdata.config import ControllerConfig, VehicleConfig
+from vicdata.config import ControllerConfig, RangeError, VehicleConfig, check_fields, ordered, relocate
 from vicdata.errors import VicdataError
 from vicdata.flight.frames import body_to_flu
 
@@ -83,17 +83,39 @@ class Topics:
 class FtMount:
     rpy_deg: Vec3 = (0.0, 0.0, 0.0)
     translation: Vec3 = (0.0, 0.0, 0.0)
+    """The sensor's origin from the pole root [m]."""
+
+    ranges: ClassVar[dict[str, str]] = dict(rpy_deg="[-360, 360]", translation="[-10, 10]")
+    """Each numeric key's range (:func:`vicdata.config.parse_range`), checked when the mapping is read."""
+
+    def __post_init__(self):
+        check_fields(self)
 
 
 @dataclass(frozen=True)
 class SurfaceMount:
     rpy_deg: Vec3 = (0.0, 0.0, 0.0)
 
+    ranges: ClassVar[dict[str, str]] = dict(rpy_deg="[-360, 360]")
+    """Each numeric key's range (:func:`vicdata.config.parse_range`), checked when the mapping is read."""
+
+    def __post_init__(self):
+        check_fields(self)
+
 
 @dataclass(frozen=True)
 class GainRanges:
     k_l: Range = ControllerConfig.k_l_range
     k_a: Range = ControllerConfig.k_a_range
+
+    ranges: ClassVar[dict[str, str]] = dict(k_l="[0, 100000]", k_a="[0, 100000]")
+    """Each numeric key's range (:func:`vicdata.config.parse_range`), checked when the mapping is
+    read, and low < high."""
+
+    def __post_init__(self):
+        check_fields(self)
+        ordered(self, "k_l", strict=True)
+        ordered(self, "k_a", strict=True)
 
 
 @dataclass(frozen=True)
@@ -108,6 +130,13 @@ class Tool:
     tip_radius: float = VehicleConfig.tip_radius
     tip: Vec3 | None = None
     """The ball centre in the body frame [m]; None: ``pole_length`` along body x."""
+
+    ranges: ClassVar[dict[str, str]] = dict(tool_mass="[0, 100]", tool_arm="[0, 10]", pole_length="(0, 10]",
+                                            tip_radius="[0, 1]", tip="[-10, 10]")
+    """Each numeric key's range (:func:`vicdata.config.parse_range`), checked when the mapping is read."""
+
+    def __post_init__(self):
+        check_fields(self)
 
 
 @dataclass(frozen=True)
@@ -133,6 +162,16 @@ class Mapping:
     approach_s: float = 2.0
     tool: Tool = field(default_factory=Tool)
 
+    ranges: ClassVar[dict[str, str]] = dict(fps="[1, 10000]", dropout_factor="(1, 1000]",
+                                            contact_threshold="(0, 1000]", approach_s="[0, 3600]")
+    """Each numeric key's range (:func:`vicdata.config.parse_range`), checked when the mapping is
+    read (``gains_constant``: finite, in ``gains_units``, checked by ``load_mapping``)."""
+
+    def __post_init__(self):
+        check_fields(self)
+        if self.fps != int(self.fps):
+            raise RangeError(Mapping, "fps", f"expected a whole number of frames per second, got {self.fps:g}")
+
 
 DEFAULT = documents.to_data(Mapping())
 """The default mapping as the plain data ``load_mapping`` returns."""
@@ -145,7 +184,7 @@ def _tare(value, source: str):
     if isinstance(value, dict) and set(value) == {"window_s"}:
         w = value["window_s"]
         if (isinstance(w, list) and len(w) == 2 and all(isinstance(v, (int, float)) and not isinstance(v, bool)
-                                                        for v in w) and 0 <= w[0] < w[1]):
+                                                        and math.isfinite(v) for v in w) and 0 <= w[0] < w[1]):
             return {"window_s": [float(w[0]), float(w[1])]}
     raise MappingError(f"{source}: ft_tare: expected auto, none or {{window_s: [t0, t1]}} with "
                        f"0 <= t0 < t1 [s], got {value!r}")
@@ -160,12 +199,12 @@ def load_mapping(path: str | Path | None = None) -> dict:
     if path is None:
         return copy.deepcopy(DEFAULT)
     raw = documents.load(path, MappingError, "mapping")
-    out = documents.to_data(documents.from_dict(Mapping, raw or {}, str(path), error=MappingError))
+    try:
+        out = documents.to_data(documents.from_dict(Mapping, raw or {}, str(path), error=MappingError))
+    except RangeError as exc:                  # a key outside its range (Mapping.ranges and its sections')
+        raise relocate(exc, Mapping, str(path), "", MappingError) from None
+    out["fps"] = int(out["fps"])
     out["ft_tare"] = _tare(out["ft_tare"], str(path))
-    for gain, (lo, hi) in out["gain_ranges"].items():
-        if not 0 <= lo < hi:
-            raise MappingError(f"{path}: gain_ranges.{gain}: expected [low, high] with 0 <= low < high, "
-                               f"got {[lo, hi]}")
     if out["gains_constant"] is not None:
         k = out["gains_constant"]
         if not all(map(math.isfinite, k)):

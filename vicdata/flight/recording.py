@@ -28,6 +28,7 @@ import numpy as np
 from vicdata import documents
 from vicdata.flight.mcap_io import LogError, LogRead, TopicMessages, read_log, scan_log, summary_counts
 from vicdata.flight.ros_messages import ros2_type
+from vicdata.flight.timeseries import clock_jump
 
 METADATA = "metadata.yaml"
 SPLIT = re.compile(r"^(?P<stem>.+)_(?P<index>\d+)\.mcap$")
@@ -225,11 +226,45 @@ def _check_counts(rec: Recording, files: list[FileRead], salvage: bool) -> list[
     return problems
 
 
-def read_recording(rec: Recording, topics: set[str] | None = None, salvage: bool = False) -> tuple[LogRead, list[FileRead], list[str]]:
-    """The recording's messages (of ``topics``, or all) as one log, each file's figures, and the
-    count mismatches accepted under ``salvage``."""
+def clock_back(rec: Recording, reads: list[LogRead], salvage: bool) -> dict[str, dict]:
+    """Topics whose log time goes back within a file (:func:`vicdata.flight.timeseries.clock_jump`,
+    in the order the file holds them; split files that overlap are ``_check_sequence``'s):
+    refused in one line naming the recording, the topic and where; with ``salvage`` each such
+    topic keeps its messages before the step (cut in ``reads``, later files included) and the
+    step is returned per topic (seconds from the recording's first message)."""
+    firsts = [tm.log_time[0] for r in reads for tm in r.topics.values() if tm.log_time]
+    origin = min(firsts) if firsts else 0
+    out: dict[str, dict] = {}
+    for k, read in enumerate(reads):
+        for name, tm in sorted(read.topics.items()):
+            if name in out:                     # cut in an earlier file: nothing of it is kept here
+                tm.log_time, tm.messages = [], []
+                continue
+            jump = clock_jump((np.asarray(tm.log_time, dtype=np.int64) - origin) * 1e-9)
+            if jump is None:
+                continue
+            i, before, after = jump
+            where = (f"topic {name}: the recorder clock (log time) goes back {before - after:.3f} s at "
+                     f"{before:.3f} s into the log (to {after:.3f} s)")
+            if not salvage:
+                raise LogError(f"{read.path if len(reads) > 1 else rec.path}: {where}; sorting by time would fold "
+                               "the stretches before and after it into one; pass --salvage to ingest the messages "
+                               "before the step")
+            out[name] = {"clock": "log", "at_s": before, "back_s": before - after}
+            if len(tm.messages) == len(tm.log_time):
+                tm.messages = tm.messages[:i]
+            tm.log_time = tm.log_time[:i]
+    return out
+
+
+def read_recording(rec: Recording, topics: set[str] | None = None, salvage: bool = False
+                   ) -> tuple[LogRead, list[FileRead], list[str], dict[str, dict]]:
+    """The recording's messages (of ``topics``, or all) as one log, each file's figures, the
+    count mismatches accepted under ``salvage``, and the topics whose log time goes back, cut
+    before the step under ``salvage`` (:func:`clock_back`; refused without it)."""
     reads = [read_log(f, topics) for f in rec.files]
-    return _finish(rec, reads, salvage, every_topic=topics is None)
+    back = clock_back(rec, reads, salvage)
+    return (*_finish(rec, reads, salvage, every_topic=topics is None), back)
 
 
 def scan_recording(rec: Recording, decode_types: set[str]) -> tuple[LogRead, list[FileRead], list[str]]:

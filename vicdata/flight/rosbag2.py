@@ -18,6 +18,7 @@ from mcap.reader import make_reader
 from mcap.well_known import Profile
 from mcap.writer import CompressionType, Writer
 
+from vicdata import outputs
 from vicdata.errors import VicdataError
 from vicdata.flight.recording import METADATA
 from vicdata.flight.ros_messages import CHUNK_SIZE, ros2_type
@@ -76,15 +77,10 @@ class _SplitWriter:
         self.stream = self.writer = None
 
 
-def check_out(out: Path, overwrite: bool) -> None:
-    """``out`` may be replaced only if it is a rosbag2 recording and ``overwrite`` is given."""
-    if not out.exists():
-        return
-    if not overwrite:
-        raise VicdataError(f"{out}: exists; pass --overwrite to replace it")
-    if out.is_dir() and any(out.iterdir()) and not (out / METADATA).is_file():
-        raise VicdataError(f"{out}: holds files that are not a rosbag2 recording (no {METADATA}); "
-                           "it is left as it is: choose another --out")
+def check_out(out: Path, overwrite: bool, inputs=()) -> None:
+    """``out`` may be written: new, empty, or a recording vicdata wrote (replaced only with
+    ``overwrite``; :mod:`vicdata.outputs`)."""
+    outputs.claim(out, "recording", overwrite, inputs=inputs)
 
 
 def write_rosbag2(source: str | Path, out: str | Path, max_bag_duration_s: float | None = None,
@@ -121,9 +117,7 @@ def write_rosbag2(source: str | Path, out: str | Path, max_bag_duration_s: float
         split.close()
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    if out.exists():
-        shutil.rmtree(out) if out.is_dir() else out.unlink()
-    tmp.replace(out)
+    outputs.replace(tmp, out, "recording")
     return {"dir": out, "files": [out / e["path"] for e in split.files],
             "messages": sum(e["count"] for e in split.files)}
 

@@ -16,7 +16,9 @@ from pathlib import Path
 import numpy as np
 from mcap_ros2.writer import Writer
 
+from vicdata import outputs
 from vicdata.config import SimConfig
+from vicdata.data.publish import staged_dataset
 from vicdata.control.rotations import euler_to_quat, mat_to_euler, quat_mul, quat_to_mat, rpy_deg_to_mat
 from vicdata.flight import ros_messages as ros
 from vicdata.flight.frames import BODY_FRAMES, to_enu_flu
@@ -144,11 +146,11 @@ def _flight_config(duration: float, model: FlightModel) -> SimConfig:
 
 def synth_flights(out_dir: str | Path, count: int = 3, seed: int = 0, surfaces: str = "eval-3patch",
                   policy: str = "teacher", duration: float = 12.0, model: FlightModel | None = None,
-                  convention: str | Convention = "vicdata") -> list[dict]:
+                  convention: str | Convention = "vicdata", overwrite: bool = False) -> list[dict]:
     """Write ``count`` logs ``flight-XX.mcap`` to ``out_dir`` (and, for a convention other than
-    ``vicdata``, the mapping that reads them, ``mapping-NAME.yaml``); returns their ground truth."""
-
-
+    ``vicdata``, the mapping that reads them, ``mapping-NAME.yaml``); returns their ground truth.
+    Logs vicdata wrote there before are replaced only with ``overwrite`` (:mod:`vicdata.outputs`)."""
+    outputs.claim(out_dir, "flight logs", overwrite, inputs=[*surfaces.split("+"), policy])
     if isinstance(convention, Convention):
         conv = convention
     elif convention not in CONVENTIONS:
@@ -163,7 +165,6 @@ def synth_flights(out_dir: str | Path, count: int = 3, seed: int = 0, surfaces: 
     if conv.mocap_dropouts is not None:
         model = dataclasses.replace(model, mocap_dropouts=conv.mocap_dropouts, dropout_s=conv.dropout_s)
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     cfg = _flight_config(duration, model)
     surfs = load_surfaces(surfaces)
     pol = parse_policy(policy)
@@ -177,13 +178,15 @@ def synth_flights(out_dir: str | Path, count: int = 3, seed: int = 0, surfaces: 
     picks = [surfs[i % len(surfs)] for i in range(count)]
     results = run_batch(picks, seeds, pol, cfg, on_physics=on_physics)
     truths = []
-    for b in range(count):
-        path = out_dir / f"flight-{b:02d}.mcap"
-        truths.append(_write_log(path, b, captured, results[b], cfg, model, seeds[b], conv))
-    if conv.name != "vicdata":
-        (out_dir / f"mapping-{conv.name}.yaml").write_text(
-            f"# reads the logs synthesised in convention {conv.name} (vicdata synth-flights)\n"
-            + yaml.safe_dump(conv.mapping(), sort_keys=False))
+    with staged_dataset(out_dir, kind="flight logs") as final:
+        final.mkdir(parents=True)
+        for b in range(count):
+            truth = _write_log(final / f"flight-{b:02d}.mcap", b, captured, results[b], cfg, model, seeds[b], conv)
+            truths.append({**truth, "file": str(out_dir / f"flight-{b:02d}.mcap")})
+        if conv.name != "vicdata":
+            (final / f"mapping-{conv.name}.yaml").write_text(
+                f"# reads the logs synthesised in convention {conv.name} (vicdata synth-flights)\n"
+                + yaml.safe_dump(conv.mapping(), sort_keys=False))
     return truths
 
 

@@ -27,6 +27,26 @@ class Series:
         return float(np.median(d)) if len(d) else np.inf
 
 
+CLOCK_BACK_S = 0.1
+"""A topic's clock goes back when a message is dated more than this before an earlier one of the
+same topic (in the order recorded): far beyond the reordering of transport (milliseconds), it is
+a clock step (NTP, a driver restarting its clock), which sorting would fold into the log."""
+
+
+def clock_jump(t: np.ndarray, tolerance: float = CLOCK_BACK_S) -> tuple[int, float, float] | None:
+    """Where the clock of the times ``t`` (in the order recorded) first goes back by more than
+    ``tolerance``: (index of that sample, the latest time before it, its time); None if never."""
+    t = np.asarray(t, dtype=np.float64)
+    if len(t) < 2:
+        return None
+    latest = np.maximum.accumulate(t)
+    back = np.flatnonzero(latest[:-1] - t[1:] > tolerance)
+    if not len(back):
+        return None
+    i = int(back[0]) + 1
+    return i, float(latest[i - 1]), float(t[i])
+
+
 def clock_offset(stamps: np.ndarray, log_times: np.ndarray) -> float:
     """Offset that maps a topic's header stamps onto the recorder clock: the 5th percentile
     of log_time - stamp (the clock offset plus the smallest transport latency)."""

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vicdata import outputs
 from vicdata.version import __version__
 from vicdata.config import COUNT, SEED, ConfigError, check_ranges
 from vicdata.data.publish import staged_dataset
@@ -175,8 +176,10 @@ def _check(cfg: "BCConfig") -> None:
             raise ConfigError(f"--{name.replace('_', '-')} {getattr(cfg, name)}: must be >= 1")
 
 
-def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
-    """Train, evaluate on the validation split, save the model directory at ``out``."""
+def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True, overwrite: bool = False) -> Student:
+    """Train, evaluate on the validation split, save the model directory at ``out`` (a model
+    vicdata wrote there before is replaced only with ``overwrite``)."""
+    outputs.claim(out, "model", overwrite, inputs=[cfg.dataset, cfg.features])
     Executor(cfg.executor, cfg.workers, cfg.ray_address)              # checked before any training
     ds = load_dataset(cfg.dataset, split="all")
     setup = None
@@ -227,7 +230,7 @@ def train_bc(cfg: BCConfig, out: str | Path, progress: bool = True) -> Student:
               "dataset": {"path": str(ds.root), "provenance": _dataset_summary(ds.provenance)},
               "metrics": metrics, **out_filter}
     student = Student(module, pipe, config)
-    with staged_dataset(Path(out)) as final:          # the model directory appears whole, or not at all
+    with staged_dataset(Path(out), kind="model") as final:     # the model directory appears whole, or not at all
         student.save_pretrained(final)
         (final / "metrics.json").write_text(json.dumps(metrics, indent=1))
         if curve:

@@ -15,11 +15,12 @@ import numpy as np
 from stable_baselines3.common.vec_env import VecEnvWrapper
 
 from vicdata.config import SimConfig
+from vicdata.control import reward
 from vicdata.features.pipeline import FeaturePipeline, FilterState
+from vicdata.sim.episode import StateError
 from vicdata.sim.vec_env import WallSlideVecEnv
 from vicdata.policies.teacher import HandcraftedTeacher
 from vicdata.sim.batched import run_batch
-import inspect
 
 LOGIT_LIMIT = 8.0
 
@@ -61,14 +62,33 @@ class FeatureVecEnv(VecEnvWrapper):
         self.episodes: list[dict] = []
         self._acc: dict[str, np.ndarray] = {}
 
-    def __getstate__(self) -> dict:
-        """Picklable (a resumable fine-tuning saves it mid-episode): SB3's wrapper keeps a view of
-        its class's attributes, made anew on load."""
-        return {k: v for k, v in self.__dict__.items() if k != "class_attributes"}
+    # -- saving and restoring ----------------------------------------------------------------
+    def state_dict(self) -> dict:
+        """Everything that changes as the episodes run, as plain data: the pipeline's and the
+        output filter's state, the running sums of the episodes under way, the finished episodes
+        (their sums, wall and seed) and the stepper's :meth:`WallSlideVecEnv.state_dict`."""
+        if self._cmd is None:
+            raise RuntimeError("state_dict() of an environment that was never reset")
+        n = self.num_envs
+        names = ("length", *reward.TERMS, "reward", *[k for k in self._acc if k not in (*reward.TERMS, "reward")])
+        acc = {k: self._acc[k].copy() if k in self._acc else
+               np.zeros(n, dtype=int if k == "length" else np.float64) for k in names}
+        return {"filters": self._filters.state_dict(), "cmd": self._cmd.copy(), "acc": acc,
+                "episodes": [dict(e) for e in self.episodes], "venv": self.venv.state_dict()}
 
-    def __setstate__(self, state: dict) -> None:
-        self.__dict__.update(state)
-        self.class_attributes = dict(inspect.getmembers(self.__class__))
+    def load_state_dict(self, state: dict) -> None:
+        """Restore :meth:`state_dict` into an environment built with the same arguments (the
+        stepper's episodes are built again by code; the arrays' shapes and kinds are those this
+        environment holds: the caller checks them)."""
+        try:
+            self.venv.load_state_dict(state["venv"])
+        except StateError as exc:
+            raise StateError(f"venv.{exc.field}", exc.problem) from None
+        self._filters = FilterState()
+        self._filters.load_state_dict(state["filters"])
+        self._cmd = np.array(state["cmd"])
+        self._acc = {k: np.array(v) for k, v in state["acc"].items()}
+        self.episodes = [dict(e) for e in state["episodes"]]
 
     def reset(self) -> np.ndarray:
         self.venv.reset()

@@ -20,6 +20,7 @@ import dataclasses
 import json
 import random
 import time
+from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,6 +30,7 @@ import torch
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from tqdm import tqdm
 
+from vicdata import outputs
 from vicdata.version import __version__
 from vicdata.config import SEED, SimConfig, check_ranges
 from vicdata.control.reward import TERMS
@@ -41,6 +43,7 @@ from vicdata.learn.ppo import (PPOConfig, _actor_after_warmup, _set_actor_traina
                                with_gains)
 from vicdata.plotting import plot_finetune
 from vicdata.policies.student import Student
+from vicdata.sim.episode import StateError
 from vicdata.surfaces import load_surfaces
 
 
@@ -144,73 +147,159 @@ def make_trainer(student: Student, cfg: FinetuneConfig, surfaces, sim: SimConfig
     return env, make_ppo(student, env, cfg.ppo, cfg.seed, cfg.from_scratch, pipeline, critic_norm), pipeline
 
 
-RESUME = ".resume.pkl"
-"""The resume checkpoint a running fine-tuning keeps in its output directory (removed at the end)."""
-SB3_STATE = ("num_timesteps", "_last_obs", "_last_episode_starts", "_last_original_obs", "_n_updates",
-             "ep_info_buffer", "ep_success_buffer", "_episode_num", "_current_progress_remaining")
-"""What SB3's PPO carries from one ``learn`` call to the next beside its weights and optimiser."""
-
-
-TORCH_STATE = ("policy", "optimizer", "kept_state", "torch_rng")
-"""The parts of a resume checkpoint that are tensors (``torch.save``, read with ``weights_only``)."""
+RESUME = ".resume"
+"""The resume checkpoint a running fine-tuning keeps in its output directory (a directory of data,
+:mod:`vicdata.learn.resume_file`; removed at the end)."""
+LEGACY_RESUME = ".resume.pkl"
+"""The resume checkpoint of earlier versions (a pickle): refused, never opened."""
+RUN_FILES = [RESUME, f"{RESUME}.tmp", f"{RESUME}.old", LEGACY_RESUME]
+"""The checkpoint's files in a run's output (vicdata's: replaced with the run's model)."""
+SB3_COUNTERS = {"num_timesteps": 0, "_n_updates": 0, "_episode_num": 0, "_current_progress_remaining": 1.0}
+"""SB3's counters a PPO model carries from one ``learn`` call to the next (and their types)."""
+RECORD = {"timesteps": 0, "phase": "", "return": 0.0, "contact_loss_s": 0.0, "unstable": 0}
+"""An evaluation of the learning curve (and of the kept checkpoint) as the checkpoint holds it."""
 
 
 def _save_resume(out: Path, state: dict) -> None:
     """Write the resume checkpoint atomically: a run killed while writing keeps the previous one."""
     out.mkdir(parents=True, exist_ok=True)
-    resume_file.write(out / RESUME, {k: v for k, v in state.items() if k not in TORCH_STATE},
-                      {k: state[k] for k in TORCH_STATE})
+    resume_file.write(out / RESUME, state)
+
+
+def _optimizer_state(optimizer) -> dict:
+    sd = optimizer.state_dict()
+    return {"param_groups": resume_file.template_of(sd["param_groups"]),
+            "state": {str(i): dict(v) for i, v in sd["state"].items()}}
 
 
 def _resume_state(model, env, cfg, run: dict, done: int, curve, kept, wall_s: float) -> dict:
-    return {"config": dataclasses.asdict(cfg), "run": run, "done": done, "curve": curve, "env": env, "wall_s": wall_s,
-            "kept": {k: v for k, v in kept.items() if k != "state"}, "kept_state": kept.get("state"),
-            "policy": model.policy.state_dict(), "optimizer": model.policy.optimizer.state_dict(),
-            "sb3": {k: getattr(model, k) for k in SB3_STATE}, "torch_rng": torch.get_rng_state(),
-            "rng": {"numpy": np.random.get_state(), "python": random.getstate()}}
+    """The run's whole state as plain data (:func:`resume_file.write`): nothing in it is an object
+    to rebuild, the objects are built again by code and given these numbers."""
+    np_rng, py_rng = np.random.get_state(), random.getstate()
+    sb3 = {k: type(v)(getattr(model, k)) for k, v in SB3_COUNTERS.items()}
+    sb3.update({"_last_obs": model._last_obs, "_last_episode_starts": model._last_episode_starts,
+                "_last_original_obs": model._last_original_obs,
+                "ep_info_buffer": [dict(e) for e in (model.ep_info_buffer or ())],
+                "ep_success_buffer": list(model.ep_success_buffer or ())})
+    return {"format": resume_file.FORMAT, "config": dataclasses.asdict(cfg), "run": dict(run), "done": int(done),
+            "wall_s": float(wall_s), "curve": [dict(c) for c in curve],
+            "kept": {"record": {k: v for k, v in kept.items() if k != "state"}, "state": kept["state"]} if kept else None,
+            "policy": model.policy.state_dict(), "optimizer": _optimizer_state(model.policy.optimizer), "sb3": sb3,
+            "rng": {"torch": torch.get_rng_state(),
+                    "numpy": {"keys": np_rng[1], "pos": int(np_rng[2]), "has_gauss": int(np_rng[3]),
+                              "cached_gaussian": float(np_rng[4])},
+                    "python": {"version": py_rng[0], "internal": np.array(py_rng[1], dtype=np.int64),
+                               "gauss_next": py_rng[2]}},
+            "env": env.state_dict()}
 
 
-def _load_resume(out: Path, cfg, run: dict) -> dict:
-    """The resume checkpoint of ``out``, checked against this run's configuration."""
-    path = out / RESUME
-    if not path.is_file():
+def _resume_template(model, env, cfg, run: dict) -> dict:
+    """What a checkpoint of this run holds, entry by entry (types, dtypes, shapes): ``env`` reset
+    and ``model`` fresh, as this run built them."""
+    t = resume_file.template_of(_resume_state(model, env, cfg, run, 0, [], {}, 0.0))
+    t["curve"] = resume_file.Records(RECORD)
+    t["kept"] = resume_file.Maybe({"record": RECORD, "state": t["policy"]})
+    step = torch.zeros((), dtype=torch.float64 if torch.get_default_dtype() == torch.float64 else torch.float32)
+    moments, i = {}, 0
+    for group in model.policy.optimizer.param_groups:
+        for param in group["params"]:
+            moments[str(i)] = {"step": step, "exp_avg": torch.zeros_like(param), "exp_avg_sq": torch.zeros_like(param),
+                               **({"max_exp_avg_sq": torch.zeros_like(param)} if group.get("amsgrad") else {})}
+            i += 1
+    t["optimizer"]["state"] = resume_file.SomeOf(moments)
+    n, obs = env.num_envs, env.observation_space
+    t["sb3"].update({"_last_obs": np.zeros((n, *obs.shape), dtype=obs.dtype),
+                     "_last_episode_starts": np.zeros(n, dtype=bool), "_last_original_obs": None,
+                     "ep_info_buffer": resume_file.Records(), "ep_success_buffer": resume_file.Scalars()})
+    t["rng"]["python"]["gauss_next"] = resume_file.Maybe(0.0)
+    return t
+
+
+def _load_resume(out: Path, cfg, run: dict, model, env) -> dict:
+    """The resume checkpoint of ``out``, checked against this run's configuration and, entry by
+    entry, against what this run's ``model`` and ``env`` hold; ``env`` is given its episodes."""
+    found = resume_file.find(out / RESUME)
+    if found is None:
+        if (out / LEGACY_RESUME).exists():
+            raise VicdataError(f"{out / LEGACY_RESUME}: a resume checkpoint of an earlier vicdata (a pickle), which "
+                               "is not read (nothing in it was run); start again without --resume")
         raise VicdataError(f"{out}: nothing to resume (no {RESUME}: the run finished, or never reached its first "
                            "checkpoint); start it again without --resume")
-    state, tensors = resume_file.read(path)
-    state.update(tensors)
-    mine = {**dataclasses.asdict(cfg), **run}
-    theirs = {**state["config"], **state["run"]}
+    state = resume_file.read(found)
+    path = found / resume_file.STATE
+    if state.get("format") != resume_file.FORMAT:
+        raise VicdataError(f"{path}: format {state.get('format')!r}, expected {resume_file.FORMAT!r} (not a "
+                           "resume checkpoint of this vicdata); start again without --resume")
+    mine = resume_file.template_of({**dataclasses.asdict(cfg), **run})
+    theirs = {**(state.get("config") if isinstance(state.get("config"), dict) else {}),
+              **(state.get("run") if isinstance(state.get("run"), dict) else {})}
     diff = [k for k in mine if mine[k] != theirs.get(k)]
     if diff:
         k = diff[0]
         raise VicdataError(f"{path}: was started with {k} = {theirs.get(k)!r}, this run has {mine[k]!r}; resume "
                            "with the options it was started with")
+    env.reset()
+    state = resume_file.conform(state, _resume_template(model, env, cfg, run), found)
+    if not 0 <= state["done"] <= cfg.steps:
+        raise resume_file.refuse(found, state, "done", f"{state['done']} outside [0, {cfg.steps}] (--steps)")
+    internal, legacy = state["rng"]["python"]["internal"], state["rng"]["numpy"]
+    if internal.min() < 0 or internal[:-1].max() >= 2**32 or internal[-1] > 624:
+        raise resume_file.refuse(found, state, "rng.python.internal", "not a state of Python's random generator")
+    for key, top in (("pos", 624), ("has_gauss", 1)):            # numpy does not check them
+        if not 0 <= legacy[key] <= top:
+            raise resume_file.refuse(found, state, f"rng.numpy.{key}", f"{legacy[key]} outside [0, {top}]")
+    try:
+        torch.Generator().set_state(state["rng"]["torch"])
+    except RuntimeError as exc:
+        raise resume_file.refuse(found, state, "rng.torch", f"not a state of torch's generator ({exc})") from None
+    try:
+        env.load_state_dict(state["env"])    # the episodes under way, built again by code
+    except StateError as exc:
+        raise resume_file.refuse(found, state, f"env.{exc.field}", exc.problem) from None
     return state
 
 
 def _restore(model, state: dict) -> None:
-    model.set_env(state["env"], force_reset=False)
+    """Give the freshly built ``model`` (and the random generators) the checked checkpoint ``state``."""
     model.policy.load_state_dict(state["policy"])
-    model.policy.optimizer.load_state_dict(state["optimizer"])
-    for k, v in state["sb3"].items():
-        setattr(model, k, v)
-    torch.set_rng_state(state["torch_rng"])
-    np.random.set_state(state["rng"]["numpy"])
-    random.setstate(state["rng"]["python"])
+    fresh = model.policy.optimizer.state_dict()["param_groups"]
+    groups = [{k: (tuple(v) if isinstance(mine[k], tuple) else v) for k, v in saved.items() if k != "params"}
+              | {"params": mine["params"]} for saved, mine in zip(state["optimizer"]["param_groups"], fresh)]
+    model.policy.optimizer.load_state_dict({"state": {int(i): v for i, v in state["optimizer"]["state"].items()},
+                                            "param_groups": groups})
+    sb3 = state["sb3"]
+    for k in SB3_COUNTERS:
+        setattr(model, k, sb3[k])
+    model._last_obs, model._last_episode_starts = sb3["_last_obs"], sb3["_last_episode_starts"]
+    model._last_original_obs = sb3["_last_original_obs"]
+    model.ep_info_buffer = deque(sb3["ep_info_buffer"], maxlen=model._stats_window_size)
+    model.ep_success_buffer = deque(sb3["ep_success_buffer"], maxlen=model._stats_window_size)
+    rng = state["rng"]
+    torch.set_rng_state(rng["torch"])
+    np.random.set_state(("MT19937", rng["numpy"]["keys"], rng["numpy"]["pos"], rng["numpy"]["has_gauss"],
+                         rng["numpy"]["cached_gaussian"]))
+    random.setstate((rng["python"]["version"], tuple(int(x) for x in rng["python"]["internal"]),
+                     rng["python"]["gauss_next"]))
 
 
 def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_episodes: int = 4,
-             progress: bool = True, resume: bool = False) -> Student:
-    """PPO from the BC student ``cfg.policy``; the model directory ``out``.
+             progress: bool = True, resume: bool = False, overwrite: bool = False) -> Student:
+    """PPO from the BC student ``cfg.policy``; the model directory ``out`` (a model vicdata wrote
+    there before is replaced only with ``overwrite``: what it wrote is removed when the run starts).
 
     After every evaluation (``eval_every`` steps) the run's whole state — weights, optimiser, SB3's
     rollout state, the environments mid-episode, every random generator, the learning curve — is
-    kept in ``out/.resume.pkl``; ``resume=True`` continues a killed run from there and ends with
-    the weights an uninterrupted run ends with (same thread counts)."""
+    kept in ``out/.resume/`` as data only (JSON, ``.npz`` and safetensors: :mod:`vicdata.learn.resume_file`);
+    ``resume=True`` builds the run anew from its options, gives it those numbers and continues a
+    killed run from there, ending with the weights an uninterrupted run ends with (same thread
+    counts)."""
     if cfg.envs < 1:
         raise VicdataError(f"--envs {cfg.envs}: must be >= 1")
     if cfg.steps < cfg.ppo.rollout_steps:
         raise VicdataError(f"--steps {cfg.steps}: must be at least one rollout ({cfg.ppo.rollout_steps} steps)")
+    # the output: a resumed run carries on in its own; a new one replaces a model only with overwrite
+    replaces = outputs.claim(out, "model", overwrite and not resume, continues=resume,
+                             inputs=[cfg.policy, *cfg.surfaces.split("+"), *cfg.select_surfaces.split("+")])
     started = time.perf_counter()
     student = Student.from_pretrained(cfg.policy)
     if student.pipeline.history:
@@ -222,7 +311,11 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
     env, model, pipeline = make_trainer(student, cfg, surfaces, sim)
     out = Path(out)
     run = {"eval_every": eval_every, "eval_episodes": eval_episodes}
-    saved = _load_resume(out, cfg, run) if resume else None
+    saved = _load_resume(out, cfg, run, model, env) if resume else None
+    if replaces and not resume:
+        outputs.clear(out, "model")
+    out.mkdir(parents=True, exist_ok=True)
+    outputs.mark(out, "model", files=RUN_FILES)       # this run's own from now on (--resume, --overwrite)
     anneal = cfg.log_std_final is not None
     eval_surfaces, eval_seeds = evaluation_episodes(load_surfaces(cfg.select_surfaces) if cfg.select_surfaces
                                                     else surfaces, eval_episodes)
@@ -247,12 +340,11 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
 
     warm = 0 if cfg.from_scratch else min(cfg.critic_warmup_steps, cfg.steps)
     if saved:                                   # a killed run, from its last checkpoint
-        env.close()
-        env = saved["env"]
         _restore(model, saved)
         curve[:], done = saved["curve"], saved["done"]
-        started -= saved.get("wall_s", 0.0)
-        kept.update(saved["kept"], **({"state": saved["kept_state"]} if saved["kept_state"] is not None else {}))
+        started -= saved["wall_s"]
+        if saved["kept"] is not None:
+            kept.update(saved["kept"]["record"], state=saved["kept"]["state"])
         _actor_after_warmup(model.policy, warm, anneal)
     else:
         checkpoint("start")
@@ -263,7 +355,7 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
         if warm:
             checkpoint("after critic warm-up")
         done = warm
-        if eval_every:
+        if eval_every and warm:                 # (without a warm-up nothing has run yet: nothing to keep)
             _save_resume(out, _resume_state(model, env, cfg, run, done, curve, kept, time.perf_counter() - started))
     callback = CallbackList([_annealer(cfg, warm, cfg.steps), shown]) if anneal else shown
     chunk = max(eval_every, cfg.ppo.rollout_steps) if eval_every else cfg.steps - warm
@@ -307,10 +399,13 @@ def finetune(cfg: FinetuneConfig, out: str | Path, eval_every: int = 0, eval_epi
         pd.DataFrame(curve).to_csv(out / "learning_curve.csv", index=False)
     plot_finetune(episodes, curve, out / "learning_curve.png",
                   title=f"PPO {'from scratch' if cfg.from_scratch else 'from BC'} on {cfg.surfaces}")
-    (out / RESUME).unlink(missing_ok=True)
+    resume_file.remove(out / RESUME)
+    (out / LEGACY_RESUME).unlink(missing_ok=True)
     (out / "metrics.json").write_text(json.dumps({"episodes": len(episodes), "env_steps": int(model.num_timesteps),
                                                   "wall_time_s": round(time.perf_counter() - started, 1),
                                                   "evaluations": curve, "kept_checkpoint": config["kept_checkpoint"],
                                                   "mean_terms_last_10": episodes.tail(10)[list(TERMS) + ["reward"]].mean().to_dict()
                                                   if len(episodes) else {}}, indent=1))
+    outputs.mark(out, "model", files=RUN_FILES + ["config.json", "model.safetensors", "episodes.csv",
+                                                  "learning_curve.csv", "learning_curve.png", "metrics.json"])
     return result

@@ -30,6 +30,8 @@ import pandas as pd
 import torch
 from tqdm import tqdm
 
+from vicdata import outputs
+from vicdata.data.publish import staged_dataset
 from vicdata.version import __version__
 from vicdata.config import COUNT, SEED, SimConfig, VehicleConfig, check_ranges
 from vicdata.errors import VicdataError
@@ -99,7 +101,10 @@ class TeacherConfig:
 
 
 def train_teacher(cfg: TeacherConfig, out: str | Path, eval_every: int = 0, eval_episodes: int = 6,
-                  progress: bool = True) -> Student:
+                  progress: bool = True, overwrite: bool = False) -> Student:
+    """PPO on the privileged observation; the model directory ``out`` (a model vicdata wrote there
+    before is replaced only with ``overwrite``; the new one appears whole)."""
+    outputs.claim(out, "model", overwrite, inputs=[*cfg.surfaces.split("+")])
     if cfg.envs < 1:
         raise VicdataError(f"--envs {cfg.envs}: must be >= 1")
     if cfg.steps < cfg.ppo.rollout_steps:
@@ -153,15 +158,16 @@ def train_teacher(cfg: TeacherConfig, out: str | Path, eval_every: int = 0, eval
                                    "selection": "last update (no checkpoint selection)"},
               "train_sim": sim.to_dict()}
     result = to_student(model.policy, template, config, pipe)
-    out = Path(out)
-    result.save_pretrained(out)
     eps = pd.DataFrame(episodes)
     if len(eps):
         eps.insert(0, "episode", np.arange(len(eps)))
-    eps.to_csv(out / "episodes.csv", index=False)
-    if curve:
-        pd.DataFrame(curve).to_csv(out / "learning_curve.csv", index=False)
-    plot_finetune(eps, curve, out / "learning_curve.png", title=f"RL teacher (PPO, privileged) on {cfg.surfaces}")
-    (out / "metrics.json").write_text(json.dumps({"episodes": len(eps), "env_steps": int(model.num_timesteps),
-                                                  "evaluations": curve}, indent=1))
+    with staged_dataset(Path(out), kind="model") as final:
+        final.mkdir(parents=True)
+        result.save_pretrained(final)
+        eps.to_csv(final / "episodes.csv", index=False)
+        if curve:
+            pd.DataFrame(curve).to_csv(final / "learning_curve.csv", index=False)
+        plot_finetune(eps, curve, final / "learning_curve.png", title=f"RL teacher (PPO, privileged) on {cfg.surfaces}")
+        (final / "metrics.json").write_text(json.dumps({"episodes": len(eps), "env_steps": int(model.num_timesteps),
+                                                        "evaluations": curve}, indent=1))
     return result

@@ -10,14 +10,15 @@ from __future__ import annotations
 
 import ctypes
 import hashlib
-import json
 import os
+import re
 import shutil
 import subprocess
 from pathlib import Path
 
 import numpy as np
 
+from vicdata import documents
 from vicdata.data.home import vicdata_home
 from vicdata.data.schema import _DIMS
 from vicdata.errors import VicdataError
@@ -39,17 +40,58 @@ def read_export(directory: str | Path) -> dict:
     path = Path(directory) / "policy.json"
     if not path.is_file():
         raise ExportError(f"{directory}: not an export directory (no policy.json)")
-    try:
-        doc = json.loads(path.read_text())
-    except (OSError, ValueError) as exc:
-        raise ExportError(f"{path}: not readable JSON ({exc})") from None
-    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
-        got = doc.get("format") if isinstance(doc, dict) else type(doc).__name__
-        raise ExportError(f"{path}: format {got!r}, expected {FORMAT!r} (re-export with vicdata export-policy)")
+    doc = documents.load_mapping(path, ExportError, "policy export")
+    if doc.get("format") != FORMAT:
+        raise ExportError(f"{path}: format {doc.get('format')!r}, expected {FORMAT!r} (re-export with vicdata "
+                          "export-policy)")
     for key in ("inputs", "n_inputs", "n_state", "initial_state", "outputs", "state", "fps"):
         if key not in doc:
             raise ExportError(f"{path}: no {key!r} (re-export with vicdata export-policy)")
+    _check_types(doc, path)
+    check_layout(doc, directory)
     return doc
+
+
+def _check_types(doc: dict, path: Path) -> None:
+    """The types of what running an export reads from its ``policy.json``."""
+    def count(v) -> bool:
+        return isinstance(v, int) and not isinstance(v, bool) and 0 <= v <= 1 << 20
+
+    def number(v) -> bool:
+        return isinstance(v, (int, float)) and not isinstance(v, bool)
+    wrong = None
+    if not count(doc["n_inputs"]) or not count(doc["n_state"]):
+        wrong = "n_inputs / n_state: expected integers in [0, 1048576]"
+    elif not (isinstance(doc["inputs"], list) and all(isinstance(i, dict) for i in doc["inputs"])):
+        wrong = "inputs: expected a list of mappings"
+    elif not (isinstance(doc["initial_state"], list) and all(number(v) for v in doc["initial_state"])):
+        wrong = "initial_state: expected a list of numbers"
+    elif not (isinstance(doc["state"], list) and all(isinstance(v, dict) for v in doc["state"])):
+        wrong = "state: expected a list of mappings"
+    elif not number(doc["fps"]) or not doc["fps"] > 0:
+        wrong = f"fps: expected a number > 0, got {doc['fps']!r}"
+    else:
+        gains = doc["outputs"].get("gains") if isinstance(doc["outputs"], dict) else None
+        if not (isinstance(gains, list) and len(gains) == 2 and all(
+                isinstance(g, dict) and isinstance(g.get("range"), list) and len(g["range"]) == 2
+                and all(number(r) for r in g["range"]) and g["range"][1] > g["range"][0] for g in gains)):
+            wrong = "outputs.gains: expected two mappings with a range [low, high], low < high"
+        else:
+            command = next((v for v in doc["state"] if v.get("name") == "output_filter"), None)
+            if command is not None and not (count(command.get("offset"))
+                                            and command["offset"] + 2 <= doc["n_state"]):
+                wrong = f"state: output_filter at offset {command.get('offset')!r}, outside the state's {doc['n_state']} floats"
+    if wrong:
+        raise ExportError(f"{path}: {wrong} (re-export with vicdata export-policy)")
+
+
+def check_shapes(declared: dict[str, int], actual: dict[str, int | None], artifact: Path, path: Path) -> None:
+    """One line naming ``artifact`` (the ONNX model or the C header) when a size it was built
+    with is not the one ``policy.json`` (``path``) declares."""
+    for name, n in declared.items():
+        if actual.get(name) != n:
+            raise ExportError(f"{artifact}: {name} is {actual.get(name)}, but {path} says {n}: the export's files "
+                              "disagree (re-export with vicdata export-policy)")
 
 
 class OnnxRunner:
@@ -69,6 +111,12 @@ class OnnxRunner:
         except Exception as exc:          # onnxruntime raises its own types for a damaged model
             raise ExportError(f"{model}: onnxruntime cannot load it ({str(exc).splitlines()[0]})") from None
         n_in, n_state = self.doc["n_inputs"], self.doc["n_state"]
+
+        def size(args) -> dict[str, int | None]:
+            return {a.name: (a.shape[0] if len(a.shape) == 1 and isinstance(a.shape[0], int) else None) for a in args}
+        check_shapes({"inputs": n_in, "state": n_state, "gains": 2, "state_out": n_state},
+                     {**size(self.session.get_inputs()), **size(self.session.get_outputs())}, model,
+                     Path(directory) / "policy.json")
         self._x, self._s = np.zeros(n_in, dtype=np.float32), np.zeros(n_state, dtype=np.float32)
         self._g, self._so = np.zeros(2, dtype=np.float32), np.zeros(n_state, dtype=np.float32)
         self._io = self.session.io_binding()
@@ -128,6 +176,12 @@ class CRunner:
 
     def __init__(self, directory: str | Path, library: Path | None = None):
         self.doc = read_export(directory)
+        header = Path(directory) / "vicdata_policy.h"
+        if header.is_file():                  # (without one, compiling says what is missing)
+            text = documents.read_text(header, ExportError, "C header")
+            defined = {m[1]: int(m[2]) for m in re.finditer(r"#define VICDATA_POLICY_(N_INPUTS|N_STATE) (\d+)", text)}
+            check_shapes({"N_INPUTS": self.doc["n_inputs"], "N_STATE": self.doc["n_state"]}, defined, header,
+                         Path(directory) / "policy.json")
         self.lib = ctypes.CDLL(str(library or compile_c(directory)))
         f = ctypes.POINTER(ctypes.c_float)
         self.lib.vicdata_policy_reset.argtypes = [f]
@@ -166,7 +220,7 @@ def check_layout(doc: dict, directory: str | Path) -> None:
     where = f"{directory}/policy.json"
     offset = 0
     for i in doc["inputs"]:
-        if i.get("signal") not in DIMS:
+        if not isinstance(i.get("signal"), str) or i["signal"] not in DIMS:
             raise ExportError(f"{where}: input {i.get('signal')!r} is not a signal the simulator gives "
                               f"({', '.join(DIMS)}): an export for another input layout")
         if i.get("size") != DIMS[i["signal"]] or i.get("offset") != offset:
@@ -201,7 +255,7 @@ class ExportPolicy:
         ranges = [o["range"] for o in doc["outputs"]["gains"]]
         self._low = np.array([r[0] for r in ranges], dtype=np.float64)
         self._span = np.array([r[1] - r[0] for r in ranges], dtype=np.float64)
-        command = next((s for s in doc["state"] if s["name"] == "output_filter"), None)
+        command = next((s for s in doc["state"] if s.get("name") == "output_filter"), None)
         if command is None:
             raise ExportError(f"{directory}/policy.json: no output_filter in its state layout")
         self._command = slice(command["offset"], command["offset"] + 2)

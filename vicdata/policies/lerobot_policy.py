@@ -13,14 +13,15 @@ low-pass and slew limit) then applies to them as to every policy.
 """
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
+from vicdata import documents
 from vicdata.policies.base import PolicyError
 from vicdata.data.schema import ENV_STATE, env_state_pipeline
 from vicdata.features.pipeline import FeaturePipeline
+from vicdata.data.load import read_provenance
 from vicdata.data.provenance import recover
 import torch
 from vicdata.extras import require
@@ -33,20 +34,17 @@ def lerobot_label(directory: str | Path) -> str:
     (``RUN/checkpoints/NNNNNN/pretrained_model``), or the directory's own name."""
     d = Path(directory)
     try:
-        kind = json.loads((d / "config.json").read_text()).get("type", "policy")
-    except (OSError, ValueError):
+        kind = documents.load_mapping(d / "config.json", PolicyError).get("type", "policy")
+    except PolicyError:
         kind = "policy"
     return f"lerobot {kind} ({d.parent.parent.parent.name if d.name == 'pretrained_model' else d.name})"
 
 
 def _read(path: Path, what: str) -> dict:
-    try:
-        return json.loads(path.read_text())
-    except FileNotFoundError:
+    if not path.exists():
         raise PolicyError(f"{path}: missing ({what}); a LeRobot pretrained_model directory holds config.json, "
-                          "model.safetensors, train_config.json and the processor files") from None
-    except json.JSONDecodeError as exc:
-        raise PolicyError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+                          "model.safetensors, train_config.json and the processor files")
+    return documents.load_mapping(path, PolicyError, what)
 
 
 class LeRobotPolicy:
@@ -62,11 +60,11 @@ class LeRobotPolicy:
         self.type = config.get("type", "?")
         self.name = lerobot_label(self.directory)
         root = (train.get("dataset") or {}).get("root")
-        prov_path = Path(root) / "meta" / "vicdata.json" if root else None
-        prov = json.loads(prov_path.read_text()) if prov_path is not None and prov_path.is_file() else None
-        if prov is None and root and (Path(root) / "meta" / "info.json").is_file():
+        prov = read_provenance(root) if isinstance(root, str) and root else None
+        if prov is None and isinstance(root, str) and root and (Path(root) / "meta" / "info.json").is_file():
             # a copy LeRobot's tools rewrote (e.g. a slim training copy): the provenance they dropped
-            prov = recover(Path(root), json.loads((Path(root) / "meta" / "info.json").read_text()))
+            prov = recover(Path(root), documents.load_mapping(Path(root) / "meta" / "info.json", PolicyError,
+                                                              "dataset info"))
         if not prov or "pipeline" not in prov:
             raise PolicyError(f"{self.directory / 'train_config.json'}: its dataset.root {root!r} holds no vicdata "
                               "provenance here (meta/vicdata.json, or a vicdata.source column whose run is in this "

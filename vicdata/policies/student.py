@@ -17,10 +17,14 @@ import numpy as np
 import torch
 from safetensors.torch import load_file, save_file
 
+from vicdata import documents
 from vicdata.data.home import resolve_model, shipped_models
 from vicdata.errors import VicdataError
 from vicdata.features import lowpass
+from vicdata.data.schema import _DIMS
 from vicdata.features.pipeline import FeaturePipeline
+from vicdata.features.spec import CONTACT_SOURCES
+from vicdata.sim.episode import DEPLOYABLE_KEYS, PRIVILEGED_KEYS
 
 CONFIG = "config.json"
 WEIGHTS = "model.safetensors"
@@ -120,6 +124,100 @@ class Ridge(torch.nn.Module):
         return torch.clamp(((x - self.mean) / self.std) @ self.weight.T + self.bias, 0.0, 1.0)
 
 
+ARCHITECTURES = ("mlp", "sklearn-ridge")
+MAX_WIDTH = 1 << 16
+"""The widest layer (inputs, hidden, outputs) a model's config may declare."""
+
+
+def check_architecture(arch, source: str) -> dict:
+    """``config.json``'s ``architecture``, checked: a known type and the sizes it needs (positive
+    integers up to ``MAX_WIDTH``); ``source`` (the config file) names it in errors."""
+    where = f"{source}: architecture"
+    if not isinstance(arch, dict):
+        raise ModelError(f"{where}: expected a mapping, got {documents.kind(arch)}")
+    if arch.get("type") not in ARCHITECTURES:
+        raise ModelError(f"{where}.type: {arch.get('type')!r}: expected one of {list(ARCHITECTURES)}")
+
+    def width(value) -> bool:
+        return isinstance(value, int) and not isinstance(value, bool) and 0 < value <= MAX_WIDTH
+    for key in ("inputs", "outputs"):
+        if not width(arch.get(key)):
+            raise ModelError(f"{where}.{key}: expected an integer in [1, {MAX_WIDTH}], got {arch.get(key)!r}")
+    if arch["type"] == "mlp":
+        hidden = arch.get("hidden")
+        if not isinstance(hidden, list) or not hidden or not all(width(h) for h in hidden):
+            raise ModelError(f"{where}.hidden: expected a non-empty list of integers in [1, {MAX_WIDTH}], "
+                             f"got {hidden!r:.60}")
+        slope = arch.get("negative_slope", 0.01)
+        if not isinstance(slope, (int, float)) or isinstance(slope, bool):
+            raise ModelError(f"{where}.negative_slope: expected a number, got {slope!r}")
+        towers = arch.get("towers")
+        if towers is not None and not (isinstance(towers, list) and all(
+                isinstance(t, list) and all(isinstance(c, int) and not isinstance(c, bool) for c in t) for t in towers)):
+            raise ModelError(f"{where}.towers: expected a list of lists of input columns, got {towers!r:.60}")
+        try:
+            if towers is not None:
+                tower_masks(arch["inputs"], tuple(hidden), arch["outputs"], towers)
+        except ModelError as exc:
+            raise ModelError(f"{where}.{exc}") from None
+    return arch
+
+
+def signal_size(source: str) -> int | None:
+    """The size of the observation signal a feature reads (None: no such signal)."""
+    if source in CONTACT_SOURCES:
+        return 3                               # (up to: its columns are checked where it is computed)
+    if source in DEPLOYABLE_KEYS:
+        return _DIMS.get(source, 1)
+    if source in PRIVILEGED_KEYS:
+        return _DIMS.get(source[len("privileged_"):], 1)
+    return None
+
+
+def check_sources(features: list[dict], source: str) -> None:
+    """One line naming ``source`` when a feature reads a signal the simulator does not give, or a
+    column past its end."""
+    for i, f in enumerate(features):
+        size = signal_size(f["source"])
+        if size is None:
+            known = sorted({*DEPLOYABLE_KEYS, *PRIVILEGED_KEYS, *CONTACT_SOURCES})
+            raise ModelError(f"{source}: features[{i}].source: {f['source']!r} is not a signal (expected one of {known})")
+        if f.get("index", 0) >= size:
+            raise ModelError(f"{source}: features[{i}].index: {f['index']}, but {f['source']} has {size} column(s)")
+
+
+def weight_shapes(arch: dict) -> dict[str, tuple[int, ...]]:
+    """The name and shape of every tensor a module of (checked) ``arch`` holds."""
+    n_in, n_out = arch["inputs"], arch["outputs"]
+    shapes = {"mean": (n_in,), "std": (n_in,)}
+    if arch["type"] == "sklearn-ridge":
+        return {"weight": (n_out, n_in), "bias": (n_out,), **shapes}
+    width = n_in
+    for i, h in enumerate(arch["hidden"]):
+        shapes[f"body.{2 * i}.weight"], shapes[f"body.{2 * i}.bias"] = (h, width), (h,)
+        width = h
+    shapes["head.weight"], shapes["head.bias"] = (n_out, width), (n_out,)
+    return shapes
+
+
+def check_weights(arch: dict, got: dict[str, tuple[int, ...]], path: Path) -> None:
+    """One line naming ``path`` (the weights) when the tensors it holds are not those of ``arch``
+    (from ``config.json``): the tensor and both shapes."""
+    want = weight_shapes(arch)
+    sizes = (f"inputs {arch['inputs']}, " + (f"hidden {arch['hidden']}, " if "hidden" in arch and arch["type"] == "mlp"
+                                             else "") + f"outputs {arch['outputs']}")
+    for name, shape in want.items():
+        if name not in got:
+            raise ModelError(f"{path}: weights do not match {CONFIG}'s architecture ({sizes}): no tensor {name!r}")
+        if got[name] != shape:
+            raise ModelError(f"{path}: weights do not match {CONFIG}'s architecture ({sizes}): {name} has shape "
+                             f"{list(got[name])}, the architecture makes it {list(shape)}")
+    extra = sorted(set(got) - set(want))
+    if extra:
+        raise ModelError(f"{path}: weights do not match {CONFIG}'s architecture ({sizes}): a tensor {extra[0]!r} "
+                         "it does not have")
+
+
 def build(arch: dict) -> torch.nn.Module:
     kind = arch.get("type")
     if kind == "mlp":
@@ -195,29 +293,38 @@ class Student:
         for name in (CONFIG, WEIGHTS):
             if not (directory / name).is_file():
                 raise ModelError(f"{directory / name}: missing (a model directory holds {CONFIG} and {WEIGHTS})")
-        try:
-            config = json.loads((directory / CONFIG).read_text())
-        except json.JSONDecodeError as exc:
-            raise ModelError(f"{directory / CONFIG}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+        where = directory / CONFIG
+        config = documents.load_mapping(where, ModelError, "model config")
         for key in ("architecture", "pipeline"):
             if key not in config:
-                raise ModelError(f"{directory / CONFIG}: missing key {key!r}")
-        module = build(config["architecture"])
+                raise ModelError(f"{where}: missing key {key!r}")
+        arch = check_architecture(config["architecture"], str(where))
         try:
             weights = load_file(str(directory / WEIGHTS))
         except Exception as exc:  # noqa: BLE001 - any safetensors failure is a damaged file
             raise ModelError(f"{directory / WEIGHTS}: cannot be read ({type(exc).__name__})") from None
-        expected = {k: tuple(v.shape) for k, v in module.state_dict().items()}
-        got = {k: tuple(v.shape) for k, v in weights.items()}
-        if expected != got:
-            diff = sorted(set(expected.items()) ^ set(got.items()))[:2]
-            raise ModelError(f"{directory / WEIGHTS}: weights do not match {CONFIG}'s architecture "
-                             f"(e.g. {diff})")
+        check_weights(arch, {k: tuple(v.shape) for k, v in weights.items()}, directory / WEIGHTS)
+        module = build(arch)
         module.load_state_dict(weights)
-        pipe = FeaturePipeline(config["pipeline"])
-        if len(pipe.names) != config["architecture"]["inputs"]:
-            raise ModelError(f"{directory / CONFIG}: pipeline has {len(pipe.names)} features but the "
-                             f"architecture takes {config['architecture']['inputs']}")
+        pipe = FeaturePipeline(config["pipeline"], source=f"{where}: pipeline")
+        check_sources(pipe.spec["features"], f"{where}: pipeline")
+        if len(pipe.names) != arch["inputs"]:
+            raise ModelError(f"{where}: pipeline has {len(pipe.names)} features but the "
+                             f"architecture takes {arch['inputs']} inputs")
+        norm = config.get("normalization")
+        if norm is not None:
+            if not isinstance(norm, dict):
+                raise ModelError(f"{where}: normalization: expected a mapping, got {documents.kind(norm)}")
+            for key in ("mean", "std"):
+                value = norm.get(key)
+                if value is not None and (not isinstance(value, list) or len(value) != arch["inputs"]):
+                    got = f"{len(value)} values" if isinstance(value, list) else documents.kind(value)
+                    raise ModelError(f"{where}: normalization.{key}: expected a list of {arch['inputs']} numbers "
+                                     f"(the architecture's inputs), got {got}")
+        filt = config.get("output_filter", {})
+        if not isinstance(filt, dict) or not isinstance(filt.get("cutoff_hz", 0.0), (int, float)) \
+                or isinstance(filt.get("cutoff_hz"), bool):
+            raise ModelError(f"{where}: output_filter: expected a mapping with a number cutoff_hz, got {filt!r:.60}")
         return cls(module, pipe, config)
 
 

@@ -44,6 +44,32 @@ sensor, mean over the period) and the friction of the patches at the look-ahead 
 5, 10 cm ahead of the tip)."""
 
 
+class StateError(ValueError):
+    """A saved state (``load_state_dict``) that does not fit the object it is restored into;
+    ``field`` names the entry (a dotted path)."""
+
+    def __init__(self, field: str, problem: str):
+        super().__init__(f"{field}: {problem}")
+        self.field, self.problem = field, problem
+
+
+def generator_state(rng: np.random.Generator) -> dict:
+    """The state of a PCG64 generator (``np.random.default_rng``) as plain integers."""
+    s = rng.bit_generator.state
+    return {"state": int(s["state"]["state"]), "inc": int(s["state"]["inc"]), "has_uint32": int(s["has_uint32"]),
+            "uinteger": int(s["uinteger"])}
+
+
+def set_generator_state(rng: np.random.Generator, state: dict, field: str) -> None:
+    """Put :func:`generator_state`'s integers back into ``rng`` (of the same kind, made by code)."""
+    for key, top in (("state", 2 ** 128), ("inc", 2 ** 128), ("has_uint32", 2), ("uinteger", 2 ** 32)):
+        if not 0 <= state[key] < top:
+            raise StateError(f"{field}.{key}", f"{state[key]} is outside [0, {top})")
+    rng.bit_generator.state = {"bit_generator": rng.bit_generator.state["bit_generator"],
+                               "state": {"state": state["state"], "inc": state["inc"]},
+                               "has_uint32": state["has_uint32"], "uinteger": state["uinteger"]}
+
+
 @dataclass
 class EpisodeParams:
     """Per-episode randomisation (batch-first)."""
@@ -361,6 +387,42 @@ class EpisodeBatch:
         bad = ~np.isfinite(obs["position"].sum(-1) + obs["wrench"].sum(-1))
         return bad | (tilt > np.deg2rad(term.max_tilt_deg)) | (rate2 > term.max_rate ** 2) | \
             (dist2 > term.max_position_error ** 2)
+
+    # -- saving and restoring ------------------------------------------------------------------
+    _STATE_ARRAYS = ("applied", "prev_action", "last_action", "_lag", "steps", "last_wrench", "_ft_bias",
+                     "_ref_acc", "_ref_vel")
+    """What changes as the episodes run (beside the observation, the delay line and the noise
+    generators); everything else is drawn from the episodes' seeds and walls."""
+
+    def state_dict(self) -> dict:
+        """The batch's mutable state as plain data (arrays, numbers, dicts, lists): a batch built
+        anew for the same walls and seeds and given this state with :meth:`load_state_dict` runs on
+        exactly as this one does."""
+        out = {name: None if getattr(self, name, None) is None else getattr(self, name).copy()
+               for name in self._STATE_ARRAYS}
+        out["obs"] = None if self.obs is None else {k: v.copy() for k, v in self.obs.items()}
+        out["delay"] = self.delay.state_dict()
+        out["noise"] = [generator_state(r) for r in self.noise]
+        out["shake"] = [generator_state(r) for r in self._shake]
+        return out
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore :meth:`state_dict` into a batch built for the same walls and seeds (the arrays'
+        shapes and kinds are those this batch holds: the caller checks them)."""
+        steps = state["steps"]
+        if steps.min(initial=0) < 0 or steps.max(initial=0) > self.cfg.task.n_steps:
+            raise StateError("steps", f"{steps.tolist()} outside [0, {self.cfg.task.n_steps}] (the episode length)")
+        if state["delay"]["t"] < 0:
+            raise StateError("delay.t", f"{state['delay']['t']} is negative")
+        for name in self._STATE_ARRAYS:
+            if state[name] is not None:
+                setattr(self, name, np.array(state[name]))
+        keys = state["obs"] if self.obs is None else self.obs
+        self.obs = None if state["obs"] is None else {k: np.array(state["obs"][k]) for k in keys}
+        self.delay.load_state_dict(state["delay"])
+        for name, rngs in (("noise", self.noise), ("shake", self._shake)):
+            for i, (rng, saved) in enumerate(zip(rngs, state[name])):
+                set_generator_state(rng, saved, f"{name}[{i}]")
 
     # -- restarting episodes -----------------------------------------------------------------
     _ROW_ARRAYS = ("map_at_start", "nominal_mass", "nominal_inertia", "_ref", "pole", "limits", "hover",

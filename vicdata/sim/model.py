@@ -238,6 +238,12 @@ class PatchSlots:
         centre = walls.patch.nearest(np.asarray(s, dtype=np.float64))
         if np.array_equal(centre, self.centre):
             return                                   # no row crossed a patch: nothing moves
+        self.place(models, walls, centre)
+
+    def place(self, models: list, walls, centre: np.ndarray) -> None:
+        """Put patch ``centre`` (B,) of each row's wall, and its neighbours, into the models' bodies
+        (what :meth:`update` does when the tip reaches it; a restored environment's placement)."""
+        centre = np.asarray(centre, dtype=np.intp)
         want = self.wanted(walls, centre)
         for b, j in zip(*np.nonzero(want != self.assigned)):
             k = want[b, j]

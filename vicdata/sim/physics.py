@@ -94,14 +94,3 @@ class BatchPhysics:
         if self.pool is not None:
             self.pool.close()
             self.pool = None
-
-    def __getstate__(self) -> dict:
-        """Picklable (a resumable fine-tuning saves its environment): the state is explicit
-        (``state``; the warm-start is zeroed every period), the thread pool and scratch data are
-        made anew on load."""
-        return {k: v for k, v in self.__dict__.items() if k not in ("pool", "datas")}
-
-    def __setstate__(self, state: dict) -> None:
-        self.__dict__.update(state)
-        self.pool = mj_rollout.Rollout(nthread=self.nthread)
-        self.datas = [mujoco.MjData(self.models[0]) for _ in range(max(1, self.nthread))]

@@ -22,7 +22,7 @@ import numpy as np
 from stable_baselines3.common.vec_env import VecEnv
 
 from vicdata.config import SimConfig
-from vicdata.sim.episode import DEPLOYABLE_KEYS, PRIVILEGED_KEYS, EpisodeBatch, Layout
+from vicdata.sim.episode import DEPLOYABLE_KEYS, PRIVILEGED_KEYS, EpisodeBatch, Layout, StateError
 from vicdata.sim.gym_env import DEFAULT_KEYS
 from vicdata.sim.model import PatchSlots, apply_contact, apply_vehicle, check_patches, compile_model, patch_slots
 from vicdata.sim.physics import STATE_SPEC, BatchPhysics, initial_sensors
@@ -93,7 +93,11 @@ class WallSlideVecEnv(VecEnv):
     def _fresh(self, rows) -> tuple[EpisodeBatch, list, np.ndarray, PatchSlots]:
         """New episodes for ``rows``: their batch (observed once), models, physics states and
         the placement of their walls' patches."""
-        surfaces, seeds = self._draw(rows)
+        return self._build(rows, *self._draw(rows))
+
+    def _build(self, rows, surfaces: list[Surface], seeds: list[int]) -> tuple[EpisodeBatch, list, np.ndarray,
+                                                                                PatchSlots]:
+        """The episodes of ``seeds`` on ``surfaces`` for ``rows``, as :meth:`_fresh` starts them."""
         fresh = EpisodeBatch(surfaces, seeds, self.cfg, layout=self.layout)
         qpos, qvel = fresh.initial_state()
         p = fresh.params
@@ -134,14 +138,67 @@ class WallSlideVecEnv(VecEnv):
     def reset(self) -> np.ndarray:
         rows = np.arange(self.num_envs)
         self.close()
-        fresh, models, states, self.slots = self._fresh(rows)
+        self._start(*self._draw(rows))
+        return self._vector(self.batch.obs)
+
+    def _start(self, surfaces: list[Surface], seeds: list[int]) -> None:
+        """Every slot at the start of the episode of ``seeds`` on ``surfaces``."""
+        rows = np.arange(self.num_envs)
+        fresh, models, states, self.slots = self._build(rows, surfaces, seeds)
         self.batch = fresh
         qpos, qvel = fresh.initial_state()
         self.physics = BatchPhysics(models, qpos, qvel, self.cfg.task.n_substeps, nthread=self.nthread)
         self.physics.state[:] = states
         self.terms = None
         self.reset_infos = [{} for _ in rows]
-        return self._vector(self.batch.obs)
+
+    # -- saving and restoring ----------------------------------------------------------------
+    def state_dict(self) -> dict:
+        """Everything that changes as the episodes run, as plain data (arrays, numbers, dicts and
+        lists; no object): each slot's episode (seed and wall), the batch's state, the physics
+        state, the patch under each tip and each slot's random generator. An environment built
+        with the same arguments, reset and given it with :meth:`load_state_dict` steps on exactly
+        as this one does."""
+        if self.batch is None:
+            raise RuntimeError("state_dict() of an environment that was never reset")
+        randoms = [r.get_state() for r in self.randoms]
+        return {"episode_seeds": self.episode_seeds.copy(), "surface_index": self.surface_index.copy(),
+                "randoms": {"keys": np.stack([s[1] for s in randoms]),
+                            "pos": np.array([s[2] for s in randoms], dtype=np.int64),
+                            "has_gauss": np.array([s[3] for s in randoms], dtype=np.int64),
+                            "cached_gaussian": np.array([s[4] for s in randoms], dtype=np.float64)},
+                "batch": self.batch.state_dict(), "physics": {"state": self.physics.state.copy()},
+                "slots": {"centre": self.slots.centre.copy()}}
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore :meth:`state_dict`: the slots' episodes are built again by code from their seeds
+        and walls, then given their state (arrays of the shapes and kinds this environment holds:
+        the caller checks them)."""
+        index, seeds = state["surface_index"], state["episode_seeds"]
+        if index.min() < 0 or index.max() >= len(self.surfaces):
+            raise StateError("surface_index", f"{index.tolist()} outside [0, {len(self.surfaces)}) (the surfaces)")
+        if seeds.min() < 0 or seeds.max() >= 2**31 - 1:
+            raise StateError("episode_seeds", f"{seeds.tolist()} outside [0, 2**31 - 1)")
+        randoms = state["randoms"]
+        for key, top in (("pos", 624), ("has_gauss", 1)):        # numpy does not check them
+            if randoms[key].min() < 0 or randoms[key].max() > top:
+                raise StateError(f"randoms.{key}", f"{randoms[key].tolist()} outside [0, {top}]")
+        self.close()
+        self.episode_seeds[:], self.surface_index[:] = seeds, index
+        self._start([self.surfaces[k] for k in index.tolist()], seeds.tolist())
+        try:
+            self.batch.load_state_dict(state["batch"])
+        except StateError as exc:
+            raise StateError(f"batch.{exc.field}", exc.problem) from None
+        self.physics.state[:] = state["physics"]["state"]
+        centre = state["slots"]["centre"]
+        if np.any(centre < 0) or np.any(centre >= self.batch.walls.count):
+            raise StateError("slots.centre", f"{centre.tolist()}: not a patch of each slot's wall "
+                                             f"({self.batch.walls.count.tolist()} patches)")
+        self.slots.place(self.physics.models, self.batch.walls, centre)
+        for i, r in enumerate(self.randoms):
+            r.set_state(("MT19937", randoms["keys"][i], int(randoms["pos"][i]), int(randoms["has_gauss"][i]),
+                         float(randoms["cached_gaussian"][i])))
 
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 2)

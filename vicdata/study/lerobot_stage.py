@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vicdata import documents
 from vicdata.errors import VicdataError
 from vicdata.data.featurize import featurize
 from vicdata.data.load import check_complete
@@ -95,10 +96,11 @@ def train_all(kinds, data: Path, work: Path, steps: int, batch_size: int, seed: 
         run_dir = work / kind
         cmd = command(kind, data, run_dir, steps, batch_size, seed)
         try:
-            done = json.loads((run_dir / "command.json").read_text())
-        except (OSError, ValueError):
+            done = documents.load_mapping(run_dir / "command.json")
+        except VicdataError:
             done = None
-        if done and done["args"] == cmd[1:] and (checkpoint(run_dir, steps) / "model.safetensors").is_file():
+        if done and done.get("args") == cmd[1:] and isinstance(done.get("seconds"), (int, float)) \
+                and (checkpoint(run_dir, steps) / "model.safetensors").is_file():
             out[kind] = (checkpoint(run_dir, steps), float(done["seconds"]))
             say(f"LeRobot {kind} reused from {run_dir} ({done['seconds']:.0f} s)")
         else:

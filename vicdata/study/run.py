@@ -24,6 +24,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from vicdata import documents, outputs
 from vicdata.errors import VicdataError
 from vicdata.executor import Executor, TaskError, run_tasks
 from vicdata.study.config import FLIGHT_LIKE, HELDOUT, StudyConfig, lowpass_twin, twin_label
@@ -33,6 +34,7 @@ from vicdata.generate import generate, older_schema, read_recipe
 from vicdata.data.home import vicdata_home
 from vicdata.evaluation.run import EvalConfig, evaluate
 from vicdata.data.provenance import model_sha256
+from vicdata.policies.student import ModelError
 import shutil
 import tempfile
 import torch
@@ -52,7 +54,7 @@ from vicdata.study.report import write_study
 def model_budget(model: Path) -> dict:
     """Simulator steps behind a model: teacher-labelled (its BC data and DAgger rollouts, the
     parent's for a fine-tuned model) and RL environment steps."""
-    config = json.loads((Path(model) / "config.json").read_text())
+    config = documents.load_mapping(Path(model) / "config.json", ModelError, "model config")
     labelled = config.get("metrics", {}).get("teacher_labelled_steps")
     if labelled is None and config.get("parent"):
         parent = Path(config["parent"])
@@ -75,8 +77,8 @@ def equal_budget(cfg: StudyConfig, bc_all: Path) -> dict:
 def finetuned_label(model: Path) -> str:
     """'BC + PPO', or what it is when PPO kept its start (the weights are the BC parent's)."""
     try:
-        config = json.loads((Path(model) / "config.json").read_text())
-    except (OSError, ValueError):
+        config = documents.load_mapping(Path(model) / "config.json", ModelError, "model config")
+    except ModelError:
         return "BC + PPO"
     return "BC + PPO (kept its start: = its BC parent)" if config.get("same_weights_as_parent") else "BC + PPO"
 
@@ -149,7 +151,7 @@ class Study:
                      "episodes, seed and sim)")
         else:
             t0 = time.perf_counter()
-            evaluate(cfg, out, progress=self.progress)
+            evaluate(cfg, out, progress=self.progress, overwrite=True)     # its own earlier attempt
             (out / STAGE).write_text(json.dumps({"seconds": round(time.perf_counter() - t0, 1),
                                                  "weights": _weights(cfg.policies)}))
             self.say(f"evaluation {name}: {out} ({time.perf_counter() - t0:.0f} s)")
@@ -175,8 +177,8 @@ class Study:
                                   "update_s": seconds_per_update(self.work / "lerobot" / f"{kind}.log")}
         for label, model in mlps.items():
             try:
-                seconds = json.loads((Path(model) / STAGE).read_text())["seconds"]
-            except (OSError, ValueError, KeyError):
+                seconds = float(documents.load_mapping(Path(model) / STAGE)["seconds"])
+            except (VicdataError, KeyError, TypeError, ValueError):
                 seconds = None                   # trained by a vicdata that did not record it
             info[label] = {"train_s": seconds, "step": step_times(str(model))}
         specs = {**{LABELS[k]: f"lerobot:{c}" for k, (c, _) in lerobot.items()}, "BC": str(mlps["BC"]),
@@ -198,7 +200,9 @@ class Study:
             return self._run(cfg, t0)
 
     def _run(self, cfg: StudyConfig, t0: float) -> Path:
+        outputs.claim(self.out, "study", continues=True)     # a rerun carries on in its own study
         self.work.mkdir(parents=True, exist_ok=True)
+        outputs.mark(self.out, "study", files=["STUDY.md", "study.json", "study", "work"])
         self.figs.mkdir(parents=True, exist_ok=True)
         (self.out / "study.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=1))
         data_all = self.dataset(cfg.all_dataset)
@@ -270,8 +274,8 @@ STAGE = "study_stage.json"
 
 def _stage_time(path: Path) -> str:
     try:
-        return f" ({json.loads((Path(path) / STAGE).read_text())['seconds']:.0f} s)"
-    except (OSError, ValueError, KeyError):
+        return f" ({float(documents.load_mapping(Path(path) / STAGE)['seconds']):.0f} s)"
+    except (VicdataError, KeyError, TypeError, ValueError):
         return ""
 
 
@@ -291,12 +295,14 @@ def _same_evaluation(out: Path, cfg) -> bool:
     the same model weights where the run recorded them (a model retrained under the same path
     is evaluated again; an evaluation from before weights were recorded is taken as it is)."""
     try:
-        done = json.loads((out / "eval.json").read_text())["config"]
-    except (OSError, ValueError, KeyError):
+        done = documents.load_mapping(out / "eval.json")["config"]
+    except (VicdataError, KeyError):
+        return False
+    if not isinstance(done, dict):
         return False
     try:
-        recorded = json.loads((out / STAGE).read_text()).get("weights")
-    except (OSError, ValueError):
+        recorded = documents.load_mapping(out / STAGE).get("weights")
+    except VicdataError:
         recorded = None
     if recorded is not None and recorded != _weights(cfg.policies):
         return False
