@@ -25,8 +25,12 @@ def test_eval_unseen_surfaces_mixed_policies_deterministic_and_worker_independen
     assert (tmp_path / "a" / "metrics.csv").read_text() == (tmp_path / "b" / "metrics.csv").read_text()
     assert len(a) == 3 * 2 * 2 and a.equals(b)
     for col in ("policy", "surface", "episode", "position_rmse_m", "attitude_rmse_deg", "out_of_contact_s",
-                "reward", "unstable"):
+                "reward", "reward_action", "unstable"):
         assert col in a.columns
+    # the action-change term: exactly 0 for a constant, a cost for a controller that moves its gains
+    by = a.groupby("policy")["reward_action"]
+    assert (by.get_group("const mid k_l / mid k_a") == 0.0).all()
+    assert (by.get_group("bc-force-all") < 0).all() and (by.get_group("teacher") <= 0).all()
     assert set(a["surface_family"]) == {"wall", "eval-3patch"}
     assert not a["unstable"].any() and (a["error"].fillna("") == "").all()
     for name in ("summary.md", "scatter.png", "histories.png"):
@@ -73,6 +77,7 @@ def test_a_crashing_controller_is_recorded_and_the_others_go_on(tmp_path, monkey
                                 sim={"task": {"duration_s": 6.0}}), tmp_path / "x", progress=False)
     crashed = table[table["policy"] == "const mid k_l / mid k_a"]
     assert crashed["unstable"].all() and crashed["error"].str.contains("actuator fault").all()
+    assert crashed["reward_action"].isna().all()
     assert pd.notna(table[table["policy"] == "teacher"]["reward"]).all()
     assert "actuator fault" in (tmp_path / "x" / "summary.md").read_text()
 

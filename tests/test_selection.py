@@ -1,95 +1,154 @@
-"""The student selection rule: contact non-inferior to mid/mid and to the teacher without preview
-(margin: 2 % of the slide), dominated by no constant, then the highest paired return summed over
-the families. Checked on tables whose answers are known by construction."""
+"""The student selection rule is the study's criterion: the pick passes the most families, then
+has the largest worst-family slack, and there is always one. Checked on hand-built tables whose
+answers are worked out by hand, and on the committed validation tables."""
 from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+from scipy import stats
 
 from vicdata.errors import VicdataError
-from vicdata.evaluation.selection import MID_MID, REACTIVE, SelectionRule, judge, select
+from vicdata.evaluation.criterion import Criterion, markdown
+from vicdata.evaluation.selection import MID_MID, REACTIVE, ContactMargin, select
 
 EPISODES = 8
+ROOT = Path(__file__).resolve().parents[1]
+A, B = "const low k_l / low k_a", "const high k_l / high k_a"
+NOMINAL = [2.0, 2.2, 1.8, 2.0]
+TIE = [1.0, 1.05, 0.95, 1.0]                     # against [1, 1, 1, 1]: differences 0, +0.05, -0.05, 0
+SHARP = [0.9, 0.95, 0.85, 0.9]                   # 0.1 below TIE on every wall
+HALF = stats.t.ppf(0.975, 3) * np.sqrt(0.005 / 3) / 2      # 95 % half-width of those differences: 0.065
 
 
-def table(candidates: dict) -> pd.DataFrame:
-    """Two families, the references and two constants; ``candidates`` maps a name to per-family
-    offsets (return, contact lost [s], position RMSE [m]) from mid/mid, the same on every episode
-    but for a small wobble (so intervals are narrow and finite)."""
-    wobble = np.linspace(-1, 1, EPISODES)
-    base = {MID_MID: (0.0, 0.10, 0.010), REACTIVE: (40.0, 0.30, 0.008),
-            "const low k_l / mid k_a": (10.0, 0.12, 0.009), "const high k_l / high k_a": (-200.0, 0.05, 0.020)}
+def rows_of(name: str, metric: str, values: dict, contact: dict | None = None) -> list[dict]:
+    """One family's rows: ``values[policy]`` per wall (4 walls, each flown twice with its own seed,
+    as the validation suites do), contact loss 0 unless ``contact`` says otherwise; the return is
+    -10 - value and the action-change term -0.5 per episode for a non-constant."""
     rows = []
-    for family in ("val-flat", "val-rock"):
-        for name, off in {**base, **{k: v[family] for k, v in candidates.items()}}.items():
-            ret, lost, pos = off if name not in candidates else (off[0], 0.10 + off[1], 0.010 + off[2])
-            for e in range(EPISODES):
-                rows.append({"policy": name, "surface_family": family, "surface": f"{family}-{e}", "episode": e,
-                             "seed": e, "reward": -100.0 + ret + wobble[e], "contact_loss_s": lost + 0.001 * wobble[e],
-                             "position_rmse_m": pos + 1e-5 * wobble[e], "attitude_rmse_deg": 2.0 + 0.01 * wobble[e]})
-    return pd.DataFrame(rows)
+    for policy, per_wall in values.items():
+        for w, v in enumerate(per_wall):
+            for r in range(2):
+                e = 2 * w + r
+                rows.append({"policy": policy, "surface_family": name, "surface": f"{name}-{w}", "episode": e,
+                             "seed": 100 + e, metric: v, "contact_loss_s": (contact or {}).get(policy, 0.0),
+                             "unstable": False, "reward": -10.0 - v,
+                             "reward_action": 0.0 if policy.startswith("const") else -0.5})
+    return rows
 
 
-def test_the_margin_is_two_percent_of_the_slide():
-    assert SelectionRule().margin_s == pytest.approx(0.23)
+def table(flat: dict, step: dict, contact: dict | None = None) -> pd.DataFrame:
+    """Flat walls on which the constant A is the best and steps on which B is: no constant is
+    good on both. ``flat`` / ``step`` map each candidate to its per-wall headline metric."""
+    return pd.DataFrame(
+        rows_of("val-flat", "high_friction_pitch_deg", {**flat, MID_MID: NOMINAL, A: [1.0] * 4, B: [3.0] * 4}, contact)
+        + rows_of("val-step", "pitch_rate_rms_dps", {**step, MID_MID: NOMINAL, A: [3.0] * 4, B: [1.0] * 4}, contact))
 
 
-def test_the_rule_picks_the_best_return_among_those_that_hold_contact_and_are_not_dominated():
-    t = table({
-        # the best return, but 0.3 s more contact lost than mid/mid on rock: out
-        "greedy": {"val-flat": (60.0, 0.0, 0.0), "val-rock": (90.0, 0.30, 0.0)},
-        # holds contact, but a constant is better in tracking and no worse in anything: out
-        "dominated": {"val-flat": (30.0, 0.02, 0.003), "val-rock": (30.0, 0.0, 0.0)},
-        # eligible, summed paired return 20 + 25 = 45
-        "steady": {"val-flat": (20.0, 0.0, -0.002), "val-rock": (25.0, 0.1, -0.002)},
-        # eligible, summed 40 + 0 = 40
-        "flat-only": {"val-flat": (40.0, 0.0, -0.002), "val-rock": (0.0, 0.0, -0.002)},
-    })
-    pick, verdicts = select(t, ["greedy", "dominated", "steady", "flat-only"])
+def test_the_margins_are_two_percent_of_the_slide_and_ten_percent_of_the_best_constant():
+    assert ContactMargin().margin_s == pytest.approx(0.23) and Criterion().margin_s == pytest.approx(0.23)
+    assert Criterion().non_inferiority == 0.10 and Criterion().nominal == MID_MID
+
+
+def test_the_pick_passes_the_most_families_whatever_its_return_or_its_best_slack():
+    """steady ties A on flat walls and B on steps (upper bound 0.065 against a margin of 0.1:
+    slack 0.35 on both) and passes both; sharp is 0.1 ahead of A on flat walls (slack 1.35) but
+    0.5 behind B on steps (slack -4); greedy tracks best of all but loses 0.3 s of contact."""
+    t = table(flat={"greedy": [0.5] * 4, "sharp": SHARP, "steady": TIE},
+              step={"greedy": [0.5] * 4, "sharp": [1.5] * 4, "steady": TIE}, contact={"greedy": 0.3})
+    pick, verdicts = select(t, ["greedy", "sharp", "steady"])
     assert pick == "steady"
-    why = verdicts.set_index(["candidate", "family"])["reason"]
-    assert why["greedy", "val-rock"].startswith(f"contact not within 0.230 s of {MID_MID} (+0.300")
-    assert why["greedy", "val-flat"] == ""
-    assert "dominated by const low k_l / mid k_a" in why["dominated", "val-flat"]
-    steady = verdicts[verdicts["candidate"] == "steady"]
-    np.testing.assert_allclose(steady["return_vs_ref"].sum(), 45.0, atol=1e-9)
+    v = verdicts.set_index(["controller", "family"])
+    assert list(verdicts["passes"]) == [False, False, True, False, True, True]
+    assert v.loc[("steady", "val-flat"), "slack"] == pytest.approx((0.1 - HALF) / 0.1)
+    assert v.loc[("steady", "val-step"), "slack"] == pytest.approx((0.1 - HALF) / 0.1)
+    assert v.loc[("sharp", "val-flat"), "slack"] == pytest.approx((0.1 + 0.1 - HALF) / 0.1)
+    assert v.loc[("sharp", "val-step"), "slack"] == pytest.approx(-4.0)
+    assert v.loc[("sharp", "val-step"), "reason"] == f"pitch_rate_rms_dps vs {B} +0.5 ± 0 (margin 0.1)"
+    assert v.loc[("greedy", "val-flat"), "reason"].startswith("contact lost 0.300 s on average (margin 0.230 s)")
+    # no constant is as good on both families: steady passes overall
+    assert v.loc["steady", "passes_all"].all() and (v.loc["steady", "constants_non_inferior_everywhere"] == "").all()
+    # return is reported, with and without the action-change term, and decides nothing: greedy's is the highest
+    assert v.loc[("greedy", "val-flat"), "return_vs_nominal"] == pytest.approx(1.5)
+    assert v.loc[("steady", "val-flat"), "return_vs_nominal"] == pytest.approx(1.0)
+    assert v.loc[("steady", "val-flat"), "return_without_action_vs_nominal"] == pytest.approx(1.5)
 
 
-def test_contact_within_the_margin_of_the_reactive_teacher_but_not_of_mid_mid_fails():
-    t = table({"x": {"val-flat": (50.0, 0.2, -0.002), "val-rock": (50.0, 0.2, -0.002)}})
-    # 0.2 s more than mid/mid (a constant difference: its interval is a point) and as much as the reactive
-    # teacher: inside the 0.23 s margin of both
-    pick, _ = select(t, ["x"])
-    assert pick == "x"
-    strict = SelectionRule(contact_margin_share=0.01)            # 0.115 s
-    pick, verdicts = select(t, ["x"], strict)
-    assert pick is None and (~verdicts["passes"]).all()
+def test_among_candidates_that_pass_as_many_families_the_largest_worst_slack_wins():
+    t = table(flat={"steady": TIE, "sharp": SHARP}, step={"steady": TIE, "sharp": SHARP})
+    pick, verdicts = select(t, ["steady", "sharp"])
+    assert verdicts["passes"].all() and pick == "sharp"                   # worst slack 1.35 against 0.35
+    assert select(t, ["steady"])[0] == "steady"
 
 
-def test_nothing_is_picked_when_no_candidate_passes_and_a_missing_reference_is_an_error():
-    t = table({"bad": {"val-flat": (5.0, 0.5, 0.0), "val-rock": (5.0, 0.5, 0.0)}})
-    assert select(t, ["bad"])[0] is None
-    with pytest.raises(VicdataError, match="no episodes of \\['teacher:reactive'\\]"):
-        judge(t[t["policy"] != REACTIVE], "bad")
+def test_the_rule_always_picks_one_also_when_none_passes_every_family():
+    """sharp passes flat walls only, greedy nothing: sharp is the pick, and its rows say it fails."""
+    t = table(flat={"greedy": [0.5] * 4, "sharp": SHARP}, step={"greedy": [0.5] * 4, "sharp": [1.5] * 4},
+              contact={"greedy": 0.3})
+    pick, verdicts = select(t, ["greedy", "sharp"])
+    assert pick == "sharp" and not verdicts["passes_all"].any()
+    assert markdown(verdicts).splitlines()[3].startswith("| sharp | **pass** | fail: pitch_rate_rms_dps vs")
 
 
-def test_the_committed_validation_finding_is_what_the_rule_says_of_its_table():
-    """research/selection-on-validation.md prints the rule's verdicts on the committed table."""
-    import importlib.util
-    from pathlib import Path
+def test_walls_flown_twice_are_judged_over_walls_and_the_contact_margin_is_the_rules():
+    """16 rows per controller and family (4 walls × 2 seeds) give intervals over 4 walls; a student
+    0.2 s of contact behind a nominal that holds it passes at 2 % of the slide (0.23 s) and fails at 1 %."""
+    t = table(flat={"x": SHARP}, step={"x": SHARP}, contact={"x": 0.2})
+    pick, verdicts = select(t, ["x"])
+    assert (verdicts["n"] == 4).all() and verdicts["clustered"].all() and verdicts["passes"].all()
+    assert "averaged per wall first" in markdown(verdicts)
+    _, strict = select(t, ["x"], Criterion(contact_margin_share=0.01))
+    assert not strict["passes"].any()
+    assert strict["reason"].str.startswith("contact lost 0.200 s on average (margin 0.115 s)").all()
 
-    root = Path(__file__).resolve().parents[1]
-    spec = importlib.util.spec_from_file_location("selection_probe", root / "research" / "probes" / "selection.py")
+
+def test_a_missing_nominal_or_no_candidate_is_one_line():
+    t = table(flat={"x": TIE}, step={"x": TIE})
+    with pytest.raises(VicdataError, match="no episodes of \\['const mid k_l / mid k_a'\\]"):
+        select(t[t["policy"] != MID_MID], ["x"])
+    with pytest.raises(VicdataError, match="no candidate given"):
+        select(t, [])
+
+
+def _probe():
+    spec = importlib.util.spec_from_file_location("selection_probe", ROOT / "research" / "probes" / "selection.py")
     probe = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(probe)
-    t = pd.read_csv(root / "research" / "selection" / "metrics.csv")
-    pick, verdicts = select(t, list(probe.CANDIDATES))
-    page = (root / "research" / "selection-on-validation.md").read_text()
-    assert pick is None and "**Pick: none.**" in page
-    assert probe.verdict_table(verdicts, SelectionRule()).split("\n\n")[0] in page
+    return probe
+
+
+def test_the_committed_validation_finding_is_what_the_rule_says_of_its_tables():
+    """research/selection-on-validation.md prints the criterion's verdicts on the two committed
+    validation tables joined (every wall flown twice: intervals over the 8 walls), the pick, the
+    references' verdicts and the preview gap of the first table."""
+    from vicdata.evaluation.paired import join_tables
     from vicdata.evaluation.selection import gap_markdown, preview_gap
-    assert all(row in page for row in gap_markdown(preview_gap(t, list(probe.CANDIDATES))).splitlines()[2:])
+
+    probe = _probe()
+    first = ROOT / "research" / "selection" / "metrics.csv"
+    t = join_tables([first, ROOT / "research" / "selection" / "more" / "metrics.csv"])
+    candidates = probe.candidates_of(t)
+    assert len(candidates) == 10 and "teacher" not in candidates
+    pick, verdicts = select(t, candidates)
+    page = (ROOT / "research" / "selection-on-validation.md").read_text()
+    assert pick == "bc-motion-all" and probe.pick_line(pick, verdicts) in page
+    assert "**Pick: bc-motion-all** (passes 1 of 3 families" in page
+    assert markdown(verdicts) in page and probe.return_table(verdicts) in page
+    assert markdown(select(t, list(probe.REFERENCES))[1]).split("\n\n")[0] in page
+    assert (verdicts["n"] == 8).all() and verdicts["clustered"].all()
+    # bc-motion-all passes val-flat and nothing else; no student passes steps or rock; no constant as good everywhere
+    passed = verdicts[verdicts["passes"]]
+    assert list(zip(passed["controller"], passed["family"])) == [("bc-motion-all", "val-flat")]
+    assert (verdicts["constants_non_inferior_everywhere"] == "").all()
+    assert (verdicts.loc[verdicts.family == "val-step", "pitch_rate_rms_dps_best_constant"] == A).all()
+    # the first table's four students get the same verdicts alone as joined
+    _, alone = select(pd.read_csv(first), list(probe.GAP_CANDIDATES))
+    assert markdown(alone).split("\n\n")[0] in page
+    gap = gap_markdown(preview_gap(pd.read_csv(first), list(probe.GAP_CANDIDATES)))
+    assert all(row in page for row in gap.splitlines()[2:])
 
 
 def test_the_preview_gap_is_paired_per_family_and_sums():
@@ -124,38 +183,17 @@ def test_tables_of_the_same_episodes_join_and_pair(tmp_path):
     theirs; a controller in both keeps the first table's rows; other families are dropped."""
     from vicdata.evaluation.paired import join_tables, paired
 
-    first = table({})
+    first = table(flat={}, step={})
     first["policy_spec"] = first["policy"]
-    later = table({"late": {"val-flat": (7.0, 0.0, 0.0), "val-rock": (3.0, 0.0, 0.0)}})
+    later = table(flat={"late": SHARP}, step={"late": SHARP})
     later["policy_spec"] = later["policy"]
     later.loc[later.policy == MID_MID, "reward"] += 1000.0           # must not replace the first's
-    later = pd.concat([later, later[later.surface_family == "val-rock"].assign(surface_family="val-step")])
+    later = pd.concat([later, later[later.surface_family == "val-step"].assign(surface_family="val-rock")])
     first.to_csv(tmp_path / "a.csv", index=False)
     later.to_csv(tmp_path / "b.csv", index=False)
     joined = join_tables([tmp_path / "a.csv", tmp_path / "b.csv"])
-    assert set(joined.surface_family) == {"val-flat", "val-rock"}
-    assert len(joined[joined.policy == MID_MID]) == 2 * EPISODES
-    assert paired(joined, "late", MID_MID, "reward").mean == pytest.approx(7.0 / 2 + 3.0 / 2)
-
-
-def test_the_committed_memory_and_seed_finding_is_what_the_rule_says_of_its_tables():
-    """research/student-with-memory.md: the rule over the window students and the shipped recipe's
-    three seeds, from the committed validation tables, picks none and prints the page's table."""
-    import importlib.util
-    from pathlib import Path
-
-    from vicdata.evaluation.paired import join_tables
-
-    root = Path(__file__).resolve().parents[1]
-    spec = importlib.util.spec_from_file_location("selection_probe", root / "research" / "probes" / "selection.py")
-    probe = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(probe)
-    t = join_tables([root / "research" / "selection" / "metrics.csv", root / "research" / "selection" / "more" / "metrics.csv"])
-    candidates = ["bc-force-all", "bc-force-all-s1", "bc-force-all-s2", "bc-window-all-s0", "bc-window-all-s1",
-                  "bc-window-all-s2", "bc-window-flat4-s0"]
-    pick, verdicts = select(t, candidates)
-    page = (root / "research" / "student-with-memory.md").read_text()
-    assert pick is None and "**Pick: none.**" in page
-    assert probe.verdict_table(verdicts, SelectionRule()).split("\n\n")[0] in page
-    assert (verdicts[verdicts.family == "val-flat"]["dominated_by"] != "").all()
-    assert verdicts[verdicts.family != "val-flat"]["passes"].all()
+    assert set(joined.surface_family) == {"val-flat", "val-step"}
+    assert len(joined[joined.policy == MID_MID]) == 2 * EPISODES                # two families, 8 rows each
+    # the return is -10 - the metric: late − mid/mid is NOMINAL − SHARP, 1.1 on average, on both families
+    assert paired(joined, "late", MID_MID, "reward").mean == pytest.approx(1.1)
+    assert select(joined, ["late"])[1]["passes"].all()

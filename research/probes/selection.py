@@ -1,6 +1,6 @@
-"""The student selection rule over the candidates on the validation suites, and the price of no
-preview (the full teacher against the teacher without its look-ahead rules, and that one against
-each candidate), all paired, from one evaluation table.
+"""The selection rule (the study's criterion, :mod:`vicdata.evaluation.criterion`) over the
+candidates on the validation suites, and the price of no preview, all paired, from one evaluation
+table.
 
     vicdata eval --policies bc-force-all --policies research/candidates/bc-towers-all \\
         --policies research/candidates/bc-memory-all --policies research/candidates/bc-motion-all \\
@@ -8,14 +8,18 @@ each candidate), all paired, from one evaluation table.
         --surfaces val-flat --surfaces val-step --surfaces val-rock --episodes 16 --seed 0 --workers 2 \\
         --no-rollouts --out VAL_DIR
     python research/probes/selection.py VAL_DIR/metrics.csv[,MORE_DIR/metrics.csv ...] [CANDIDATE ...]
+    python research/probes/selection.py --gap VAL_DIR/metrics.csv [CANDIDATE ...]
 
 Several tables (comma-separated) of the same suites, episodes and seed are joined
 (:func:`vicdata.evaluation.paired.join_tables`): a candidate evaluated later pairs with the
-references and constants of the first.
+references and constants of the first. The candidates default to every controller of the table
+that is neither a constant nor a teacher.
 
-Prints Markdown tables: each candidate's verdict per family (contact against mid/mid and the
-reactive teacher, the dominating constants, the paired return against mid/mid), the pick, and
-the gap table.
+Prints Markdown: the criterion's verdict per candidate and family, the paired return of each
+against mid/mid (with and without the action-change term, when the table has ``reward_action``),
+the pick, and the same verdict on the teacher and ``teacher:reactive`` (references, never
+picked). With ``--gap``: the price of no preview (teacher − ``teacher:reactive`` − each
+candidate) instead.
 """
 from __future__ import annotations
 
@@ -23,32 +27,67 @@ import sys
 
 import pandas as pd
 
+from vicdata.evaluation.criterion import markdown
 from vicdata.evaluation.paired import join_tables
-from vicdata.evaluation.selection import SelectionRule, gap_markdown, preview_gap, select
+from vicdata.evaluation.selection import REACTIVE, TEACHER, gap_markdown, preview_gap, select
 
-CANDIDATES = ("bc-force-all", "bc-towers-all", "bc-memory-all", "bc-motion-all")
+REFERENCES = (TEACHER, REACTIVE)
+GAP_CANDIDATES = ("bc-force-all", "bc-towers-all", "bc-memory-all", "bc-motion-all")
+"""The students of the preview-gap table (the shipped student and the first three candidates)."""
 
 
-def verdict_table(verdicts: pd.DataFrame, rule: SelectionRule) -> str:
-    lines = [f"| candidate | family | contact − mid/mid, upper 95 % [s] | contact − reactive, upper 95 % [s] "
-             f"| dominated by | return − mid/mid | passes |", "|---|---|---|---|---|---|---|"]
-    mid, reactive = (f"contact_vs_{ref}_high_s" for ref in rule.references)
-    for _, r in verdicts.iterrows():
-        lines.append(f"| {r['candidate']} | {r['family']} | {r[mid]:+.3f} | {r[reactive]:+.3f} "
-                     f"| {r['dominated_by'] or '–'} | {r['return_vs_ref']:+.1f} ± {r['return_vs_ref_half']:.1f} "
-                     f"| {'yes' if r['passes'] else 'no'} |")
-    lines.append(f"\nMargin: {rule.margin_s:.3f} s ({rule.contact_margin_share:.0%} of a {rule.sliding_s:g} s slide).")
+def candidates_of(table: pd.DataFrame) -> list[str]:
+    """Every controller of ``table`` that is neither a constant nor a reference, in table order."""
+    return [p for p in dict.fromkeys(table["policy"]) if not str(p).startswith("const") and p not in REFERENCES]
+
+
+def return_table(verdicts: pd.DataFrame) -> str:
+    """Paired return − mid/mid per candidate and family (mean ± 95 % half-width); a second number
+    without the action-change term where the table has it."""
+    families = list(dict.fromkeys(verdicts["family"]))
+    without = verdicts["return_without_action_vs_nominal"].notna().any()
+    head = "return − mid/mid" + (" / without r_action" if without else "")
+    lines = ["| controller | " + " | ".join(f"{f}: {head}" for f in families) + " |",
+             "|---|" + "---|" * len(families)]
+    for controller, rows in verdicts.groupby("controller", sort=False):
+        cells = {}
+        for _, r in rows.iterrows():
+            cell = f"{r['return_vs_nominal']:+.1f} ± {r['return_vs_nominal_half']:.1f}"
+            if without:
+                cell += (f" / {r['return_without_action_vs_nominal']:+.1f} ± "
+                         f"{r['return_without_action_vs_nominal_half']:.1f}")
+            cells[r["family"]] = cell
+        lines.append(f"| {controller} | " + " | ".join(cells[f] for f in families) + " |")
     return "\n".join(lines)
 
 
-def main(paths: str, candidates=CANDIDATES) -> None:
-    table = join_tables(paths.split(","))
-    rule = SelectionRule()
-    pick, verdicts = select(table, list(candidates), rule)
-    print(verdict_table(verdicts, rule))
-    print(f"\nPick: {pick or 'none (no candidate passes on every family)'}\n")
-    print(gap_markdown(preview_gap(table, list(candidates))))
+def pick_line(pick: str, verdicts: pd.DataFrame) -> str:
+    mine = verdicts[verdicts["controller"] == pick]
+    if bool(mine["passes_all"].iloc[0]):
+        return f"**Pick: {pick}** (passes every family)."
+    return (f"**Pick: {pick}** (passes {int(mine['passes'].sum())} of {len(mine)} families; "
+            f"no candidate passes every family).")
+
+
+def main(argv: list[str]) -> None:
+    gap = bool(argv) and argv[0] == "--gap"
+    argv = argv[1:] if gap else argv
+    table = join_tables(argv[0].split(","))
+    candidates = argv[1:] or (list(GAP_CANDIDATES) if gap else candidates_of(table))
+    if gap:
+        print(gap_markdown(preview_gap(table, candidates)))
+        return
+    pick, verdicts = select(table, candidates)
+    print(markdown(verdicts))
+    print()
+    print(return_table(verdicts))
+    print()
+    print(pick_line(pick, verdicts))
+    refs = [r for r in REFERENCES if r in set(table["policy"])]
+    if refs:
+        print()
+        print(markdown(select(table, refs)[1]).split("\n\n")[0])
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], sys.argv[2:] or CANDIDATES)
+    main(sys.argv[1:])

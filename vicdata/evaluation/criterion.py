@@ -207,6 +207,9 @@ def criterion(table: pd.DataFrame, controllers, crit: Criterion = Criterion()) -
     if not judged:
         raise VicdataError(f"criterion: no surface family with headline metrics in the table "
                            f"(has {sorted(set(table['surface_family']))})")
+    controllers = list(controllers)
+    if not controllers:
+        raise VicdataError("criterion: no controller to judge")
     rows = []
     for controller in controllers:
         everywhere = non_inferior_constants(table, controller, crit)

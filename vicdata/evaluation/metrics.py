@@ -17,7 +17,9 @@ All tracking metrics are over the sliding phase (after the slide starts), where 
 * ``pitch_rate_rms_dps``: RMS pitch rate while sliding; ``normal_force_mean_n`` and
   ``normal_force_cv`` (std / mean): the true contact force while sliding;
 * ``peak_pitch_rate_dps``; ``gain_smoothness``: mean |change of the applied normalised gains|
-  per second; ``reward``: the episode's return (``RewardConfig``); ``unstable``: terminated early.
+  per second; ``reward``: the episode's return (``RewardConfig``); ``reward_action``: its
+  action-change term ``r_action`` summed over the episode (0 for a constant controller; NaN when
+  the per-step records have no reward terms); ``unstable``: terminated early.
 """
 from __future__ import annotations
 
@@ -33,7 +35,7 @@ CONTACT_FLOOR_N = 0.2
 METRICS = ("position_rmse_m", "normal_rmse_m", "attitude_rmse_deg", "high_friction_pitch_deg",
            "out_of_contact_s", "contact_loss_s", "contact_losses", "pitch_rate_rms_dps",
            "normal_force_mean_n", "normal_force_cv", "peak_pitch_rate_dps", "gain_smoothness",
-           "reward", "unstable")
+           "reward", "reward_action", "unstable")
 
 
 def lost_contact(force: np.ndarray, phase: np.ndarray) -> np.ndarray:
@@ -81,6 +83,7 @@ def episode_metrics(table: pd.DataFrame, steps: dict, terminated: bool, slide_st
         "peak_pitch_rate_dps": float(np.abs(table["pitch_rate_dps"].to_numpy()).max()) if len(t) else float("nan"),
         "gain_smoothness": float(np.abs(np.diff(gains, axis=0)).sum(1).mean() / dt) if len(gains) > 1 else 0.0,
         "reward": float(table["reward"].sum()) if "reward" in table else float("nan"),
+        "reward_action": float(np.sum(steps["r_action"])) if "r_action" in steps else float("nan"),
         "unstable": bool(terminated),
         "steps": int(len(t)),
     }

@@ -1,95 +1,40 @@
-"""The rule that picks a student among candidates, written down before any held-out run.
+"""The rule that picks a student among candidates on the validation suites: the study's criterion.
 
-It reads one evaluation table (``metrics.csv`` of ``vicdata eval``) on the **validation** suites
-in which every candidate, the references and the nine grid constants flew the same walls with
-the same seeds, and judges each candidate on every surface family:
-
-1. **contact non-inferior** to each reference (constant mid/mid and the teacher without preview,
-   ``teacher:reactive``): the upper end of the paired 95 % interval of
-   ``contact_loss_s`` (candidate − reference) lies below the margin, a fixed share of the
-   sliding time (2 %: 0.23 s of an 11.5 s slide);
-2. **dominated by no constant** in (position RMSE, attitude RMSE, contact lost), on paired
-   intervals;
-3. among the candidates that pass both on every family, the **highest paired return** against
-   the first reference, summed over the families.
-
-A candidate that fails is reported with the first reason; when none passes, nothing is picked.
-The held-out suites then run once, for the pick.
+It reads one evaluation table (``metrics.csv`` of ``vicdata eval``, or several joined with
+:func:`vicdata.evaluation.paired.join_tables`) on the **validation** suites, in which every
+candidate and the nine grid constants (the nominal mid k_l / mid k_a among them) flew the same
+walls with the same seeds, and judges each candidate on every surface family by
+:func:`vicdata.evaluation.criterion.criterion`: headline metrics per family, paired against the
+nominal constant and against the best feasible constant with a 10 % margin, contact within 2 % of
+the slide, and no constant as good on every family. The pick is
+:func:`vicdata.evaluation.criterion.pick`: the candidate that passes the most families, ties going
+to the largest worst-family slack. The rule always picks one candidate, also when none passes
+every family: the verdicts say how far the pick is from the bar. The held-out suites then run
+once, for the pick.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import pandas as pd
 
-from vicdata.config import TaskConfig
 from vicdata.errors import VicdataError
-from vicdata.evaluation.metrics import TRACKING
-from vicdata.evaluation.paired import dominated_by, paired
+from vicdata.evaluation.criterion import MID_MID, ContactMargin, Criterion, criterion, pick
+from vicdata.evaluation.paired import paired
 
-MID_MID = "const mid k_l / mid k_a"
+__all__ = ["MID_MID", "REACTIVE", "TEACHER", "ContactMargin", "Criterion", "gap_markdown", "preview_gap", "select"]
+
 REACTIVE = "teacher:reactive"
 
 
-@dataclass(frozen=True)
-class ContactMargin:
-    """A non-inferiority margin on ``contact_loss_s``: a share of one episode's sliding time."""
-
-    contact_margin_share: float = 0.02
-    """The margin, as a share of the sliding time."""
-    sliding_s: float = TaskConfig().duration_s - TaskConfig().slide_start_s
-    """Sliding time of one episode [s] (the default episode's)."""
-
-    @property
-    def margin_s(self) -> float:
-        return self.contact_margin_share * self.sliding_s
-
-
-@dataclass(frozen=True)
-class SelectionRule(ContactMargin):
-    references: tuple[str, ...] = (MID_MID, REACTIVE)
-    """Contact references; the first one is also the return reference."""
-
-
-def judge(table: pd.DataFrame, candidate: str, rule: SelectionRule = SelectionRule()) -> pd.DataFrame:
-    """One row per surface family: the paired contact differences against each reference (upper
-    end of the interval), the dominating constants, the paired return against the first
-    reference, and whether the family passes."""
-    rows = []
-    for family, sub in table.groupby("surface_family", sort=False):
-        policies = set(sub["policy"])
-        missing = [p for p in (candidate, *rule.references) if p not in policies]
-        if missing:
-            raise VicdataError(f"selection on {family}: no episodes of {missing} in the table "
-                               f"(has {sorted(policies)})")
-        consts = sorted(p for p in policies if p.startswith("const"))
-        row = {"family": family, "candidate": candidate}
-        reasons = []
-        for ref in rule.references:
-            d = paired(sub, candidate, ref, "contact_loss_s")
-            row[f"contact_vs_{ref}_high_s"] = d.high
-            if not d.high < rule.margin_s:
-                reasons.append(f"contact not within {rule.margin_s:.3f} s of {ref} "
-                               f"({d.mean:+.3f} ± {d.half:.3f} s)")
-        by = dominated_by(sub, candidate, TRACKING, consts)
-        row["dominated_by"] = ", ".join(by)
-        if by:
-            reasons.append(f"dominated by {', '.join(by)}")
-        ret = paired(sub, candidate, rule.references[0], "reward")
-        row.update(return_vs_ref=ret.mean, return_vs_ref_half=ret.half, passes=not reasons,
-                   reason="; ".join(reasons))
-        rows.append(row)
-    return pd.DataFrame(rows)
-
-
-def select(table: pd.DataFrame, candidates, rule: SelectionRule = SelectionRule()) -> tuple[str | None, pd.DataFrame]:
-    """The pick (or None) and the verdict of every candidate on every family."""
-    verdicts = pd.concat([judge(table, c, rule) for c in candidates], ignore_index=True)
-    summary = verdicts.groupby("candidate", sort=False).agg(passes=("passes", "all"),
-                                                            return_sum=("return_vs_ref", "sum"))
-    eligible = summary[summary["passes"]]
-    pick = None if eligible.empty else str(eligible["return_sum"].idxmax())
-    return pick, verdicts
+def select(table: pd.DataFrame, candidates, crit: Criterion = Criterion()) -> tuple[str, pd.DataFrame]:
+    """The pick and the verdict of every candidate on every family of ``table`` with headline
+    metrics (:func:`vicdata.evaluation.criterion.criterion`: one row per candidate and family, with
+    ``passes``, ``reason``, ``slack`` and ``passes_all``). There is always a pick; whether it
+    passes is in its rows."""
+    candidates = list(candidates)
+    if not candidates:
+        raise VicdataError("selection: no candidate given")
+    verdicts = criterion(table, candidates, crit)
+    return pick(verdicts), verdicts
 
 
 TEACHER = "teacher"
