@@ -98,49 +98,81 @@ def _commit(path: Path) -> str:
         return "unknown"
 
 
+UNITS = {"high_friction_pitch_deg": ("tilt on high friction", "°", 1.0),
+         "pitch_rate_rms_dps": ("pitch-rate RMS", "°/s", 1.0),
+         "position_rmse_m": ("position RMSE", "mm", 1000.0),
+         "attitude_rmse_deg": ("attitude RMSE", "°", 1.0)}
+"""How each headline metric is named and shown in the table (label, unit, scale)."""
+
+
 def results_table() -> str:
-    """The shipped student against the teacher and the best constant on each held-out suite,
-    from the committed report: means, and paired differences with their 95 % intervals."""
+    """The shipped student and the teacher on each held-out suite by the study's criterion, from
+    the committed report: each family's headline metrics against the nominal constant and the best
+    feasible one, the verdict, contact lost, and return (reported, judging nothing)."""
     import pandas as pd
 
-    from vicdata.evaluation.paired import paired, verdict
+    from vicdata.evaluation.criterion import HEADLINE, MID_MID, criterion, family_kind
 
     table = pd.read_csv(REPORT / "metrics.csv")
-    student = STUDENT
-    rows = {"return": [], "vs": [], "contact": [], "tracking": []}
-    words: dict[str, list[str]] = {}
-    for suite in SUITES:
-        t = table[table["surface_family"] == suite]
-        means = t.groupby("policy")["reward"].mean()
-        consts = means[[p.startswith("const ") for p in means.index]]
-        best = consts.idxmax()
-        d = paired(t, student, best, "reward")
-        word = verdict(d, True, "higher", "lower")
-        lost = t.groupby("policy")["contact_loss_s"].mean()
-        pos = t.groupby("policy")["position_rmse_m"].mean() * 1000
-        att = t.groupby("policy")["attitude_rmse_deg"].mean()
-        rows["return"].append(f"{means['teacher']:.1f} / **{means[student]:.1f}** / {consts[best]:.1f} "
-                              f"({best.removeprefix('const ')})")
-        rows["vs"].append(f"{d.mean:+.1f} ± {d.half:.1f} **{word}**")
-        words.setdefault(word, []).append(suite)
-        rows["contact"].append(f"{lost['teacher']:.3f} / {lost[student]:.3f} / {lost['const mid k_l / mid k_a']:.3f}")
-        rows["tracking"].append(f"{pos[student]:.1f} mm, {att[student]:.2f}°")
-    n = int(table[(table["policy"] == student) & (table["surface_family"] == SUITES[0])].shape[0])
+    student, teacher = STUDENT, "teacher"
+    verdicts = criterion(table, [teacher, student]).set_index(["controller", "family"])
+
+    def value(metric, x):
+        _, unit, scale = UNITS[metric]
+        sep = "" if unit == "°" else " "
+        return f"{x * scale:.2f}{sep}{unit}" if scale == 1.0 else f"{x * scale:.1f}{sep}{unit}"
+
     head = ["| 16 walls per suite, paired episodes | " + " | ".join(f"`{s}`" for s in SUITES) + " |",
-            "|---|" + "---|" * len(SUITES)]
-    body = [f"| return: teacher / **{student}** / best constant | " + " | ".join(rows["return"]) + " |",
-            f"| {student} − best constant (95 % interval) | " + " | ".join(rows["vs"]) + " |",
-            f"| contact lost per slide [s]: teacher / {student} / mid-mid | " + " | ".join(rows["contact"]) + " |",
-            f"| {student}: position, attitude RMSE | " + " | ".join(rows["tracking"]) + " |"]
+            "|---|" + "---|" * len(SUITES),
+            "| headline metric (lower is better) | " + " | ".join(
+                ", ".join(UNITS[m][0] for m in HEADLINE[family_kind(s)]) for s in SUITES) + " |"]
+    body = []
+    for who in (teacher, student):
+        cells = []
+        for s in SUITES:
+            r = verdicts.loc[(who, s)]
+            shown = ", ".join(value(m, r[m]) for m in HEADLINE[family_kind(s)])
+            cells.append(f"{'**pass**' if r['passes'] else 'fail'}: {shown}")
+        body.append(f"| {'**' + who + '**' if who == student else who} | " + " | ".join(cells) + " |")
+    best_cells, gap_cells, nominal_cells = [], [], []
+    for s in SUITES:
+        r = verdicts.loc[(student, s)]
+        t = table[table["surface_family"] == s]
+        best, gap, nominal = [], [], []
+        for m in HEADLINE[family_kind(s)]:
+            c = r[f"{m}_best_constant"]
+            mean = t[t["policy"] == c][m].mean()
+            best.append(f"{c.removeprefix('const ')} {value(m, mean)}")
+            _, unit, scale = UNITS[m]
+            gap.append(f"{r[f'{m}_vs_best'] * scale:+.2f} (bound {r[f'{m}_vs_best_high'] * scale:+.2f}, "
+                       f"margin {r[f'{m}_margin'] * scale:.2f}){'' if unit == '°' else ' '}{unit}")
+            nominal.append(value(m, t[t["policy"] == MID_MID][m].mean()))
+        best_cells.append("; ".join(best))
+        gap_cells.append("; ".join(gap))
+        nominal_cells.append(", ".join(nominal))
+    lost = table.groupby(["surface_family", "policy"])["contact_loss_s"].mean()
+    ret = table.groupby(["surface_family", "policy"])["reward"].mean()
+    body += [f"| nominal constant (mid k_l / mid k_a) | " + " | ".join(nominal_cells) + " |",
+             "| best constant that keeps contact | " + " | ".join(best_cells) + " |",
+             f"| {student} − that constant, paired (upper 95 % bound, margin 10 %) | " + " | ".join(gap_cells) + " |",
+             f"| contact lost per slide [s]: teacher / {student} / mid-mid | " + " | ".join(
+                 f"{lost[(s, teacher)]:.3f} / {lost[(s, student)]:.3f} / {lost[(s, MID_MID)]:.3f}" for s in SUITES) + " |",
+             f"| return (reported, judges nothing): teacher / {student} / mid-mid | " + " | ".join(
+                 f"{ret[(s, teacher)]:.1f} / {ret[(s, student)]:.1f} / {ret[(s, MID_MID)]:.1f}" for s in SUITES) + " |"]
+    n = int(table[(table["policy"] == student) & (table["surface_family"] == SUITES[0])].shape[0])
+    passed = [s for s in SUITES if verdicts.loc[(student, s), "passes"]]
+    failed = [s for s in SUITES if s not in passed]
+    teacher_all = all(verdicts.loc[(teacher, s), "passes"] for s in SUITES)
+    claim = (f"By the study's criterion, {student} passes " + (", ".join(f"`{s}`" for s in passed) or "no family")
+             + (f" and fails {', '.join(f'`{s}`' for s in failed)}" if failed else "")
+             + f"; the teacher passes {'every family' if teacher_all else 'not every family'}. A controller passes "
+             "a family when it keeps contact (within 2 % of the slide, also against mid-mid), beats mid-mid on each "
+             "headline metric and comes within 10 % of the best constant that keeps contact "
+             "([the criterion](docs/evaluation.md#the-studys-criterion)).")
     note = (f"From [`eval/report-bc-force-all/`](eval/report-bc-force-all/summary.md) ({n} episodes per "
             f"controller and suite, seed 0), measured at commit `{_commit(REPORT / 'metrics.csv')}`. "
             "The teacher is privileged (it reads the friction and the ground ahead); the constants are the "
             "3 × 3 grid of low/mid/high k_l × k_a.")
-    said = {"higher": "higher than the best constant on", "lower": "lower than the best constant on",
-            "tied": "tied with the best constant on"}
-    claim = f"In return, {student} is " + "; ".join(
-        f"{said[w]} {', '.join(f'`{x}`' for x in suites)}" for w, suites in words.items()) + \
-        " (paired over the same walls and seeds; \"tied\" where the 95 % interval holds zero)."
     return "\n".join(head + body + ["", claim, "", note])
 
 

@@ -75,16 +75,21 @@ def test_the_cli_page_and_the_results_table_are_current():
 
 
 def test_the_results_table_carries_the_reports_numbers():
-    """Independent of the generator: the shipped student's paired difference to the best constant
-    on heldout-flat, recomputed here from metrics.csv, is what the README prints."""
+    """Independent of the generator: the shipped student's paired difference in tilt on high
+    friction to the best constant that keeps contact on heldout-flat (low k_l / mid k_a), its
+    upper 95 % bound and the 10 % margin, recomputed here from metrics.csv, are what the README
+    prints, with the verdict."""
     import pandas as pd
     t = pd.read_csv(ROOT / "eval" / "report-bc-force-all" / "metrics.csv")
     flat = t[t["surface_family"] == "heldout-flat"]
-    a = flat[flat["policy"] == "bc-force-all"].set_index("episode")["reward"]
-    b = flat[flat["policy"] == "const low k_l / mid k_a"].set_index("episode")["reward"]
-    d = (a - b).to_numpy()
-    half = 2.131449545559323 * d.std(ddof=1) / np.sqrt(len(d))          # t(0.975, 15)
-    assert f"{d.mean():+.1f} ± {half:.1f} **lower**" in (ROOT / "README.md").read_text()
+    a = flat[flat["policy"] == "bc-force-all"].set_index("episode")["high_friction_pitch_deg"]
+    b = flat[flat["policy"] == "const low k_l / mid k_a"].set_index("episode")["high_friction_pitch_deg"]
+    d = (a - b).dropna().to_numpy()                  # walls without a high-friction patch have no tilt there
+    assert len(d) == 15                               # one of the 16 walls has no high-friction patch
+    half = 2.1447866879169273 * d.std(ddof=1) / np.sqrt(len(d))         # t(0.975, 14)
+    readme = (ROOT / "README.md").read_text()
+    assert f"{d.mean():+.2f} (bound {d.mean() + half:+.2f}, margin {0.1 * b.mean():.2f})°" in readme
+    assert d.mean() + half > 0.1 * b.mean() and "| **bc-force-all** | fail: " in readme
 
 
 def test_version_license_changelog_and_typing_marker():
