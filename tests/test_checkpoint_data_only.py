@@ -8,6 +8,7 @@ import hashlib
 import json
 import os
 import pickle
+import pickletools
 import re
 import shutil
 from pathlib import Path
@@ -55,6 +56,13 @@ class PlantedExport:
     def __reduce__(self):
         from vicdata.policies.exported import ExportPolicy
         return (ExportPolicy, ("c", str(self.folder)))
+
+
+def payload_calls(blob: bytes) -> set[str]:
+    """The callables a pickle names (read with ``pickletools``: nothing is built or run), among
+    ``os.system`` and vicdata's C-compiling export runner."""
+    names = {arg for _, arg, _ in pickletools.genops(blob) if isinstance(arg, str)}
+    return names & {"system", "ExportPolicy"}
 
 
 @pytest.fixture(scope="module")
@@ -135,8 +143,9 @@ def test_an_old_pickle_checkpoint_is_refused_unopened(out, planted):
     (out / ft.LEGACY_RESUME).write_bytes(blob)
     line = _refused(out, out / ft.LEGACY_RESUME)
     assert "earlier vicdata (a pickle)" in line
-    pickle.loads(blob)                                      # what reading it would have done
-    assert (out.parent / ("ran" if planted == "command" else "compiled")).exists()
+    # the payload is live (read as a pickle it would call these), and it did not run
+    assert payload_calls(blob) == ({"system"} if planted == "command" else {"ExportPolicy"})
+    assert not (out.parent / "ran").exists() and not any(folder.iterdir())
 
 
 def _state(out: Path) -> dict:
@@ -175,9 +184,11 @@ def test_an_npz_with_an_object_array_is_refused_unpickled(out):
     _put_arrays(out, arrays)
     line = _refused(out, out / ft.RESUME / resume_file.ARRAYS)
     assert "cannot be read as numpy arrays" in line and "allow_pickle" in line
-    with np.load(out / ft.RESUME / resume_file.ARRAYS, allow_pickle=True) as z:    # what pickle would have done
-        z["env/cmd"]
-    assert (out.parent / "ran").exists()
+    import zipfile
+    with zipfile.ZipFile(out / ft.RESUME / resume_file.ARRAYS) as z:     # the array's bytes hold a live pickle
+        raw = z.read("env/cmd.npy")
+    assert payload_calls(raw[raw.index(b"\x80"):]) == {"system"}
+    assert not (out.parent / "ran").exists()
 
 
 @pytest.mark.parametrize("file, expect", [(resume_file.ARRAYS, "cannot be read as numpy arrays"),

@@ -222,3 +222,23 @@ def test_the_committed_outputs_carry_their_markers():
     assert outputs.kind_of(REPO / "eval" / "report-bc-force-all") == "evaluation"
     assert outputs.user_files(REPO / "models" / "bc-force-all") == ["README.md", "export"]
     assert outputs.user_files(REPO / "datasets" / "flights-synthetic") == ["README.md"]
+
+
+def test_replacing_deletes_only_what_the_marker_lists_and_never_a_users_file_in_the_way(tmp_path):
+    out = tmp_path / "ds"
+    out.mkdir()
+    (out / "data.txt").write_text("vicdata's")
+    (out / "mine.txt").write_text("the user's")
+    outputs.mark(out, "dataset", files=["data.txt"])
+    outputs.clear(out, "dataset")
+    assert sorted(p.name for p in out.iterdir()) == [outputs.MARKER, "mine.txt"]
+    (out / outputs.MARKER).write_text('{"kind": "dataset", "files": 3}')     # a marker that lists nothing readable
+    outputs.clear(out, "dataset")
+    assert (out / "mine.txt").read_text() == "the user's"
+    (tmp_path / ".ds.old").write_text("a user's file where a killed run's old output would be")
+    final = tmp_path / "final"
+    final.mkdir()
+    (final / "data.txt").write_text("new")
+    with pytest.raises(outputs.OutputError, match="in the way"):
+        outputs.replace(final, out, "dataset")
+    assert (tmp_path / ".ds.old").read_text().startswith("a user's file") and (out / "mine.txt").exists()

@@ -133,24 +133,24 @@ def claim(out: str | Path, kind: str, overwrite: bool = False, inputs: Iterable 
 
 
 def user_files(path: str | Path) -> list[str]:
-    """The top-level entries of the output ``path`` that vicdata did not write (kept on replace)."""
+    """The top-level entries of the output ``path`` that vicdata did not write (kept on replace):
+    everything its marker does not list (all of them if the marker lists nothing readable)."""
     data = _marker(Path(path))
-    if not data or data.get("files") is None:
-        return []
-    ours = set(data["files"]) | {MARKER}
+    ours = set((data or {}).get("files") or ()) | {MARKER}
     return sorted(p.name for p in Path(path).iterdir() if p.name not in ours)
 
 
 def clear(out: str | Path, kind: str) -> None:
-    """Remove what vicdata wrote in the ``kind`` output ``out`` (files a user added stay): for a
-    command that writes in place after :func:`claim` allowed the replacement."""
+    """Remove what vicdata wrote in the ``kind`` output ``out`` (only the entries its marker
+    lists; files a user added stay): for a command that writes in place after :func:`claim`
+    allowed the replacement."""
     path = Path(out)
     data = _marker(path)
     if data is None or data["kind"] != kind:
         raise OutputError(f"{out}: is not a vicdata {kind}; it is left as it is")
     keep = set(user_files(path))
     for entry in path.iterdir():
-        if entry.name in keep:
+        if entry.name in keep or entry.name == MARKER:
             continue
         if entry.is_dir() and not entry.is_symlink():
             shutil.rmtree(entry)
@@ -171,10 +171,10 @@ def replace(final: Path, out: Path, kind: str) -> None:
         return
     claim(out, kind, overwrite=True)
     old = out.parent / f".{out.name}.old"
-    if os.path.lexists(old):
-        if kind_of(old) is None and old.is_dir() and any(old.iterdir()):
-            raise OutputError(f"{old}: left by an earlier run but not vicdata's; move it away, then run again")
-        shutil.rmtree(old) if old.is_dir() and not old.is_symlink() else old.unlink()
+    if os.path.lexists(old):                    # a run killed while replacing left its old output
+        if old.is_symlink() or not old.is_dir() or (kind_of(old) is None and any(old.iterdir())):
+            raise OutputError(f"{old}: in the way, and not an output vicdata wrote; move it away, then run again")
+        shutil.rmtree(old)
     keep = user_files(out)
     os.replace(out, old)
     os.replace(final, out)

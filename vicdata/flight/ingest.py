@@ -36,7 +36,7 @@ from vicdata.flight.mcap_io import LogError
 from vicdata.flight.recording import Recording, read_recording, recordings, scan_recording
 from vicdata.flight.ros_messages import ros2_type
 from vicdata.flight.tare import FREE_GAP_M, estimate_tare
-from vicdata.flight.timeseries import (Series, clock_jump, clock_offset, nonfinite_frames, resample_linear,
+from vicdata.flight.timeseries import (Series, clock_jump, clock_offset, clock_step, nonfinite_frames, resample_linear,
                                        resample_quat)
 
 MISSING = ["privileged.friction", "privileged.normal", "privileged.heights", "privileged.gap",
@@ -125,12 +125,9 @@ def read_series(rec: Recording, mapping: dict, salvage: bool, report: dict) -> d
             jump = clock_jump(stamps)          # in the order recorded (log time)
             if jump is not None:
                 i, before, after = jump
-                where = (f"topics.{role}: {topics[role]}: its header clock goes back {before - after:.3f} s at "
-                         f"{before:.3f} s into the log (to {after:.3f} s)")
                 if not salvage:
-                    raise LogError(f"{rec.path}: {where}; sorting by time would fold the stretches before and "
-                                   "after it into one; pass --salvage to ingest the messages before the step, "
-                                   "or time: log to date them by the recorder")
+                    raise LogError(f"{rec.path}: {clock_step(f'topics.{role}: {topics[role]}: its header clock', jump)}"
+                                   ", or time: log to date them by the recorder")
                 report.setdefault("clock_back", {})[topics[role]] = {"clock": "header", "at_s": before,
                                                                     "back_s": before - after}
                 stamps, log_t, vals = stamps[:i], log_t[:i], vals[:i]

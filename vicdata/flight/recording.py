@@ -28,7 +28,7 @@ import numpy as np
 from vicdata import documents
 from vicdata.flight.mcap_io import LogError, LogRead, TopicMessages, read_log, scan_log, summary_counts
 from vicdata.flight.ros_messages import ros2_type
-from vicdata.flight.timeseries import clock_jump
+from vicdata.flight.timeseries import clock_jump, clock_step
 
 METADATA = "metadata.yaml"
 SPLIT = re.compile(r"^(?P<stem>.+)_(?P<index>\d+)\.mcap$")
@@ -244,12 +244,9 @@ def clock_back(rec: Recording, reads: list[LogRead], salvage: bool) -> dict[str,
             if jump is None:
                 continue
             i, before, after = jump
-            where = (f"topic {name}: the recorder clock (log time) goes back {before - after:.3f} s at "
-                     f"{before:.3f} s into the log (to {after:.3f} s)")
             if not salvage:
-                raise LogError(f"{read.path if len(reads) > 1 else rec.path}: {where}; sorting by time would fold "
-                               "the stretches before and after it into one; pass --salvage to ingest the messages "
-                               "before the step")
+                raise LogError(f"{read.path if len(reads) > 1 else rec.path}: "
+                               f"{clock_step(f'topic {name}: the recorder clock (log time)', jump)}")
             out[name] = {"clock": "log", "at_s": before, "back_s": before - after}
             if len(tm.messages) == len(tm.log_time):
                 tm.messages = tm.messages[:i]

@@ -47,6 +47,15 @@ def clock_jump(t: np.ndarray, tolerance: float = CLOCK_BACK_S) -> tuple[int, flo
     return i, float(latest[i - 1]), float(t[i])
 
 
+def clock_step(clock: str, jump: tuple[int, float, float]) -> str:
+    """The words for a ``clock`` that goes back (a :func:`clock_jump` result), and what to do:
+    the first half of a one-line refusal, also the warning of ``--salvage``."""
+    _, before, after = jump
+    return (f"{clock} goes back {before - after:.3f} s at {before:.3f} s into the log (to {after:.3f} s); sorting "
+            "by time would fold the stretches before and after it into one; pass --salvage to ingest the messages "
+            "before the step")
+
+
 def clock_offset(stamps: np.ndarray, log_times: np.ndarray) -> float:
     """Offset that maps a topic's header stamps onto the recorder clock: the 5th percentile
     of log_time - stamp (the clock offset plus the smallest transport latency)."""
