@@ -12,7 +12,7 @@ import pytest
 from scipy import stats
 
 from vicdata.errors import VicdataError
-from vicdata.evaluation.criterion import Criterion, markdown
+from vicdata.evaluation.criterion import Criterion, markdown, return_markdown
 from vicdata.evaluation.selection import MID_MID, REACTIVE, ContactMargin, select
 
 EPISODES = 8
@@ -136,7 +136,7 @@ def test_the_committed_validation_finding_is_what_the_rule_says_of_its_tables():
     page = (ROOT / "research" / "selection-on-validation.md").read_text()
     assert pick == "bc-motion-all" and probe.pick_line(pick, verdicts) in page
     assert "**Pick: bc-motion-all** (passes 1 of 3 families" in page
-    assert markdown(verdicts) in page and probe.return_table(verdicts) in page
+    assert markdown(verdicts) in page and return_markdown(verdicts) in page
     assert markdown(select(t, list(probe.REFERENCES))[1]).split("\n\n")[0] in page
     assert (verdicts["n"] == 8).all() and verdicts["clustered"].all()
     # bc-motion-all passes val-flat and nothing else; no student passes steps or rock; no constant as good everywhere

@@ -21,7 +21,7 @@ from vicdata.policies import ConstantPolicy
 from vicdata.sim.batched import run_batch
 from vicdata.sim.sensors import FLIGHT_LIKE_SENSORS, SensorModel
 from vicdata.study import FLIGHT_LIKE, HELDOUT, StudyConfig, lowpass_twin
-from vicdata.study.report import NOT_PAIRED, write_study
+from vicdata.study.report import NOT_PAIRED, criterion_section, two_axes_lines, write_study
 from vicdata.study.run import STAGE, _same_evaluation, _weights
 from vicdata.surfaces import SurfaceError, load_surfaces
 
@@ -146,7 +146,9 @@ def test_study_report_states_every_comparison(tmp_path):
     for head in ("## (a)", "## (b)", "## (c)", "## (d)", "## (e)", "## (f)"):
         assert head in text
     assert "## The price of no preview" not in text              # no teacher:reactive in this table
-    assert text.count("\n|---") == text.count(NOT_PAIRED) == 8               # every table of means says it is not paired
+    # every table of means says it is not paired; the two of the verdict are paired by construction
+    assert text.count("\n|---") - 2 == text.count(NOT_PAIRED) == 8
+    assert "## The verdict in the study's terms" in text
     assert "vicdata study --out eval" in text
     # budgets in the same units on every side of (c)
     assert "- BC: 1,000 teacher-labelled + 0 RL = 1,000 simulator steps" in text
@@ -258,7 +260,8 @@ def test_study_report_numbers_match_a_hand_built_table(tmp_path):
         "| heldout-flat | 2.64 | 2.28 | 1.80 | 1.80 | 1.80 | 7.80 | 7.80 | 7.80 | 13.80 | 13.80 | 13.80 |",
         "| heldout-rock | 0.100 | 0.100 | " + " | ".join(["0.500"] * 9) + " |",
         "- heldout-step: BC tilt 2.64° = 0.34× mid/mid (7.80°); BC − const mid k_l / mid k_a: -5.16 ± 1.2 "
-        "(paired, n = 3) → **lower**; contact lost BC − const mid k_l / mid k_a: -0.4 ± 0.12 (paired, n = 3) → **less**.",
+        "(paired, n = 3) → **lower**; contact lost BC − const mid k_l / mid k_a: -0.4 ± 0.12 (paired, n = 3) → **less**; "
+        "no constant keeps contact (mean contact lost ≤ 0.23 s).",          # every constant loses 0.5 s
         # (b): means on heldout-rock, the closest constant by return (low/low, -100) and domination
         "| BC | -60.0 | 0.0110 | 2.20 | 2.64 | 0.100 | 1.0 | 5.0 | 0.100 | 0.00 |",
         "| const mid k_l / high k_a | -105.0 | 0.0180 | 6.50 | 7.80 | 0.500 | 5.0 | 5.0 | 0.100 | 0.00 |",
@@ -290,6 +293,38 @@ def test_study_report_numbers_match_a_hand_built_table(tmp_path):
     assert ("Fine-tuning rule (over 3 training seeds, each higher than BC on ≥ 2 held-out suites, lower on none, "
             "contact within 0.115 s): BC + PPO: higher on heldout-flat, heldout-step, heldout-rock (passes). → not met "
             "(1 of the 3 seeds it needs): BC stays.") in text
+
+
+def test_study_verdict_judges_each_seed_by_the_criterion_worked_by_hand(tmp_path):
+    """The verdict section on ``_hand_table`` with a second training seed and one constant that
+    keeps contact on rock. By hand: BC's pitch-rate RMS 4 against everyone's 5 passes steps
+    (-1 ± 0 below 0); its tilt 2.64 against mid/mid's 7.8 + 0.5 j passes flat walls (-5.16 ± 1.24);
+    on rock its 11 mm and 2.2° are below mid/mid's 18 mm and 6.5°, and mid k_l / low k_a (18 mm,
+    contact lost 0.1 s, the only constant that keeps contact) is 7 mm worse (-0.007 ± 0, margin
+    1.8 mm): BC passes everything. Seed 1 is BC with 10° more tilt, 12.64 > 7.8 on flat walls:
+    it fails there only. The teacher's pitch rate 5 ties mid/mid's: it fails steps."""
+    main = _hand_table()
+    main.loc[main.controller == "BC", "pitch_rate_rms_dps"] = 4.0
+    feasible = (main.controller == "const mid k_l / low k_a") & (main.surface_family == "heldout-rock")
+    main.loc[feasible, "contact_loss_s"] = 0.1
+    seed = main[main.controller == "BC"].assign(controller="BC, seed 1", policy="BC, seed 1")
+    seed.loc[seed.surface_family == "heldout-flat", "high_friction_pitch_deg"] += 10.0
+    main = pd.concat([main, seed], ignore_index=True)
+    text = "\n".join(criterion_section(main, "BC", StudyConfig(bc_seeds=(1,))))
+    lines = set(text.splitlines())
+    for row in ["| BC | **pass** | **pass** | **pass** | yes |",
+                "| BC, seed 1 | fail: high_friction_pitch_deg vs const mid k_l / mid k_a +4.84 ± 1.2 (not below 0) "
+                "| **pass** | **pass** | yes |",
+                "| teacher | **pass** | fail: pitch_rate_rms_dps vs const mid k_l / mid k_a +0 ± 0 (not below 0) | **pass** | yes |",
+                "→ 1 of 2 training seeds of the recipe pass every held-out family ('BC, seed 1' fails heldout-flat)."]:
+        assert row in lines, row
+    rock = two_axes_lines(main[main.surface_family == "heldout-rock"], "BC",
+                          [c for c in dict.fromkeys(main.controller) if c.startswith("const")])
+    assert ("- better in position: const low k_l / low k_a (8.0 mm, 1.50°, contact lost 0.500 s: leaves the wall), "
+            "const low k_l / mid k_a (8.0 mm, 1.50°, contact lost 0.500 s: leaves the wall), const low k_l / high k_a "
+            "(8.0 mm, 1.50°, contact lost 0.500 s: leaves the wall); BC − the best constant that keeps contact "
+            "(const mid k_l / low k_a): -0.007 ± 0 (paired, n = 3) → **non-inferior** (margin +0.0018).") in rock
+    assert rock[-1].startswith("- better on both axes (lower left of BC in the scatter): const low k_l / low k_a")
 
 
 def test_friction_ratio_source_is_friction_over_normal_while_pressing():

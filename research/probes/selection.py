@@ -27,7 +27,7 @@ import sys
 
 import pandas as pd
 
-from vicdata.evaluation.criterion import markdown
+from vicdata.evaluation.criterion import markdown, return_markdown
 from vicdata.evaluation.paired import join_tables
 from vicdata.evaluation.selection import REACTIVE, TEACHER, gap_markdown, preview_gap, select
 
@@ -39,26 +39,6 @@ GAP_CANDIDATES = ("bc-force-all", "bc-towers-all", "bc-memory-all", "bc-motion-a
 def candidates_of(table: pd.DataFrame) -> list[str]:
     """Every controller of ``table`` that is neither a constant nor a reference, in table order."""
     return [p for p in dict.fromkeys(table["policy"]) if not str(p).startswith("const") and p not in REFERENCES]
-
-
-def return_table(verdicts: pd.DataFrame) -> str:
-    """Paired return − mid/mid per candidate and family (mean ± 95 % half-width); a second number
-    without the action-change term where the table has it."""
-    families = list(dict.fromkeys(verdicts["family"]))
-    without = verdicts["return_without_action_vs_nominal"].notna().any()
-    head = "return − mid/mid" + (" / without r_action" if without else "")
-    lines = ["| controller | " + " | ".join(f"{f}: {head}" for f in families) + " |",
-             "|---|" + "---|" * len(families)]
-    for controller, rows in verdicts.groupby("controller", sort=False):
-        cells = {}
-        for _, r in rows.iterrows():
-            cell = f"{r['return_vs_nominal']:+.1f} ± {r['return_vs_nominal_half']:.1f}"
-            if without:
-                cell += (f" / {r['return_without_action_vs_nominal']:+.1f} ± "
-                         f"{r['return_without_action_vs_nominal_half']:.1f}")
-            cells[r["family"]] = cell
-        lines.append(f"| {controller} | " + " | ".join(cells[f] for f in families) + " |")
-    return "\n".join(lines)
 
 
 def pick_line(pick: str, verdicts: pd.DataFrame) -> str:
@@ -80,7 +60,7 @@ def main(argv: list[str]) -> None:
     pick, verdicts = select(table, candidates)
     print(markdown(verdicts))
     print()
-    print(return_table(verdicts))
+    print(return_markdown(verdicts))
     print()
     print(pick_line(pick, verdicts))
     refs = [r for r in REFERENCES if r in set(table["policy"])]

@@ -112,6 +112,13 @@ def feasible(sub: pd.DataFrame, who: str, crit: Criterion = Criterion()) -> bool
         _mean(sub, who, "contact_loss_s") <= crit.margin_s
 
 
+def best_feasible(sub: pd.DataFrame, metric: str, crit: Criterion = Criterion()) -> str | None:
+    """The feasible constant of one family's rows with the lowest mean ``metric`` (None when no
+    constant keeps the tool on the wall)."""
+    ok = [c for c in constants(sub) if feasible(sub, c, crit)]
+    return min(ok, key=lambda c: _mean(sub, c, metric)) if ok else None
+
+
 def _return(sub: pd.DataFrame, who: str, ref: str) -> tuple[Paired, Paired]:
     """Paired return of ``who`` − ``ref``, and the same without the action-change term."""
     total = paired(sub, who, ref, "reward")
@@ -157,7 +164,7 @@ def judge_family(sub: pd.DataFrame, controller: str, crit: Criterion = Criterion
                     f"{metric}_vs_nominal_high": d_nom.high})
         if not d_nom.high < 0:
             reasons.append(f"{metric} vs {crit.nominal} {d_nom.mean:+.3g} ± {d_nom.half:.2g} (not below 0)")
-        best = min(ok, key=lambda c: _mean(sub, c, metric)) if ok else None
+        best = best_feasible(sub, metric, crit)
         row[f"{metric}_best_constant"] = best or ""
         if best is None:
             row.update({f"{metric}_vs_best": np.nan, f"{metric}_vs_best_high": np.nan, f"{metric}_margin": np.nan})
@@ -249,4 +256,25 @@ def markdown(verdicts: pd.DataFrame) -> str:
                      f" | {'yes' if not cross else 'no: ' + cross} |")
     if verdicts["clustered"].any():
         lines.append("\nWalls flown more than once are averaged per wall first; intervals are over walls.")
+    return "\n".join(lines)
+
+
+def return_markdown(verdicts: pd.DataFrame) -> str:
+    """Return beside the verdicts (it gates nothing): paired return − the nominal constant per
+    controller and family (mean ± 95 % half-width), and the same without the action-change term
+    where the table has it."""
+    families = list(dict.fromkeys(verdicts["family"]))
+    without = verdicts["return_without_action_vs_nominal"].notna().any()
+    head = "return − mid/mid" + (" / without r_action" if without else "")
+    lines = ["| controller | " + " | ".join(f"{f}: {head}" for f in families) + " |",
+             "|---|" + "---|" * len(families)]
+    for controller, rows in verdicts.groupby("controller", sort=False):
+        cells = {}
+        for _, r in rows.iterrows():
+            cell = f"{r['return_vs_nominal']:+.1f} ± {r['return_vs_nominal_half']:.1f}"
+            if without:
+                cell += (f" / {r['return_without_action_vs_nominal']:+.1f} ± "
+                         f"{r['return_without_action_vs_nominal_half']:.1f}")
+            cells[r["family"]] = cell
+        lines.append(f"| {controller} | " + " | ".join(cells[f] for f in families) + " |")
     return "\n".join(lines)

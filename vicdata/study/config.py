@@ -70,8 +70,15 @@ class StudyConfig:
     bc_expectile: tuple[float, float] = (0.85, 0.5)
     bc_expectile_flat: tuple[float, float] | None = (0.7, 0.5)
     """tau (k_l, k_a) on frames of flat walls (``BCConfig.expectile_flat``); None: ``bc_expectile``."""
+    bc_expectile_rough: tuple[float, float] | None = None
+    """tau (k_l, k_a) on frames of walls with tilted patches, the rock-like ones
+    (``BCConfig.expectile_rough``); None: ``bc_expectile``."""
     bc_flat_weight: float = 1.0
     """Loss weight of frames of flat walls (``BCConfig.flat_weight``)."""
+    bc_seeds: tuple[int, ...] = (1, 2)
+    """Training seeds of the shipped recipe besides ``seed``: each is trained on ``all_dataset``,
+    evaluated on the held-out suites and judged by the criterion beside the student of ``seed``
+    (a recipe, not one lucky fit, is what ships); empty: one seed."""
     dagger: int = 8
     """DAgger rounds after each student's first fit (the recipe of the shipped student); 0: plain BC."""
     dagger_episodes: int = 19
@@ -94,8 +101,8 @@ class StudyConfig:
                                             eval_every="[0, 1e10]", curve_episodes=COUNT,
                                             rl_teacher_steps="[0, 1e10]", bc_hidden="[1, 65536]",
                                             bc_epochs="[1, 1000000]", bc_batch_size="[1, 1e8]",
-                                            bc_patience="[1, 1000000]", bc_expectile="[0, 1]",
-                                            bc_expectile_flat="[0, 1]", bc_flat_weight="(0, 1e6]",
+                                            bc_patience="[1, 1000000]", bc_seeds=SEED, bc_expectile="[0, 1]",
+                                            bc_expectile_flat="[0, 1]", bc_expectile_rough="[0, 1]", bc_flat_weight="(0, 1e6]",
                                             dagger="[0, 1000]", dagger_episodes=COUNT, lerobot_steps="[1, 1e8]",
                                             lerobot_batch_size="[1, 1000000]")
     """Each numeric field's range (:func:`vicdata.config.parse_range`), checked at construction."""
@@ -123,6 +130,11 @@ def lowpass_twin(features: str) -> str:
 
 def _unfiltered(features: str) -> bool:
     return features.endswith("-nolowpass") or features in TWINS
+
+
+def seed_label(seed: int) -> str:
+    """The study's label of the shipped recipe trained at another seed."""
+    return f"BC, seed {seed}"
 
 
 def twin_label(cfg: StudyConfig) -> str:

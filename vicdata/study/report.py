@@ -20,11 +20,14 @@ from pathlib import Path
 
 import pandas as pd
 
+from vicdata.evaluation.criterion import Criterion, best_feasible, criterion, feasible
+from vicdata.evaluation.criterion import markdown as criterion_markdown
+from vicdata.evaluation.criterion import return_markdown
 from vicdata.evaluation.metrics import CONTACT_FLOOR_N, TRACKING
 from vicdata.evaluation.paired import dominated_by, paired, return_sentence, verdict
 from vicdata.evaluation.selection import REACTIVE, gap_markdown, preview_gap
 from vicdata.study import figures
-from vicdata.study.config import FAMILIES, FLIGHT_LIKE, HELDOUT, lowpass_twin, twin_label
+from vicdata.study.config import FAMILIES, FLIGHT_LIKE, HELDOUT, lowpass_twin, seed_label, twin_label
 from vicdata.study.shipping import shipping_decision
 
 FMT = {"position_rmse_m": "{:.4f}", "attitude_rmse_deg": "{:.2f}", "high_friction_pitch_deg": "{:.2f}",
@@ -87,6 +90,7 @@ def write_study(main, flight, curves, cfg, figs: Path, out: Path, budget: dict, 
     ships, rule_sentence = shipping_decision(main, tuned, "BC", HELDOUT)
     learned = tuned if ships else "BC"            # (a) and (b) show the student that ships
     lines = (intro_section(cfg, tuned, learned, minutes)
+             + criterion_section(main, learned, cfg)
              + tilt_section(main, learned, consts, figs, rel)
              + rock_section(main, learned, consts, figs, rel)
              + preview_section(main, learned)
@@ -126,6 +130,65 @@ def intro_section(cfg, tuned: str, learned: str, minutes: float) -> list[str]:
             "**tied** wherever it holds zero.", ""]
 
 
+def _by_label(table: pd.DataFrame) -> pd.DataFrame:
+    """The table with ``policy`` set to the study's labels (the criterion pairs by ``policy``)."""
+    return table.assign(policy=table["controller"])
+
+
+def criterion_section(main: pd.DataFrame, learned: str, cfg) -> list[str]:
+    """The verdict in the study's terms (:mod:`vicdata.evaluation.criterion`): each held-out
+    family judged by its headline metrics for the shipped student, the recipe's other training
+    seeds and the two teachers; return beside it, judging nothing."""
+    controllers = list(dict.fromkeys(main["controller"]))
+    seeds = [seed_label(s) for s in cfg.bc_seeds if seed_label(s) in controllers]
+    who = [c for c in [learned, *seeds, "BC" if learned != "BC" else None, "teacher", REACTIVE]
+           if c in controllers]
+    if "const mid k_l / mid k_a" not in controllers or learned not in who:
+        return []
+    verdicts = criterion(_by_label(main), who)
+    crit = Criterion()
+    students = [learned, *seeds]
+    lines = ["## The verdict in the study's terms", "",
+             "Each held-out family is judged by its headline metrics, never by return: flat walls by the tilt "
+             "on high-friction patches, steps by the pitch-rate RMS, rock by position and attitude RMSE. A "
+             "controller passes a family when it keeps the tool on the wall (no unstable episode; mean contact "
+             f"loss and the paired upper bound of its excess over mid/mid within {crit.margin_s:.2f} s, "
+             f"{100 * crit.contact_margin_share:.0f} % of the slide), beats mid k_l / mid k_a on every headline "
+             "metric (paired upper bound below 0) and comes within "
+             f"{100 * crit.non_inferiority:.0f} % of the best constant that keeps contact on each (paired upper "
+             "bound); overall, no single constant may be as good on every family. The margins were fixed before "
+             "any held-out run (`docs/evaluation.md`, the study's criterion). "
+             + (f"'{learned}' is the recipe at seed {cfg.seed}. " if learned == "BC" else f"'{learned}' is the shipped student. ")
+             + (f"{', '.join(repr(s) for s in seeds)} are the same recipe at its other training seeds. " if seeds else "")
+             + "A failing cell gives every clause it misses (paired mean ± 95 % half-width, and the margin).", "",
+             criterion_markdown(verdicts), ""]
+    passed = [s for s in students if bool(verdicts.loc[verdicts.controller == s, "passes_all"].iloc[0])]
+    fails = []
+    for s in students:
+        rows = verdicts[(verdicts.controller == s) & ~verdicts.passes]
+        if len(rows):
+            fails.append(f"'{s}' fails {', '.join(rows['family'])}")
+    lines.append(f"→ {len(passed)} of {len(students)} training seeds of the recipe pass every held-out family"
+                 + (f" ({'; '.join(fails)})." if fails else "."))
+    return lines + ["", "Return beside the verdict (it gates nothing), paired against mid/mid:", "",
+                    return_markdown(verdicts), ""]
+
+
+def best_constant_claims(rows: pd.DataFrame, learned: str, metric: str) -> str:
+    """'learned − the best constant that keeps contact on ``metric``: d ± h (paired) → verdict
+    (margin m)', or why there is none."""
+    sub = _by_label(rows)
+    best = best_feasible(sub, metric)
+    if best is None:
+        return f"no constant keeps contact (mean contact lost ≤ {Criterion().margin_s:.2f} s)"
+    crit = Criterion()
+    margin = crit.non_inferiority * sub.loc[sub.policy == best, metric].mean()
+    d = paired(rows, learned, best, metric, by="controller")
+    word = "non-inferior" if d.n and d.high <= margin else "not shown non-inferior"
+    return (f"{learned} − the best constant that keeps contact ({best}): {d.text()} → **{word}** "
+            f"(margin +{margin:.3g})")
+
+
 def tilt_section(main: pd.DataFrame, learned: str, consts: list[str], figs: Path, rel) -> list[str]:
     """(a): tilt on high-friction patches of the shipped student, the teacher and the constants,
     with the contact it was bought with."""
@@ -145,7 +208,8 @@ def tilt_section(main: pd.DataFrame, learned: str, consts: list[str], figs: Path
             lines.append(f"- {fam}: {learned} tilt {a.loc[learned, fam]:.2f}° = {ratio:.2f}× mid/mid "
                          f"({a.loc[MID, fam]:.2f}°); "
                          + claim(rows, learned, MID, "high_friction_pitch_deg", False, ("lower", "higher")) + "; contact lost "
-                         + claim(rows, learned, MID, "contact_loss_s", False, ("less", "more")) + ".")
+                         + claim(rows, learned, MID, "contact_loss_s", False, ("less", "more")) + "; "
+                         + best_constant_claims(rows, learned, "high_friction_pitch_deg") + ".")
     return lines + ["", "(Zhang et al., RA-L 2022, report 1.3° for their learned policy against 4.9° for their constant baseline.) A low tilt bought by leaving the wall is no "
                     "win: read it beside the contact table.", ""]
 
@@ -162,6 +226,7 @@ def rock_section(main: pd.DataFrame, learned: str, consts: list[str], figs: Path
              f"On heldout-rock {learned} has {return_sentence(rock_rows, learned, consts, by='controller')}; "
              f"dominated in (position RMSE, attitude RMSE, contact lost; paired intervals) by: "
              f"{', '.join(dom) if dom else 'none'}. The scatter shows every held-out family.", ""]
+    lines += two_axes_lines(rock_rows, learned, consts) + [""]
     for fam in HELDOUT:
         rows = _suite(main, fam)
         d = dominated_by(rows, learned, TRACKING, consts, by="controller")
@@ -169,6 +234,32 @@ def rock_section(main: pd.DataFrame, learned: str, consts: list[str], figs: Path
                      f"{', '.join(d) or 'none'}; unstable episodes: "
                      f"{int(rows[rows.controller == learned].unstable.sum())}.")
     return lines + [""]
+
+
+def two_axes_lines(rows: pd.DataFrame, learned: str, consts: list[str]) -> list[str]:
+    """The rock on the paper's two axes (position, attitude RMSE): the constants that track better
+    than ``learned`` on each and the contact they lose, and the paired comparison with the best
+    constant that keeps contact on each axis."""
+    m = rows.groupby("controller")[["position_rmse_m", "attitude_rmse_deg", "contact_loss_s"]].mean()
+    me = m.loc[learned]
+    sub = _by_label(rows)
+    crit = Criterion()
+
+    def named(cs):
+        return ", ".join(f"{c} ({m.loc[c, 'position_rmse_m'] * 1000:.1f} mm, {m.loc[c, 'attitude_rmse_deg']:.2f}°, "
+                         f"contact lost {m.loc[c, 'contact_loss_s']:.3f} s"
+                         + ("" if feasible(sub, c, crit) else ": leaves the wall") + ")" for c in cs) or "none"
+
+    out = [f"On the paper's two axes, {learned} tracks at {me.position_rmse_m * 1000:.1f} mm and "
+           f"{me.attitude_rmse_deg:.2f}° (contact lost {me.contact_loss_s:.3f} s); a constant that keeps contact "
+           f"loses at most {crit.margin_s:.2f} s:", ""]
+    for metric, axis in (("position_rmse_m", "position"), ("attitude_rmse_deg", "attitude")):
+        better = [c for c in consts if c in m.index and m.loc[c, metric] < me[metric]]
+        out.append(f"- better in {axis}: {named(better)}; " + best_constant_claims(rows, learned, metric) + ".")
+    both = [c for c in consts if c in m.index and m.loc[c, "position_rmse_m"] < me.position_rmse_m
+            and m.loc[c, "attitude_rmse_deg"] < me.attitude_rmse_deg]
+    out.append(f"- better on both axes (lower left of {learned} in the scatter): {named(both)}.")
+    return out
 
 
 def finetune_section(main: pd.DataFrame, curves: dict, budget: dict, cfg, tuned: str, rule_sentence: str,

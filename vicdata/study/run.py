@@ -27,7 +27,7 @@ import pandas as pd
 from vicdata import documents, outputs
 from vicdata.errors import VicdataError
 from vicdata.executor import Executor, TaskError, run_tasks
-from vicdata.study.config import FLIGHT_LIKE, HELDOUT, StudyConfig, lowpass_twin, twin_label
+from vicdata.study.config import FLIGHT_LIKE, HELDOUT, StudyConfig, lowpass_twin, seed_label, twin_label
 from vicdata.study.lerobot_stage import (LABELS, LEROBOT_ARGS, return_by_term, seconds_per_update, step_times,
                                         train_all, training_copy)
 from vicdata.generate import generate, older_schema, read_recipe
@@ -211,6 +211,7 @@ class Study:
         # every student is trained the same way (BC + cfg.dagger DAgger rounds) except the
         # plain-BC row; the models train workers-at-a-time, then the two RL runs
         bc = self.train({"bc-all": ("bc", data_all, cfg.features, cfg.dagger),
+                         **{f"bc-all-s{seed}": ("bc", data_all, cfg.features, cfg.dagger, seed) for seed in cfg.bc_seeds},
                          "bc-all-nodagger": ("bc", data_all, cfg.features, 0),
                          "bc-all-twin": ("bc", data_all, lowpass_twin(cfg.features), cfg.dagger),
                          "bc-all-noisy": ("bc", data_noisy, cfg.features, cfg.dagger),
@@ -228,10 +229,12 @@ class Study:
         names = {str(ppo_all): finetuned_label(ppo_all), str(bc_all): "BC", str(scratch): "direct RL",
                  **{p: "RL teacher" for p in rl_teacher},
                  str(plain): "BC, no DAgger", str(twin): twin_label(cfg), str(noisy): "BC, noisy training",
-                 **{str(p): f"BC, {f} only" for f, p in fam.items()}}
+                 **{str(p): f"BC, {f} only" for f, p in fam.items()},
+                 **{str(bc[f"bc-all-s{seed}"]): seed_label(seed) for seed in cfg.bc_seeds}}
         main = self.evaluate("heldout", ["grid", "teacher", "teacher:reactive", str(ppo_all), str(bc_all), str(plain), str(scratch),
                                          str(twin)]
-                             + [str(p) for p in fam.values()] + rl_teacher)
+                             + [str(p) for p in fam.values()] + rl_teacher
+                             + [str(bc[f"bc-all-s{seed}"]) for seed in cfg.bc_seeds])
         flight = self.evaluate("heldout-flight-like", [str(bc_all), str(noisy), str(twin), "constant:0,0.5"],
                                sim=FLIGHT_LIKE)
         # the RL teacher against the handcrafted one where the choice of teacher is made: the validation walls
@@ -262,7 +265,8 @@ class Study:
 
 def _describe(job: tuple) -> str:
     if job[0] == "bc":
-        return f"BC{f' + DAgger {job[3]}' if job[3] else ''} ({job[2]}) on {Path(job[1]).name}:"
+        seed = f", seed {job[4]}" if len(job) > 4 else ""
+        return f"BC{f' + DAgger {job[3]}' if job[3] else ''} ({job[2]}{seed}) on {Path(job[1]).name}:"
     if job[0] == "teacher":
         return f"RL teacher ({job[1]} RL steps, privileged inputs):"
     return f"{'direct RL' if job[2] else 'BC + PPO'} ({job[3]} RL steps) from {Path(job[1]).name}:"
@@ -343,13 +347,14 @@ def _train_job(cfg: StudyConfig, job: tuple, name: str) -> tuple[dict[str, bytes
 
 def _train(cfg: StudyConfig, job: tuple, out: str) -> None:
     if job[0] == "bc":
-        _, dataset, features, rounds = job
-        train_bc(BCConfig(dataset=dataset, features=features, seed=cfg.seed, epochs=cfg.bc_epochs,
+        _, dataset, features, rounds, *seed = job
+        train_bc(BCConfig(dataset=dataset, features=features, seed=seed[0] if seed else cfg.seed, epochs=cfg.bc_epochs,
                           hidden=tuple(cfg.bc_hidden),
                           k_l_inputs=tuple(cfg.bc_k_l_inputs) if cfg.bc_k_l_inputs else None,
                           batch_size=cfg.bc_batch_size, patience=cfg.bc_patience, loss=cfg.bc_loss,
                           expectile=tuple(cfg.bc_expectile),
                           expectile_flat=tuple(cfg.bc_expectile_flat) if cfg.bc_expectile_flat else None,
+                          expectile_rough=tuple(cfg.bc_expectile_rough) if cfg.bc_expectile_rough else None,
                           flat_weight=cfg.bc_flat_weight, dagger=rounds,
                           dagger_episodes=cfg.dagger_episodes, dagger_rollout=cfg.dagger_rollout), out, progress=False)
     elif job[0] == "teacher":
