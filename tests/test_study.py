@@ -22,7 +22,7 @@ from vicdata.sim.batched import run_batch
 from vicdata.sim.sensors import FLIGHT_LIKE_SENSORS, SensorModel
 from vicdata.study import FLIGHT_LIKE, HELDOUT, StudyConfig, lowpass_twin
 from vicdata.study.report import NOT_PAIRED, criterion_section, two_axes_lines, write_study
-from vicdata.study.run import STAGE, _same_evaluation, _weights
+from vicdata.study.run import STAGE, _job_key, _same_evaluation, _same_model, _weights
 from vicdata.surfaces import SurfaceError, load_surfaces
 
 
@@ -427,6 +427,24 @@ def test_study_report_is_the_pinned_text(tmp_path, lean, expected):
     inputs = _report_inputs(lean)
     text = write_study(figs=tmp_path / "study", out=tmp_path, **inputs)
     assert text == (EXPECTED / expected).read_text(encoding="utf-8")
+
+
+def test_a_trained_model_is_reused_only_for_the_same_job_and_recipe(tmp_path):
+    """A rerun with another recipe, another seed or another job trains again; the same one reuses."""
+    model = tmp_path / "bc-all"
+    model.mkdir()
+    (model / "model.safetensors").write_bytes(b"weights")
+    job = ("bc", "/data/train-all", "paper6-force", 8)
+    key = _job_key(StudyConfig(), job)
+    assert not _same_model(model, key)                              # no record of what it was trained for
+    (model / STAGE).write_text(json.dumps({"seconds": 3.0, "job": key}))
+    assert _same_model(model, key)
+    assert _same_model(model, _job_key(StudyConfig(episodes=4, workers=1), job))      # evaluation settings only
+    assert _same_model(model, _job_key(StudyConfig(bc_seeds=(3,)), job))            # which other seeds, not how
+    for other in (StudyConfig(bc_expectile_flat=(0.5, 0.5)), StudyConfig(seed=3), StudyConfig(dagger=2)):
+        assert not _same_model(model, _job_key(other, job))
+    assert not _same_model(model, _job_key(StudyConfig(), job + (1,)))
+    assert not _same_model(tmp_path / "missing", key)
 
 
 def test_family_datasets_name_known_families():

@@ -118,7 +118,8 @@ class Study:
         datasets and parent models written here); a job returns its model directory's files,
         which this process moves into place only when complete."""
         paths = {name: self.work / "models" / name for name in jobs}
-        todo = [n for n in jobs if not (paths[n] / "model.safetensors").is_file()]
+        keys = {n: _job_key(self.cfg, jobs[n]) for n in jobs}
+        todo = [n for n in jobs if not _same_model(paths[n], keys[n])]
         reused = [n for n in jobs if n not in todo]
         if reused:
             self.say(f"models reused from {self.work / 'models'} (trained by an earlier run): "
@@ -128,7 +129,8 @@ class Study:
             # always on this machine: training reads the datasets and parent models written here
             local = Executor("local", max(1, min(self.cfg.workers, len(todo))))
             for i, (files, seconds) in run_tasks(_train_job, tasks, local, lambda t: f"training {t[2]}"):
-                _write_model(paths[todo[i]], {**files, STAGE: json.dumps({"seconds": round(seconds, 1)}).encode()})
+                _write_model(paths[todo[i]], {**files, STAGE: json.dumps({"seconds": round(seconds, 1),
+                                                                           "job": keys[todo[i]]}).encode()})
                 self.say(f"{_describe(jobs[todo[i]])} {todo[i]}: {seconds:.0f} s")
         except TaskError as exc:
             raise VicdataError(f"study: {exc} (finished models are kept in {self.work / 'models'}; rerun to resume)") from None
@@ -274,6 +276,31 @@ def _describe(job: tuple) -> str:
 
 STAGE = "study_stage.json"
 """Written beside a stage's result: its wall time, reported again when a later run reuses it."""
+
+
+TRAINING_FIELDS = ("seed", "features", "ppo_steps", "eval_every", "curve_episodes", "select_surfaces", "ppo_surfaces",
+                   "dagger", "dagger_episodes", "dagger_rollout")
+"""The study's settings, besides every ``bc_*`` one but ``bc_seeds`` (which models, not how), that a
+trained stage depends on."""
+
+
+def _job_key(cfg: StudyConfig, job: tuple) -> dict:
+    """What a training stage was asked (the job and the settings it reads), as JSON data: a model
+    is reused only when an earlier run trained it for the same (a changed recipe retrains)."""
+    settings = {k: v for k, v in dataclasses.asdict(cfg).items()
+                if (k.startswith("bc_") and k != "bc_seeds") or k in TRAINING_FIELDS}     # the seed is in the job
+    return json.loads(json.dumps({"job": list(job), "settings": settings}))
+
+
+def _same_model(path: Path, key: dict) -> bool:
+    """Whether ``path`` holds a model an earlier run trained for ``key`` (models from before the
+    key was recorded are trained again)."""
+    if not (path / "model.safetensors").is_file():
+        return False
+    try:
+        return documents.load_mapping(path / STAGE).get("job") == key
+    except VicdataError:
+        return False
 
 
 def _stage_time(path: Path) -> str:
