@@ -322,3 +322,24 @@ def test_the_reactive_teacher_is_the_teacher_on_flat_ground_ahead_whatever_the_g
     np.testing.assert_array_equal(reactive.step_ahead(obs), np.zeros(n, dtype=bool))
     differs = np.abs(full.rule(obs) - reactive.rule(obs)).max(axis=1) > 1e-9
     assert differs.mean() > 0.5                    # the look-ahead matters on most of these grounds
+
+
+def test_a_teacher_spec_changes_exactly_the_parameters_it_names():
+    """``teacher:KEY=VALUE/...`` is the default teacher with those fields replaced, of each field's
+    kind, and named by its spec; a wrong key, kind or count is refused in one line naming it."""
+    from vicdata.errors import VicdataError
+
+    t = parse_policy("teacher:k_a_step=0.3/mu_knots=0.1,0.3,0.6/recede_points=4/hold_force_n=2")
+    base = HandcraftedTeacher()
+    changed = {k for k, v in t.params().items() if v != base.params()[k]}
+    assert changed == {"k_a_step", "mu_knots", "recede_points", "hold_force_n", "name"}
+    assert (t.k_a_step, t.mu_knots, t.recede_points, t.hold_force_n) == (0.3, (0.1, 0.3, 0.6), 4, 2.0)
+    assert isinstance(t.recede_points, int) and t.name == "teacher:k_a_step=0.3/mu_knots=0.1,0.3,0.6/recede_points=4/hold_force_n=2"
+    for spec, words in [("k_a_stp=0.3", "KEY one of"), ("k_a_step=x", "expected a number"),
+                        ("mu_knots=0.1,0.2", "expected 3 comma-separated numbers, got 2"),
+                        ("recede_points=1.5", "whole number"), ("k_a_step=nan", "finite"),
+                        ("k_a_step=0.1/k_a_step=0.2", "given twice"), ("k_a_step", "KEY=VALUE"),
+                        ("name=x", "KEY one of")]:
+        with pytest.raises(VicdataError, match=words) as err:
+            parse_policy(f"teacher:{spec}")
+        assert "\n" not in str(err.value) and f"teacher:{spec}" in str(err.value)

@@ -78,15 +78,8 @@ def variant(name: str) -> dict:
     """A named variant, or teacher parameters written ``k_l_knots=0,0,0/hold_force_n=1``."""
     if name in VARIANTS or Path(name).is_dir():
         return VARIANTS[name]
-    out = {}
-    for item in name.split("/"):
-        key, value = item.split("=")
-        if value in ("True", "False"):
-            out[key] = value == "True"
-            continue
-        vals = tuple(float(v) for v in value.split(","))
-        out[key] = vals if len(vals) > 1 else (int(vals[0]) if key.endswith("_points") else vals[0])
-    return out
+    teacher = HandcraftedTeacher.from_spec(name)
+    return {k: v for k, v in teacher.params().items() if v != getattr(HandcraftedTeacher(), k)}
 
 
 def policy(name: str):

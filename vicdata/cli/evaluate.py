@@ -38,7 +38,7 @@ def study(config: StudyConfig,
 
 @app.command("eval")
 @from_config(EvalConfig, partial=True, repeat=("policies", "surfaces"), help={
-    "policies": "model dir or shipped model's name | teacher | constant:KL,KA | lerobot:CHECKPOINT_DIR | "
+    "policies": "model dir or shipped model's name | teacher | teacher:reactive | teacher:KEY=VALUE/... | constant:KL,KA | lerobot:CHECKPOINT_DIR | "
                 "onnx:EXPORT_DIR | c:EXPORT_DIR (an export flown in the loop) | grid",
     "surfaces": "suite name or surface spec file",
     "episodes": "episodes per controller and surface set",

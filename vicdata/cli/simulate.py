@@ -14,7 +14,7 @@ app = typer.Typer(rich_markup_mode=None)
 
 
 @app.command("rollout")
-@from_config(RolloutConfig, help={"policy": "teacher | constant:KL,KA (KL, KA in [0, 1]) | onnx:EXPORT_DIR | c:EXPORT_DIR | "
+@from_config(RolloutConfig, help={"policy": "teacher | teacher:reactive | teacher:KEY=VALUE/... | constant:KL,KA (KL, KA in [0, 1]) | onnx:EXPORT_DIR | c:EXPORT_DIR | "
                                             "MODEL_DIR or a shipped "
                                             "model's name | lerobot:CHECKPOINT_DIR"})
 def rollout(config: RolloutConfig,

@@ -104,9 +104,9 @@ def check(cfg: EvalConfig, out: Path) -> tuple[list[str], dict]:
         raise VicdataError("give at least one --policies and one --surfaces")
     policies = expand_policies(cfg.policies)
     for p in policies:
-        if not (p in ("teacher", "handcrafted", "teacher:reactive") or p.startswith(("constant:", "lerobot:", "onnx:", "c:"))
+        if not (p in ("teacher", "handcrafted") or p.startswith(("teacher:", "constant:", "lerobot:", "onnx:", "c:"))
                 or resolve_model(p).is_dir()):
-            raise VicdataError(f"policy {p!r}: not a model directory or a shipped model's name, 'teacher', "
+            raise VicdataError(f"policy {p!r}: not a model directory or a shipped model's name, 'teacher', 'teacher:KEY=VALUE', "
                                "'constant:KL,KA', 'grid', lerobot:CHECKPOINT_DIR, onnx:EXPORT_DIR or c:EXPORT_DIR")
         parse_policy(p)
     sim = SimConfig.from_dict(cfg.sim)

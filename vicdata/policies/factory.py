@@ -36,7 +36,8 @@ def expand_policies(specs) -> list[str]:
 
 
 def parse_policy(text: str) -> Policy:
-    """``teacher`` | ``teacher:reactive`` | ``constant:KL,KA`` (KL, KA in [0, 1]) | a model
+    """``teacher`` | ``teacher:reactive`` | ``teacher:KEY=VALUE/...`` (the teacher with some
+    parameters changed: :meth:`HandcraftedTeacher.from_spec`) | ``constant:KL,KA`` (KL, KA in [0, 1]) | a model
     directory or a shipped model's name (a student) | ``lerobot:CHECKPOINT_DIR`` (a LeRobot
     pretrained-model directory) | ``onnx:DIR`` or ``c:DIR`` (an export directory, or a shipped
     model's name for its ``export/``: flown through onnxruntime or the compiled C)."""
@@ -53,6 +54,8 @@ def parse_policy(text: str) -> Policy:
         return HandcraftedTeacher()
     if text == "teacher:reactive":
         return HandcraftedTeacher.reactive()
+    if text.startswith("teacher:"):
+        return HandcraftedTeacher.from_spec(text[len("teacher:"):])
     if text.startswith("constant:"):
         body = text[len("constant:"):]
         parts = body.split(",")

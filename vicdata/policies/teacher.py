@@ -6,6 +6,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from vicdata.config import ContactConfig, ControllerConfig, TaskConfig
+from vicdata.errors import VicdataError
 
 
 def _ramp(x, lo, hi):
@@ -164,6 +165,25 @@ class HandcraftedTeacher:
         return cls(flat_tol=float("inf"), k_l_rough=0.0, recede=float("inf"), step_rise=float("inf"),
                    name="teacher:reactive")
 
+    @classmethod
+    def from_spec(cls, spec: str) -> "HandcraftedTeacher":
+        """The teacher with some parameters changed, written ``key=value/key=v1,v2,v3``
+        (``teacher:k_a_step=0.3/hold_force_step_n=2.5`` on the command line): each key a field of
+        this rule, each value of that field's kind (a number, ``True``/``False``, or as many
+        comma-separated numbers as the default has). Its name is ``teacher:SPEC``."""
+        defaults = {f.name: getattr(cls(), f.name) for f in fields(cls) if not f.name.startswith("_") and f.name != "name"}
+        out = {}
+        for item in str(spec).split("/"):
+            key, eq, value = item.partition("=")
+            key = key.strip()
+            if not eq or key not in defaults:
+                raise VicdataError(f"teacher:{spec}: {item!r} is not KEY=VALUE with KEY one of {', '.join(defaults)} "
+                                   "(or teacher:reactive)")
+            if key in out:
+                raise VicdataError(f"teacher:{spec}: {key} given twice")
+            out[key] = _parse_value(spec, key, value.strip(), defaults[key])
+        return cls(**out, name=f"teacher:{spec}")
+
     def params(self) -> dict:
         """The rule's parameters (what a dataset's provenance records)."""
         return {f.name: getattr(self, f.name) for f in fields(self) if not f.name.startswith("_")}
@@ -258,3 +278,30 @@ class HandcraftedTeacher:
         k_l = np.where(step, tab["step_floor"], k_l)
         k_a = np.where(step, self.k_a_step, k_a)
         return np.stack([k_l, k_a], -1)
+
+
+def _parse_value(spec: str, key: str, value: str, default):
+    """``value`` as the kind of ``default`` (bool, int, float, or a tuple of as many floats)."""
+    where = f"teacher:{spec}: {key}={value}"
+    if isinstance(default, bool):
+        if value not in ("True", "False"):
+            raise VicdataError(f"{where}: expected True or False")
+        return value == "True"
+    try:
+        numbers = [float(v) for v in value.split(",")]
+    except ValueError:
+        raise VicdataError(f"{where}: expected a number" + (f" or {len(default)} comma-separated numbers"
+                                                           if isinstance(default, (tuple, list)) else "")) from None
+    if not all(np.isfinite(numbers)):
+        raise VicdataError(f"{where}: expected finite numbers")
+    if isinstance(default, (tuple, list)):
+        if len(numbers) != len(default):
+            raise VicdataError(f"{where}: expected {len(default)} comma-separated numbers, got {len(numbers)}")
+        return tuple(numbers)
+    if len(numbers) != 1:
+        raise VicdataError(f"{where}: expected one number")
+    if isinstance(default, int):
+        if numbers[0] != int(numbers[0]):
+            raise VicdataError(f"{where}: expected a whole number")
+        return int(numbers[0])
+    return numbers[0]
