@@ -441,8 +441,11 @@ def test_a_trained_model_is_reused_only_for_the_same_job_and_recipe(tmp_path):
     assert _same_model(model, key)
     assert _same_model(model, _job_key(StudyConfig(episodes=4, workers=1), job))      # evaluation settings only
     assert _same_model(model, _job_key(StudyConfig(bc_seeds=(3,)), job))            # which other seeds, not how
-    for other in (StudyConfig(bc_expectile_flat=(0.5, 0.5)), StudyConfig(seed=3), StudyConfig(dagger=2)):
+    for other in (StudyConfig(bc_expectile_flat=(0.5, 0.5)), StudyConfig(seed=3), StudyConfig(dagger_episodes=5)):
         assert not _same_model(model, _job_key(other, job))
+    rl = ("rl", "/models/bc-all", False, 1000)
+    assert _job_key(StudyConfig(), rl)["config"]["policy"] == "/models/bc-all"       # the fine-tuning config itself
+    assert _job_key(StudyConfig(), rl) != _job_key(StudyConfig(select_surfaces="val-flat"), rl)
     assert not _same_model(model, _job_key(StudyConfig(), job + (1,)))
     assert not _same_model(tmp_path / "missing", key)
 

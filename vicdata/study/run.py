@@ -278,18 +278,13 @@ STAGE = "study_stage.json"
 """Written beside a stage's result: its wall time, reported again when a later run reuses it."""
 
 
-TRAINING_FIELDS = ("seed", "features", "ppo_steps", "eval_every", "curve_episodes", "select_surfaces", "ppo_surfaces",
-                   "dagger", "dagger_episodes", "dagger_rollout")
-"""The study's settings, besides every ``bc_*`` one but ``bc_seeds`` (which models, not how), that a
-trained stage depends on."""
-
-
 def _job_key(cfg: StudyConfig, job: tuple) -> dict:
-    """What a training stage was asked (the job and the settings it reads), as JSON data: a model
-    is reused only when an earlier run trained it for the same (a changed recipe retrains)."""
-    settings = {k: v for k, v in dataclasses.asdict(cfg).items()
-                if (k.startswith("bc_") and k != "bc_seeds") or k in TRAINING_FIELDS}     # the seed is in the job
-    return json.loads(json.dumps({"job": list(job), "settings": settings}))
+    """What a training stage was asked, as JSON data: the job and the whole config it trains with
+    (:func:`_job_config`), so a model is reused only when an earlier run trained it the same way (a
+    changed recipe, seed or fine-tuning setting retrains)."""
+    config, extra = _job_config(cfg, job)
+    return json.loads(json.dumps({"job": list(job), "config": dataclasses.asdict(config), **extra},
+                                 default=str))
 
 
 def _same_model(path: Path, key: dict) -> bool:
@@ -372,29 +367,39 @@ def _train_job(cfg: StudyConfig, job: tuple, name: str) -> tuple[dict[str, bytes
     return files, time.perf_counter() - t0
 
 
-def _train(cfg: StudyConfig, job: tuple, out: str) -> None:
+def _job_config(cfg: StudyConfig, job: tuple):
+    """The config a study job trains with (``BCConfig``, ``TeacherConfig`` or ``FinetuneConfig``)
+    and the run settings beside it: the one place a stage's settings come from."""
     if job[0] == "bc":
         _, dataset, features, rounds, *seed = job
-        train_bc(BCConfig(dataset=dataset, features=features, seed=seed[0] if seed else cfg.seed, epochs=cfg.bc_epochs,
-                          hidden=tuple(cfg.bc_hidden),
-                          k_l_inputs=tuple(cfg.bc_k_l_inputs) if cfg.bc_k_l_inputs else None,
-                          batch_size=cfg.bc_batch_size, patience=cfg.bc_patience, loss=cfg.bc_loss,
-                          expectile=tuple(cfg.bc_expectile),
-                          expectile_flat=tuple(cfg.bc_expectile_flat) if cfg.bc_expectile_flat else None,
-                          expectile_rough=tuple(cfg.bc_expectile_rough) if cfg.bc_expectile_rough else None,
-                          flat_weight=cfg.bc_flat_weight, dagger=rounds,
-                          dagger_episodes=cfg.dagger_episodes, dagger_rollout=cfg.dagger_rollout), out, progress=False)
+        return BCConfig(dataset=dataset, features=features, seed=seed[0] if seed else cfg.seed, epochs=cfg.bc_epochs,
+                        hidden=tuple(cfg.bc_hidden),
+                        k_l_inputs=tuple(cfg.bc_k_l_inputs) if cfg.bc_k_l_inputs else None,
+                        batch_size=cfg.bc_batch_size, patience=cfg.bc_patience, loss=cfg.bc_loss,
+                        expectile=tuple(cfg.bc_expectile),
+                        expectile_flat=tuple(cfg.bc_expectile_flat) if cfg.bc_expectile_flat else None,
+                        expectile_rough=tuple(cfg.bc_expectile_rough) if cfg.bc_expectile_rough else None,
+                        flat_weight=cfg.bc_flat_weight, dagger=rounds,
+                        dagger_episodes=cfg.dagger_episodes, dagger_rollout=cfg.dagger_rollout), {}
+    if job[0] == "teacher":
+        return (TeacherConfig(surfaces=cfg.ppo_surfaces, steps=job[1], seed=cfg.seed),
+                {"eval_every": cfg.eval_every, "eval_episodes": cfg.curve_episodes})
+    _, parent, scratch, steps = job
+    # about the same number of learning-curve points for every budget
+    every = max(cfg.eval_every, steps // max(1, cfg.ppo_steps // cfg.eval_every)) if cfg.eval_every else 0
+    ft = FinetuneConfig(policy=parent, surfaces=cfg.ppo_surfaces, steps=steps, seed=cfg.seed,
+                        select_surfaces=cfg.select_surfaces)
+    return (direct_rl(ft) if scratch else ft), {"eval_every": every, "eval_episodes": cfg.curve_episodes}
+
+
+def _train(cfg: StudyConfig, job: tuple, out: str) -> None:
+    config, extra = _job_config(cfg, job)
+    if job[0] == "bc":
+        train_bc(config, out, progress=False)
     elif job[0] == "teacher":
-        train_teacher(TeacherConfig(surfaces=cfg.ppo_surfaces, steps=job[1], seed=cfg.seed), out,
-                      eval_every=cfg.eval_every, eval_episodes=cfg.curve_episodes, progress=False)
+        train_teacher(config, out, progress=False, **extra)
     else:
-        _, parent, scratch, steps = job
-        # about the same number of learning-curve points for every budget
-        every = max(cfg.eval_every, steps // max(1, cfg.ppo_steps // cfg.eval_every)) if cfg.eval_every else 0
-        ft = FinetuneConfig(policy=parent, surfaces=cfg.ppo_surfaces, steps=steps, seed=cfg.seed,
-                            select_surfaces=cfg.select_surfaces)
-        finetune(direct_rl(ft) if scratch else ft, out, eval_every=every,
-                 eval_episodes=cfg.curve_episodes, progress=False)
+        finetune(config, out, progress=False, **extra)
 
 
 def run_study(cfg: StudyConfig, out: str | Path, progress: bool = True) -> Path:
