@@ -106,7 +106,7 @@ class Study:
                      "signals, without observation.environment_state, which the study does not read)")
             return str(path)
         t0 = time.perf_counter()
-        generate(config, path, progress=self.progress)
+        generate(config, path, resume=True, progress=self.progress)      # an interrupted study completes its datasets
         self.say(f"dataset {recipe}: {path} ({time.perf_counter() - t0:.0f} s)")
         return str(path)
 
