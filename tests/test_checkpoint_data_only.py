@@ -33,7 +33,8 @@ from vicdata.surfaces import load_surfaces
 ROOT = Path(__file__).resolve().parents[1]
 POLICY = ROOT / "models" / "bc-force-all"
 OPTIONS = ["--policy", str(POLICY), "--steps", "1000", "--warmup", "500", "--duration-s", "2", "--envs", "2",
-           "--rollout-steps", "500", "--batch-size", "100", "--eval-every", "500", "--eval-episodes", "1"]
+           "--rollout-steps", "500", "--batch-size", "100", "--eval-every", "500", "--eval-episodes", "1",
+           "--keep-rule", "return"]
 runner = CliRunner()
 
 
@@ -69,7 +70,7 @@ def payload_calls(blob: bytes) -> set[str]:
 def killed(tmp_path_factory) -> Path:
     """The output of a fine-tuning killed right after its first checkpoint (OPTIONS)."""
     out = tmp_path_factory.mktemp("killed") / "ft"
-    cfg = ft.FinetuneConfig(policy=str(POLICY), steps=1000, critic_warmup_steps=500, duration_s=2.0, envs=2,
+    cfg = ft.FinetuneConfig(keep_rule="return", policy=str(POLICY), steps=1000, critic_warmup_steps=500, duration_s=2.0, envs=2,
                             ppo=PPOConfig(rollout_steps=500, batch_size=100))
 
     class Killed(Exception):
@@ -169,8 +170,8 @@ def test_json_that_names_classes_and_functions_is_refused(out):
     """Entries of state.json that name a vicdata class (the export runner, on a folder) or a
     builtin are no entries of a checkpoint: refused by name, nothing is built or called."""
     state = _state(out)
-    state["env"]["venv"]["py/object"] = "vicdata.policies.exported.ExportPolicy"
-    state["env"]["venv"]["py/state"] = {"kind": "c", "directory": str(out.parent / "planted-export")}
+    state["env"]["venv"]["venv"]["py/object"] = "vicdata.policies.exported.ExportPolicy"
+    state["env"]["venv"]["venv"]["py/state"] = {"kind": "c", "directory": str(out.parent / "planted-export")}
     state["__reduce__"] = ["builtins.eval", f"__import__('os').system('touch {out.parent / 'ran'}')"]
     _put_state(out, state)
     line = _refused(out, out / ft.RESUME / resume_file.STATE)
@@ -180,13 +181,13 @@ def test_json_that_names_classes_and_functions_is_refused(out):
 def test_an_npz_with_an_object_array_is_refused_unpickled(out):
     """An object array (a pickle inside the .npz) whose loading would run ``os.system`` is refused."""
     arrays = _arrays(out)
-    arrays["env/cmd"] = np.array([Planted(out.parent / "ran")], dtype=object)
+    arrays["env/venv/cmd"] = np.array([Planted(out.parent / "ran")], dtype=object)
     _put_arrays(out, arrays)
     line = _refused(out, out / ft.RESUME / resume_file.ARRAYS)
     assert "cannot be read as numpy arrays" in line and "allow_pickle" in line
     import zipfile
     with zipfile.ZipFile(out / ft.RESUME / resume_file.ARRAYS) as z:     # the array's bytes hold a live pickle
-        raw = z.read("env/cmd.npy")
+        raw = z.read("env/venv/cmd.npy")
     assert payload_calls(raw[raw.index(b"\x80"):]) == {"system"}
     assert not (out.parent / "ran").exists()
 
@@ -226,31 +227,31 @@ def _missing_file(out):
 
 def _missing_array(out):
     arrays = _arrays(out)
-    del arrays["env/cmd"]
+    del arrays["env/venv/cmd"]
     _put_arrays(out, arrays)
 
 
 def _wrong_dtype(out):
     arrays = _arrays(out)
-    arrays["env/venv/batch/steps"] = arrays["env/venv/batch/steps"].astype(np.float64)
+    arrays["env/venv/venv/batch/steps"] = arrays["env/venv/venv/batch/steps"].astype(np.float64)
     _put_arrays(out, arrays)
 
 
 def _wrong_shape(out):
     arrays = _arrays(out)
-    arrays["env/venv/physics/state"] = arrays["env/venv/physics/state"][:, :-1]
+    arrays["env/venv/venv/physics/state"] = arrays["env/venv/venv/physics/state"][:, :-1]
     _put_arrays(out, arrays)
 
 
 def _out_of_range(out):
     arrays = _arrays(out)
-    arrays["env/venv/surface_index"] = np.array([0, 99], dtype=arrays["env/venv/surface_index"].dtype)
+    arrays["env/venv/venv/surface_index"] = np.array([0, 99], dtype=arrays["env/venv/venv/surface_index"].dtype)
     _put_arrays(out, arrays)
 
 
 def _generator_out_of_range(out):
     state = _state(out)
-    state["env"]["venv"]["batch"]["noise"][1]["state"] = -1
+    state["env"]["venv"]["venv"]["batch"]["noise"][1]["state"] = -1
     _put_state(out, state)
 
 
@@ -276,7 +277,7 @@ def _wrong_tensor(out):
 
 
 def _extra_array(out):
-    _put_arrays(out, _arrays(out), **{"env/venv/__class__": np.zeros(1)})
+    _put_arrays(out, _arrays(out), **{"env/venv/venv/__class__": np.zeros(1)})
 
 
 @pytest.mark.parametrize("damage, file, expect", [
@@ -285,16 +286,16 @@ def _extra_array(out):
     (_missing_key, resume_file.STATE, "sb3._n_updates: missing"),
     (_not_json, resume_file.STATE, "cannot be read as JSON"),
     (_missing_file, resume_file.ARRAYS, "missing from the resume checkpoint"),
-    (_missing_array, resume_file.ARRAYS, "env.cmd: missing"),
-    (_wrong_dtype, resume_file.ARRAYS, "env.venv.batch.steps: an array of float64 and shape (2,), expected an array "
+    (_missing_array, resume_file.ARRAYS, "env.venv.cmd: missing"),
+    (_wrong_dtype, resume_file.ARRAYS, "env.venv.venv.batch.steps: an array of float64 and shape (2,), expected an array "
                                        "of int64 and shape (2,)"),
-    (_wrong_shape, resume_file.ARRAYS, "env.venv.physics.state: an array of float64 and shape (2, 13)"),
-    (_out_of_range, resume_file.ARRAYS, "env.venv.surface_index: [0, 99] outside [0, "),
-    (_generator_out_of_range, resume_file.STATE, "env.venv.batch.noise[1].state: -1 is outside"),
+    (_wrong_shape, resume_file.ARRAYS, "env.venv.venv.physics.state: an array of float64 and shape (2, 13)"),
+    (_out_of_range, resume_file.ARRAYS, "env.venv.venv.surface_index: [0, 99] outside [0, "),
+    (_generator_out_of_range, resume_file.STATE, "env.venv.venv.batch.noise[1].state: -1 is outside"),
     (_wrong_tensor, resume_file.TENSORS, "a tensor of float64"),
     (_numpy_position_out_of_range, resume_file.STATE, "rng.numpy.pos: 1000000 outside [0, 624]"),
     (_not_a_torch_state, resume_file.TENSORS, "rng.torch: not a state of torch's generator"),
-    (_extra_array, resume_file.ARRAYS, "env.venv.__class__: is not an entry"),
+    (_extra_array, resume_file.ARRAYS, "env.venv.venv.__class__: is not an entry"),
 ], ids=lambda x: x.__name__.strip("_") if callable(x) else None)
 def test_a_damaged_checkpoint_is_one_line_naming_the_file(out, damage, file, expect):
     damage(out)

@@ -58,7 +58,7 @@ def test_asymmetric_critic_sees_extras_the_actor_never_reads(bc_student, nominal
     x = env.reset()
     assert x.shape == (2, len(student.pipeline.names) + 2)
     np.testing.assert_allclose(x[:, -2:], extra.raw(venv.obs_dicts), rtol=1e-6)
-    cfg = FinetuneConfig(policy=str(out), envs=2, ppo=PPOConfig(rollout_steps=64, batch_size=32))
+    cfg = FinetuneConfig(keep_rule="return", policy=str(out), envs=2, ppo=PPOConfig(rollout_steps=64, batch_size=32))
     model = make_ppo(student, env, cfg.ppo, cfg.seed, cfg.from_scratch,
                      critic_norm=(np.array([0.3, 0.0]), np.array([0.2, 0.01])))
     obs = torch.as_tensor(x)

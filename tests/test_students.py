@@ -300,7 +300,7 @@ def test_short_finetune_changes_the_actor_and_logs_every_reward_term(bc_student,
     from vicdata.learn.finetune import TERMS, FinetuneConfig, finetune
 
     student, out = bc_student
-    cfg = FinetuneConfig(policy=str(out), steps=3200, critic_warmup_steps=1500, duration_s=8.0, envs=2, keep_best=False,
+    cfg = FinetuneConfig(keep_rule="return", policy=str(out), steps=3200, critic_warmup_steps=1500, duration_s=8.0, envs=2, keep_best=False,
                          ppo=PPOConfig(rollout_steps=500, batch_size=100))
     tuned = finetune(cfg, tmp_path / "ft", eval_every=1500, eval_episodes=2, progress=True)
     bar = capsys.readouterr().err.split("\r")
@@ -322,12 +322,70 @@ def test_short_finetune_changes_the_actor_and_logs_every_reward_term(bc_student,
     assert Student.from_pretrained(tmp_path / "ft").config["finetune"]["steps"] == 3200
 
 
+def test_constrained_finetune_moves_lambda_by_lr_times_each_excess_and_logs_it(bc_student, tmp_path):
+    """After each rollout in which episodes finished, λ ← clip(λ + lr (mean episode cost − budget),
+    0, cap), the cost being the time off the wall while sliding that the episodes' ``cost`` column
+    sums: checked update by update from λ's start; the learning curve carries λ and the training
+    episodes' cost; the model card names the budget; the cap holds."""
+    import pandas as pd
+
+    from vicdata.learn.finetune import FinetuneConfig, finetune
+
+    student, out = bc_student
+    cfg = FinetuneConfig(keep_rule="return", policy=str(out), steps=4000, critic_warmup_steps=500, duration_s=4.0, envs=2, keep_best=False,
+                         cost_budget_s=0.1, lagrange_lr=10.0, lagrange_init=5.0, lagrange_cap=1e6,
+                         ppo=PPOConfig(rollout_steps=500, batch_size=100))
+    finetune(cfg, tmp_path / "ft", eval_every=1000, eval_episodes=2, progress=False)
+    log = pd.read_csv(tmp_path / "ft" / "constraint.csv")
+    episodes = pd.read_csv(tmp_path / "ft" / "episodes.csv")
+    assert len(log) >= 3 and log["episodes"].sum() == len(episodes)        # every finished episode, once
+    assert (episodes["cost"] >= 0).all() and (episodes["cost"] <= 0.5 + 1e-9).all()   # at most the 0.5 s slide
+    lam = 5.0
+    for _, row in log.iterrows():
+        lam = min(max(lam + 10.0 * (row["episode_cost"] - 0.1), 0.0), 1e6)
+        assert row["lambda"] == pytest.approx(lam, abs=1e-9)
+    assert (log["budget"] == 0.1).all() and log["lambda"].iloc[-1] < 5.0       # below the budget it falls
+    curve = pd.read_csv(tmp_path / "ft" / "learning_curve.csv")
+    assert {"lambda", "episode_cost_s", "episode_return"} <= set(curve.columns)
+    assert curve["lambda"].iloc[-1] == pytest.approx(log["lambda"].iloc[-1])
+    card = Student.from_pretrained(tmp_path / "ft").config["constraint"]
+    assert card["budget_s"] == 0.1 and card["lambda_final"] == pytest.approx(log["lambda"].iloc[-1])
+    capped = dataclasses.replace(cfg, cost_budget_s=0.0, lagrange_init=0.0, lagrange_lr=1e6, lagrange_cap=2.0)
+    finetune(capped, tmp_path / "capped", eval_every=0, progress=False)
+    assert (pd.read_csv(tmp_path / "capped" / "constraint.csv")["lambda"] <= 2.0).all()
+
+
+def test_finetune_keeps_the_checkpoint_the_criterion_scores_best(bc_student, tmp_path):
+    """Keep-best by the study's criterion: each checkpoint's selection episodes are judged against
+    the nine constants flown on the same episodes; the kept one passes the most families and, among
+    those, has the largest slack; its verdict is on the card."""
+    import pandas as pd
+
+    from vicdata.evaluation.selection import CriterionJudge
+    from vicdata.learn.finetune import FinetuneConfig, finetune
+
+    student, out = bc_student
+    cfg = FinetuneConfig(policy=str(out), steps=2000, critic_warmup_steps=500, duration_s=6.0, envs=2,
+                         select_surfaces="val-flat+val-step+val-rock", ppo=PPOConfig(rollout_steps=500, batch_size=100))
+    with pytest.raises(VicdataError, match="judge_factory"):           # the rule needs its judge
+        finetune(cfg, tmp_path / "none", eval_every=500, eval_episodes=3, progress=False)
+    finetune(cfg, tmp_path / "ft", eval_every=500, eval_episodes=3, progress=False, judge_factory=CriterionJudge.factory())
+    curve = pd.read_csv(tmp_path / "ft" / "learning_curve.csv", keep_default_na=False)
+    assert curve["families_passed"].between(0, 3).all() and (curve["verdict"] != "").all()
+    best = max(zip(curve["families_passed"], curve["slack"], curve["timesteps"]), key=lambda r: (r[0], r[1]))
+    kept = Student.from_pretrained(tmp_path / "ft").config["kept_checkpoint"]
+    assert (kept["families_passed"], kept["timesteps"]) == (best[0], best[2])
+    assert "criterion" in Student.from_pretrained(tmp_path / "ft").config["selection"]
+    with pytest.raises(VicdataError, match="headline metrics"):       # suites the criterion cannot judge
+        CriterionJudge([], ["custom"], [], None)
+
+
 def test_finetune_keeps_the_best_evaluated_checkpoint(bc_student, tmp_path):
     from vicdata.learn.finetune import FinetuneConfig, finetune
     from vicdata.learn.ppo import evaluate, evaluation_episodes
 
     student, out = bc_student
-    cfg = FinetuneConfig(policy=str(out), steps=3000, critic_warmup_steps=1000, duration_s=8.0, envs=2,
+    cfg = FinetuneConfig(keep_rule="return", policy=str(out), steps=3000, critic_warmup_steps=1000, duration_s=8.0, envs=2,
                          ppo=PPOConfig(rollout_steps=500, batch_size=100, learning_rate=1e-3))
     tuned = finetune(cfg, tmp_path / "ft", eval_every=500, eval_episodes=2, progress=False)
     m = json.loads((tmp_path / "ft" / "metrics.json").read_text())
@@ -351,7 +409,7 @@ def test_finetune_selection_never_trades_contact_for_return(bc_student, tmp_path
     from vicdata.learn.finetune import FinetuneConfig, finetune
 
     student, out = bc_student
-    cfg = FinetuneConfig(policy=str(out), steps=2000, critic_warmup_steps=500, duration_s=8.0, envs=2, contact_margin_s=-1.0,
+    cfg = FinetuneConfig(keep_rule="return", policy=str(out), steps=2000, critic_warmup_steps=500, duration_s=8.0, envs=2, contact_margin_s=-1.0,
                          ppo=PPOConfig(rollout_steps=500, batch_size=100, learning_rate=1e-3))
     tuned = finetune(cfg, tmp_path / "ft", eval_every=500, eval_episodes=2, progress=False)
     m = json.loads((tmp_path / "ft" / "metrics.json").read_text())
@@ -379,7 +437,7 @@ def test_finetune_with_privileged_critic_and_annealed_noise(bc_student, tmp_path
         return cb
     monkeypatch.setattr(ft, "_annealer", spy)
     student, out = bc_student
-    cfg = ft.FinetuneConfig(policy=str(out), steps=2500, critic_warmup_steps=500, duration_s=6.0, envs=2,
+    cfg = ft.FinetuneConfig(keep_rule="return", policy=str(out), steps=2500, critic_warmup_steps=500, duration_s=6.0, envs=2,
                             keep_best=False, critic_privileged=True, log_std_final=-3.0,
                             ppo=PPOConfig(rollout_steps=500, batch_size=100, log_std_init=-1.0))
     tuned = ft.finetune(cfg, tmp_path / "ft", progress=False)
@@ -398,10 +456,10 @@ def test_finetuning_runs_in_the_simulator_of_the_students_data():
 
     data_sim = {"randomisation": {"friction_rel": 0.2}, "task": {"ft_noise": [0.05, 0.004], "duration_s": 12.0}}
     student = SimpleNamespace(config={"dataset": {"provenance": {"generate": {"sim": data_sim}}}})
-    sim = training_sim(student, FinetuneConfig(policy="x", duration_s=8.0, reward={"attitude": 5.0}))
+    sim = training_sim(student, FinetuneConfig(keep_rule="return", policy="x", duration_s=8.0, reward={"attitude": 5.0}))
     assert sim.randomisation.friction_rel == 0.2 and tuple(sim.task.ft_noise) == (0.05, 0.004)
     assert sim.task.duration_s == 8.0 and sim.reward.attitude == 5.0        # fine-tuning's own settings win
-    bare = training_sim(SimpleNamespace(config={}), FinetuneConfig(policy="x"))
+    bare = training_sim(SimpleNamespace(config={}), FinetuneConfig(keep_rule="return", policy="x"))
     assert bare.randomisation.friction_rel == 0.0 and bare.task.duration_s == 15.0
 
 
@@ -622,7 +680,7 @@ def test_finetuning_a_towered_student_keeps_k_l_off_the_other_inputs(bc_dataset,
     keep = ("position_error_slide", "velocity_slide")
     bc = train_bc(BCConfig(dataset=str(bc_dataset), epochs=4, hidden=(16, 16, 16), k_l_inputs=keep, seed=0),
                   tmp_path / "bc", progress=False)
-    cfg = FinetuneConfig(policy=str(tmp_path / "bc"), steps=2000, critic_warmup_steps=0, duration_s=8.0, envs=2, keep_best=False,
+    cfg = FinetuneConfig(keep_rule="return", policy=str(tmp_path / "bc"), steps=2000, critic_warmup_steps=0, duration_s=8.0, envs=2, keep_best=False,
                          ppo=PPOConfig(rollout_steps=500, batch_size=100))
     tuned = finetune(cfg, tmp_path / "ft", eval_every=10_000, eval_episodes=1, progress=False)
     assert not torch.equal(bc.module.body[0].weight, tuned.module.body[0].weight[:, :len(bc.pipeline.names)])
@@ -690,7 +748,7 @@ def test_a_killed_finetune_resumes_to_the_weights_of_an_uninterrupted_run(bc_stu
     from vicdata.learn import finetune as ft
 
     _, parent = bc_student
-    cfg = ft.FinetuneConfig(policy=str(parent), steps=2000, critic_warmup_steps=500, duration_s=8.0, envs=2,
+    cfg = ft.FinetuneConfig(keep_rule="return", policy=str(parent), steps=2000, critic_warmup_steps=500, duration_s=8.0, envs=2,
                             ppo=PPOConfig(rollout_steps=500, batch_size=100))
     whole = ft.finetune(cfg, tmp_path / "whole", eval_every=500, eval_episodes=1, progress=False)
     assert not (tmp_path / "whole" / ft.RESUME).exists()

@@ -7,7 +7,8 @@ from types import ModuleType
 
 from vicdata.errors import VicdataError
 
-EXTRAS = {"ray": "ray", "lerobot": "lerobot", "datasets": "lerobot", "onnx": "export", "onnxruntime": "export"}
+EXTRAS = {"ray": "ray", "lerobot": "lerobot", "datasets": "lerobot", "onnx": "export", "onnxruntime": "export",
+          "tensorboard": "tensorboard"}
 """The extra that installs each optional top-level module."""
 
 

@@ -27,6 +27,7 @@ os.environ.setdefault("HF_HUB_OFFLINE", "1")
 import numpy as np  # noqa: E402
 
 from vicdata.evaluation.metrics import mean_ci  # noqa: E402
+from vicdata.evaluation.selection import CriterionJudge
 from vicdata.learn.finetune import FinetuneConfig, direct_rl, finetune, training_sim  # noqa: E402
 from vicdata.policies.student import Student  # noqa: E402
 from vicdata.sim.batched import run_batch  # noqa: E402
@@ -74,7 +75,7 @@ def main(steps: int = 200_000, seeds: int = 3, episodes: int = 24, eval_every: i
             cfg = direct_rl(cfg) if kind == "scratch" else cfg
             t0 = time.perf_counter()
             model = finetune(cfg, tmp / f"{kind}-{seed}", eval_every=eval_every, eval_episodes=select_episodes,
-                             progress=False)
+                             progress=False, judge_factory=CriterionJudge.factory())
             row[f"{kind}_seconds"] = round(time.perf_counter() - t0, 1)
             ret = episode_returns(model, walls, ep_seeds, sim)
             m, h = mean_ci(ret - bc)

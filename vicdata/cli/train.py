@@ -9,6 +9,7 @@ import typer
 from vicdata.config import COUNT
 from vicdata.cli.options import EXECUTOR_HELP, OVERWRITE_HELP, RAY_ADDRESS_HELP, from_config, number
 from vicdata.learn.bc import BCConfig, train_bc as run_bc
+from vicdata.evaluation.selection import CriterionJudge
 from vicdata.learn.finetune import FinetuneConfig, direct_rl, finetune as run_finetune
 from vicdata.learn.rl_teacher import TeacherConfig, train_teacher as run_teacher
 
@@ -49,6 +50,8 @@ def train_bc(config: BCConfig, out: Path = typer.Option(..., help="model directo
     typer.echo(f"wrote {out}/config.json, model.safetensors, metrics.json, learning_curve.png")
 
 
+TENSORBOARD_HELP = ("write SB3's TensorBoard logs to this directory (losses, returns; fine-tuning adds "
+                    "constraint/lambda and constraint/episode_cost): tensorboard --logdir DIR")
 FINETUNE_HELP = {
     "policy": "the BC student: a model directory or a shipped model's name",
     "surfaces": "suite name or surface spec file",
@@ -57,6 +60,13 @@ FINETUNE_HELP = {
     "from_scratch": "same network and budget from random weights with direct RL's own hyperparameters "
                     "(vicdata.learn.finetune.DIRECT_RL)",
     "duration_s": "episode length [s]",
+    "constrained": "contact as a constraint (PPO-Lagrangian): reward - lambda * (time off the wall while sliding), "
+                   "lambda by dual ascent after each rollout",
+    "cost_budget_s": "contact lost allowed per episode [s] (default: the parent's on the selection episodes + "
+                     "--cost-budget-share of the slide)",
+    "lagrange_lr": "lambda's step per second of contact lost above the budget",
+    "keep_rule": "keep-best by the study's criterion on --select-surfaces against the nine constants (criterion) "
+                 "or by return among the checkpoints that hold contact (return)",
 }
 
 
@@ -69,14 +79,17 @@ def finetune(config: FinetuneConfig,
              eval_episodes: int = number(4, COUNT, "fixed episodes per evaluation, spread over the surfaces"),
              resume: bool = typer.Option(False, help="continue a killed run in --out from its last evaluation (same "
                                                      "options); it ends with the weights of an uninterrupted run"),
+             tensorboard: Path = typer.Option(None, help=TENSORBOARD_HELP),
              overwrite: bool = typer.Option(False, help=OVERWRITE_HELP)):
-    """PPO fine-tuning in simulation, initialised from the BC student."""
+    """PPO fine-tuning in simulation, initialised from the BC student; contact is a constraint
+    (PPO-Lagrangian) unless --no-constrained."""
     res = run_finetune(direct_rl(config) if config.from_scratch else config, out, eval_every=eval_every,
-                       eval_episodes=eval_episodes, resume=resume, overwrite=overwrite)
+                       eval_episodes=eval_episodes, resume=resume, overwrite=overwrite, tensorboard=tensorboard,
+                       judge_factory=CriterionJudge.factory())
     metrics = json.loads((out / "metrics.json").read_text())
     for e in metrics["evaluations"]:
         typer.echo(f"  {e['timesteps']:>7d} steps ({e['phase']}): evaluation return {e['return']:.2f}, "
-                   f"contact lost {e['contact_loss_s']:.3f} s")
+                   f"contact lost {e['contact_loss_s']:.3f} s, lambda {e.get('lambda', 0.0):.1f}")
     k = metrics["kept_checkpoint"]
     typer.echo(f"kept the checkpoint at {k['timesteps']} steps ({k['phase']}); {metrics['env_steps']:,} env steps "
                f"in {metrics['wall_time_s'] / 60:.1f} min (a resumed run counts the time before it was killed)")
@@ -105,9 +118,10 @@ def train_teacher(config: TeacherConfig,
                   out: Path = typer.Option(..., help="model directory to write"),
                   eval_every: int = number(0, "[0, 1e10]", "evaluate on fixed training episodes every N steps "
                                            "(0: never)"),
+                  tensorboard: Path = typer.Option(None, help=TENSORBOARD_HELP),
                   overwrite: bool = typer.Option(False, help=OVERWRITE_HELP)):
     """PPO on the privileged observation: the study's RL teacher (a model directory, not deployable)."""
-    res = run_teacher(config, out, eval_every=eval_every, overwrite=overwrite)
+    res = run_teacher(config, out, eval_every=eval_every, overwrite=overwrite, tensorboard=tensorboard)
     metrics = json.loads((out / "metrics.json").read_text())
     for e in metrics["evaluations"]:
         typer.echo(f"  {e['timesteps']:>8d} steps: evaluation return {e['return']:.2f}")

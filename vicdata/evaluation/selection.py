@@ -17,10 +17,14 @@ from __future__ import annotations
 import pandas as pd
 
 from vicdata.errors import VicdataError
-from vicdata.evaluation.criterion import MID_MID, ContactMargin, Criterion, criterion, pick
+from vicdata.evaluation.criterion import MID_MID, ContactMargin, Criterion, criterion, family_kind, pick
 from vicdata.evaluation.paired import paired
+from vicdata.evaluation.run import label
+from vicdata.learn.ppo import episode_rows
+from vicdata.policies.factory import expand_policies, parse_policy
 
-__all__ = ["MID_MID", "REACTIVE", "TEACHER", "ContactMargin", "Criterion", "gap_markdown", "preview_gap", "select"]
+__all__ = ["MID_MID", "REACTIVE", "TEACHER", "ContactMargin", "Criterion", "CriterionJudge", "gap_markdown",
+           "preview_gap", "select"]
 
 REACTIVE = "teacher:reactive"
 
@@ -69,3 +73,37 @@ def gap_markdown(gap: pd.DataFrame) -> str:
         lines.append(f"| {a} − {b} | " + " | ".join(cells[f] for f in families) + " |")
     return "\n".join(lines)
 
+
+
+class CriterionJudge:
+    """Keep-best by the study's criterion for ``vicdata finetune``: the nine grid constants fly the
+    fine-tuning's fixed selection episodes once; each checkpoint's episodes are then judged against
+    them (:func:`vicdata.evaluation.criterion.criterion`) and scored by the families it passes and
+    its worst-family slack, as the selection rule scores a candidate. Built by
+    :meth:`factory` (the ``judge_factory`` of :func:`vicdata.learn.finetune.finetune`)."""
+
+    def __init__(self, surfaces, families, seeds, sim, crit: Criterion = Criterion()):
+        kinds = {f: family_kind(f) for f in families}
+        if not any(kinds.values()):
+            raise VicdataError(f"keep-best by the criterion: none of the selection suites {sorted(set(families))} is a "
+                               "surface family with headline metrics (a name ending in flat, step or rock); choose "
+                               "such suites with --select-surfaces")
+        self.crit = crit
+        rows = []
+        for spec in expand_policies(["grid"]):
+            rows += episode_rows(parse_policy(spec), label(spec), surfaces, families, seeds, sim)
+        self.constants = pd.DataFrame(rows)
+
+    @classmethod
+    def factory(cls, crit: Criterion = Criterion()):
+        """``judge_factory`` for :func:`vicdata.learn.finetune.finetune`."""
+        return lambda surfaces, families, seeds, sim: cls(surfaces, families, seeds, sim, crit)
+
+    def __call__(self, rows: list[dict]) -> dict:
+        table = pd.concat([self.constants, pd.DataFrame(rows)], ignore_index=True)
+        table = table[table["surface_family"].map(lambda f: family_kind(str(f)) is not None)]
+        who = str(rows[0]["policy"])
+        verdicts = criterion(table, [who], self.crit)
+        failing = verdicts[~verdicts["passes"]]
+        return {"passed": int(verdicts["passes"].sum()), "slack": float(verdicts["slack"].min()),
+                "verdict": "; ".join(f"{r.family}: {r.reason}" for r in failing.itertuples()) or "passes every family"}

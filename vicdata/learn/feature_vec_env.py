@@ -21,6 +21,7 @@ from vicdata.sim.episode import StateError
 from vicdata.sim.vec_env import WallSlideVecEnv
 from vicdata.policies.teacher import HandcraftedTeacher
 from vicdata.sim.batched import run_batch
+from vicdata.learn.lagrangian import contact_cost
 
 LOGIT_LIMIT = 8.0
 
@@ -61,6 +62,9 @@ class FeatureVecEnv(VecEnvWrapper):
         self._cmd: np.ndarray | None = None      # the output filter's state (N, 2); NaN: not started
         self.episodes: list[dict] = []
         self._acc: dict[str, np.ndarray] = {}
+        self.step_costs: np.ndarray | None = None
+        """The last step's cost per slot (:func:`vicdata.learn.lagrangian.contact_cost`: time off the
+        wall while sliding, the rest of the slide on going unstable), summed per episode as ``cost``."""
 
     # -- saving and restoring ----------------------------------------------------------------
     def state_dict(self) -> dict:
@@ -70,7 +74,8 @@ class FeatureVecEnv(VecEnvWrapper):
         if self._cmd is None:
             raise RuntimeError("state_dict() of an environment that was never reset")
         n = self.num_envs
-        names = ("length", *reward.TERMS, "reward", *[k for k in self._acc if k not in (*reward.TERMS, "reward")])
+        names = ("length", *reward.TERMS, "reward", "cost",
+                 *[k for k in self._acc if k not in ("length", *reward.TERMS, "reward", "cost")])
         acc = {k: self._acc[k].copy() if k in self._acc else
                np.zeros(n, dtype=int if k == "length" else np.float64) for k in names}
         return {"filters": self._filters.state_dict(), "cmd": self._cmd.copy(), "acc": acc,
@@ -115,6 +120,16 @@ class FeatureVecEnv(VecEnvWrapper):
         self._cmd = y
         return y
 
+    def _costs(self, obs: dict, rows: np.ndarray, term: dict | None, infos: list) -> np.ndarray:
+        """(N,) this step's contact cost, from the observation each slot reached (a finished slot's
+        terminal one)."""
+        force, t = obs["privileged_contact_force"][:, 0].copy(), obs["time"][:, 0].copy()
+        unstable = np.zeros(self.num_envs, dtype=bool)
+        if len(rows):
+            force[rows], t[rows] = term["privileged_contact_force"][:, 0], term["time"][:, 0]
+            unstable[rows] = [not infos[i]["TimeLimit.truncated"] for i in rows]
+        return contact_cost(force, t, unstable, self.venv.cfg.task)
+
     def step_async(self, actions: np.ndarray) -> None:
         self.venv.step_async(self.commanded(np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 2)))
 
@@ -122,13 +137,14 @@ class FeatureVecEnv(VecEnvWrapper):
         _, reward, done, infos = self.venv.step_wait()
         obs = self.venv.obs_dicts                   # restarted slots: their first observation
         rows = np.flatnonzero(done)
+        term = {k: np.stack([infos[i]["terminal_obs_dict"][k] for i in rows]) for k in obs} if len(rows) else None
+        self.step_costs = self._costs(obs, rows, term, infos)
         self._acc["length"] += 1
-        for k, v in self.venv.terms.items():        # every term, and the return, in float64
+        for k, v in (*self.venv.terms.items(), ("cost", self.step_costs)):   # every term, the return, the cost
             self._acc.setdefault(k, np.zeros(self.num_envs))
             self._acc[k] += v
         if len(rows):
             # the terminal observation, through the state the episode ended with
-            term = {k: np.stack([infos[i]["terminal_obs_dict"][k] for i in rows]) for k in obs}
             term_vec = self._vector(self.pipeline.step(term, self._filters.take(rows)), term)
             for j, i in enumerate(rows):
                 infos[i]["terminal_observation"] = term_vec[j]

@@ -25,6 +25,7 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
 from vicdata.config import SimConfig, check_ranges
 from vicdata.errors import VicdataError
+from vicdata.extras import require
 from vicdata.evaluation.metrics import episode_metrics
 from vicdata.features.pipeline import FeaturePipeline
 from vicdata.learn.feature_vec_env import FeatureVecEnv
@@ -139,11 +140,15 @@ def _normaliser(mean, std, n_actor: int | None = None):
 
 
 def make_ppo(student: Student, env, ppo: PPOConfig, seed: int, from_scratch: bool,
-             pipeline: FeaturePipeline | None = None, critic_norm: tuple[np.ndarray, np.ndarray] | None = None):
+             pipeline: FeaturePipeline | None = None, critic_norm: tuple[np.ndarray, np.ndarray] | None = None,
+             tensorboard: str | None = None):
     """SB3 PPO with the hyperparameters ``ppo`` whose actor is ``student``'s MLP (its BC weights
     unless ``from_scratch``).
     ``critic_norm``: (mean, std) of the critic-only inputs that ``env`` appends (asymmetric
-    critic); the actor never sees them."""
+    critic); the actor never sees them. ``tensorboard``: a directory for SB3's TensorBoard logs
+    (the ``tensorboard`` extra)."""
+    if tensorboard is not None:
+        require("tensorboard", "--tensorboard")
     arch = student.config["architecture"]
     if arch["type"] != "mlp":
         raise VicdataError(f"PPO needs an MLP actor, got {arch['type']!r}")
@@ -164,7 +169,7 @@ def make_ppo(student: Student, env, ppo: PPOConfig, seed: int, from_scratch: boo
     model = PPO("MlpPolicy", env, learning_rate=ppo.learning_rate, n_steps=n_steps, batch_size=ppo.batch_size,
                 n_epochs=ppo.n_epochs, gamma=ppo.gamma, gae_lambda=ppo.gae_lambda, clip_range=ppo.clip_range,
                 target_kl=ppo.target_kl, ent_coef=ppo.ent_coef, policy_kwargs=policy_kwargs,
-                seed=seed, device="cpu", verbose=0)
+                seed=seed, device="cpu", verbose=0, tensorboard_log=tensorboard)
     if critic_norm is not None:
         model.policy.vf_features_extractor.mask.fill_(1.0)
     if not from_scratch:
@@ -286,6 +291,20 @@ def evaluate(policy, surfaces, seeds, sim: SimConfig) -> dict:
             for r in res]
     return {"return": float(np.mean(returns)), "contact_loss_s": float(np.mean(lost)),
             "unstable": int(sum(r.terminated for r in res))}
+
+
+def episode_rows(policy, label: str, surfaces, families, seeds, sim: SimConfig) -> list[dict]:
+    """Per-episode metrics (:func:`vicdata.evaluation.metrics.episode_metrics`) of ``policy`` on
+    fixed episodes, as rows of an evaluation table (``policy`` = ``label``, ``surface_family`` from
+    ``families``, ``surface``, ``episode``, ``seed``): what a judge of checkpoints reads."""
+    res = run_batch(surfaces, seeds, policy, sim)
+    rows = []
+    for i, (r, surface, family, seed) in enumerate(zip(res, surfaces, families, seeds)):
+        m = episode_metrics(step_table(r.steps, sim), r.steps, r.terminated, sim.task.slide_start_s,
+                            sim.task.contact_start_s, sim.task.control_dt, sim.contact.in_contact_gap)
+        rows.append({"policy": label, "surface_family": family, "surface": surface.name, "episode": i,
+                     "seed": int(seed), **m})
+    return rows
 
 
 def evaluation_episodes(surfaces: list, n: int) -> tuple[list, list[int]]:

@@ -101,9 +101,10 @@ class TeacherConfig:
 
 
 def train_teacher(cfg: TeacherConfig, out: str | Path, eval_every: int = 0, eval_episodes: int = 6,
-                  progress: bool = True, overwrite: bool = False) -> Student:
+                  progress: bool = True, overwrite: bool = False, tensorboard: str | Path | None = None) -> Student:
     """PPO on the privileged observation; the model directory ``out`` (a model vicdata wrote there
-    before is replaced only with ``overwrite``; the new one appears whole)."""
+    before is replaced only with ``overwrite``; the new one appears whole). ``tensorboard``: SB3's
+    TensorBoard logs there."""
     outputs.claim(out, "model", overwrite, inputs=[*cfg.surfaces.split("+")])
     if cfg.envs < 1:
         raise VicdataError(f"--envs {cfg.envs}: must be >= 1")
@@ -129,7 +130,8 @@ def train_teacher(cfg: TeacherConfig, out: str | Path, eval_every: int = 0, eval
         return FeatureVecEnv(venv, pipe, output_alpha=template.output_alpha)
 
     env = env_for(stages[0])
-    model = make_ppo(template, env, cfg.ppo, cfg.seed, from_scratch=True, pipeline=pipe)
+    model = make_ppo(template, env, cfg.ppo, cfg.seed, from_scratch=True, pipeline=pipe,
+                     tensorboard=None if tensorboard is None else str(tensorboard))
     eval_surfaces, eval_seeds = evaluation_episodes(every, eval_episodes)
     curve, episodes = [], []
     bar = tqdm(total=cfg.steps, desc="train-teacher", unit="step", unit_scale=True, disable=not progress)

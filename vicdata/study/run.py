@@ -33,6 +33,7 @@ from vicdata.study.lerobot_stage import (LABELS, LEROBOT_ARGS, return_by_term, s
 from vicdata.generate import generate, older_schema, read_recipe
 from vicdata.data.home import vicdata_home
 from vicdata.evaluation.run import EvalConfig, evaluate
+from vicdata.evaluation.selection import CriterionJudge
 from vicdata.data.provenance import model_sha256
 from vicdata.policies.student import ModelError
 import shutil
@@ -399,7 +400,7 @@ def _train(cfg: StudyConfig, job: tuple, out: str) -> None:
     elif job[0] == "teacher":
         train_teacher(config, out, progress=False, **extra)
     else:
-        finetune(config, out, progress=False, **extra)
+        finetune(config, out, progress=False, judge_factory=CriterionJudge.factory(), **extra)
 
 
 def run_study(cfg: StudyConfig, out: str | Path, progress: bool = True) -> Path:
