@@ -146,8 +146,10 @@ def test_study_report_states_every_comparison(tmp_path):
     for head in ("## (a)", "## (b)", "## (c)", "## (d)", "## (e)", "## (f)"):
         assert head in text
     assert "## The price of no preview" not in text              # no teacher:reactive in this table
-    # every table of means says it is not paired; the two of the verdict are paired by construction
-    assert text.count("\n|---") - 2 == text.count(NOT_PAIRED) == 8
+    # every table of means says it is not paired; the criterion's three (the verdict, return beside it,
+    # (c)'s verdict) are paired by construction
+    assert text.count("\n|---") - 3 == text.count(NOT_PAIRED) == 8
+    assert text.count("| controller | heldout-flat | heldout-step | heldout-rock | no constant as good everywhere |") == 2
     assert "## The verdict in the study's terms" in text
     assert "vicdata study --out eval" in text
     # budgets in the same units on every side of (c)
@@ -290,9 +292,12 @@ def test_study_report_numbers_match_a_hand_built_table(tmp_path):
     ]
     missing = [e for e in expected if e not in lines]
     assert not missing, "\n".join(missing)
-    assert ("Fine-tuning rule (over 3 training seeds, each higher than BC on ≥ 2 held-out suites, lower on none, "
-            "contact within 0.115 s): BC + PPO: higher on heldout-flat, heldout-step, heldout-rock (passes). → not met "
-            "(1 of the 3 seeds it needs): BC stays.") in text
+    # by hand: BC + PPO's tilt 2.4 vs BC's 2.64 (flat) and its 10 mm / 2.0° vs 11 mm / 2.2° (rock) are
+    # better; every pitch rate is 5.0, so steps tie BC and fail the criterion against mid/mid
+    assert ("Fine-tuning rule (over 3 training seeds, each passing the criterion on every held-out family, "
+            "non-inferior to BC on every headline metric (10 %), better on ≥ 2 families, contact within 0.115 s): "
+            "BC + PPO: fails the criterion on heldout-step; better than BC on heldout-flat, heldout-rock (fails). "
+            "→ not met (1 of the 3 seeds it needs): BC stays.") in text
 
 
 def test_study_verdict_judges_each_seed_by_the_criterion_worked_by_hand(tmp_path):

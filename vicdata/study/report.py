@@ -282,6 +282,10 @@ def finetune_section(main: pd.DataFrame, curves: dict, budget: dict, cfg, tuned:
              "surfaces. Budgets in simulator steps (every step the teacher labelled counts: the BC dataset and "
              "the DAgger rollouts; RL steps are environment steps with the reward):", ""]
     lines += _budget_lines(budget, tuned, controllers)
+    judged = [c for c in ["BC", tuned, "direct RL", "RL teacher"] if c in controllers]
+    if MID in controllers and judged:
+        lines += ["", "By the study's criterion (each held-out family by its headline metrics; return below, "
+                  "judging nothing):", "", criterion_markdown(criterion(_by_label(main), judged))]
     lines += ["", "Held-out returns:", "", _md(c3.rename_axis("controller"), {f: "{:.1f}" for f in HELDOUT}), "",
               "Held-out contact lost [s]:", "", _md(lost3.rename_axis("controller"), {f: "{:.3f}" for f in HELDOUT}), ""]
     for fam in HELDOUT:
