@@ -355,6 +355,41 @@ def test_constrained_finetune_moves_lambda_by_lr_times_each_excess_and_logs_it(b
     assert (pd.read_csv(tmp_path / "capped" / "constraint.csv")["lambda"] <= 2.0).all()
 
 
+def test_tensorboard_logs_the_training_and_the_multiplier_and_a_missing_package_is_one_line(bc_student, tmp_path,
+                                                                                          monkeypatch):
+    """``--tensorboard DIR``: SB3's event files, with λ and the episode cost under ``constraint/``
+    for fine-tuning and SB3's own scalars for the RL teacher; without the package, one line."""
+    import sys
+
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    from vicdata.extras import MissingExtra
+    from vicdata.learn.finetune import FinetuneConfig, finetune
+    from vicdata.learn.rl_teacher import TeacherConfig, train_teacher
+
+    student, out = bc_student
+    cfg = FinetuneConfig(keep_rule="return", policy=str(out), steps=2000, critic_warmup_steps=500, duration_s=4.0,
+                         envs=2, cost_budget_s=0.0, ppo=PPOConfig(rollout_steps=500, batch_size=100))
+    finetune(cfg, tmp_path / "ft", eval_every=0, progress=False, tensorboard=tmp_path / "tb")
+    runs = sorted((tmp_path / "tb").iterdir())
+    assert len(runs) == 1                                          # every learn() call writes one run
+    acc = EventAccumulator(str(runs[0]))
+    acc.Reload()
+    tags = set(acc.Tags()["scalars"])
+    assert {"constraint/lambda", "constraint/budget", "constraint/episode_cost", "train/value_loss"} <= tags
+    logged = [e.value for e in acc.Scalars("constraint/lambda")]
+    assert logged[-1] == pytest.approx(Student.from_pretrained(tmp_path / "ft").config["constraint"]["lambda_final"])
+    train_teacher(TeacherConfig(steps=1024, envs=2, duration_s=4.0, ppo=PPOConfig(rollout_steps=512, batch_size=128)),
+                  tmp_path / "teacher", progress=False, tensorboard=tmp_path / "tb-teacher")
+    acc = EventAccumulator(str(next((tmp_path / "tb-teacher").iterdir())))
+    acc.Reload()
+    assert "train/value_loss" in acc.Tags()["scalars"]
+    monkeypatch.setitem(sys.modules, "tensorboard", None)          # as if not installed
+    with pytest.raises(MissingExtra, match=r'--tensorboard needs .tensorboard., which is not installed: pip install "vicdata\[tensorboard\]"'):
+        finetune(cfg, tmp_path / "ft2", eval_every=0, progress=False, tensorboard=tmp_path / "tb2")
+    assert not (tmp_path / "ft2").exists()
+
+
 def test_finetune_keeps_the_checkpoint_the_criterion_scores_best(bc_student, tmp_path):
     """Keep-best by the study's criterion: each checkpoint's selection episodes are judged against
     the nine constants flown on the same episodes; the kept one passes the most families and, among
