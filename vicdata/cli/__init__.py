@@ -6,6 +6,7 @@ Each command lives in a module of this package, imported only when that command 
 from __future__ import annotations
 
 import importlib
+import signal
 import sys
 
 import typer
@@ -92,5 +93,12 @@ def _main(version: bool = typer.Option(False, "--version", callback=_version, is
     """vicdata: learn variable impedance control for aerial sliding from data."""
 
 
+def exit_on_sigterm() -> None:
+    """Make SIGTERM (``kill``, a scheduler ending a job) leave as an exception does, so that the
+    worker processes of a running command are terminated with it rather than left orphaned."""
+    signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(128 + signum))
+
+
 def main() -> None:  # pragma: no cover
+    exit_on_sigterm()
     app()

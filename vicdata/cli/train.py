@@ -93,7 +93,11 @@ def finetune(config: FinetuneConfig,
     k = metrics["kept_checkpoint"]
     typer.echo(f"kept the checkpoint at {k['timesteps']} steps ({k['phase']}); {metrics['env_steps']:,} env steps "
                f"in {metrics['wall_time_s'] / 60:.1f} min (a resumed run counts the time before it was killed)")
-    typer.echo(f"wrote {out} ({res.name}): config.json, model.safetensors, episodes.csv, learning_curve.png")
+    if k.get("families_passed", -1) >= 0:
+        typer.echo(f"  by the study's criterion on the selection episodes: {k['families_passed']} families passed; "
+                   f"{k['verdict']}")
+    typer.echo(f"wrote {out} ({res.name}): config.json, model.safetensors, episodes.csv, learning_curve.png"
+               + (", constraint.csv" if config.constrained else ""))
 
 
 TEACHER_HELP = {
