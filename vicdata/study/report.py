@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from vicdata.evaluation.criterion import Criterion, best_feasible, criterion, feasible
+from vicdata.evaluation.criterion import MID_MID, Criterion, best_feasible, criterion, feasible
 from vicdata.evaluation.criterion import markdown as criterion_markdown
 from vicdata.evaluation.criterion import return_markdown
 from vicdata.evaluation.metrics import CONTACT_FLOOR_N, TRACKING
@@ -35,7 +35,7 @@ FMT = {"position_rmse_m": "{:.4f}", "attitude_rmse_deg": "{:.2f}", "high_frictio
        "pitch_rate_rms_dps": "{:.1f}", "reward": "{:.1f}", "gain_smoothness": "{:.3f}", "unstable": "{:.2f}"}
 KEYS = ["reward", "position_rmse_m", "attitude_rmse_deg", "high_friction_pitch_deg", "contact_loss_s",
         "contact_losses", "pitch_rate_rms_dps", "gain_smoothness", "unstable"]
-MID = "const mid k_l / mid k_a"
+MID = MID_MID
 
 
 def _means(table: pd.DataFrame, cols) -> pd.DataFrame:
@@ -143,7 +143,7 @@ def criterion_section(main: pd.DataFrame, learned: str, cfg) -> list[str]:
     seeds = [seed_label(s) for s in cfg.bc_seeds if seed_label(s) in controllers]
     who = [c for c in [learned, *seeds, "BC" if learned != "BC" else None, "teacher", REACTIVE]
            if c in controllers]
-    if "const mid k_l / mid k_a" not in controllers or learned not in who:
+    if MID not in controllers or learned not in who:
         return []
     verdicts = criterion(_by_label(main), who)
     crit = Criterion()
@@ -177,11 +177,10 @@ def criterion_section(main: pd.DataFrame, learned: str, cfg) -> list[str]:
 def best_constant_claims(rows: pd.DataFrame, learned: str, metric: str) -> str:
     """'learned − the best constant that keeps contact on ``metric``: d ± h (paired) → verdict
     (margin m)', or why there is none."""
-    sub = _by_label(rows)
-    best = best_feasible(sub, metric)
+    sub, crit = _by_label(rows), Criterion()
+    best = best_feasible(sub, metric, crit)
     if best is None:
-        return f"no constant keeps contact (mean contact lost ≤ {Criterion().margin_s:.2f} s)"
-    crit = Criterion()
+        return f"no constant keeps contact (mean contact lost ≤ {crit.margin_s:.2f} s)"
     margin = crit.non_inferiority * sub.loc[sub.policy == best, metric].mean()
     d = paired(rows, learned, best, metric, by="controller")
     word = "non-inferior" if d.n and d.high <= margin else "not shown non-inferior"
